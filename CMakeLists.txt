@@ -1,0 +1,76 @@
+# rgbdflow: a typed streaming dataflow framework for RGB-D 3D mapping.
+cmake_minimum_required(VERSION 3.20)
+project(rgbdflow VERSION 0.1.0 LANGUAGES C CXX)
+
+option(RGBDFLOW_BUILD_TESTS "Build the test suite" ON)
+option(RGBDFLOW_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(RGBDFLOW_BUILD_DDS "Build the DDS plugin (Fast DDS)" ON)
+option(RGBDFLOW_WERROR "Treat warnings as errors" OFF)
+option(RGBDFLOW_USE_CCACHE "Use ccache when found" ON)
+set(RGBDFLOW_SANITIZE "" CACHE STRING "Sanitizers: '', 'thread' or 'address,undefined'")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(RGBDFLOW_USE_CCACHE)
+  find_program(RGBDFLOW_CCACHE ccache)
+  if(RGBDFLOW_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${RGBDFLOW_CCACHE})
+    set(CMAKE_C_COMPILER_LAUNCHER ${RGBDFLOW_CCACHE})
+  endif()
+endif()
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RgbdflowHelpers)
+
+# Where plugins land in the build tree and in the install prefix; the loader
+# searches both (plus $RGBDFLOW_PLUGIN_PATH).
+set(RGBDFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/lib/rgbdflow)
+set(RGBDFLOW_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/rgbdflow)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+if(RGBDFLOW_SANITIZE)
+  add_compile_options(-fsanitize=${RGBDFLOW_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${RGBDFLOW_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(valijson REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+if(RGBDFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(graph)
+add_subdirectory(nodes)
+add_subdirectory(plugins)
+add_subdirectory(tools)
+if(RGBDFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+# Installed, exported package: find_package(rgbdflow) + rgbdflow_add_node() out of tree.
+include(CMakePackageConfigHelpers)
+install(EXPORT rgbdflowTargets NAMESPACE rgbdflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow)
+configure_package_config_file(cmake/rgbdflowConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/rgbdflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow
+  PATH_VARS RGBDFLOW_INSTALL_PLUGIN_DIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/rgbdflowConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/rgbdflowConfig.cmake ${CMAKE_BINARY_DIR}/rgbdflowConfigVersion.cmake
+  cmake/RgbdflowHelpers.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow)
+install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rgbdflow/schemas)

@@ -1,0 +1,44 @@
+# The runtime library: messages, node API, registry, plugin loader, YAML loader,
+# scheduler, metrics, test harness.
+add_library(rgbdflow_graph SHARED
+  src/error.cpp
+  src/params.cpp
+  src/spec.cpp
+  src/registry.cpp
+  src/loader.cpp
+  src/executor.cpp
+  src/metrics.cpp
+  src/harness.cpp
+)
+add_library(rgbdflow::graph ALIAS rgbdflow_graph)
+set_target_properties(rgbdflow_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME rgbdflow_graph
+  CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
+target_include_directories(rgbdflow_graph PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(rgbdflow_graph PUBLIC cxx_std_20)
+target_link_libraries(rgbdflow_graph PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json valijson fmt::fmt)
+target_compile_definitions(rgbdflow_graph PRIVATE
+  RGBDFLOW_BUILD_PLUGIN_DIR="${RGBDFLOW_BUILD_PLUGIN_DIR}"
+  RGBDFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${RGBDFLOW_INSTALL_PLUGIN_DIR}"
+  RGBDFLOW_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schemas/graph.schema.json"
+  RGBDFLOW_INSTALL_SCHEMA_FILE="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/rgbdflow/schemas/graph.schema.json")
+rgbdflow_set_warnings(rgbdflow_graph)
+
+# Payload types shared by nodes (RGB-D frames, poses, point sets...): header-only,
+# Eigen and OpenCV core only.
+add_library(rgbdflow_types INTERFACE)
+add_library(rgbdflow::types ALIAS rgbdflow_types)
+set_target_properties(rgbdflow_types PROPERTIES EXPORT_NAME types)
+target_include_directories(rgbdflow_types INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/types/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core)
+target_link_libraries(rgbdflow_types INTERFACE rgbdflow_graph Eigen3::Eigen opencv_core)
+target_include_directories(rgbdflow_types SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+
+install(TARGETS rgbdflow_graph rgbdflow_types EXPORT rgbdflowTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ types/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,68 @@
+// Runs a validated graph: a fixed pool of worker threads, bounded queues with
+// credit-based scheduling (no worker ever waits on a full queue), input alignment,
+// parallel stateless instances with in-order outputs, end-of-stream, graceful stop.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rgbdflow/graph/graph_def.hpp"
+#include "rgbdflow/graph/metrics.hpp"
+#include "rgbdflow/graph/registry.hpp"
+
+namespace rgbdflow {
+
+struct ExecutorOptions {
+  int threads = 0;                   ///< worker threads; 0 = hardware threads
+  std::string output_dir = ".";      ///< base for relative output paths of sinks
+  double metrics_period_s = 1.0;     ///< period of on_metrics callbacks
+  std::function<void(const MetricsSnapshot&)> on_metrics;  ///< e.g. the progress line
+  /// Output taps by "node.port" (tests, harness). Called on a worker thread.
+  std::vector<std::pair<std::string, std::function<void(const Packet&)>>> taps;
+  /// Extensions to run (created from the registry by name, configured by the graph).
+  bool enable_extensions = true;
+  std::size_t batch = 16;            ///< max steps a worker runs on one node at once
+};
+
+enum class RunStatus { kOk, kFailed, kInterrupted };
+
+struct RunResult {
+  RunStatus status = RunStatus::kOk;
+  std::string error;                 ///< first failure: "node 'x' (type t) failed at seq N: ..."
+  MetricsSnapshot metrics;
+};
+
+class Executor {
+ public:
+  /// Constructs every node instance (throws NodeError naming a node whose
+  /// constructor failed). Extensions are configured here too.
+  Executor(const GraphDef& graph, const Registry& registry, ExecutorOptions options = {});
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  /// Runs to completion (all sources finished and every queue drained), failure or stop.
+  RunResult run();
+  /// Asynchronous stop request (signal-safe): sources finish, queues drain, sinks flush.
+  void request_stop();
+  [[nodiscard]] MetricsSnapshot snapshot() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Installs SIGINT/SIGTERM handlers that call request_stop() on `executor`
+/// (a second signal exits immediately). Removed by the returned guard's destructor.
+class SignalGuard {
+ public:
+  explicit SignalGuard(Executor& executor);
+  ~SignalGuard();
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+};
+
+}  // namespace rgbdflow

@@ -1,0 +1,229 @@
+// The node API. A node declares its typed ports, parameters and traits once, in a
+// static `describe(NodeSpec&)`, and does its work in `process(Context&)`.
+//
+//   class Scale : public rgbdflow::Node {
+//    public:
+//     static constexpr rgbdflow::Input<double> kIn{"in", "value to scale"};
+//     static constexpr rgbdflow::Output<double> kOut{"out", "scaled value"};
+//     static void describe(rgbdflow::NodeSpec& s) {
+//       s.doc("Multiplies every value by a factor.").traits(rgbdflow::kStateless);
+//       s.input(kIn).output(kOut);
+//       s.param("factor", 2.0, "multiplier").range(-10, 10);
+//     }
+//     explicit Scale(const rgbdflow::NodeConfig& c) : f_(c.params.get<double>("factor")) {}
+//     void process(rgbdflow::Context& ctx) override {
+//       ctx.emit(kOut, *ctx.get(kIn) * f_);
+//     }
+//    private:
+//     double f_;
+//   };
+//   RGBDFLOW_NODE(Scale, "scale")
+//
+// Rules: process() never blocks on a queue, never owns threads, never touches
+// process-global state; ports are typed constants, never looked up by string.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rgbdflow/graph/error.hpp"
+#include "rgbdflow/graph/message.hpp"
+#include "rgbdflow/graph/params.hpp"
+
+namespace rgbdflow {
+
+/// Bumped whenever a change to the headers breaks binary compatibility of plugins.
+inline constexpr int kAbiVersion = 1;
+
+enum Traits : unsigned {
+  kNoTraits = 0,
+  kSource = 1u << 0,     ///< no inputs; process() is called until ctx.finish()
+  kSink = 1u << 1,       ///< writes results; flush() is always called, also on error/Ctrl-C
+  kStateless = 1u << 2,  ///< process() depends only on its inputs: may run as `parallel: N`
+};
+
+struct PortDecl {
+  const char* name;
+  const char* doc;
+  bool optional;  ///< an input that may stay unconnected (get() returns nullptr)
+};
+
+template <class T>
+struct Input : PortDecl {
+  using type = T;
+  constexpr Input(const char* n, const char* d = "", bool opt = false) : PortDecl{n, d, opt} {}
+};
+
+template <class T>
+struct Output : PortDecl {
+  using type = T;
+  constexpr Output(const char* n, const char* d = "") : PortDecl{n, d, false} {}
+};
+
+struct PortSpec {
+  const PortDecl* decl;   ///< identity of the port constant in the plugin
+  std::string name;
+  std::string type;       ///< payload type name
+  std::string doc;
+  bool optional = false;
+};
+
+class NodeSpec;
+
+/// Fluent refinement of a parameter just declared with NodeSpec::param().
+class ParamBuilder {
+ public:
+  ParamBuilder(NodeSpec& spec, std::size_t index) : spec_(spec), index_(index) {}
+  ParamBuilder& range(double min, double max);
+  ParamBuilder& min(double min);
+  ParamBuilder& max(double max);
+  ParamBuilder& unit(std::string unit);
+  ParamBuilder& choices(std::vector<std::string> choices);
+
+ private:
+  ParamSpec& p();
+  NodeSpec& spec_;
+  std::size_t index_;
+};
+
+/// Everything the runtime, the loader, `inspect` and the harness know about a node type.
+class NodeSpec {
+ public:
+  NodeSpec& doc(std::string text) { doc_ = std::move(text); return *this; }
+  NodeSpec& traits(unsigned t) { traits_ = t; return *this; }
+
+  template <class T>
+  NodeSpec& input(const Input<T>& port) {
+    inputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, port.optional});
+    return *this;
+  }
+  template <class T>
+  NodeSpec& output(const Output<T>& port) {
+    outputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, false});
+    return *this;
+  }
+
+  /// Declares a parameter with a default. The C++ type of `def` gives its type.
+  ParamBuilder param(const std::string& name, bool def, std::string doc);
+  ParamBuilder param(const std::string& name, int def, std::string doc);
+  ParamBuilder param(const std::string& name, std::int64_t def, std::string doc);
+  ParamBuilder param(const std::string& name, double def, std::string doc);
+  ParamBuilder param(const std::string& name, const char* def, std::string doc);
+  ParamBuilder param(const std::string& name, std::string def, std::string doc);
+  ParamBuilder param(const std::string& name, std::vector<double> def, std::string doc);
+  /// Declares a parameter that has no default and must be set in the graph.
+  ParamBuilder required_param(const std::string& name, ParamType type, std::string doc);
+
+  [[nodiscard]] const std::string& doc() const { return doc_; }
+  [[nodiscard]] unsigned traits() const { return traits_; }
+  [[nodiscard]] bool is_source() const { return (traits_ & kSource) != 0; }
+  [[nodiscard]] bool is_sink() const { return (traits_ & kSink) != 0; }
+  [[nodiscard]] bool is_stateless() const { return (traits_ & kStateless) != 0; }
+  [[nodiscard]] const std::vector<PortSpec>& inputs() const { return inputs_; }
+  [[nodiscard]] const std::vector<PortSpec>& outputs() const { return outputs_; }
+  [[nodiscard]] const std::vector<ParamSpec>& params() const { return params_; }
+  [[nodiscard]] const PortSpec* find_input(std::string_view name) const;
+  [[nodiscard]] const PortSpec* find_output(std::string_view name) const;
+  [[nodiscard]] const ParamSpec* find_param(std::string_view name) const;
+  [[nodiscard]] int input_index(const PortDecl* decl) const;
+  [[nodiscard]] int output_index(const PortDecl* decl) const;
+
+ private:
+  friend class ParamBuilder;
+  ParamBuilder add_param(ParamSpec p);
+  std::string doc_;
+  unsigned traits_ = kNoTraits;
+  std::vector<PortSpec> inputs_;
+  std::vector<PortSpec> outputs_;
+  std::vector<ParamSpec> params_;
+};
+
+/// What a node instance is constructed from.
+struct NodeConfig {
+  std::string name;        ///< instance name in the graph, e.g. "sift"
+  std::string type;        ///< registered type, e.g. "sift"
+  Params params;           ///< validated, defaults filled in
+  std::string output_dir;  ///< where sinks write relative paths ("." by default)
+  int instance = 0;        ///< index among `parallel: N` instances
+  int instances = 1;
+
+  /// Resolves a path parameter against output_dir (absolute paths unchanged).
+  [[nodiscard]] std::string output_path(const std::string& path) const;
+};
+
+/// The inputs of one step and the place to emit outputs. Owned by the runtime.
+class Context {
+ public:
+  virtual ~Context() = default;
+
+  /// The payload on `port` for this step, or nullptr (optional input unconnected,
+  /// or no message for it in this step when the node aligns with `any`).
+  template <class T>
+  [[nodiscard]] std::shared_ptr<const T> get(const Input<T>& port) const {
+    const Packet* p = input_packet(&port);
+    return p ? std::static_pointer_cast<const T>(p->data()) : nullptr;
+  }
+  /// Header of the message on `port`; the step header if absent.
+  [[nodiscard]] const Header& header_of(const PortDecl& port) const {
+    const Packet* p = input_packet(&port);
+    return p ? p->header() : header();
+  }
+  [[nodiscard]] bool has(const PortDecl& port) const { return input_packet(&port) != nullptr; }
+  /// Header of this step: that of the first present input; for a source, the next
+  /// sequence number and the current time (override fields before emitting).
+  [[nodiscard]] virtual const Header& header() const = 0;
+
+  template <class T>
+  void emit(const Output<T>& port, std::shared_ptr<const T> value) {
+    emit_packet(&port, make_packet<T>(header(), std::move(value)));
+  }
+  template <class T>
+  void emit(const Output<T>& port, std::shared_ptr<const T> value, Header h) {
+    emit_packet(&port, make_packet<T>(std::move(h), std::move(value)));
+  }
+  template <class T, class U>
+  void emit(const Output<T>& port, U&& value) {
+    emit(port, std::shared_ptr<const T>(std::make_shared<T>(std::forward<U>(value))));
+  }
+  template <class T, class U>
+  void emit(const Output<T>& port, U&& value, Header h) {
+    emit(port, std::shared_ptr<const T>(std::make_shared<T>(std::forward<U>(value))), std::move(h));
+  }
+
+  /// Sources: no more data. Called from process(); the graph drains and ends.
+  virtual void finish() = 0;
+  /// True once the graph is stopping (Ctrl-C, error elsewhere): sources should finish.
+  [[nodiscard]] virtual bool stop_requested() const = 0;
+  /// A counted warning shown in the run summary (e.g. a skipped corrupt frame).
+  virtual void warn(const std::string& message) = 0;
+  /// Sources: total number of messages when known, for the progress line and ETA.
+  virtual void set_total(std::int64_t /*total*/) {}
+
+ protected:
+  [[nodiscard]] virtual const Packet* input_packet(const PortDecl* port) const = 0;
+  virtual void emit_packet(const PortDecl* port, Packet packet) = 0;
+};
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  /// One step: inputs aligned and ready; downstream has room for one message per output.
+  virtual void process(Context& ctx) = 0;
+  /// End of stream, error or interrupt: sinks write their files here; may emit.
+  virtual void flush(Context& /*ctx*/) {}
+};
+
+using NodeFactory = std::function<std::unique_ptr<Node>(const NodeConfig&)>;
+
+struct NodeType {
+  std::string name;
+  NodeSpec spec;
+  NodeFactory create;
+  std::string plugin_path;  ///< the shared object it came from ("" if built in)
+};
+
+}  // namespace rgbdflow

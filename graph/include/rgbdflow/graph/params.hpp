@@ -1,0 +1,71 @@
+// Node parameters: declared once with type, default, range, unit and doc; validated
+// by the graph loader before any node is constructed.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace rgbdflow {
+
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList };
+
+/// Stable YAML-facing name: "bool", "int", "double", "string", "list<double>".
+const char* param_type_name(ParamType type);
+
+using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
+
+ParamType param_value_type(const ParamValue& value);
+std::string param_value_str(const ParamValue& value);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::kDouble;
+  std::optional<ParamValue> default_value;  ///< empty: the parameter is required
+  std::optional<double> min;                ///< inclusive, numeric types only
+  std::optional<double> max;                ///< inclusive, numeric types only
+  std::vector<std::string> choices;         ///< allowed values, string type only
+  std::string unit;                         ///< e.g. "m", "px", "ms"; empty if unitless
+  std::string doc;
+
+  /// Empty when `value` is acceptable, else what was expected ("a double in [0, 1]").
+  [[nodiscard]] std::string check(const ParamValue& value) const;
+};
+
+/// The validated parameter values of one node instance (defaults filled in).
+class Params {
+ public:
+  Params() = default;
+  explicit Params(std::map<std::string, ParamValue> values) : values_(std::move(values)) {}
+
+  template <class T>
+  [[nodiscard]] T get(const std::string& name) const;
+
+  [[nodiscard]] bool has(const std::string& name) const { return values_.count(name) != 0; }
+  void set(const std::string& name, ParamValue value) { values_[name] = std::move(value); }
+  [[nodiscard]] const std::map<std::string, ParamValue>& values() const { return values_; }
+
+ private:
+  [[nodiscard]] const ParamValue& at(const std::string& name) const;
+  std::map<std::string, ParamValue> values_;
+};
+
+template <class T>
+T Params::get(const std::string& name) const {
+  const ParamValue& v = at(name);
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, float>) {
+    if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<T>(*i);
+    return static_cast<T>(std::get<double>(v));
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return std::get<bool>(v);
+  } else if constexpr (std::is_integral_v<T>) {
+    return static_cast<T>(std::get<std::int64_t>(v));
+  } else {
+    return std::get<T>(v);
+  }
+}
+
+}  // namespace rgbdflow

@@ -1,0 +1,93 @@
+// Node type registry, plugin loader (dlopen) and the registration macros.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rgbdflow/graph/extension.hpp"
+#include "rgbdflow/graph/node.hpp"
+
+namespace rgbdflow {
+
+class Registry {
+ public:
+  /// Adds a node type; a second type of the same name is a PluginError.
+  void add(NodeType type);
+  template <class N>
+  void add_node(const std::string& name) {
+    NodeType t;
+    t.name = name;
+    N::describe(t.spec);
+    t.create = [](const NodeConfig& c) -> std::unique_ptr<Node> { return std::make_unique<N>(c); };
+    add(std::move(t));
+  }
+  void add_extension(const std::string& name, ExtensionFactory factory);
+
+  [[nodiscard]] const NodeType* find(std::string_view name) const;
+  [[nodiscard]] const ExtensionFactory* find_extension(std::string_view name) const;
+  [[nodiscard]] std::vector<std::string> names() const;
+  [[nodiscard]] std::vector<std::string> extension_names() const;
+
+  /// Plugin currently being registered (set by the loader, recorded in NodeType).
+  void set_current_plugin(std::string path) { current_plugin_ = std::move(path); }
+
+ private:
+  std::map<std::string, NodeType, std::less<>> types_;
+  std::map<std::string, ExtensionFactory, std::less<>> extensions_;
+  std::string current_plugin_;
+};
+
+/// Finds node plugins (`rgbdflow_node_<type>.so`) and extension plugins
+/// (`rgbdflow_ext_<name>.so`) on a search path and loads them with dlopen.
+/// Search order: $RGBDFLOW_PLUGIN_PATH (colon-separated), the build tree, the
+/// install prefix.
+class PluginLoader {
+ public:
+  PluginLoader();
+  explicit PluginLoader(std::vector<std::string> search_path);
+
+  [[nodiscard]] static std::vector<std::string> default_search_path();
+  [[nodiscard]] const std::vector<std::string>& search_path() const { return search_path_; }
+
+  /// Loads one shared object. Throws PluginError naming the file: not loadable, no
+  /// rgbdflow entry point, or built against another ABI version.
+  void load_file(const std::string& path, Registry& registry);
+  /// Loads the plugin that provides node `type` if not yet in `registry`.
+  /// Returns false when no plugin file of that name is on the search path.
+  bool load_node_type(std::string_view type, Registry& registry);
+  bool load_extension(std::string_view name, Registry& registry);
+  /// Loads every plugin on the search path (for `rgbdflow nodes`). Errors of single
+  /// plugins are collected, not thrown.
+  std::vector<std::string> load_all(Registry& registry);
+  /// Node type names available on the search path, from file names (no dlopen).
+  [[nodiscard]] std::vector<std::string> available_node_types() const;
+
+ private:
+  [[nodiscard]] std::string find_file(const std::string& file_name) const;
+  std::vector<std::string> search_path_;
+  std::vector<std::string> loaded_;
+};
+
+/// "did you mean 'x'?" helper: the closest candidate by edit distance, or "".
+std::string closest_match(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace rgbdflow
+
+#define RGBDFLOW_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+/// Custom registration body for a plugin with several types:
+///   RGBDFLOW_PLUGIN(registry) { registry.add_node<A>("a"); registry.add_node<B>("b"); }
+#define RGBDFLOW_PLUGIN(registry_var)                                                   \
+  RGBDFLOW_PLUGIN_EXPORT int rgbdflow_plugin_abi_version() { return ::rgbdflow::kAbiVersion; } \
+  static void rgbdflow_plugin_register_impl(::rgbdflow::Registry& registry_var);        \
+  RGBDFLOW_PLUGIN_EXPORT void rgbdflow_plugin_register(::rgbdflow::Registry* r) {       \
+    rgbdflow_plugin_register_impl(*r);                                                  \
+  }                                                                                     \
+  static void rgbdflow_plugin_register_impl(::rgbdflow::Registry& registry_var)
+
+/// Registers one node class under a type name; place at the end of the node's .cpp.
+#define RGBDFLOW_NODE(NodeClass, type_name) \
+  RGBDFLOW_PLUGIN(rgbdflow_registry_) { rgbdflow_registry_.add_node<NodeClass>(type_name); }

@@ -1,0 +1,18 @@
+// A report for the report writer: JSON for machines, Markdown for people.
+#pragma once
+
+#include <string>
+
+#include "rgbdflow/graph/message.hpp"
+
+namespace rgbdflow {
+
+struct Report {
+  std::string name;      ///< file stem, e.g. "registration"
+  std::string json;      ///< a complete JSON document
+  std::string markdown;  ///< a complete Markdown document (tables)
+};
+
+}  // namespace rgbdflow
+
+RGBDFLOW_PAYLOAD(rgbdflow::Report, "Report");

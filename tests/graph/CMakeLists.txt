@@ -1,0 +1,1 @@
+# Runtime tests: params, registry, loader, executor, harness, signals.
