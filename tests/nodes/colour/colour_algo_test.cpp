@@ -1,0 +1,247 @@
+// Algorithm tier of the colour-motion stage: synthetic data with known truth.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "depth_lookup.hpp"
+#include "descriptor_matching.hpp"
+#include "five_point.hpp"
+#include "sift_features.hpp"
+#include "synthetic_correspondences.hpp"
+#include "triangulation.hpp"
+
+namespace rgbdflow::colour {
+namespace {
+
+using testing::direction_error_deg;
+using testing::make_motion;
+using testing::make_pair;
+using testing::rotation_error_deg;
+
+TEST(FivePoint, RecoversKnownMotion) {
+  const auto T = make_motion(3.0, -1.5, 0.7, Eigen::Vector3d(0.12, -0.03, 0.05));
+  const auto p = make_pair(T, 400, 0.5, 0.0, 1);
+  const auto r = estimate_five_point(p.ref_px, p.cur_px, p.K, {});
+  ASSERT_TRUE(r.valid) << r.status;
+  EXPECT_TRUE(r.refined);
+  EXPECT_LT(rotation_error_deg(r.R_cur_ref, T.rotation()), 0.1);
+  EXPECT_LT(direction_error_deg(r.t_cur_ref, T.translation()), 1.0);
+  EXPECT_NEAR(r.t_cur_ref.norm(), 1.0, 1e-9);
+  EXPECT_GT(r.inliers, 360);
+  EXPECT_LT(r.residual_px, 1.0);
+  // T_ref_cur is the inverse, translation still unit.
+  EXPECT_TRUE((r.T_ref_cur.linear() * r.R_cur_ref).isApprox(Eigen::Matrix3d::Identity(), 1e-9));
+  EXPECT_LT(direction_error_deg(r.T_ref_cur.translation(), T.inverse().translation()), 1.0);
+}
+
+TEST(FivePoint, RefinementDoesNotHurtAndHelpsOnAverage) {
+  double err_off = 0, err_on = 0;
+  for (unsigned s = 0; s < 10; ++s) {
+    const auto T = make_motion(2.0, 1.0, -0.5, Eigen::Vector3d(0.12, 0.02, 0.04));
+    const auto p = make_pair(T, 200, 1.0, 0.2, 100 + s);
+    FivePointOptions o;
+    o.refine = false;
+    const auto a = estimate_five_point(p.ref_px, p.cur_px, p.K, o);
+    o.refine = true;
+    const auto b = estimate_five_point(p.ref_px, p.cur_px, p.K, o);
+    ASSERT_TRUE(a.valid && b.valid);
+    err_off += direction_error_deg(a.t_cur_ref, T.translation());
+    err_on += direction_error_deg(b.t_cur_ref, T.translation());
+  }
+  EXPECT_LE(err_on, err_off * 1.05);
+  EXPECT_LT(err_on / 10, 2.0);
+  std::printf("mean direction error over 10 pairs: LM off %.3f deg, on %.3f deg\n", err_off / 10, err_on / 10);
+}
+
+TEST(FivePoint, RejectsHalfOutliers) {
+  const auto T = make_motion(-2.0, 0.5, 0.2, Eigen::Vector3d(-0.1, 0.02, 0.04));
+  const auto p = make_pair(T, 500, 0.5, 0.5, 2);
+  const auto r = estimate_five_point(p.ref_px, p.cur_px, p.K, {});
+  ASSERT_TRUE(r.valid) << r.status;
+  int outliers = 0, outliers_kept = 0, inliers = 0, inliers_kept = 0;
+  for (std::size_t i = 0; i < p.outlier.size(); ++i) {
+    if (p.outlier[i]) {
+      ++outliers;
+      outliers_kept += r.inlier_mask[i];
+    } else {
+      ++inliers;
+      inliers_kept += r.inlier_mask[i];
+    }
+  }
+  ASSERT_GT(outliers, 200);
+  // A random outlier can fall within 1 px of its epipolar line by chance (~1 %).
+  EXPECT_LT(outliers_kept, outliers * 0.03);
+  EXPECT_GT(inliers_kept, inliers * 0.9);
+  EXPECT_LT(rotation_error_deg(r.R_cur_ref, T.rotation()), 0.1);
+  EXPECT_LT(direction_error_deg(r.t_cur_ref, T.translation()), 1.0);
+}
+
+TEST(FivePoint, FewerThanFiveMatchesIsReported) {
+  const auto p = make_pair(make_motion(1, 0, 0, {0.1, 0, 0}), 4, 0.0, 0.0, 3);
+  const auto r = estimate_five_point(p.ref_px, p.cur_px, p.K, {});
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.status.find("fewer than 5"), std::string::npos) << r.status;
+  const auto e = estimate_five_point({}, {}, p.K, {});
+  EXPECT_FALSE(e.valid);
+}
+
+TEST(FivePoint, PureRotationIsDegenerate) {
+  const auto p = make_pair(make_motion(4.0, 1.0, 0.0, Eigen::Vector3d::Zero()), 300, 0.3, 0.0, 4);
+  const auto r = estimate_five_point(p.ref_px, p.cur_px, p.K, {});
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.status.find("degenerate"), std::string::npos) << r.status;
+  // Rotation itself is still well determined and reported.
+  EXPECT_LT(rotation_error_deg(r.R_cur_ref, make_motion(4.0, 1.0, 0.0, Eigen::Vector3d::Zero()).rotation()), 0.2);
+}
+
+TEST(FivePoint, PriorRejectsMatchesInconsistentWithDepth) {
+  const auto T = make_motion(2.0, 0.0, 0.0, Eigen::Vector3d(0.08, 0.0, 0.0));
+  const auto p = make_pair(T, 300, 0.5, 0.4, 5);
+  std::vector<std::optional<Eigen::Vector3d>> X(p.X_ref.begin(), p.X_ref.end());
+  X[0].reset();  // no depth: kept whatever it is
+  const auto rej = reject_by_prior(X, p.cur_px, T, p.K, 5.0);
+  EXPECT_EQ(rej.checked, static_cast<int>(X.size()) - 1);
+  int outliers_kept = 0, inliers_lost = 0;
+  for (std::size_t i = 1; i < X.size(); ++i) {
+    if (p.outlier[i]) outliers_kept += rej.keep[i];
+    else inliers_lost += 1 - rej.keep[i];
+  }
+  EXPECT_EQ(inliers_lost, 0);
+  EXPECT_LT(outliers_kept, 5);
+  EXPECT_EQ(rej.keep[0], 1);
+}
+
+TEST(Triangulation, IntersectsExactlyAndLinksScale) {
+  const auto T = make_motion(2.0, 1.0, 0.0, Eigen::Vector3d(0.2, 0.0, 0.05));
+  const auto p = make_pair(T, 200, 0.0, 0.0, 6);
+  const double baseline = T.translation().norm();
+  Eigen::Isometry3d T_unit = T;
+  T_unit.translation() /= baseline;  // what five_point gives: unit baseline
+  const auto tri = triangulate(p.ref_px, p.cur_px, p.K, T_unit, {});
+  ASSERT_GT(tri.points.size(), 150u);
+  std::unordered_map<int, double> z_unit, z_metric;
+  for (const auto& q : tri.points) {
+    EXPECT_LT((q.X_ref * baseline - p.X_ref[q.input]).norm(), 1e-6 * p.X_ref[q.input].norm());
+    z_unit[q.input] = q.X_ref.z();
+    z_metric[q.input] = p.X_ref[q.input].z();
+  }
+  const auto link = link_scale(z_metric, z_unit, 10);
+  ASSERT_TRUE(link.valid);
+  EXPECT_NEAR(link.scale, baseline, 1e-9);
+  EXPECT_FALSE(link_scale(z_metric, {}, 10).valid);
+}
+
+TEST(Triangulation, RejectsBadRaysAndOutliers) {
+  const auto T = make_motion(1.0, 0.0, 0.0, Eigen::Vector3d(1.0, 0.0, 0.0));
+  auto p = make_pair(T, 100, 0.0, 0.3, 7, 1.0, 3.0);
+  const auto tri = triangulate(p.ref_px, p.cur_px, p.K, T, {});
+  for (const auto& q : tri.points) EXPECT_FALSE(p.outlier[q.input]);
+  EXPECT_GT(tri.rejected_reprojection + tri.rejected_cheirality, 20);
+}
+
+TEST(DepthLookup, SameCameraAndExtrinsics) {
+  Intrinsics dc{640, 480, 525, 525, 319.5, 239.5};
+  cv::Mat depth(480, 640, CV_32F, cv::Scalar(2.0f));
+  depth.at<float>(100, 100) = 0.f;   // hole: the neighbourhood still has enough support
+  depth(cv::Rect(300, 200, 10, 10)).setTo(1.0f);  // a step: keypoints at its edge are refused
+  const ColourDepth same(depth, dc, dc, Eigen::Isometry3d::Identity());
+  auto X = same.point_colour(319.5, 239.5);
+  ASSERT_TRUE(X);
+  EXPECT_NEAR(X->z(), 2.0, 1e-6);
+  EXPECT_TRUE(same.point_colour(100, 100));
+  EXPECT_FALSE(same.point_colour(300, 205));  // on the step edge
+  EXPECT_FALSE(same.point_colour(0, 0));      // border
+
+  // Colour camera shifted 5 cm along x and at half resolution: a fronto-parallel
+  // plane at 2 m stays a plane at 2 m; the point maps back into the depth frame.
+  Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
+  T_color_depth.translation() = Eigen::Vector3d(-0.05, 0, 0);
+  Intrinsics cc{320, 240, 262.5, 262.5, 159.75, 119.75};
+  cv::Mat flat(480, 640, CV_32F, cv::Scalar(2.0f));
+  const ColourDepth shifted(flat, dc, cc, T_color_depth);
+  auto Y = shifted.point_depth(160, 120);
+  ASSERT_TRUE(Y);
+  EXPECT_NEAR(Y->z(), 2.0, 1e-5);
+  const Eigen::Vector3d expected = T_color_depth.inverse() * Eigen::Vector3d((160 - 159.75) * 2 / 262.5,
+                                                                            (120 - 119.75) * 2 / 262.5, 2.0);
+  EXPECT_LT((*Y - expected).norm(), 1e-6);
+}
+
+cv::Mat textured_image(unsigned seed) {
+  cv::Mat noise(480, 640, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat img;
+  cv::GaussianBlur(noise, img, cv::Size(0, 0), 2.0);
+  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
+  cv::Mat bgr;
+  cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+TEST(Sift, TexturedImageGivesThousandsUniformNone) {
+  SiftDetector sift({});
+  const auto r = sift.detect(textured_image(1));
+  EXPECT_GT(r.keypoints.size(), 1000u);
+  EXPECT_EQ(r.descriptors.rows, static_cast<int>(r.keypoints.size()));
+  EXPECT_EQ(r.descriptors.type(), CV_32F);
+  const auto flat = sift.detect(cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128)));
+  EXPECT_TRUE(flat.keypoints.empty());
+  EXPECT_FALSE(flat.status.empty());
+  EXPECT_FALSE(sift.detect(cv::Mat()).status.empty());
+  SiftOptions capped;
+  capped.n_features = 200;
+  EXPECT_LE(SiftDetector(capped).detect(textured_image(1)).keypoints.size(), 210u);
+}
+
+TEST(Matcher, ShiftedImageMatchesConsistently) {
+  const cv::Mat a = textured_image(2);
+  cv::Mat b;
+  const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 7.0, 0, 1, -4.0);
+  cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  SiftDetector sift({});
+  const auto fa = sift.detect(a), fb = sift.detect(b);
+  for (bool mutual : {false, true}) {
+    for (auto algo : {MatchAlgorithm::kFlann, MatchAlgorithm::kBruteForce}) {
+      MatchOptions o;
+      o.mutual = mutual;
+      o.algorithm = algo;
+      DescriptorIndex ia(fa.descriptors, o), ib(fb.descriptors, o);
+      const auto m = match_descriptors(ia, fb.descriptors, &ib, fa.descriptors, o);
+      EXPECT_EQ(m.candidates, fb.descriptors.rows);
+      EXPECT_LE(m.after_mutual, m.after_ratio);
+      EXPECT_EQ(static_cast<int>(m.matches.size()), m.after_mutual);
+      ASSERT_GT(m.matches.size(), fa.keypoints.size() / 2);
+      int consistent = 0;
+      for (const auto& d : m.matches) {
+        const cv::Point2f delta = fb.keypoints[d.queryIdx].pt - fa.keypoints[d.trainIdx].pt;
+        consistent += std::hypot(delta.x - 7.0, delta.y + 4.0) < 1.0;
+      }
+      EXPECT_GT(consistent, 0.97 * m.matches.size()) << "mutual " << mutual;
+    }
+  }
+}
+
+TEST(Matcher, EmptyDescriptorsGiveNoMatches) {
+  MatchOptions o;
+  cv::Mat none(0, 128, CV_32F);
+  DescriptorIndex i(none, o);
+  const auto m = match_descriptors(i, none, &i, none, o);
+  EXPECT_TRUE(m.matches.empty());
+}
+
+TEST(Keyframe, Rule) {
+  KeyframeOptions o;
+  o.min_tracked_share = 0.5;
+  o.min_tracked = 100;
+  o.max_gap = 10;
+  EXPECT_EQ(keyframe_reason(600, 1000, 1, o), "");
+  EXPECT_NE(keyframe_reason(400, 1000, 1, o), "");
+  EXPECT_NE(keyframe_reason(90, 150, 1, o), "");
+  EXPECT_NE(keyframe_reason(900, 1000, 10, o), "");
+  o.min_gap = 3;
+  EXPECT_EQ(keyframe_reason(0, 1000, 2, o), "");
+}
+
+}  // namespace
+}  // namespace rgbdflow::colour
