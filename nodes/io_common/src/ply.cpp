@@ -1,0 +1,354 @@
+// Binary PLY writer and a tolerant PLY reader (binary little-endian or ASCII).
+#include "rgbdflow/io/ply.hpp"
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace rgbdflow::io {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the PLY writer assumes a little-endian host");
+
+void make_parent(const std::string& path) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+}
+
+template <class T>
+void put(std::string& buf, T v) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));
+  buf.append(bytes, sizeof(T));
+}
+
+IoResult write_file(const std::string& path, const std::string& header, const std::string& body) {
+  make_parent(path);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return IoResult::failure(where(path, 0, "cannot open for writing"));
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  out.close();
+  if (!out) return IoResult::failure(where(path, 0, "write failed"));
+  return {};
+}
+
+std::string vertex_header(std::size_t n, bool normals, bool colors) {
+  std::ostringstream h;
+  h << "element vertex " << n << "\n"
+    << "property float x\nproperty float y\nproperty float z\n";
+  if (normals) h << "property float nx\nproperty float ny\nproperty float nz\n";
+  if (colors) h << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  return h.str();
+}
+
+// --- reader --------------------------------------------------------------------
+
+enum class Scalar { kI8, kU8, kI16, kU16, kI32, kU32, kF32, kF64, kInvalid };
+
+Scalar parse_scalar(const std::string& s) {
+  if (s == "char" || s == "int8") return Scalar::kI8;
+  if (s == "uchar" || s == "uint8") return Scalar::kU8;
+  if (s == "short" || s == "int16") return Scalar::kI16;
+  if (s == "ushort" || s == "uint16") return Scalar::kU16;
+  if (s == "int" || s == "int32") return Scalar::kI32;
+  if (s == "uint" || s == "uint32") return Scalar::kU32;
+  if (s == "float" || s == "float32") return Scalar::kF32;
+  if (s == "double" || s == "float64") return Scalar::kF64;
+  return Scalar::kInvalid;
+}
+
+std::size_t scalar_size(Scalar s) {
+  switch (s) {
+    case Scalar::kI8:
+    case Scalar::kU8:
+      return 1;
+    case Scalar::kI16:
+    case Scalar::kU16:
+      return 2;
+    case Scalar::kI32:
+    case Scalar::kU32:
+    case Scalar::kF32:
+      return 4;
+    case Scalar::kF64:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
+struct Property {
+  std::string name;
+  Scalar type = Scalar::kF32;
+  bool is_list = false;
+  Scalar count_type = Scalar::kU8;
+};
+
+struct Element {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<Property> props;
+};
+
+// Reads scalars from a binary buffer or ASCII tokens.
+class Source {
+ public:
+  Source(const std::string& data, std::size_t pos, bool ascii) : data_(data), pos_(pos), ascii_(ascii) {
+    if (ascii_) text_.str(data_.substr(pos_));
+  }
+  bool read(Scalar t, double& v) {
+    if (ascii_) return static_cast<bool>(text_ >> v);
+    const std::size_t n = scalar_size(t);
+    if (pos_ + n > data_.size()) return false;
+    const char* p = data_.data() + pos_;
+    pos_ += n;
+    switch (t) {
+      case Scalar::kI8:
+        v = static_cast<double>(static_cast<std::int8_t>(*p));
+        break;
+      case Scalar::kU8:
+        v = static_cast<double>(static_cast<std::uint8_t>(*p));
+        break;
+      case Scalar::kI16:
+        v = get<std::int16_t>(p);
+        break;
+      case Scalar::kU16:
+        v = get<std::uint16_t>(p);
+        break;
+      case Scalar::kI32:
+        v = get<std::int32_t>(p);
+        break;
+      case Scalar::kU32:
+        v = get<std::uint32_t>(p);
+        break;
+      case Scalar::kF32:
+        v = get<float>(p);
+        break;
+      case Scalar::kF64:
+        v = get<double>(p);
+        break;
+      default:
+        return false;
+    }
+    return true;
+  }
+
+ private:
+  template <class T>
+  static double get(const char* p) {
+    T x;
+    std::memcpy(&x, p, sizeof(T));
+    return static_cast<double>(x);
+  }
+  const std::string& data_;
+  std::size_t pos_;
+  bool ascii_;
+  std::istringstream text_;
+};
+
+}  // namespace
+
+IoResult write_ply(const std::string& path, const PointCloud& cloud) {
+  const std::size_t n = cloud.points.size();
+  const bool normals = !cloud.normals.empty();
+  const bool colors = !cloud.colors.empty();
+  if ((normals && cloud.normals.size() != n) || (colors && cloud.colors.size() != n))
+    return IoResult::failure(where(path, 0, "point cloud normals/colours do not match its points"));
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment rgbdflow point cloud, frame " +
+                       cloud.frame + "\n" + vertex_header(n, normals, colors) + "end_header\n";
+  std::string body;
+  body.reserve(n * (12 + (normals ? 12 : 0) + (colors ? 3 : 0)));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) put<float>(body, cloud.points[i][k]);
+    if (normals)
+      for (int k = 0; k < 3; ++k) put<float>(body, cloud.normals[i][k]);
+    if (colors)
+      for (int k = 0; k < 3; ++k) put<std::uint8_t>(body, cloud.colors[i][k]);
+  }
+  return write_file(path, header, body);
+}
+
+IoResult write_ply(const std::string& path, const TriangleMesh& mesh) {
+  const std::size_t n = mesh.vertices.size();
+  const bool colors = !mesh.colors.empty();
+  if (colors && mesh.colors.size() != n)
+    return IoResult::failure(where(path, 0, "mesh colours do not match its vertices"));
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || static_cast<std::size_t>(t[k]) >= n)
+        return IoResult::failure(where(path, 0, "mesh triangle index out of range"));
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment rgbdflow triangle mesh\n" +
+                       vertex_header(n, false, colors) + "element face " +
+                       std::to_string(mesh.triangles.size()) +
+                       "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string body;
+  body.reserve(n * (12 + (colors ? 3 : 0)) + mesh.triangles.size() * 13);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) put<float>(body, mesh.vertices[i][k]);
+    if (colors)
+      for (int k = 0; k < 3; ++k) put<std::uint8_t>(body, mesh.colors[i][k]);
+  }
+  for (const auto& t : mesh.triangles) {
+    put<std::uint8_t>(body, 3);
+    for (int k = 0; k < 3; ++k) put<std::int32_t>(body, t[k]);
+  }
+  return write_file(path, header, body);
+}
+
+PlyReadResult read_ply(const std::string& path) {
+  PlyReadResult r;
+  auto fail = [&](int line, const std::string& msg) {
+    r.ok = false;
+    r.error = where(path, line, msg);
+    return r;
+  };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(0, std::filesystem::exists(path) ? "cannot open for reading" : "no such file");
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+  // Header: ASCII lines up to "end_header".
+  std::vector<Element> elements;
+  bool ascii = false;
+  std::size_t pos = 0;
+  int line_no = 0;
+  bool ended = false;
+  while (pos < data.size()) {
+    const std::size_t eol = data.find('\n', pos);
+    if (eol == std::string::npos) break;
+    std::string line = data.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = eol + 1;
+    ++line_no;
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (line_no == 1) {
+      if (word != "ply") return fail(1, "not a PLY file (missing 'ply' magic)");
+      continue;
+    }
+    if (word == "format") {
+      std::string fmt;
+      ls >> fmt;
+      if (fmt == "ascii")
+        ascii = true;
+      else if (fmt != "binary_little_endian")
+        return fail(line_no, "unsupported PLY format '" + fmt + "'");
+    } else if (word == "element") {
+      Element e;
+      long long count = -1;
+      ls >> e.name >> count;
+      if (!ls || count < 0) return fail(line_no, "malformed element line");
+      e.count = static_cast<std::size_t>(count);
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) return fail(line_no, "property before any element");
+      Property p;
+      std::string t;
+      ls >> t;
+      if (t == "list") {
+        std::string ct, it;
+        ls >> ct >> it >> p.name;
+        p.is_list = true;
+        p.count_type = parse_scalar(ct);
+        p.type = parse_scalar(it);
+        if (p.count_type == Scalar::kInvalid) return fail(line_no, "unknown PLY type '" + ct + "'");
+        if (p.type == Scalar::kInvalid) return fail(line_no, "unknown PLY type '" + it + "'");
+      } else {
+        ls >> p.name;
+        p.type = parse_scalar(t);
+        if (p.type == Scalar::kInvalid) return fail(line_no, "unknown PLY type '" + t + "'");
+      }
+      if (p.name.empty()) return fail(line_no, "malformed property line");
+      elements.back().props.push_back(p);
+    } else if (word == "end_header") {
+      ended = true;
+      break;
+    } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+      return fail(line_no, "unexpected header keyword '" + word + "'");
+    }
+  }
+  if (!ended) return fail(0, "truncated header (no end_header)");
+
+  Source src(data, pos, ascii);
+  for (const Element& e : elements) {
+    const bool is_vertex = e.name == "vertex";
+    const bool is_face = e.name == "face";
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iface = -1;
+    for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+      const std::string& n = e.props[k].name;
+      if (n == "x")
+        ix = k;
+      else if (n == "y")
+        iy = k;
+      else if (n == "z")
+        iz = k;
+      else if (n == "nx")
+        inx = k;
+      else if (n == "ny")
+        iny = k;
+      else if (n == "nz")
+        inz = k;
+      else if (n == "red" || n == "r")
+        ir = k;
+      else if (n == "green" || n == "g")
+        ig = k;
+      else if (n == "blue" || n == "b")
+        ib = k;
+      else if ((n == "vertex_indices" || n == "vertex_index") && e.props[k].is_list)
+        iface = k;
+    }
+    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) return fail(0, "vertex element without x, y, z");
+    const bool normals = is_vertex && inx >= 0 && iny >= 0 && inz >= 0;
+    const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
+    std::vector<double> vals(e.props.size());
+    std::vector<int> poly;
+    for (std::size_t i = 0; i < e.count; ++i) {
+      poly.clear();
+      for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+        const Property& p = e.props[k];
+        if (!p.is_list) {
+          if (!src.read(p.type, vals[k])) return fail(0, "truncated data in element '" + e.name + "'");
+          continue;
+        }
+        double cnt = 0;
+        if (!src.read(p.count_type, cnt) || cnt < 0)
+          return fail(0, "truncated data in element '" + e.name + "'");
+        for (int j = 0; j < static_cast<int>(cnt); ++j) {
+          double v = 0;
+          if (!src.read(p.type, v)) return fail(0, "truncated data in element '" + e.name + "'");
+          if (k == iface) poly.push_back(static_cast<int>(v));
+        }
+      }
+      if (is_vertex) {
+        Eigen::Vector3f pt(static_cast<float>(vals[ix]), static_cast<float>(vals[iy]),
+                           static_cast<float>(vals[iz]));
+        r.cloud.points.push_back(pt);
+        r.mesh.vertices.push_back(pt);
+        if (normals)
+          r.cloud.normals.emplace_back(static_cast<float>(vals[inx]), static_cast<float>(vals[iny]),
+                                       static_cast<float>(vals[inz]));
+        if (colors) {
+          std::array<std::uint8_t, 3> c{static_cast<std::uint8_t>(vals[ir]),
+                                        static_cast<std::uint8_t>(vals[ig]),
+                                        static_cast<std::uint8_t>(vals[ib])};
+          r.cloud.colors.push_back(c);
+          r.mesh.colors.push_back(c);
+        }
+      } else if (is_face && iface >= 0) {
+        r.has_faces = true;
+        for (std::size_t j = 2; j < poly.size(); ++j)
+          r.mesh.triangles.emplace_back(poly[0], poly[j - 1], poly[j]);
+      }
+    }
+  }
+  const auto nv = static_cast<int>(r.mesh.vertices.size());
+  for (const auto& t : r.mesh.triangles)
+    if (t.minCoeff() < 0 || t.maxCoeff() >= nv) return fail(0, "face index out of range");
+  return r;
+}
+
+}  // namespace rgbdflow::io
