@@ -1,0 +1,227 @@
+// rgbdflow_io: PLY and TUM trajectory round trips, intrinsics YAML, association and
+// interpolation, and the errors of malformed files.
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "data_test_util.hpp"
+#include "rgbdflow/io/camera_yaml.hpp"
+#include "rgbdflow/io/ply.hpp"
+#include "rgbdflow/io/trajectory.hpp"
+
+namespace {
+
+using rgbdflow::test::TempDir;
+using rgbdflow::test::write_text;
+
+TEST(Ply, CloudRoundTripBinaryWithNormalsAndColours) {
+  TempDir tmp;
+  rgbdflow::PointCloud c;
+  for (int i = 0; i < 100; ++i) {
+    c.points.emplace_back(0.1f * i, -0.5f * i, 1e-3f * i * i);
+    c.normals.emplace_back(0, 0, i % 2 ? 1.f : -1.f);
+    c.colors.push_back({static_cast<std::uint8_t>(i), 7, static_cast<std::uint8_t>(255 - i)});
+  }
+  const std::string path = tmp.file("sub/cloud.ply");
+  ASSERT_TRUE(rgbdflow::io::write_ply(path, c).ok);
+  std::ifstream in(path, std::ios::binary);
+  std::string head(40, '\0');
+  in.read(head.data(), 40);
+  EXPECT_NE(head.find("format binary_little_endian 1.0"), std::string::npos);
+  // Header + 100 × (12 + 12 + 3) bytes of vertex data.
+  const auto r = rgbdflow::io::read_ply(path);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_FALSE(r.has_faces);
+  ASSERT_EQ(r.cloud.points.size(), 100u);
+  ASSERT_EQ(r.cloud.normals.size(), 100u);
+  ASSERT_EQ(r.cloud.colors.size(), 100u);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(r.cloud.points[i], c.points[i]);  // float bits survive exactly
+    EXPECT_EQ(r.cloud.normals[i], c.normals[i]);
+    EXPECT_EQ(r.cloud.colors[i], c.colors[i]);
+  }
+}
+
+TEST(Ply, MeshRoundTrip) {
+  TempDir tmp;
+  rgbdflow::TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.triangles = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  m.colors = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {9, 9, 9}};
+  ASSERT_TRUE(rgbdflow::io::write_ply(tmp.file("m.ply"), m).ok);
+  const auto r = rgbdflow::io::read_ply(tmp.file("m.ply"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.has_faces);
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);
+  EXPECT_EQ(r.mesh.colors, m.colors);
+  // Bad index: refused with the file named.
+  m.triangles.push_back({0, 1, 4});
+  const auto w = rgbdflow::io::write_ply(tmp.file("bad.ply"), m);
+  EXPECT_FALSE(w.ok);
+  EXPECT_NE(w.error.find("bad.ply"), std::string::npos);
+}
+
+TEST(Ply, ReadsAsciiQuadsAndRejectsGarbage) {
+  TempDir tmp;
+  write_text(
+      tmp.file("a.ply"),
+      "ply\nformat ascii 1.0\ncomment quad\nelement vertex 4\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar intensity\nelement face 1\nproperty list uchar uint vertex_index\n"
+      "end_header\n0 0 0 1\n1 0 0 2\n1 1 0 3\n0 1 0 4\n4 0 1 2 3\n");
+  const auto r = rgbdflow::io::read_ply(tmp.file("a.ply"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.mesh.triangles.size(), 2u);  // fan
+  EXPECT_EQ(r.mesh.vertices[2], Eigen::Vector3f(1, 1, 0));
+
+  write_text(tmp.file("g.ply"), "not a ply\n");
+  auto g = rgbdflow::io::read_ply(tmp.file("g.ply"));
+  EXPECT_FALSE(g.ok);
+  EXPECT_NE(g.error.find("g.ply:1"), std::string::npos) << g.error;
+  write_text(tmp.file("t.ply"),
+             "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\nabc");
+  g = rgbdflow::io::read_ply(tmp.file("t.ply"));
+  EXPECT_FALSE(g.ok);
+  EXPECT_NE(g.error.find("truncated"), std::string::npos) << g.error;
+  g = rgbdflow::io::read_ply(tmp.file("missing.ply"));
+  EXPECT_FALSE(g.ok);
+  EXPECT_NE(g.error.find("missing.ply"), std::string::npos);
+}
+
+TEST(Trajectory, RoundTripKeepsPosesToNanometres) {
+  TempDir tmp;
+  std::vector<rgbdflow::io::TimedPose> poses;
+  for (int i = 0; i < 20; ++i) {
+    rgbdflow::io::TimedPose p;
+    p.stamp_s = 1305031102.175304 + 0.033 * i;
+    p.T_world_camera.linear() =
+        Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    p.T_world_camera.translation() = Eigen::Vector3d(0.123456789 * i, -2.5, 1e-3 * i);
+    poses.push_back(p);
+  }
+  ASSERT_TRUE(rgbdflow::io::write_tum_trajectory(tmp.file("t.txt"), poses, "test trajectory").ok);
+  const auto r = rgbdflow::io::read_tum_trajectory(tmp.file("t.txt"));
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.poses.size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_NEAR(r.poses[i].stamp_s, poses[i].stamp_s, 1e-6);
+    EXPECT_LT((r.poses[i].T_world_camera.translation() - poses[i].T_world_camera.translation()).norm(), 1e-9);
+    EXPECT_LT((r.poses[i].T_world_camera.linear() - poses[i].T_world_camera.linear()).norm(), 1e-8);
+  }
+  EXPECT_EQ(r.lines.front(), 3);  // two comment lines first
+}
+
+TEST(Trajectory, MalformedLinesNameFileAndLine) {
+  TempDir tmp;
+  write_text(tmp.file("bad.txt"), "# c\n1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
+  auto r = rgbdflow::io::read_tum_trajectory(tmp.file("bad.txt"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("bad.txt:3:"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("expected 8 numbers"), std::string::npos) << r.error;
+
+  write_text(tmp.file("nan.txt"), "1.0 0 0 0 0 0 0 1\n2.0 0 x 0 0 0 0 1\n3.0 0 0 0 0 0 0 1\n");
+  r = rgbdflow::io::read_tum_trajectory(tmp.file("nan.txt"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("nan.txt:2:"), std::string::npos) << r.error;
+  r = rgbdflow::io::read_tum_trajectory(tmp.file("nan.txt"), {false, true});  // skip malformed
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.poses.size(), 2u);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("nan.txt:2:"), std::string::npos);
+
+  write_text(tmp.file("unsorted.txt"), "1.0 0 0 0 0 0 0 1\n3.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 0 1\n");
+  r = rgbdflow::io::read_tum_trajectory(tmp.file("unsorted.txt"), {true, true});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("unsorted.txt:3:"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("not strictly increasing"), std::string::npos) << r.error;
+  // Commas and tabs separate fields like in the TUM scripts.
+  write_text(tmp.file("comma.txt"), "1.0,1,2,3,0,0,0,1\n2.0\t1\t2\t3\t0\t0\t0\t1\n");
+  r = rgbdflow::io::read_tum_trajectory(tmp.file("comma.txt"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.poses[1].T_world_camera.translation(), Eigen::Vector3d(1, 2, 3));
+}
+
+TEST(Trajectory, AssociateGreedyByDifference) {
+  // 1.00 is the nearest for both 1.004 and 1.008: the smaller difference wins and
+  // 1.008 falls back to 1.02 (12 ms < 20 ms). 5.0 has no partner.
+  const std::vector<double> a{1.0, 1.02, 5.0}, b{1.004, 1.008};
+  const auto m = rgbdflow::io::associate(a, b, 0.0, 0.02);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0], (std::pair<std::size_t, std::size_t>{0, 0}));
+  EXPECT_EQ(m[1], (std::pair<std::size_t, std::size_t>{1, 1}));
+  // Strict '<': exactly max_difference apart does not match (binary-exact values).
+  EXPECT_TRUE(rgbdflow::io::associate({1.0}, {1.25}, 0.0, 0.25).empty());
+  EXPECT_EQ(rgbdflow::io::associate({1.0}, {1.25}, -0.25, 0.02).size(), 1u);
+}
+
+TEST(Trajectory, InterpolateSlerp) {
+  std::vector<rgbdflow::io::TimedPose> gt(2);
+  gt[0].stamp_s = 1.0;
+  gt[1].stamp_s = 2.0;
+  gt[1].T_world_camera.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  gt[1].T_world_camera.translation() = Eigen::Vector3d(2, 0, 0);
+  const auto T = rgbdflow::io::interpolate_pose(gt, 1.25, 0.02);
+  ASSERT_TRUE(T);
+  EXPECT_NEAR(T->translation().x(), 0.5, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(T->rotation()).angle(), 0.25, 1e-12);
+  EXPECT_TRUE(rgbdflow::io::interpolate_pose(gt, 2.01, 0.02));
+  EXPECT_FALSE(rgbdflow::io::interpolate_pose(gt, 2.05, 0.02));
+  EXPECT_FALSE(rgbdflow::io::interpolate_pose(gt, 0.5, 0.02));
+  EXPECT_FALSE(rgbdflow::io::interpolate_pose(gt, 1.5, 0.02, 0.5));  // gap 1 s > 0.5 s
+}
+
+TEST(CameraYaml, ReadsKitchenFormatAndRoundTripsSections) {
+  TempDir tmp;
+  write_text(tmp.file("flat.yaml"),
+             "# comment\nwidth: 640\nheight: 480\nfx: 585.0\nfy: 585.0\ncx: 320.0\ncy: 240.0\n"
+             "depth_scale: 1000.0   # raw / scale = m\n");
+  auto r = rgbdflow::io::read_camera_yaml(tmp.file("flat.yaml"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.calibration.color.width, 640);
+  EXPECT_DOUBLE_EQ(r.calibration.depth.fx, 585.0);
+  EXPECT_DOUBLE_EQ(*r.calibration.depth_scale, 1000.0);
+  EXPECT_FALSE(r.calibration.T_color_depth);
+
+  rgbdflow::io::CameraCalibration c;
+  c.color = {1280, 720, 900.5, 901.25, 640.1, 360.2};
+  c.depth = {640, 480, 580.0, 581.0, 319.5, 239.5};
+  c.color_distortion = {0.1, -0.2, 0.001, 0.002, 0.05};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-0.025, 0.001, 0.0);
+  c.T_color_depth = T;
+  c.color_rms_px = 0.12;
+  ASSERT_TRUE(rgbdflow::io::write_camera_yaml(tmp.file("cal.yaml"), c, "test").ok);
+  r = rgbdflow::io::read_camera_yaml(tmp.file("cal.yaml"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.calibration.color.width, 1280);
+  EXPECT_NEAR(r.calibration.color.fy, 901.25, 1e-6);
+  EXPECT_EQ(r.calibration.depth.height, 480);
+  EXPECT_NEAR(r.calibration.depth.cx, 319.5, 1e-6);
+  EXPECT_EQ(r.calibration.color_distortion.size(), 5u);
+  ASSERT_TRUE(r.calibration.T_color_depth);
+  EXPECT_LT((r.calibration.T_color_depth->matrix() - T.matrix()).norm(), 1e-8);
+
+  write_text(tmp.file("bad.yaml"), "width: 640\nheight: 480\nfx: abc\nfy: 1\ncx: 1\ncy: 1\n");
+  r = rgbdflow::io::read_camera_yaml(tmp.file("bad.yaml"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("bad.yaml:3:"), std::string::npos) << r.error;
+  write_text(tmp.file("part.yaml"), "width: 640\nheight: 480\nfx: 500\n");
+  r = rgbdflow::io::read_camera_yaml(tmp.file("part.yaml"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("incomplete"), std::string::npos) << r.error;
+  write_text(tmp.file("syntax.yaml"), "width: 640\n  height: [480\n");
+  r = rgbdflow::io::read_camera_yaml(tmp.file("syntax.yaml"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("syntax.yaml:"), std::string::npos) << r.error;
+}
+
+TEST(CameraYaml, TumPresets) {
+  EXPECT_DOUBLE_EQ(rgbdflow::io::tum_preset("fr1")->fx, 517.3);
+  EXPECT_DOUBLE_EQ(rgbdflow::io::tum_preset("fr3")->cy, 247.6);
+  EXPECT_FALSE(rgbdflow::io::tum_preset("fr4"));
+}
+
+}  // namespace
