@@ -8,6 +8,7 @@ option(RGBDFLOW_BUILD_DDS "Build the DDS plugin (Fast DDS)" ON)
 option(RGBDFLOW_WERROR "Treat warnings as errors" OFF)
 option(RGBDFLOW_USE_CCACHE "Use ccache when found" ON)
 set(RGBDFLOW_SANITIZE "" CACHE STRING "Sanitizers: '', 'thread' or 'address,undefined'")
+set(RGBDFLOW_NODES "" CACHE STRING "Build only these node/plugin/test folders (;-list); empty = all")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -9,6 +9,8 @@ add_library(rgbdflow_graph SHARED
   src/executor.cpp
   src/metrics.cpp
   src/harness.cpp
+  src/align.cpp
+  src/graph_def.cpp
 )
 add_library(rgbdflow::graph ALIAS rgbdflow_graph)
 set_target_properties(rgbdflow_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME rgbdflow_graph

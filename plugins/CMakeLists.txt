@@ -1,8 +1,11 @@
-# Every folder with a CMakeLists.txt is one node plugin (rgbdflow_add_node).
+# Runtime extension plugins (e.g. dds). Each folder with a CMakeLists.txt is added.
 file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
 foreach(child ${children})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    if(RGBDFLOW_NODES AND NOT child IN_LIST RGBDFLOW_NODES)
+      continue()
+    endif()
     add_subdirectory(${child})
   endif()
 endforeach()

@@ -1,0 +1,48 @@
+// Input alignment shared by the executor and the harness (internal header).
+// Forms one step from a node's input queues: by sequence number, by nearest
+// timestamp within a tolerance, or one message at a time. Messages that can never
+// be matched are dropped and counted; optional inputs without a partner are absent.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <vector>
+
+#include "rgbdflow/graph/graph_def.hpp"
+#include "rgbdflow/graph/message.hpp"
+
+namespace rgbdflow::detail {
+
+using Clock = std::chrono::steady_clock;
+
+struct QueuedPacket {
+  Packet packet;
+  Clock::time_point enqueued;
+};
+
+/// One input port's queue as the aligner sees it.
+struct InputView {
+  std::deque<QueuedPacket>* queue = nullptr;  ///< nullptr: port not connected
+  bool optional = false;
+  bool ended = false;                         ///< producer finished: nothing more will arrive
+  /// Producer's progress: it will never emit a message with seq <= bound_seq or
+  /// stamp <= bound_stamp_ns again (a skipped or gated message releases partners).
+  std::int64_t bound_seq = -1;
+  std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
+  std::uint64_t* dropped_unmatched = nullptr;  ///< counter to increment on drops
+};
+
+enum class AlignOutcome {
+  kStep,       ///< `taken` holds one packet (or empty) per input
+  kWait,       ///< a partner may still arrive
+  kExhausted,  ///< no step can ever be formed again
+};
+
+/// On kStep, pops the step's packets and stores them in `taken` (index = input port;
+/// empty Packet for an absent input) plus their enqueue times.
+AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double tolerance_s,
+                        std::vector<Packet>& taken, std::vector<Clock::time_point>& enqueued);
+
+}  // namespace rgbdflow::detail

@@ -1,0 +1,812 @@
+// The scheduler. One mutex guards all queues and node states; workers hold it only
+// to form steps and to release their outputs, never while node code runs. A node
+// is started only when its inputs align and every lossless downstream queue has a
+// free credit for each step, so no worker ever waits on a full queue and any DAG
+// (diamonds, joins) progresses with any policy. Steps of one node are numbered
+// (tickets) and released in ticket order, which keeps `parallel: N` outputs in
+// sequence order. After each step the producer's progress bound (seq, stamp) moves
+// forward on its output edges, so a skipped or gated message releases its partners.
+#include "rgbdflow/graph/executor.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "align.hpp"
+#include "histogram.hpp"
+
+namespace rgbdflow {
+
+using detail::Clock;
+using detail::QueuedPacket;
+
+namespace {
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+constexpr std::size_t kMaxWarningsPrinted = 10;
+
+}  // namespace
+
+struct NodeRt;
+
+struct EdgeRt {
+  const EdgeDef* def = nullptr;
+  NodeRt* from = nullptr;
+  int from_port = -1;
+  NodeRt* to = nullptr;
+  int to_port = -1;
+  std::size_t capacity = 4;
+  QueuePolicy policy = QueuePolicy::kBlock;
+  std::deque<QueuedPacket> queue;
+  std::size_t reserved = 0;  // credits taken by steps in flight
+  bool ended = false;
+  std::int64_t bound_seq = -1;
+  std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
+  std::uint64_t delivered = 0;
+  std::uint64_t dropped_full = 0;
+  std::uint64_t dropped_unmatched = 0;
+  std::size_t high_water = 0;
+  detail::DurationHistogram latency;
+};
+
+struct PendingStep {
+  std::uint64_t ticket = 0;
+  bool done = false;
+  bool finish = false;  // a source said it has no more data
+  Header header;        // the step header: progress bound for the outputs
+  std::vector<std::pair<int, Packet>> outputs;
+};
+
+struct NodeRt {
+  const NodeDef* def = nullptr;
+  const NodeType* type = nullptr;
+  const NodeSpec* spec = nullptr;
+  std::vector<std::unique_ptr<Node>> instances;
+  std::vector<int> free_instances;
+  std::vector<EdgeRt*> in_edges;                 // per input port; nullptr = unconnected
+  std::vector<std::vector<EdgeRt*>> out_edges;   // per output port
+  std::vector<detail::InputView> views;          // per input port
+  std::vector<std::vector<std::function<void(const Packet&)>>> taps;  // per output port
+  bool source = false;
+  bool queued = false;
+  bool source_finished = false;
+  bool inputs_exhausted = false;
+  bool failed = false;
+  bool flushing = false;
+  bool flushed = false;
+  int in_flight = 0;
+  std::uint64_t next_ticket = 0;
+  std::deque<PendingStep> pending;  // front has ticket == released
+  std::uint64_t released = 0;
+  std::uint64_t source_seq = 0;
+  std::int64_t total = -1;
+  // metrics
+  std::uint64_t steps = 0;
+  std::uint64_t messages_in = 0;
+  std::uint64_t messages_out = 0;
+  std::uint64_t warnings = 0;
+  double busy_s = 0;
+  detail::DurationHistogram proc;
+};
+
+/// The Context handed to process()/flush(): the inputs of one step, buffered outputs.
+class StepContext final : public Context {
+ public:
+  StepContext(NodeRt& node, std::vector<Packet>& inputs, PendingStep& step, const std::atomic<bool>& stop,
+              std::function<void(const std::string&)> warn_fn)
+      : node_(node), inputs_(inputs), step_(step), stop_(stop), warn_fn_(std::move(warn_fn)) {}
+
+  [[nodiscard]] const Header& header() const override { return step_.header; }
+  void finish() override { step_.finish = true; }
+  [[nodiscard]] bool stop_requested() const override { return stop_.load(std::memory_order_relaxed); }
+  void warn(const std::string& message) override { warn_fn_(message); }
+  void set_total(std::int64_t total) override { total_ = total; }
+  [[nodiscard]] std::int64_t total() const { return total_; }
+
+ protected:
+  [[nodiscard]] const Packet* input_packet(const PortDecl* port) const override {
+    const int i = node_.spec->input_index(port);
+    if (i < 0 || static_cast<std::size_t>(i) >= inputs_.size() || inputs_[i].empty()) return nullptr;
+    return &inputs_[i];
+  }
+  void emit_packet(const PortDecl* port, Packet packet) override {
+    const int i = node_.spec->output_index(port);
+    if (i < 0) throw std::logic_error(std::string("emit on undeclared output port '") + port->name + "'");
+    step_.outputs.emplace_back(i, std::move(packet));
+  }
+
+ private:
+  NodeRt& node_;
+  std::vector<Packet>& inputs_;
+  PendingStep& step_;
+  const std::atomic<bool>& stop_;
+  std::function<void(const std::string&)> warn_fn_;
+  std::int64_t total_ = -1;
+};
+
+struct Executor::Impl {
+  const GraphDef graph;
+  ExecutorOptions options;
+  std::vector<std::unique_ptr<NodeRt>> nodes;
+  std::vector<std::unique_ptr<EdgeRt>> edges;
+  std::vector<std::unique_ptr<Extension>> extensions;
+
+  mutable std::mutex mu;
+  std::condition_variable cv;       // workers
+  std::condition_variable done_cv;  // the supervisor in run()
+  std::deque<NodeRt*> ready;
+  std::size_t flushed_count = 0;
+  bool all_done = false;
+  bool stopping = false;
+  std::atomic<bool> stop_flag{false};      // set by request_stop() / signals
+  std::atomic<bool> stop_visible{false};   // what nodes see via ctx.stop_requested()
+  std::string error;
+  bool interrupted = false;
+  Clock::time_point start;
+  // rate computation between snapshots (metrics thread only)
+  mutable std::vector<std::uint64_t> last_steps;
+  mutable Clock::time_point last_snapshot;
+
+  Impl(const GraphDef& g, ExecutorOptions o) : graph(g), options(std::move(o)) {}
+
+  // --- scheduling (mu held) ---------------------------------------------------
+
+  static bool consumer_alive(const EdgeRt* e) { return !e->to->failed && !e->to->flushed && !e->to->flushing; }
+
+  /// Steps the node may start now, limited by lossless downstream credits.
+  [[nodiscard]] std::size_t credits(const NodeRt& n) const {
+    std::size_t room = SIZE_MAX;
+    for (const auto& port : n.out_edges)
+      for (const EdgeRt* e : port) {
+        if (e->policy != QueuePolicy::kBlock || !consumer_alive(e)) continue;
+        const std::size_t used = e->queue.size() + e->reserved;
+        room = std::min(room, used >= e->capacity ? 0 : e->capacity - used);
+      }
+    return room;
+  }
+
+  [[nodiscard]] bool has_input_step(NodeRt& n) {
+    // Cheap test without popping: some connected input has a message, or an
+    // input bound moved so that alignment may drop/release. Exact check is in
+    // the worker (align_step), which tolerates a spurious wake.
+    bool all_ended = true;
+    for (std::size_t i = 0; i < n.in_edges.size(); ++i) {
+      const EdgeRt* e = n.in_edges[i];
+      if (e == nullptr) continue;
+      if (!e->queue.empty()) return true;
+      all_ended = all_ended && e->ended;
+    }
+    return all_ended;  // lets the worker observe exhaustion
+  }
+
+  [[nodiscard]] bool startable(NodeRt& n) {
+    if (n.failed || n.flushing || n.flushed || n.free_instances.empty()) return false;
+    if (n.source) {
+      if (n.source_finished) return false;
+      if (stopping) return false;
+    } else if (n.inputs_exhausted || !has_input_step(n)) {
+      return false;
+    }
+    return credits(n) > 0;
+  }
+
+  void enqueue(NodeRt* n, bool front) {
+    if (n->queued) return;
+    if (startable(*n)) {
+      n->queued = true;
+      if (front) {
+        ready.push_front(n);
+      } else {
+        ready.push_back(n);
+      }
+      cv.notify_one();
+    } else {
+      maybe_finish(n);
+    }
+  }
+
+  [[nodiscard]] bool finished_producing(const NodeRt& n) const {
+    if (n.in_flight > 0 || n.flushing || n.flushed) return false;
+    if (n.failed) return true;
+    if (n.source) return n.source_finished || stopping;
+    return n.inputs_exhausted;
+  }
+
+  /// Starts the flush of a node that will not run again (mu held; flush runs unlocked
+  /// on the calling worker via pending_flush).
+  void maybe_finish(NodeRt* n) {
+    if (!finished_producing(*n)) return;
+    if (n->source && !n->source_finished) n->source_finished = true;
+    n->flushing = true;
+    flush_queue.push_back(n);
+    cv.notify_one();
+  }
+  std::deque<NodeRt*> flush_queue;
+
+  void record_failure(NodeRt& n, const std::string& message) {
+    n.failed = true;
+    if (error.empty()) error = message;
+    for (EdgeRt* e : n.in_edges)
+      if (e) e->queue.clear();
+    n.inputs_exhausted = true;
+    begin_stop();
+  }
+
+  void begin_stop() {
+    if (stopping) return;
+    stopping = true;
+    stop_visible = true;
+    for (auto& node : nodes)
+      if (node->source) enqueue(node.get(), false);
+  }
+
+  /// Pushes one packet into an edge's queue by its policy (mu held).
+  void deliver(EdgeRt& e, const Packet& p, Clock::time_point now) {
+    if (!consumer_alive(&e)) return;
+    switch (e.policy) {
+      case QueuePolicy::kBlock: break;
+      case QueuePolicy::kDropOldest:
+        while (e.queue.size() >= e.capacity) {
+          e.queue.pop_front();
+          ++e.dropped_full;
+        }
+        break;
+      case QueuePolicy::kLatest:
+        e.dropped_full += e.queue.size();
+        e.queue.clear();
+        break;
+    }
+    e.queue.push_back({p, now});
+    ++e.delivered;
+    e.high_water = std::max(e.high_water, e.queue.size());
+  }
+
+  using TapCall = std::pair<const std::function<void(const Packet&)>*, Packet>;
+
+  /// Releases finished steps of `n` in ticket order (mu held).
+  void release(NodeRt& n, std::vector<TapCall>& tap_calls) {
+    const auto now = Clock::now();
+    while (!n.pending.empty() && n.pending.front().done) {
+      PendingStep& s = n.pending.front();
+      for (auto& [port, packet] : s.outputs) {
+        for (EdgeRt* e : n.out_edges[port]) deliver(*e, packet, now);
+        for (auto& tap : n.taps[port]) tap_calls.emplace_back(&tap, packet);
+        ++n.messages_out;
+      }
+      // Progress bounds: what a port emitted, else (a skipped message) the step's
+      // input header. A source's step header is synthetic, so only emissions count.
+      for (std::size_t port = 0; port < n.out_edges.size(); ++port) {
+        std::int64_t seq = -1;
+        std::int64_t stamp = std::numeric_limits<std::int64_t>::min();
+        bool emitted = false;
+        for (const auto& [p, packet] : s.outputs) {
+          if (static_cast<std::size_t>(p) != port) continue;
+          emitted = true;
+          seq = std::max<std::int64_t>(seq, static_cast<std::int64_t>(packet.header().seq));
+          stamp = std::max(stamp, packet.header().stamp_ns);
+        }
+        if (!emitted && !n.source) {
+          seq = static_cast<std::int64_t>(s.header.seq);
+          stamp = s.header.stamp_ns;
+        }
+        for (EdgeRt* e : n.out_edges[port]) {
+          if (e->policy == QueuePolicy::kBlock && e->reserved > 0) --e->reserved;
+          e->bound_seq = std::max(e->bound_seq, seq);
+          e->bound_stamp_ns = std::max(e->bound_stamp_ns, stamp);
+        }
+      }
+      if (s.finish) n.source_finished = true;
+      n.pending.pop_front();
+      ++n.released;
+    }
+  }
+
+  void wake_neighbours(NodeRt& n) {
+    for (auto& port : n.out_edges)
+      for (EdgeRt* e : port) enqueue(e->to, true);
+    for (EdgeRt* e : n.in_edges)
+      if (e) enqueue(e->from, false);
+    enqueue(&n, false);
+  }
+
+  void check_all_done() {
+    if (flushed_count == nodes.size()) {
+      all_done = true;
+      cv.notify_all();
+      done_cv.notify_all();
+    }
+  }
+
+  // --- the worker --------------------------------------------------------------
+
+  void warn(NodeRt& n, const std::string& message) {
+    std::lock_guard lk(mu);
+    ++n.warnings;
+    if (n.warnings <= kMaxWarningsPrinted) {
+      std::fprintf(stderr, "warning: node '%s': %s\n", n.def->name.c_str(), message.c_str());
+      if (n.warnings == kMaxWarningsPrinted)
+        std::fprintf(stderr, "warning: node '%s': further warnings are only counted\n", n.def->name.c_str());
+    }
+  }
+
+  void run_flush(NodeRt* n, std::unique_lock<std::mutex>& lk) {
+    lk.unlock();
+    std::vector<PendingStep> flushes(n->instances.size());
+    std::vector<Packet> no_inputs(n->spec->inputs().size());
+    std::string failure;
+    for (std::size_t i = 0; i < n->instances.size(); ++i) {
+      flushes[i].header.frame_id = n->def->name;
+      flushes[i].header.stamp_ns = wall_ns();
+      StepContext ctx(*n, no_inputs, flushes[i], stop_visible, [this, n](const std::string& m) { warn(*n, m); });
+      try {
+        n->instances[i]->flush(ctx);
+      } catch (const std::exception& e) {
+        if (failure.empty())
+          failure = NodeError(n->def->name, n->def->type, 0, false, std::string("in flush: ") + e.what()).what();
+      }
+    }
+    lk.lock();
+    std::vector<TapCall> tap_calls;
+    const auto now = Clock::now();
+    for (auto& f : flushes)
+      for (auto& [port, packet] : f.outputs) {
+        for (EdgeRt* e : n->out_edges[port]) deliver(*e, packet, now);
+        for (auto& tap : n->taps[port]) tap_calls.emplace_back(&tap, packet);
+        ++n->messages_out;
+      }
+    if (!failure.empty()) {
+      n->failed = true;
+      if (error.empty()) error = failure;
+      begin_stop();
+    }
+    for (auto& port : n->out_edges)
+      for (EdgeRt* e : port) e->ended = true;
+    n->flushing = false;
+    n->flushed = true;
+    ++flushed_count;
+    for (auto& port : n->out_edges)
+      for (EdgeRt* e : port) enqueue(e->to, true);
+    check_all_done();
+    call_taps(tap_calls, lk);
+  }
+
+  void call_taps(std::vector<TapCall>& calls, std::unique_lock<std::mutex>& lk) {
+    if (calls.empty()) return;
+    lk.unlock();
+    for (auto& [fn, packet] : calls) {
+      try {
+        (*fn)(packet);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "warning: output tap failed: %s\n", e.what());
+      }
+    }
+    calls.clear();
+    lk.lock();
+  }
+
+  struct StepWork {
+    std::vector<Packet> inputs;
+    std::vector<Clock::time_point> enqueued;
+    PendingStep* step = nullptr;
+  };
+
+  void run_node(NodeRt* n, std::unique_lock<std::mutex>& lk, std::vector<StepWork>& work) {
+    if (!startable(*n)) {
+      maybe_finish(n);
+      return;
+    }
+    const int instance = n->free_instances.back();
+    n->free_instances.pop_back();
+    ++n->in_flight;
+    // A single-instance node runs a batch of steps per turn (amortises locking);
+    // a parallel node one step per instance, so that instances overlap.
+    const std::size_t max_steps =
+        n->instances.size() > 1 ? 1 : std::min(options.batch, std::max<std::size_t>(1, credits(*n)));
+    std::size_t count = 0;
+    const auto now = Clock::now();
+    while (count < max_steps && credits(*n) > 0) {
+      if (work.size() <= count) work.emplace_back();
+      StepWork& w = work[count];
+      Header header;
+      if (n->source) {
+        if (n->source_finished || stopping) break;
+        header.seq = n->source_seq++;
+        header.stamp_ns = wall_ns();
+        header.frame_id = n->def->name;
+        w.inputs.clear();
+      } else {
+        for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+          if (const EdgeRt* e = n->in_edges[i]) {
+            n->views[i].ended = e->ended;
+            n->views[i].bound_seq = e->bound_seq;
+            n->views[i].bound_stamp_ns = e->bound_stamp_ns;
+          }
+        }
+        const auto outcome = detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs,
+                                                w.enqueued);
+        if (outcome == detail::AlignOutcome::kExhausted) {
+          n->inputs_exhausted = true;
+          break;
+        }
+        if (outcome == detail::AlignOutcome::kWait) break;
+        const Packet* first = nullptr;
+        for (std::size_t i = 0; i < w.inputs.size(); ++i) {
+          if (w.inputs[i].empty()) continue;
+          if (!first) first = &w.inputs[i];
+          ++n->messages_in;
+          n->in_edges[i]->latency.add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
+        }
+        if (first) header = first->header();
+      }
+      for (auto& port : n->out_edges)
+        for (EdgeRt* e : port)
+          if (e->policy == QueuePolicy::kBlock && consumer_alive(e)) ++e->reserved;
+      n->pending.push_back(PendingStep{n->next_ticket++, false, false, std::move(header), {}});
+      w.step = &n->pending.back();
+      ++count;
+    }
+    if (count == 0) {
+      n->free_instances.push_back(instance);
+      --n->in_flight;
+      // Alignment may have dropped unmatched messages: that frees credits upstream.
+      for (EdgeRt* e : n->in_edges)
+        if (e) enqueue(e->from, false);
+      maybe_finish(n);
+      return;
+    }
+    // Consumed inputs free credits upstream; other instances may start too.
+    for (EdgeRt* e : n->in_edges)
+      if (e) enqueue(e->from, false);
+    if (n->instances.size() > 1) enqueue(n, false);
+    lk.unlock();
+
+    Node& node = *n->instances[instance];
+    std::string failure;
+    auto t_prev = Clock::now();
+    const auto t_begin = t_prev;
+    std::int64_t total = -1;
+    std::vector<std::int64_t> durations(count);
+    std::size_t ran = 0;
+    for (; ran < count; ++ran) {
+      StepWork& w = work[ran];
+      StepContext ctx(*n, w.inputs, *w.step, stop_visible, [this, n](const std::string& m) { warn(*n, m); });
+      try {
+        node.process(ctx);
+      } catch (const std::exception& e) {
+        failure = NodeError(n->def->name, n->def->type, w.step->header.seq, true, e.what()).what();
+      } catch (...) {
+        failure = NodeError(n->def->name, n->def->type, w.step->header.seq, true, "unknown exception").what();
+      }
+      const auto t = Clock::now();
+      durations[ran] = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t_prev).count();
+      t_prev = t;
+      if (ctx.total() >= 0) total = ctx.total();
+      w.step->done = true;
+      if (!failure.empty() || w.step->finish) {
+        ++ran;
+        break;
+      }
+    }
+    const double busy = std::chrono::duration<double>(t_prev - t_begin).count();
+
+    lk.lock();
+    for (std::size_t i = 0; i < ran; ++i) n->proc.add(durations[i]);
+    n->steps += ran;
+    n->busy_s += busy;
+    if (total >= 0) n->total = total;
+    // Steps not run (after a failure or finish) are released empty.
+    for (std::size_t i = ran; i < count; ++i) {
+      work[i].step->done = true;
+      if (n->source) work[i].step->outputs.clear();
+    }
+    if (!failure.empty()) record_failure(*n, failure);
+    std::vector<TapCall> tap_calls;
+    release(*n, tap_calls);
+    n->free_instances.push_back(instance);
+    --n->in_flight;
+    wake_neighbours(*n);
+    maybe_finish(n);
+    call_taps(tap_calls, lk);
+  }
+
+  void worker() {
+    std::vector<StepWork> work;
+    std::unique_lock lk(mu);
+    for (;;) {
+      cv.wait(lk, [this] { return all_done || !ready.empty() || !flush_queue.empty(); });
+      if (!flush_queue.empty()) {
+        NodeRt* n = flush_queue.front();
+        flush_queue.pop_front();
+        run_flush(n, lk);
+        continue;
+      }
+      if (all_done) return;
+      NodeRt* n = ready.front();
+      ready.pop_front();
+      n->queued = false;
+      run_node(n, lk, work);
+    }
+  }
+
+  // --- metrics ------------------------------------------------------------------
+
+  MetricsSnapshot snapshot_locked(bool final_snapshot) const {
+    MetricsSnapshot s;
+    s.graph = graph.name;
+    const auto now = Clock::now();
+    s.elapsed_s = std::chrono::duration<double>(now - start).count();
+    const double dt = std::chrono::duration<double>(now - last_snapshot).count();
+    if (last_steps.size() != nodes.size()) last_steps.assign(nodes.size(), 0);
+    bool totals_known = true;
+    std::int64_t total = 0;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const NodeRt& n = *nodes[i];
+      NodeMetrics m;
+      m.name = n.def->name;
+      m.type = n.def->type;
+      m.steps = n.steps;
+      m.messages_in = n.messages_in;
+      m.messages_out = n.messages_out;
+      m.warnings = n.warnings;
+      m.proc_p50_ms = n.proc.quantile_ms(0.5);
+      m.proc_p99_ms = n.proc.quantile_ms(0.99);
+      m.busy_s = n.busy_s;
+      if (final_snapshot) {
+        m.rate_hz = s.elapsed_s > 0 ? static_cast<double>(n.steps) / s.elapsed_s : 0;
+      } else {
+        m.rate_hz = dt > 0 ? static_cast<double>(n.steps - last_steps[i]) / dt : 0;
+        last_steps[i] = n.steps;
+      }
+      m.state = n.failed ? NodeState::kFailed
+                : n.flushed ? NodeState::kFinished
+                : n.in_flight > 0 ? NodeState::kRunning
+                : NodeState::kIdle;
+      if (n.source) {
+        s.source_done += n.messages_out > 0 ? n.released : 0;
+        if (n.total < 0) totals_known = false;
+        total += n.total;
+      }
+      s.nodes.push_back(std::move(m));
+    }
+    if (totals_known) s.source_total = total;
+    if (!final_snapshot) last_snapshot = now;
+    for (const auto& e : edges) {
+      EdgeMetrics m;
+      m.from = e->def->from_node + "." + e->def->from_port;
+      m.to = e->def->to_node + "." + e->def->to_port;
+      m.delivered = e->delivered;
+      m.dropped_full = e->dropped_full;
+      m.dropped_unmatched = e->dropped_unmatched;
+      m.depth = e->queue.size();
+      m.capacity = e->capacity;
+      m.high_water = e->high_water;
+      m.latency_p50_ms = e->latency.quantile_ms(0.5);
+      m.latency_p99_ms = e->latency.quantile_ms(0.99);
+      s.edges.push_back(std::move(m));
+    }
+    return s;
+  }
+
+  void publish_metrics(const MetricsSnapshot& s) {
+    if (options.on_metrics) options.on_metrics(s);
+    for (auto& ext : extensions) {
+      try {
+        ext->on_metrics(s);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "warning: extension metrics failed: %s\n", e.what());
+      }
+    }
+  }
+};
+
+namespace {
+
+std::atomic<Executor*> g_signal_executor{nullptr};
+std::atomic<int> g_signal_count{0};
+
+extern "C" void rgbdflow_on_signal(int /*sig*/) {
+  if (g_signal_count.fetch_add(1) >= 1) _exit(130);  // second signal: leave now
+  if (Executor* e = g_signal_executor.load()) e->request_stop();
+}
+
+}  // namespace
+
+Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOptions options)
+    : impl_(std::make_unique<Impl>(graph, std::move(options))) {
+  Impl& im = *impl_;
+  std::map<std::string, NodeRt*> by_name;
+  for (const NodeDef& def : im.graph.nodes) {
+    const NodeType* type = registry.find(def.type);
+    if (type == nullptr) throw GraphError({{def.loc, "unknown node type '" + def.type + "'"}});
+    auto n = std::make_unique<NodeRt>();
+    n->def = &def;
+    n->type = type;
+    n->spec = &type->spec;
+    n->source = type->spec.is_source();
+    n->in_edges.assign(type->spec.inputs().size(), nullptr);
+    n->out_edges.resize(type->spec.outputs().size());
+    n->taps.resize(type->spec.outputs().size());
+    n->views.resize(type->spec.inputs().size());
+    by_name[def.name] = n.get();
+    im.nodes.push_back(std::move(n));
+  }
+  for (const EdgeDef& def : im.graph.edges) {
+    auto e = std::make_unique<EdgeRt>();
+    e->def = &def;
+    e->from = by_name.at(def.from_node);
+    e->to = by_name.at(def.to_node);
+    auto index_of = [](const std::vector<PortSpec>& ports, const std::string& name) {
+      for (std::size_t i = 0; i < ports.size(); ++i)
+        if (ports[i].name == name) return static_cast<int>(i);
+      return -1;
+    };
+    e->from_port = index_of(e->from->spec->outputs(), def.from_port);
+    e->to_port = index_of(e->to->spec->inputs(), def.to_port);
+    if (e->from_port < 0 || e->to_port < 0)
+      throw GraphError({{def.loc, "edge " + def.from_node + "." + def.from_port + " -> " + def.to_node + "." +
+                                      def.to_port + " names an unknown port"}});
+    e->policy = def.policy;
+    e->capacity = def.policy == QueuePolicy::kLatest ? 1 : std::max<std::size_t>(1, def.queue);
+    e->from->out_edges[e->from_port].push_back(e.get());
+    e->to->in_edges[e->to_port] = e.get();
+    im.edges.push_back(std::move(e));
+  }
+  for (auto& n : im.nodes) {
+    for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+      detail::InputView& v = n->views[i];
+      EdgeRt* e = n->in_edges[i];
+      v.optional = n->spec->inputs()[i].optional;
+      if (e) {
+        v.queue = &e->queue;
+        v.dropped_unmatched = &e->dropped_unmatched;
+      }
+    }
+  }
+  // Output taps of tests/tools.
+  for (auto& [where, fn] : im.options.taps) {
+    const auto dot = where.find('.');
+    auto it = by_name.find(where.substr(0, dot));
+    if (dot == std::string::npos || it == by_name.end())
+      throw std::invalid_argument("tap '" + where + "': expected node.port of this graph");
+    const PortSpec* port = it->second->spec->find_output(where.substr(dot + 1));
+    if (!port) throw std::invalid_argument("tap '" + where + "': node has no output '" + where.substr(dot + 1) + "'");
+    it->second->taps[static_cast<std::size_t>(port - it->second->spec->outputs().data())].push_back(fn);
+  }
+  // Extensions are configured before any node is constructed.
+  if (im.options.enable_extensions) {
+    for (const auto& [name, ctx] : im.graph.extensions) {
+      const ExtensionFactory* factory = registry.find_extension(name);
+      if (factory == nullptr) throw GraphError({{ctx.loc, "extension '" + name + "' is not loaded"}});
+      auto ext = (*factory)();
+      std::vector<PublishRequest> requests;
+      if (name == "dds") requests = im.graph.publish;
+      ext->configure(ctx, requests);
+      for (const auto& r : requests) {
+        auto tap = ext->tap(r);
+        if (!tap) continue;
+        NodeRt* n = by_name.at(r.node);
+        const PortSpec* port = n->spec->find_output(r.port);
+        if (!port) throw GraphError({{r.loc, "node '" + r.node + "' has no output '" + r.port + "' to publish"}});
+        n->taps[static_cast<std::size_t>(port - n->spec->outputs().data())].push_back(
+            [tap](const Packet& p) { tap->on_packet(p); });
+      }
+      im.extensions.push_back(std::move(ext));
+    }
+  }
+  for (auto& n : im.nodes) {
+    const int count = std::max(1, n->def->parallel);
+    for (int i = 0; i < count; ++i) {
+      NodeConfig cfg;
+      cfg.name = n->def->name;
+      cfg.type = n->def->type;
+      cfg.params = n->def->params;
+      cfg.output_dir = im.options.output_dir;
+      cfg.instance = i;
+      cfg.instances = count;
+      try {
+        n->instances.push_back(n->type->create(cfg));
+      } catch (const std::exception& e) {
+        throw NodeError(n->def->name, n->def->type, 0, false, std::string("construction failed: ") + e.what());
+      }
+      n->free_instances.push_back(count - 1 - i);
+    }
+  }
+}
+
+Executor::~Executor() {
+  Executor* self = this;
+  g_signal_executor.compare_exchange_strong(self, nullptr);
+}
+
+void Executor::request_stop() { impl_->stop_flag.store(true); }
+
+MetricsSnapshot Executor::snapshot() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->snapshot_locked(true);
+}
+
+RunResult Executor::run() {
+  Impl& im = *impl_;
+  im.start = Clock::now();
+  im.last_snapshot = im.start;
+  {
+    std::lock_guard lk(im.mu);
+    if (im.nodes.empty()) im.all_done = true;
+    for (auto& n : im.nodes) im.enqueue(n.get(), false);
+  }
+  const int threads = im.options.threads > 0 ? im.options.threads
+                                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> workers;
+  workers.reserve(static_cast<std::size_t>(threads));
+  for (int i = 0; i < threads; ++i) workers.emplace_back([&im] { im.worker(); });
+
+  // The supervisor: turns asynchronous stop requests into a graceful stop and
+  // publishes metrics once per period.
+  {
+    const auto period = std::chrono::duration<double>(std::max(0.01, im.options.metrics_period_s));
+    auto next_metrics = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);
+    std::unique_lock lk(im.mu);
+    while (!im.all_done) {
+      im.done_cv.wait_for(lk, std::chrono::milliseconds(20));
+      if (im.stop_flag.load() && !im.stopping) {
+        im.interrupted = true;
+        im.begin_stop();
+      }
+      if (Clock::now() >= next_metrics && !im.all_done) {
+        MetricsSnapshot s = im.snapshot_locked(false);
+        lk.unlock();
+        im.publish_metrics(s);
+        lk.lock();
+        next_metrics += std::chrono::duration_cast<Clock::duration>(period);
+      }
+    }
+  }
+  for (auto& t : workers) t.join();
+
+  RunResult result;
+  {
+    std::lock_guard lk(im.mu);
+    result.metrics = im.snapshot_locked(true);
+    result.error = im.error;
+  }
+  im.publish_metrics(result.metrics);
+  for (auto& ext : im.extensions) {
+    try {
+      ext->on_stop();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "warning: extension stop failed: %s\n", e.what());
+    }
+  }
+  result.status = !result.error.empty() ? RunStatus::kFailed
+                  : im.interrupted      ? RunStatus::kInterrupted
+                                        : RunStatus::kOk;
+  return result;
+}
+
+SignalGuard::SignalGuard(Executor& executor) {
+  g_signal_count = 0;
+  g_signal_executor = &executor;
+  struct sigaction sa {};
+  sa.sa_handler = rgbdflow_on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+SignalGuard::~SignalGuard() {
+  g_signal_executor = nullptr;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+}  // namespace rgbdflow

@@ -1,0 +1,98 @@
+// Parameter values, types and checks.
+#include "rgbdflow/graph/params.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace rgbdflow {
+
+const char* param_type_name(ParamType type) {
+  switch (type) {
+    case ParamType::kBool: return "bool";
+    case ParamType::kInt: return "int";
+    case ParamType::kDouble: return "double";
+    case ParamType::kString: return "string";
+    case ParamType::kDoubleList: return "list<double>";
+  }
+  return "?";
+}
+
+ParamType param_value_type(const ParamValue& value) {
+  switch (value.index()) {
+    case 0: return ParamType::kBool;
+    case 1: return ParamType::kInt;
+    case 2: return ParamType::kDouble;
+    case 3: return ParamType::kString;
+    default: return ParamType::kDoubleList;
+  }
+}
+
+std::string param_value_str(const ParamValue& value) {
+  std::ostringstream s;
+  std::visit(
+      [&s](const auto& v) {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, bool>) {
+          s << (v ? "true" : "false");
+        } else if constexpr (std::is_same_v<V, std::vector<double>>) {
+          s << '[';
+          for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+          s << ']';
+        } else if constexpr (std::is_same_v<V, std::string>) {
+          s << '\'' << v << '\'';
+        } else {
+          s << v;
+        }
+      },
+      value);
+  return s.str();
+}
+
+namespace {
+std::string format_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+std::string ParamSpec::check(const ParamValue& value) const {
+  const ParamType given = param_value_type(value);
+  const bool numeric_ok = type == ParamType::kDouble && given == ParamType::kInt;
+  std::string expected = std::string("a value of type ") + param_type_name(type);
+  if (min || max) {
+    expected += " in [" + (min ? format_number(*min) : std::string("-inf")) + ", " +
+                (max ? format_number(*max) : std::string("inf")) + "]";
+  }
+  if (!choices.empty()) {
+    expected = "one of";
+    for (std::size_t i = 0; i < choices.size(); ++i) expected += (i ? ", '" : " '") + choices[i] + "'";
+  }
+  if (given != type && !numeric_ok) return expected;
+  double number = 0;
+  if (const auto* i = std::get_if<std::int64_t>(&value)) number = static_cast<double>(*i);
+  if (const auto* d = std::get_if<double>(&value)) number = *d;
+  if (given == ParamType::kInt || given == ParamType::kDouble) {
+    if (!std::isfinite(number) || (min && number < *min) || (max && number > *max)) return expected;
+  }
+  if (const auto* list = std::get_if<std::vector<double>>(&value)) {
+    for (double x : *list) {
+      if ((min && x < *min) || (max && x > *max)) return expected + " (every element)";
+    }
+  }
+  if (const auto* str = std::get_if<std::string>(&value); str && !choices.empty()) {
+    bool found = false;
+    for (const auto& c : choices) found = found || c == *str;
+    if (!found) return expected;
+  }
+  return {};
+}
+
+const ParamValue& Params::at(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) throw std::out_of_range("parameter '" + name + "' is not declared");
+  return it->second;
+}
+
+}  // namespace rgbdflow

@@ -1,0 +1,292 @@
+// Scheduler tests: chains, diamonds and joins under every queue policy, bounded
+// queues behind a slow sink, parallel instances in order, failure and stop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <csignal>
+#include <future>
+
+#include "rgbdflow/graph/executor.hpp"
+#include "test_nodes.hpp"
+
+namespace rgbdflow {
+namespace {
+
+using test::collected;
+
+class GraphBuilder {
+ public:
+  GraphBuilder() { test::register_test_nodes(registry_); }
+  GraphBuilder& node(const std::string& name, const std::string& type, std::map<std::string, ParamValue> params = {},
+                     int parallel = 1, AlignBy align = AlignBy::kSeq, double tol_s = 0) {
+    NodeDef d;
+    d.name = name;
+    d.type = type;
+    d.parallel = parallel;
+    d.align = align;
+    d.align_tolerance_s = tol_s;
+    std::map<std::string, ParamValue> values;
+    for (const auto& p : registry_.find(type)->spec.params()) values[p.name] = *p.default_value;
+    for (auto& [k, v] : params) values[k] = v;
+    d.params = Params(values);
+    g_.nodes.push_back(d);
+    return *this;
+  }
+  GraphBuilder& edge(const std::string& from, const std::string& to, std::size_t queue = 4,
+                     QueuePolicy policy = QueuePolicy::kBlock) {
+    EdgeDef e;
+    e.from_node = from.substr(0, from.find('.'));
+    e.from_port = from.substr(from.find('.') + 1);
+    e.to_node = to.substr(0, to.find('.'));
+    e.to_port = to.substr(to.find('.') + 1);
+    e.queue = queue;
+    e.policy = policy;
+    g_.edges.push_back(e);
+    return *this;
+  }
+  RunResult run(int threads = 2, std::function<void(Executor&)> during = {}) {
+    g_.name = "test";
+    ExecutorOptions o;
+    o.threads = threads;
+    if (std::getenv("RGBDFLOW_TEST_DEBUG"))
+      o.on_metrics = [](const MetricsSnapshot& m) { std::fprintf(stderr, "%s\n", m.table().c_str()); };
+    Executor ex(g_, registry_, o);
+    if (!during) return ex.run();
+    auto fut = std::async(std::launch::async, [&ex] { return ex.run(); });
+    during(ex);
+    return fut.get();
+  }
+  const Registry& registry() const { return registry_; }
+  GraphDef& graph() { return g_; }
+
+ private:
+  Registry registry_;
+  GraphDef g_;
+};
+
+/// Runs with a watchdog: a deadlock fails the test instead of hanging the suite.
+RunResult run_with_timeout(GraphBuilder& b, int threads = 2, std::chrono::seconds limit = std::chrono::seconds(30)) {
+  auto fut = std::async(std::launch::async, [&b, threads] { return b.run(threads); });
+  if (fut.wait_for(limit) != std::future_status::ready) {
+    ADD_FAILURE() << "graph did not finish within " << limit.count() << " s (deadlock?)";
+    std::abort();
+  }
+  return fut.get();
+}
+
+const EdgeMetrics& edge_metrics(const RunResult& r, const std::string& to) {
+  for (const auto& e : r.metrics.edges)
+    if (e.to == to) return e;
+  throw std::runtime_error("no edge to " + to);
+}
+
+class PolicyTest : public ::testing::TestWithParam<QueuePolicy> {
+ protected:
+  void SetUp() override { collected().clear(); }
+};
+
+TEST_P(PolicyTest, ChainOfEightDeliversInOrderAndCountsDrops) {
+  const QueuePolicy policy = GetParam();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{500}}});
+  std::string prev = "src.out";
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "r" + std::to_string(i);
+    b.node(name, "relay");
+    b.edge(prev, name + ".in", 4, policy);
+    prev = name + ".out";
+  }
+  b.node("sink", "collect", {{"sleep_us", std::int64_t{policy == QueuePolicy::kBlock ? 0 : 50}}});
+  b.edge(prev, "sink.in", 4, policy);
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& seqs = collected().seqs["sink"];
+  ASSERT_FALSE(seqs.empty());
+  EXPECT_TRUE(std::is_sorted(seqs.begin(), seqs.end()));
+  EXPECT_EQ(std::adjacent_find(seqs.begin(), seqs.end()), seqs.end()) << "duplicate delivery";
+  std::uint64_t dropped = 0;
+  for (const auto& e : r.metrics.edges) {
+    dropped += e.dropped_full;
+    EXPECT_LE(e.high_water, e.capacity) << e.from << " -> " << e.to;
+  }
+  EXPECT_EQ(seqs.size() + dropped, 500u);
+  if (policy == QueuePolicy::kBlock) EXPECT_EQ(seqs.size(), 500u);
+  EXPECT_EQ(seqs.back(), 499u) << "the last message must survive any policy";
+  EXPECT_EQ(collected().flushes["sink"], 1);
+}
+
+TEST_P(PolicyTest, DiamondWithGatedBranchJoinsWithoutDeadlock) {
+  const QueuePolicy policy = GetParam();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{400}}});
+  b.node("fast", "relay");
+  b.node("gate", "relay", {{"keep_every", std::int64_t{3}}, {"sleep_us", std::int64_t{20}}, {"jitter", true}});
+  b.node("join", "join");
+  b.node("sink", "collect");
+  b.edge("src.out", "fast.in", 2, policy).edge("src.out", "gate.in", 2, policy);
+  b.edge("fast.out", "join.a", 2, policy).edge("gate.out", "join.b", 2, policy);
+  b.edge("join.out", "sink.in", 2, policy);
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;  // join throws on mismatched seqs
+  const auto& seqs = collected().seqs["sink"];
+  for (auto s : seqs) EXPECT_EQ(s % 3, 0u);
+  const auto& values = collected().values["sink"];
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(values[i], 2 * static_cast<std::int64_t>(seqs[i]));
+  if (policy == QueuePolicy::kBlock) {
+    EXPECT_EQ(seqs.size(), 134u);  // 0, 3, ..., 399
+    EXPECT_EQ(edge_metrics(r, "join.a").dropped_unmatched, 400u - 134u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPolicies, PolicyTest,
+                         ::testing::Values(QueuePolicy::kBlock, QueuePolicy::kDropOldest, QueuePolicy::kLatest),
+                         [](const auto& info) { return std::string(queue_policy_name(info.param)); });
+
+TEST(Executor, SingleWorkerCannotDeadlockOnJoin) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{300}}});
+  b.node("x", "relay").node("y", "relay", {{"keep_every", std::int64_t{10}}});
+  b.node("join", "join").node("sink", "collect");
+  b.edge("src.out", "x.in", 1).edge("src.out", "y.in", 1).edge("x.out", "join.a", 1).edge("y.out", "join.b", 1);
+  b.edge("join.out", "sink.in", 1);
+  const RunResult r = run_with_timeout(b, 1);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  EXPECT_EQ(collected().seqs["sink"].size(), 30u);
+}
+
+TEST(Executor, SlowSinkKeepsMemoryBounded) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{200}}}).node("r", "relay");
+  b.node("sink", "collect", {{"sleep_us", std::int64_t{200}}});
+  b.edge("src.out", "r.in", 3).edge("r.out", "sink.in", 3);
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk);
+  EXPECT_EQ(collected().seqs["sink"].size(), 200u);
+  for (const auto& e : r.metrics.edges) EXPECT_LE(e.high_water, 3u) << e.to;
+}
+
+TEST(Executor, ParallelInstancesKeepSequenceOrder) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{200}}});
+  b.node("work", "relay", {{"sleep_us", std::int64_t{300}}, {"jitter", true}}, 4);
+  b.node("sink", "collect");
+  b.edge("src.out", "work.in", 8).edge("work.out", "sink.in", 8);
+  const RunResult r = run_with_timeout(b, 2);
+  ASSERT_EQ(r.status, RunStatus::kOk);
+  const auto& seqs = collected().seqs["sink"];
+  ASSERT_EQ(seqs.size(), 200u);
+  for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], i);
+}
+
+TEST(Executor, OptionalInputIsAbsentWhenItsProducerSkips) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{50}}});
+  b.node("a", "relay").node("b", "relay").node("c", "relay", {{"keep_every", std::int64_t{5}}});
+  b.node("join", "join").node("sink", "collect");
+  b.edge("src.out", "a.in").edge("src.out", "b.in").edge("src.out", "c.in");
+  b.edge("a.out", "join.a").edge("b.out", "join.b").edge("c.out", "join.c").edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 50u);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(values[i], static_cast<std::int64_t>(i % 5 == 0 ? 3 * i : 2 * i)) << i;
+}
+
+TEST(Executor, StampAlignmentPairsNearestWithinTolerance) {
+  collected().clear();
+  GraphBuilder b;
+  // a: 0, 33, 66 ms ...; b: 10, 20, 30 ... ms. Nearest b within 4 ms of each a.
+  b.node("a", "counter", {{"count", std::int64_t{30}}, {"stamp_step_ms", 33.0}});
+  b.node("b", "counter", {{"count", std::int64_t{100}}, {"stamp_step_ms", 10.0}, {"stamp_offset_ms", 10.0}});
+  b.node("join", "join", {{"check_seq", false}}, 1, AlignBy::kStamp, 0.004).node("sink", "collect");
+  b.edge("a.out", "join.a").edge("b.out", "join.b").edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  std::vector<std::int64_t> expected;
+  for (int i = 0; i < 30; ++i) {
+    const double ta = 33.0 * i;
+    const int j = static_cast<int>(std::lround((ta - 10.0) / 10.0));
+    if (j >= 0 && j < 100 && std::abs(10.0 + 10.0 * j - ta) <= 4.0) expected.push_back(i + j);
+  }
+  EXPECT_EQ(collected().values["sink"], expected);
+}
+
+TEST(Executor, FailingNodeStopsGraphNamesNodeAndSeqAndSinksFlush) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{-1}}});
+  b.node("boom", "relay", {{"throw_at", std::int64_t{17}}}).node("sink", "collect");
+  b.edge("src.out", "boom.in").edge("boom.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  EXPECT_EQ(r.status, RunStatus::kFailed);
+  EXPECT_NE(r.error.find("node 'boom'"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("type relay"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("seq 17"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("injected failure"), std::string::npos) << r.error;
+  EXPECT_EQ(collected().flushes["sink"], 1);
+  const auto& seqs = collected().seqs["sink"];
+  ASSERT_EQ(seqs.size(), 17u) << "everything computed before the failure reaches the sink";
+}
+
+TEST(Executor, StopRequestDrainsAndFlushes) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{-1}}, {"period_us", std::int64_t{100}}});
+  b.node("r", "relay").node("sink", "collect");
+  b.edge("src.out", "r.in").edge("r.out", "sink.in");
+  const RunResult r = b.run(2, [](Executor& ex) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ex.request_stop();
+  });
+  EXPECT_EQ(r.status, RunStatus::kInterrupted);
+  EXPECT_EQ(collected().flushes["sink"], 1);
+  const auto& seqs = collected().seqs["sink"];
+  ASSERT_GT(seqs.size(), 10u);
+  // Lossless edges: everything the source emitted reached the sink.
+  EXPECT_EQ(seqs.size(), seqs.back() + 1);
+}
+
+TEST(Executor, SigintStopsGracefully) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{-1}}, {"period_us", std::int64_t{100}}}).node("sink", "collect");
+  b.edge("src.out", "sink.in");
+  b.graph().name = "sig";
+  ExecutorOptions o;
+  o.threads = 2;
+  Executor ex(b.graph(), b.registry(), o);
+  SignalGuard guard(ex);
+  std::thread killer([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::raise(SIGINT);
+  });
+  const RunResult r = ex.run();
+  killer.join();
+  EXPECT_EQ(r.status, RunStatus::kInterrupted);
+  EXPECT_EQ(collected().flushes["sink"], 1);
+  EXPECT_GT(collected().seqs["sink"].size(), 10u);
+}
+
+TEST(Executor, MetricsCountEverything) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{100}}}).node("r", "relay").node("sink", "collect");
+  b.edge("src.out", "r.in").edge("r.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk);
+  ASSERT_EQ(r.metrics.nodes.size(), 3u);
+  EXPECT_EQ(r.metrics.nodes[1].messages_in, 100u);
+  EXPECT_EQ(r.metrics.nodes[1].messages_out, 100u);
+  EXPECT_EQ(r.metrics.source_total, 100);
+  EXPECT_EQ(edge_metrics(r, "sink.in").delivered, 100u);
+  EXPECT_NE(r.metrics.table().find("sink"), std::string::npos);
+  for (const auto& n : r.metrics.nodes) EXPECT_EQ(n.state, NodeState::kFinished) << n.name;
+}
+
+}  // namespace
+}  // namespace rgbdflow

@@ -1,0 +1,158 @@
+// Small node types for runtime tests, registered in-process (test_nodes.cpp) and,
+// for the harness/loader tests, built as real plugins (plugins/).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rgbdflow/graph/node.hpp"
+#include "rgbdflow/graph/registry.hpp"
+
+namespace rgbdflow::test {
+
+/// Everything the test sinks saw, by sink name. Test-only global state.
+struct Collected {
+  std::mutex mu;
+  std::map<std::string, std::vector<std::uint64_t>> seqs;
+  std::map<std::string, std::vector<std::int64_t>> values;
+  std::map<std::string, int> flushes;
+  void clear() {
+    std::lock_guard lk(mu);
+    seqs.clear();
+    values.clear();
+    flushes.clear();
+  }
+};
+Collected& collected();
+
+/// Emits `count` integers (value = seq); count < 0 runs until stopped.
+class CounterSource : public Node {
+ public:
+  static constexpr Output<std::int64_t> kOut{"out", "the counter"};
+  static void describe(NodeSpec& s) {
+    s.doc("Emits 0, 1, 2, ...").traits(kSource).output(kOut);
+    s.param("count", 100, "messages to emit; -1 = until stopped").min(-1);
+    s.param("period_us", 0, "pause between messages").range(0, 1e6).unit("us");
+    s.param("stamp_step_ms", 0.0, "timestamp step; 0 = wall clock").unit("ms");
+    s.param("stamp_offset_ms", 0.0, "timestamp offset").unit("ms");
+  }
+  explicit CounterSource(const NodeConfig& c)
+      : count_(c.params.get<std::int64_t>("count")),
+        period_us_(c.params.get<int>("period_us")),
+        step_ms_(c.params.get<double>("stamp_step_ms")),
+        offset_ms_(c.params.get<double>("stamp_offset_ms")) {}
+  void process(Context& ctx) override {
+    if ((count_ >= 0 && static_cast<std::int64_t>(ctx.header().seq) >= count_) || ctx.stop_requested()) {
+      ctx.finish();
+      return;
+    }
+    if (count_ >= 0) ctx.set_total(count_);
+    if (period_us_ > 0) std::this_thread::sleep_for(std::chrono::microseconds(period_us_));
+    Header h = ctx.header();
+    if (step_ms_ > 0) h.stamp_ns = static_cast<std::int64_t>((offset_ms_ + step_ms_ * h.seq) * 1e6);
+    ctx.emit(kOut, static_cast<std::int64_t>(h.seq), h);
+  }
+
+ private:
+  std::int64_t count_;
+  int period_us_;
+  double step_ms_, offset_ms_;
+};
+
+/// Passes integers through, optionally sleeping, dropping some, or throwing.
+class Relay : public Node {
+ public:
+  static constexpr Input<std::int64_t> kIn{"in", "input"};
+  static constexpr Output<std::int64_t> kOut{"out", "output"};
+  static void describe(NodeSpec& s) {
+    s.doc("Relays integers.").traits(kStateless).input(kIn).output(kOut);
+    s.param("sleep_us", 0, "work per message").range(0, 1e6).unit("us");
+    s.param("jitter", false, "sleep a pseudo-random 0..sleep_us instead");
+    s.param("keep_every", 1, "emit only seqs divisible by this (gating)").min(1);
+    s.param("throw_at", -1, "throw at this seq; -1 = never").min(-1);
+  }
+  explicit Relay(const NodeConfig& c)
+      : sleep_us_(c.params.get<int>("sleep_us")),
+        jitter_(c.params.get<bool>("jitter")),
+        keep_every_(c.params.get<int>("keep_every")),
+        throw_at_(c.params.get<std::int64_t>("throw_at")) {}
+  void process(Context& ctx) override {
+    const auto seq = ctx.header().seq;
+    if (static_cast<std::int64_t>(seq) == throw_at_) throw DataError("injected failure");
+    if (sleep_us_ > 0) {
+      const int us = jitter_ ? static_cast<int>((seq * 2654435761u) % static_cast<unsigned>(sleep_us_ + 1)) : sleep_us_;
+      std::this_thread::sleep_for(std::chrono::microseconds(us));
+    }
+    if (seq % static_cast<std::uint64_t>(keep_every_) != 0) return;
+    ctx.emit(kOut, *ctx.get(kIn));
+  }
+
+ private:
+  int sleep_us_;
+  bool jitter_;
+  int keep_every_;
+  std::int64_t throw_at_;
+};
+
+/// Sums two aligned inputs; records a mismatch of sequence numbers as an error.
+class Join : public Node {
+ public:
+  static constexpr Input<std::int64_t> kA{"a", "first"};
+  static constexpr Input<std::int64_t> kB{"b", "second"};
+  static constexpr Input<std::int64_t> kC{"c", "optional third", true};
+  static constexpr Output<std::int64_t> kOut{"out", "a + b (+ c)"};
+  static void describe(NodeSpec& s) {
+    s.doc("Joins two streams.").input(kA).input(kB).input(kC).output(kOut);
+    s.param("check_seq", true, "fail when a and b carry different sequence numbers");
+  }
+  explicit Join(const NodeConfig& c) : check_seq_(c.params.get<bool>("check_seq")) {}
+  void process(Context& ctx) override {
+    if (check_seq_ && ctx.header_of(kA).seq != ctx.header_of(kB).seq && ctx.has(kA) && ctx.has(kB))
+      throw std::logic_error("join got mismatched sequence numbers");
+    std::int64_t sum = (ctx.has(kA) ? *ctx.get(kA) : 0) + (ctx.has(kB) ? *ctx.get(kB) : 0);
+    if (ctx.has(kC)) sum += *ctx.get(kC);
+    ctx.emit(kOut, sum);
+  }
+
+ private:
+  bool check_seq_;
+};
+
+/// Records what arrives (seq and value) under its node name; flush counted.
+class Collect : public Node {
+ public:
+  static constexpr Input<std::int64_t> kIn{"in", "input"};
+  static void describe(NodeSpec& s) {
+    s.doc("Collects integers.").traits(kSink).input(kIn);
+    s.param("sleep_us", 0, "work per message").range(0, 1e6).unit("us");
+  }
+  explicit Collect(const NodeConfig& c) : name_(c.name), sleep_us_(c.params.get<int>("sleep_us")) {}
+  void process(Context& ctx) override {
+    if (sleep_us_ > 0) std::this_thread::sleep_for(std::chrono::microseconds(sleep_us_));
+    std::lock_guard lk(collected().mu);
+    collected().seqs[name_].push_back(ctx.header().seq);
+    collected().values[name_].push_back(*ctx.get(kIn));
+  }
+  void flush(Context&) override {
+    std::lock_guard lk(collected().mu);
+    ++collected().flushes[name_];
+  }
+
+ private:
+  std::string name_;
+  int sleep_us_;
+};
+
+inline void register_test_nodes(Registry& r) {
+  r.add_node<CounterSource>("counter");
+  r.add_node<Relay>("relay");
+  r.add_node<Join>("join");
+  r.add_node<Collect>("collect");
+}
+
+}  // namespace rgbdflow::test
