@@ -1,0 +1,4 @@
+# Synthetic RGB-D dataset: renderer / sensor-model algorithm tests and the node test.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc features2d)
+rgbdflow_add_gtest(NAME synthetic_algo_test SOURCES synthetic_algo_test.cpp
+  LIBS rgbdflow_synthetic_algo opencv_features2d opencv_imgproc)
