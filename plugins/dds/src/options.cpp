@@ -1,0 +1,67 @@
+// DdsOptions parsing and topic-name rules.
+#include <cctype>
+#include <ctime>
+#include <stdexcept>
+
+#include "rgbdflow/dds/dds.hpp"
+
+namespace rgbdflow::dds {
+
+DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& options) {
+  DdsOptions o;
+  if (auto it = options.find("domain"); it != options.end()) {
+    std::size_t used = 0;
+    int d = -1;
+    try {
+      d = std::stoi(it->second, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != it->second.size() || d < 0 || d > 232)
+      throw std::invalid_argument("option 'domain': expected an integer in [0, 232], got '" + it->second + "'");
+    o.domain = d;
+  }
+  if (auto it = options.find("profile"); it != options.end()) {
+    o.profile = it->second;
+    o.transport = "profile";  // a profile file decides the transport unless one is named
+  }
+  if (auto it = options.find("profile_name"); it != options.end()) o.profile_name = it->second;
+  if (auto it = options.find("transport"); it != options.end()) {
+    const std::string& t = it->second;
+    if (t != "loopback" && t != "shm" && t != "udp" && t != "default" && t != "profile")
+      throw std::invalid_argument("option 'transport': expected loopback, shm, udp, default or profile, got '" + t +
+                                  "'");
+    o.transport = t;
+  }
+  if (o.transport == "profile" && o.profile.empty())
+    throw std::invalid_argument("option 'transport': 'profile' needs option 'profile' (an XML file)");
+  if (auto it = options.find("intraprocess"); it != options.end()) {
+    const std::string& v = it->second;
+    if (v != "off" && v != "user" && v != "full")
+      throw std::invalid_argument("option 'intraprocess': expected off, user or full, got '" + v + "'");
+    o.intraprocess = v;
+  }
+  return o;
+}
+
+std::string check_topic_name(std::string_view topic, bool allow_reserved) {
+  if (topic.empty()) return "is empty";
+  if (topic.size() > 200) return "is longer than 200 characters";
+  if (!std::isalpha(static_cast<unsigned char>(topic[0]))) return "must start with a letter";
+  for (char c : topic) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '/')
+      return std::string("contains '") + c + "' (allowed: letters, digits, '_' and '/')";
+  }
+  if (topic.find("//") != std::string_view::npos) return "contains an empty level '//'";
+  if (topic.back() == '/') return "ends with '/'";
+  if (!allow_reserved && topic == kTelemetryTopic) return "is reserved for telemetry";
+  return "";
+}
+
+std::int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+}  // namespace rgbdflow::dds

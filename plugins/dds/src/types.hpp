@@ -1,0 +1,92 @@
+// The topic type table (internal): IDL types by name and converters from rgbdflow
+// payload types to IDL types (and back, where a subscriber can rebuild the payload).
+//
+// Adding a payload type is one call in converters.cpp:
+//   add<MyPayload>(t, t.idl<msgs::MyIdl, msgs::MyIdlPubSubType>(kLarge, echo_my_idl), {},
+//       [](const MyPayload& in, const ConvertOptions& o, msgs::MyIdl& out) { ... },
+//       [](const msgs::MyIdl& in, MyPayload& out) { ... });   // optional: subscribable
+// (echo_my_idl: one readable line for `rgbdflow monitor --topic`).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include "rgbdflow/graph/message.hpp"
+#include "rgbdflow_msgs/Common.h"
+
+namespace rgbdflow::dds {
+
+/// Publish options that shape the conversion (from the `publish:` entry).
+struct ConvertOptions {
+  std::string encoding = "raw";       ///< images: raw | jpeg | png
+  std::string depth_encoding;         ///< depth of RgbdFrame: 32FC1 | 16UC1 | png ("" = by encoding)
+  int jpeg_quality = 90;              ///< [0, 100]
+};
+
+struct IdlType {
+  std::string name;                   ///< e.g. "rgbdflow::msgs::Pose"
+  bool large = false;                 ///< images, clouds, meshes, maps: best_effort + async by default
+  std::function<eprosima::fastdds::dds::TopicDataType*()> make_pubsub;
+  std::function<std::shared_ptr<void>()> create;
+  std::function<msgs::MessageHeader&(void*)> header;
+  std::function<std::string(const void*)> echo;  ///< one readable line
+};
+
+struct Converter {
+  std::string payload;                ///< rgbdflow payload type name
+  const IdlType* idl = nullptr;
+  std::vector<std::string> encodings; ///< accepted `encoding` values (empty: option not accepted)
+  /// Packet (of `payload`) -> a new IDL sample; header filled by the caller.
+  std::function<std::shared_ptr<void>(const Packet&, const ConvertOptions&)> to_idl;
+  /// IDL sample -> packet with the original header; empty when not subscribable.
+  std::function<Packet(const void*)> from_idl;
+};
+
+class TypeTable {
+ public:
+  static const TypeTable& instance();
+  [[nodiscard]] const IdlType* find_idl(std::string_view name) const;
+  [[nodiscard]] const Converter* find_payload(std::string_view payload) const;
+  [[nodiscard]] std::vector<std::string> payloads(bool subscribable_only) const;
+  [[nodiscard]] std::vector<std::string> idl_names() const;
+
+  // Registration (converters.cpp).
+  template <class Idl, class PubSub>
+  const IdlType& idl(bool large, std::string (*echo)(const Idl&));
+  void add_converter(Converter c) { converters_[c.payload] = std::move(c); }
+
+ private:
+  TypeTable();
+  std::map<std::string, IdlType, std::less<>> idl_;
+  std::map<std::string, Converter, std::less<>> converters_;
+};
+
+Header to_header(const msgs::MessageHeader& h);
+void fill_header(const Header& in, msgs::MessageHeader& out);
+
+/// "seq=.. stamp=..s frame=.." prefix of every echoed line.
+std::string echo_header(const msgs::MessageHeader& h);
+
+template <class Idl, class PubSub>
+const IdlType& TypeTable::idl(bool large, std::string (*echo)(const Idl&)) {
+  PubSub probe;
+  std::string name = probe.getName();
+  auto it = idl_.find(name);
+  if (it != idl_.end()) return it->second;
+  IdlType t;
+  t.name = name;
+  t.large = large;
+  t.make_pubsub = [] { return new PubSub(); };
+  t.create = [] { return std::static_pointer_cast<void>(std::make_shared<Idl>()); };
+  t.header = [](void* s) -> msgs::MessageHeader& { return static_cast<Idl*>(s)->header(); };
+  t.echo = [echo](const void* s) { return echo(*static_cast<const Idl*>(s)); };
+  return idl_.emplace(name, std::move(t)).first->second;
+}
+
+}  // namespace rgbdflow::dds
