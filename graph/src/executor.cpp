@@ -81,6 +81,7 @@ struct NodeRt {
   bool queued = false;
   bool source_finished = false;
   bool inputs_exhausted = false;
+  bool waiting = false;  // alignment waits for a partner: nothing to do until an input changes
   bool failed = false;
   bool flushing = false;
   bool flushed = false;
@@ -194,7 +195,7 @@ struct Executor::Impl {
     if (n.source) {
       if (n.source_finished) return false;
       if (stopping) return false;
-    } else if (n.inputs_exhausted || !has_input_step(n)) {
+    } else if (n.inputs_exhausted || n.waiting || !has_input_step(n)) {
       return false;
     }
     return credits(n) > 0;
@@ -300,6 +301,7 @@ struct Executor::Impl {
           stamp = s.header.stamp_ns;
         }
         for (EdgeRt* e : n.out_edges[port]) {
+          e->to->waiting = false;  // a delivery or a moved bound: alignment may progress
           if (e->policy == QueuePolicy::kBlock && e->reserved > 0) --e->reserved;
           e->bound_seq = std::max(e->bound_seq, seq);
           e->bound_stamp_ns = std::max(e->bound_stamp_ns, stamp);
@@ -370,7 +372,10 @@ struct Executor::Impl {
       begin_stop();
     }
     for (auto& port : n->out_edges)
-      for (EdgeRt* e : port) e->ended = true;
+      for (EdgeRt* e : port) {
+        e->ended = true;
+        e->to->waiting = false;
+      }
     n->flushing = false;
     n->flushed = true;
     ++flushed_count;
@@ -400,7 +405,56 @@ struct Executor::Impl {
     PendingStep* step = nullptr;
   };
 
-  void run_node(NodeRt* n, std::unique_lock<std::mutex>& lk, std::vector<StepWork>& work) {
+  /// Forms the next step of `n` (mu held): aligns inputs, takes credits, appends a
+  /// pending step. False when no step can start now.
+  bool form_step(NodeRt* n, StepWork& w) {
+    if (credits(*n) == 0) return false;
+    Header header;
+    if (n->source) {
+      if (n->source_finished || stopping) return false;
+      header.seq = n->source_seq++;
+      header.stamp_ns = wall_ns();
+      header.frame_id = n->def->name;
+      w.inputs.clear();
+    } else {
+      if (n->inputs_exhausted) return false;
+      for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+        if (const EdgeRt* e = n->in_edges[i]) {
+          n->views[i].ended = e->ended;
+          n->views[i].bound_seq = e->bound_seq;
+          n->views[i].bound_stamp_ns = e->bound_stamp_ns;
+        }
+      }
+      const auto outcome =
+          detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
+      // Consumed or dropped inputs free credits upstream.
+      for (EdgeRt* e : n->in_edges)
+        if (e) enqueue(e->from, false);
+      if (outcome == detail::AlignOutcome::kExhausted) n->inputs_exhausted = true;
+      if (outcome == detail::AlignOutcome::kWait) n->waiting = true;
+      if (outcome != detail::AlignOutcome::kStep) return false;
+      const auto now = Clock::now();
+      const Packet* first = nullptr;
+      for (std::size_t i = 0; i < w.inputs.size(); ++i) {
+        if (w.inputs[i].empty()) continue;
+        if (!first) first = &w.inputs[i];
+        ++n->messages_in;
+        n->in_edges[i]->latency.add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
+      }
+      if (first) header = first->header();
+    }
+    for (auto& port : n->out_edges)
+      for (EdgeRt* e : port)
+        if (e->policy == QueuePolicy::kBlock && consumer_alive(e)) ++e->reserved;
+    n->pending.push_back(PendingStep{n->next_ticket++, false, false, std::move(header), {}});
+    w.step = &n->pending.back();
+    return true;
+  }
+
+  /// Runs steps of one node: form a step, run it unlocked, release it and form the
+  /// next in the same critical section (one lock round trip per step), up to
+  /// `options.batch` steps so that other nodes get their turn.
+  void run_node(NodeRt* n, std::unique_lock<std::mutex>& lk, StepWork& w) {
     if (!startable(*n)) {
       maybe_finish(n);
       return;
@@ -408,78 +462,17 @@ struct Executor::Impl {
     const int instance = n->free_instances.back();
     n->free_instances.pop_back();
     ++n->in_flight;
-    // A single-instance node runs a batch of steps per turn (amortises locking);
-    // a parallel node one step per instance, so that instances overlap.
-    const std::size_t max_steps =
-        n->instances.size() > 1 ? 1 : std::min(options.batch, std::max<std::size_t>(1, credits(*n)));
-    std::size_t count = 0;
-    const auto now = Clock::now();
-    while (count < max_steps && credits(*n) > 0) {
-      if (work.size() <= count) work.emplace_back();
-      StepWork& w = work[count];
-      Header header;
-      if (n->source) {
-        if (n->source_finished || stopping) break;
-        header.seq = n->source_seq++;
-        header.stamp_ns = wall_ns();
-        header.frame_id = n->def->name;
-        w.inputs.clear();
-      } else {
-        for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
-          if (const EdgeRt* e = n->in_edges[i]) {
-            n->views[i].ended = e->ended;
-            n->views[i].bound_seq = e->bound_seq;
-            n->views[i].bound_stamp_ns = e->bound_stamp_ns;
-          }
-        }
-        const auto outcome = detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs,
-                                                w.enqueued);
-        if (outcome == detail::AlignOutcome::kExhausted) {
-          n->inputs_exhausted = true;
-          break;
-        }
-        if (outcome == detail::AlignOutcome::kWait) break;
-        const Packet* first = nullptr;
-        for (std::size_t i = 0; i < w.inputs.size(); ++i) {
-          if (w.inputs[i].empty()) continue;
-          if (!first) first = &w.inputs[i];
-          ++n->messages_in;
-          n->in_edges[i]->latency.add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
-        }
-        if (first) header = first->header();
-      }
-      for (auto& port : n->out_edges)
-        for (EdgeRt* e : port)
-          if (e->policy == QueuePolicy::kBlock && consumer_alive(e)) ++e->reserved;
-      n->pending.push_back(PendingStep{n->next_ticket++, false, false, std::move(header), {}});
-      w.step = &n->pending.back();
-      ++count;
-    }
-    if (count == 0) {
-      n->free_instances.push_back(instance);
-      --n->in_flight;
-      // Alignment may have dropped unmatched messages: that frees credits upstream.
-      for (EdgeRt* e : n->in_edges)
-        if (e) enqueue(e->from, false);
-      maybe_finish(n);
-      return;
-    }
-    // Consumed inputs free credits upstream; other instances may start too.
-    for (EdgeRt* e : n->in_edges)
-      if (e) enqueue(e->from, false);
-    if (n->instances.size() > 1) enqueue(n, false);
-    lk.unlock();
-
+    const bool parallel = n->instances.size() > 1;
+    std::vector<TapCall> tap_calls;
+    bool formed = form_step(n, w);
+    if (formed && parallel) enqueue(n, false);  // another instance may start
     Node& node = *n->instances[instance];
-    std::string failure;
-    auto t_prev = Clock::now();
-    const auto t_begin = t_prev;
-    std::int64_t total = -1;
-    std::vector<std::int64_t> durations(count);
     std::size_t ran = 0;
-    for (; ran < count; ++ran) {
-      StepWork& w = work[ran];
+    while (formed) {
+      lk.unlock();
+      std::string failure;
       StepContext ctx(*n, w.inputs, *w.step, stop_visible, [this, n](const std::string& m) { warn(*n, m); });
+      const auto t0 = Clock::now();
       try {
         node.process(ctx);
       } catch (const std::exception& e) {
@@ -487,31 +480,21 @@ struct Executor::Impl {
       } catch (...) {
         failure = NodeError(n->def->name, n->def->type, w.step->header.seq, true, "unknown exception").what();
       }
-      const auto t = Clock::now();
-      durations[ran] = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t_prev).count();
-      t_prev = t;
-      if (ctx.total() >= 0) total = ctx.total();
+      const auto t1 = Clock::now();
+      for (auto& p : w.inputs) p = Packet{};  // drop references outside the lock
+      lk.lock();
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+      n->proc.add(ns);
+      n->busy_s += static_cast<double>(ns) * 1e-9;
+      ++n->steps;
+      if (ctx.total() >= 0) n->total = ctx.total();
       w.step->done = true;
-      if (!failure.empty() || w.step->finish) {
-        ++ran;
-        break;
-      }
+      if (!failure.empty()) record_failure(*n, failure);
+      release(*n, tap_calls);
+      wake_downstream(*n);
+      ++ran;
+      formed = !n->failed && !parallel && ran < options.batch && tap_calls.empty() && form_step(n, w);
     }
-    const double busy = std::chrono::duration<double>(t_prev - t_begin).count();
-
-    lk.lock();
-    for (std::size_t i = 0; i < ran; ++i) n->proc.add(durations[i]);
-    n->steps += ran;
-    n->busy_s += busy;
-    if (total >= 0) n->total = total;
-    // Steps not run (after a failure or finish) are released empty.
-    for (std::size_t i = ran; i < count; ++i) {
-      work[i].step->done = true;
-      if (n->source) work[i].step->outputs.clear();
-    }
-    if (!failure.empty()) record_failure(*n, failure);
-    std::vector<TapCall> tap_calls;
-    release(*n, tap_calls);
     n->free_instances.push_back(instance);
     --n->in_flight;
     wake_neighbours(*n);
@@ -519,8 +502,13 @@ struct Executor::Impl {
     call_taps(tap_calls, lk);
   }
 
+  void wake_downstream(NodeRt& n) {
+    for (auto& port : n.out_edges)
+      for (EdgeRt* e : port) enqueue(e->to, true);
+  }
+
   void worker() {
-    std::vector<StepWork> work;
+    StepWork work;
     std::unique_lock lk(mu);
     for (;;) {
       cv.wait(lk, [this] { return all_done || !ready.empty() || !flush_queue.empty(); });
