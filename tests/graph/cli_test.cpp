@@ -1,0 +1,244 @@
+// The `rgbdflow` binary end to end: exit codes, diagnostics with file:line:col,
+// `run` through real plugins, Ctrl-C.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs `rgbdflow <args>` with `plugin_path` (default: the test plugins) as search path.
+Result rgbdflow(const std::string& args, const std::string& plugin_path = RGBDFLOW_TEST_PLUGIN_DIR) {
+  const std::string cmd =
+      "RGBDFLOW_PLUGIN_PATH='" + plugin_path + "' '" + std::string(RGBDFLOW_CLI) + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rgbdflow_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+const char* kSumGraph = R"(graph: sum
+nodes:
+  count:
+    type: test_count
+    params: { n: 10 }
+  twice:
+    type: test_scale_int_missing_on_purpose
+)";
+
+const char* kValidGraph = R"(graph: sum
+nodes:
+  count:
+    type: test_count
+    params: { n: 10 }
+  sum:
+    type: test_sum_file
+    inputs: { in: count.out }
+)";
+
+TEST_F(CliTest, ValidateBrokenFilePrintsLineAndExits2) {
+  const std::string path = write("broken.yaml", kSumGraph);
+  const Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(
+                path + ":7:11: error: node 'twice': unknown node type 'test_scale_int_missing_on_purpose'"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, ValidatePrintsEveryError) {
+  const std::string path = write("two.yaml", R"(graph: g
+nodes:
+  count:
+    type: test_count
+    params: { n: -1 }
+  sum:
+    type: test_sum_file
+    inputs: { in: count.ou }
+)");
+  const Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(path + ":5:18: error: node 'count' parameter 'n' is -1"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(path +
+                          ":8:25: error: node 'sum' input 'in': node 'count' (type test_count) has no output "
+                          "'ou' (did you mean 'out'?)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("2 errors"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, ValidateOkAndOverrides) {
+  const std::string path = write("ok.yaml", kValidGraph);
+  Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("ok: graph 'sum', 2 nodes, 1 edges"), std::string::npos) << r.output;
+  r = rgbdflow("validate '" + path + "' --set count.n=5 --set sum.path=x.txt");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = rgbdflow("validate --set count.n=abc '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set count.n=abc: error: node 'count' parameter 'n': expected"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, MissingFileIsAnInvalidGraph) {
+  const Result r = rgbdflow("validate '" + (dir_ / "nope.yaml").string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nope.yaml: error: cannot open graph file"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, UsageErrorsExit1AndHelpExits0) {
+  EXPECT_EQ(rgbdflow("").exit_code, 1);
+  EXPECT_EQ(rgbdflow("frobnicate").exit_code, 1);
+  EXPECT_EQ(rgbdflow("validate").exit_code, 1);
+  EXPECT_EQ(rgbdflow("run --threads -3 x.yaml").exit_code, 1);
+  Result r = rgbdflow("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("Exit codes:"), std::string::npos) << r.output;
+  for (const char* sub : {"run", "validate", "nodes", "inspect", "dot"}) {
+    r = rgbdflow(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.output.find("4  interrupted"), std::string::npos) << sub << ":\n" << r.output;
+  }
+}
+
+TEST_F(CliTest, RunWritesOutputsAndPrintsTable) {
+  const std::string path = write("run.yaml", kValidGraph);
+  const fs::path out = dir_ / "out";
+  const Result r = rgbdflow("run '" + path + "' --set count.n=100 --out '" + out.string() + "' --threads 2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream sum(out / "sum.txt");
+  std::int64_t value = -1;
+  sum >> value;
+  EXPECT_EQ(value, 4950);                                            // 0 + 1 + ... + 99
+  EXPECT_NE(r.output.find("count"), std::string::npos) << r.output;  // the metrics table names the nodes
+}
+
+TEST_F(CliTest, RunFailureExits3AndNamesTheNode) {
+  const std::string path = write("fail.yaml", R"(graph: fail
+nodes:
+  count:
+    type: test_count
+  bad:
+    type: test_fail_at
+    params: { at: 4 }
+    inputs: { in: count.out }
+  sum:
+    type: test_sum_file
+    inputs: { in: bad.out }
+)");
+  const Result r = rgbdflow("run --quiet '" + path + "' --out '" + dir_.string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("node 'bad' (type test_fail_at)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad value 4"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "sum.txt"));  // the sink still flushed
+}
+
+TEST_F(CliTest, SigintExits4) {
+  const std::string path = write("slow.yaml", R"(graph: slow
+nodes:
+  count:
+    type: test_count
+    params: { n: 100000, period_ms: 5 }
+  sum:
+    type: test_sum_file
+    inputs: { in: count.out }
+)");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::setenv("RGBDFLOW_PLUGIN_PATH", RGBDFLOW_TEST_PLUGIN_DIR, 1);
+    const std::string out = dir_.string();
+    std::freopen("/dev/null", "w", stdout);
+    ::execl(RGBDFLOW_CLI, RGBDFLOW_CLI, "run", "--quiet", path.c_str(), "--out", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  std::ifstream sum(dir_ / "sum.txt");
+  std::int64_t value = -1;
+  sum >> value;
+  EXPECT_GT(value, 0);  // flushed on Ctrl-C with what it had
+}
+
+TEST_F(CliTest, NodesListsTypesAndInspectDescribesOne) {
+  // A plugin directory with one good plugin and one broken one.
+  const fs::path plugins = dir_ / "plugins";
+  fs::create_directories(plugins);
+  fs::copy_file(fs::path(RGBDFLOW_TEST_PLUGIN_DIR) / "rgbdflow_node_test_count.so",
+                plugins / "rgbdflow_node_test_count.so");
+  Result r = rgbdflow("nodes", plugins.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("test_count  Emits the integers 0 .. n-1."), std::string::npos) << r.output;
+  write("plugins/rgbdflow_node_garbage.so", "not a shared object");
+  r = rgbdflow("nodes", plugins.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("test_count"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Plugins that failed to load (1)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rgbdflow_node_garbage.so"), std::string::npos) << r.output;
+
+  r = rgbdflow("inspect test_count");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Node type: test_count"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("source"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("out  Int  0, 1, 2, ..."), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("int. Range: 0 - 1e+06. Default: 10"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Unit: ms"), std::string::npos) << r.output;
+
+  r = rgbdflow("inspect test_cont");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown node type 'test_cont' (did you mean 'test_count'?)"), std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, DotDrawsTheGraph) {
+  const std::string path = write("dot.yaml", kValidGraph);
+  const Result r = rgbdflow("dot '" + path + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"count\" -> \"sum\" [label=\"out -> in\"]"), std::string::npos) << r.output;
+}
+
+}  // namespace

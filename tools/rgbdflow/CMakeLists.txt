@@ -1,0 +1,13 @@
+# The `rgbdflow` command-line tool (bin/rgbdflow). One cmd_<name>.cpp per group of
+# subcommands; CLI11 is linked here only.
+find_package(CLI11 REQUIRED)
+add_executable(rgbdflow
+  main.cpp
+  common.cpp
+  cmd_graph.cpp
+  cmd_nodes.cpp
+)
+target_link_libraries(rgbdflow PRIVATE rgbdflow_graph CLI11::CLI11)
+target_include_directories(rgbdflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+rgbdflow_set_warnings(rgbdflow)
+install(TARGETS rgbdflow EXPORT rgbdflowTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,187 @@
+// `rgbdflow run | validate | dot`: the commands that take a graph file.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+
+#include "commands.hpp"
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+
+namespace rgbdflow::cli {
+namespace {
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long total = std::lround(s);
+  char buf[32];
+  if (total >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60, total % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", total / 60, total % 60);
+  }
+  return buf;
+}
+
+// "done/total, rate, ETA" on one terminal line, rewritten in place.
+class ProgressLine {
+ public:
+  void update(const MetricsSnapshot& m) {
+    const double rate = m.elapsed_s > 0 ? static_cast<double>(m.source_done) / m.elapsed_s : 0.0;
+    char line[160];
+    if (m.source_total >= 0) {
+      const double left = static_cast<double>(m.source_total) - static_cast<double>(m.source_done);
+      const double pct = m.source_total > 0 ? 100.0 * static_cast<double>(m.source_done) /
+                                                  static_cast<double>(m.source_total)
+                                            : 100.0;
+      std::snprintf(line, sizeof line, "%s: %llu/%lld (%.0f%%), %.1f msg/s, elapsed %s, ETA %s",
+                    m.graph.c_str(), static_cast<unsigned long long>(m.source_done),
+                    static_cast<long long>(m.source_total), pct, rate, format_duration(m.elapsed_s).c_str(),
+                    rate > 0 ? format_duration(left / rate).c_str() : "?");
+    } else {
+      std::snprintf(line, sizeof line, "%s: %llu done, %.1f msg/s, elapsed %s", m.graph.c_str(),
+                    static_cast<unsigned long long>(m.source_done), rate,
+                    format_duration(m.elapsed_s).c_str());
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::fprintf(stderr, "\r\033[K%s", line);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+    shown_ = false;
+  }
+
+ private:
+  std::mutex mutex_;
+  bool shown_ = false;
+};
+
+struct RunArgs {
+  GraphArgs graph;
+  std::string out = ".";
+  int threads = 0;
+  bool quiet = false;
+};
+
+int run_graph(const RunArgs& args) {
+  Registry registry;
+  PluginLoader loader;
+  const GraphDef graph = load_graph(args.graph, registry, loader);
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec) {
+    std::cerr << "error: cannot create output directory '" << args.out << "': " << ec.message() << '\n';
+    return kExitUsage;
+  }
+  ExecutorOptions options;
+  options.threads = args.threads;
+  options.output_dir = args.out;
+  auto progress = std::make_shared<ProgressLine>();
+  if (!args.quiet && ::isatty(STDERR_FILENO)) {
+    options.on_metrics = [progress](const MetricsSnapshot& m) { progress->update(m); };
+  }
+  Executor executor(graph, registry, std::move(options));
+  RunResult result;
+  {
+    SignalGuard guard(executor);
+    result = executor.run();
+  }
+  progress->finish();
+  if (!args.quiet) std::cout << result.metrics.table() << std::flush;
+  switch (result.status) {
+    case RunStatus::kOk:
+      return kExitOk;
+    case RunStatus::kFailed:
+      std::cerr << "error: " << (result.error.empty() ? "the graph failed" : result.error) << '\n';
+      return kExitRuntimeFailure;
+    case RunStatus::kInterrupted:
+      std::cerr << "interrupted" << (result.error.empty() ? "" : ": " + result.error) << '\n';
+      return kExitInterrupted;
+  }
+  return kExitRuntimeFailure;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "Validate and run a graph; print a metrics table at the end");
+  add_graph_args(*cmd, args->graph);
+  cmd->add_option("--out,-o", args->out, "Directory for the outputs of sinks (relative paths)")
+      ->type_name("DIR")
+      ->capture_default_str();
+  cmd->add_option("--threads,-j", args->threads, "Worker threads (0: hardware threads)")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("--quiet,-q", args->quiet, "No progress line and no metrics table");
+  cmd->callback([args, &exit_code] {
+    try {
+      exit_code = run_graph(*args);
+    } catch (...) {
+      exit_code = exit_code_for(std::current_exception());
+    }
+  });
+}
+
+void add_validate_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<GraphArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate", "Check a graph file (schema, node types, ports, parameters, edges) without running it");
+  add_graph_args(*cmd, *args);
+  cmd->callback([args, &exit_code] {
+    try {
+      Registry registry;
+      PluginLoader loader;
+      const GraphDef graph = load_graph(*args, registry, loader);
+      std::cout << args->file << ": ok: graph '" << graph.name << "', " << graph.nodes.size() << " nodes, "
+                << graph.edges.size() << " edges";
+      if (!graph.publish.empty()) std::cout << ", " << graph.publish.size() << " published ports";
+      std::cout << '\n';
+      exit_code = kExitOk;
+    } catch (...) {
+      exit_code = exit_code_for(std::current_exception());
+    }
+  });
+}
+
+void add_dot_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<GraphArgs>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("dot", "Print a graph as Graphviz DOT (e.g. | dot -Tpng -o graph.png)");
+  add_graph_args(*cmd, *args);
+  cmd->add_option("--output,-o", *out, "Write to FILE instead of stdout")->type_name("FILE");
+  cmd->callback([args, out, &exit_code] {
+    try {
+      Registry registry;
+      PluginLoader loader;
+      const GraphDef graph = load_graph(*args, registry, loader);
+      const std::string dot = to_dot(graph, registry);
+      if (out->empty()) {
+        std::cout << dot;
+      } else {
+        std::ofstream f(*out);
+        f << dot;
+        if (!f) {
+          std::cerr << "error: cannot write '" << *out << "'\n";
+          exit_code = kExitUsage;
+          return;
+        }
+      }
+      exit_code = kExitOk;
+    } catch (...) {
+      exit_code = exit_code_for(std::current_exception());
+    }
+  });
+}
+
+}  // namespace rgbdflow::cli
