@@ -4,3 +4,8 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 rgbdflow_add_gtest(NAME data_eval_test SOURCES data_eval_test.cpp LIBS rgbdflow_eval rgbdflow_io)
 rgbdflow_add_gtest(NAME data_io_test SOURCES data_io_test.cpp LIBS rgbdflow_io opencv_imgcodecs)
 rgbdflow_add_gtest(NAME data_tum_reader_test SOURCES data_tum_reader_test.cpp LIBS rgbdflow_io opencv_imgcodecs)
+if(TARGET rgbdflow_graph AND TARGET rgbdflow_node_tum_rgbd)
+  rgbdflow_add_gtest(NAME data_nodes_test SOURCES data_nodes_test.cpp LIBS rgbdflow::types rgbdflow_io opencv_imgcodecs)
+  add_dependencies(data_nodes_test rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer
+    rgbdflow_node_ply_writer rgbdflow_node_image_writer rgbdflow_node_report_writer)
+endif()

@@ -1,0 +1,64 @@
+// report_writer: keeps the last Report of each name and writes <name>.json and
+// <name>.md in flush() (end of stream, error, Ctrl-C).
+//
+// Inputs:  report Report  name (file stem), complete JSON and Markdown documents
+// Outputs: none (sink)
+// Params:  dir  string  .  directory for the files (relative: against the output dir)
+// Threading: sink, one instance.
+//
+//   report_out:
+//     type: report_writer
+//     inputs: { report: besl.report }
+//     params: { dir: reports }
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/report.hpp"
+
+namespace rgbdflow {
+
+class ReportWriterNode : public Node {
+ public:
+  static constexpr Input<Report> kReport{"report", "report (name, JSON, Markdown)"};
+
+  static void describe(NodeSpec& s) {
+    s.doc("Writes reports as <name>.json and <name>.md; the last report of each name wins.").traits(kSink);
+    s.input(kReport);
+    s.param("dir", ".", "output directory (relative: against the run's output directory)");
+  }
+
+  explicit ReportWriterNode(const NodeConfig& c) : dir_(c.output_path(c.params.get<std::string>("dir"))) {}
+
+  void process(Context& ctx) override {
+    const auto r = ctx.get(kReport);
+    last_[r->name.empty() ? "report" : r->name] = r;
+  }
+
+  void flush(Context& /*ctx*/) override {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    for (const auto& [name, r] : last_) {
+      write(dir_ + "/" + name + ".json", r->json);
+      write(dir_ + "/" + name + ".md", r->markdown);
+    }
+  }
+
+ private:
+  static void write(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::trunc);
+    out << text;
+    if (!text.empty() && text.back() != '\n') out << '\n';
+    out.close();
+    if (!out) throw DataError(path + ": cannot write report");
+  }
+
+  std::string dir_;
+  std::map<std::string, std::shared_ptr<const Report>> last_;
+};
+
+}  // namespace rgbdflow
+
+RGBDFLOW_NODE(rgbdflow::ReportWriterNode, "report_writer")
