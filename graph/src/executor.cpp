@@ -78,6 +78,7 @@ struct NodeRt {
   std::vector<detail::InputView> views;          // per input port
   std::vector<std::vector<std::function<void(const Packet&)>>> taps;  // per output port
   bool source = false;
+  int single_input = -1;  // index of the only connected input, -1 otherwise
   bool queued = false;
   bool source_finished = false;
   bool inputs_exhausted = false;
@@ -87,7 +88,24 @@ struct NodeRt {
   bool flushed = false;
   int in_flight = 0;
   std::uint64_t next_ticket = 0;
-  std::deque<PendingStep> pending;  // front has ticket == released
+  std::deque<PendingStep*> pending;  // in ticket order; front is released next
+  std::vector<std::unique_ptr<PendingStep>> step_pool;  // reused: keeps output capacity
+
+  PendingStep* new_step() {
+    if (step_pool.empty()) return new PendingStep();
+    PendingStep* s = step_pool.back().release();
+    step_pool.pop_back();
+    return s;
+  }
+  void recycle(PendingStep* s) {
+    s->outputs.clear();
+    s->done = false;
+    s->finish = false;
+    step_pool.emplace_back(s);
+  }
+  ~NodeRt() {
+    for (PendingStep* s : pending) delete s;
+  }
   std::uint64_t released = 0;
   std::uint64_t source_seq = 0;
   std::int64_t total = -1;
@@ -100,17 +118,26 @@ struct NodeRt {
   detail::DurationHistogram proc;
 };
 
+/// Receives warnings of node code (implemented by the executor).
+class WarningSink {
+ public:
+  virtual void warn(NodeRt& node, const std::string& message) = 0;
+
+ protected:
+  ~WarningSink() = default;
+};
+
 /// The Context handed to process()/flush(): the inputs of one step, buffered outputs.
 class StepContext final : public Context {
  public:
   StepContext(NodeRt& node, std::vector<Packet>& inputs, PendingStep& step, const std::atomic<bool>& stop,
-              std::function<void(const std::string&)> warn_fn)
-      : node_(node), inputs_(inputs), step_(step), stop_(stop), warn_fn_(std::move(warn_fn)) {}
+              WarningSink& warnings)
+      : node_(node), inputs_(inputs), step_(step), stop_(stop), warnings_(warnings) {}
 
   [[nodiscard]] const Header& header() const override { return step_.header; }
   void finish() override { step_.finish = true; }
   [[nodiscard]] bool stop_requested() const override { return stop_.load(std::memory_order_relaxed); }
-  void warn(const std::string& message) override { warn_fn_(message); }
+  void warn(const std::string& message) override { warnings_.warn(node_, message); }
   void set_total(std::int64_t total) override { total_ = total; }
   [[nodiscard]] std::int64_t total() const { return total_; }
 
@@ -131,11 +158,11 @@ class StepContext final : public Context {
   std::vector<Packet>& inputs_;
   PendingStep& step_;
   const std::atomic<bool>& stop_;
-  std::function<void(const std::string&)> warn_fn_;
+  WarningSink& warnings_;
   std::int64_t total_ = -1;
 };
 
-struct Executor::Impl {
+struct Executor::Impl final : WarningSink {
   const GraphDef graph;
   ExecutorOptions options;
   std::vector<std::unique_ptr<NodeRt>> nodes;
@@ -147,6 +174,15 @@ struct Executor::Impl {
   std::condition_variable done_cv;  // the supervisor in run()
   std::deque<NodeRt*> ready;
   std::size_t flushed_count = 0;
+  int idle_workers = 0;
+
+  /// Wakes an idle worker when work is queued that this thread will not take now.
+  /// Workers do not notify on every enqueue: the enqueuing worker itself picks the
+  /// front of the queue next, so a notification is needed only before it goes off
+  /// to run node code (or when the queue holds more than it will take).
+  void kick() {
+    if (idle_workers > 0 && (!ready.empty() || !flush_queue.empty())) cv.notify_one();
+  }
   bool all_done = false;
   bool stopping = false;
   std::atomic<bool> stop_flag{false};      // set by request_stop() / signals
@@ -201,6 +237,12 @@ struct Executor::Impl {
     return credits(n) > 0;
   }
 
+  /// Nothing to do for n now: already queued, or all its instances are running
+  /// (a running node re-examines itself when its step ends).
+  static bool busy(const NodeRt* n) {
+    return n->queued || static_cast<std::size_t>(n->in_flight) >= n->instances.size();
+  }
+
   void enqueue(NodeRt* n, bool front) {
     if (n->queued) return;
     if (startable(*n)) {
@@ -210,7 +252,6 @@ struct Executor::Impl {
       } else {
         ready.push_back(n);
       }
-      cv.notify_one();
     } else {
       maybe_finish(n);
     }
@@ -230,7 +271,6 @@ struct Executor::Impl {
     if (n->source && !n->source_finished) n->source_finished = true;
     n->flushing = true;
     flush_queue.push_back(n);
-    cv.notify_one();
   }
   std::deque<NodeRt*> flush_queue;
 
@@ -252,7 +292,7 @@ struct Executor::Impl {
   }
 
   /// Pushes one packet into an edge's queue by its policy (mu held).
-  void deliver(EdgeRt& e, const Packet& p, Clock::time_point now) {
+  void deliver(EdgeRt& e, Packet p, Clock::time_point now) {
     if (!consumer_alive(&e)) return;
     switch (e.policy) {
       case QueuePolicy::kBlock: break;
@@ -267,7 +307,7 @@ struct Executor::Impl {
         e.queue.clear();
         break;
     }
-    e.queue.push_back({p, now});
+    e.queue.push_back({std::move(p), now});
     ++e.delivered;
     e.high_water = std::max(e.high_water, e.queue.size());
   }
@@ -277,11 +317,18 @@ struct Executor::Impl {
   /// Releases finished steps of `n` in ticket order (mu held).
   void release(NodeRt& n, std::vector<TapCall>& tap_calls) {
     const auto now = Clock::now();
-    while (!n.pending.empty() && n.pending.front().done) {
-      PendingStep& s = n.pending.front();
+    while (!n.pending.empty() && n.pending.front()->done) {
+      PendingStep& s = *n.pending.front();
       for (auto& [port, packet] : s.outputs) {
-        for (EdgeRt* e : n.out_edges[port]) deliver(*e, packet, now);
         for (auto& tap : n.taps[port]) tap_calls.emplace_back(&tap, packet);
+        const auto& out = n.out_edges[port];
+        for (std::size_t k = 0; k < out.size(); ++k) {
+          if (k + 1 == out.size()) {
+            deliver(*out[k], std::move(packet), now);
+          } else {
+            deliver(*out[k], packet, now);
+          }
+        }
         ++n.messages_out;
       }
       // Progress bounds: what a port emitted, else (a skipped message) the step's
@@ -308,6 +355,7 @@ struct Executor::Impl {
         }
       }
       if (s.finish) n.source_finished = true;
+      n.recycle(n.pending.front());
       n.pending.pop_front();
       ++n.released;
     }
@@ -331,7 +379,7 @@ struct Executor::Impl {
 
   // --- the worker --------------------------------------------------------------
 
-  void warn(NodeRt& n, const std::string& message) {
+  void warn(NodeRt& n, const std::string& message) override {
     std::lock_guard lk(mu);
     ++n.warnings;
     if (n.warnings <= kMaxWarningsPrinted) {
@@ -342,6 +390,7 @@ struct Executor::Impl {
   }
 
   void run_flush(NodeRt* n, std::unique_lock<std::mutex>& lk) {
+    kick();
     lk.unlock();
     std::vector<PendingStep> flushes(n->instances.size());
     std::vector<Packet> no_inputs(n->spec->inputs().size());
@@ -349,7 +398,7 @@ struct Executor::Impl {
     for (std::size_t i = 0; i < n->instances.size(); ++i) {
       flushes[i].header.frame_id = n->def->name;
       flushes[i].header.stamp_ns = wall_ns();
-      StepContext ctx(*n, no_inputs, flushes[i], stop_visible, [this, n](const std::string& m) { warn(*n, m); });
+      StepContext ctx(*n, no_inputs, flushes[i], stop_visible, *this);
       try {
         n->instances[i]->flush(ctx);
       } catch (const std::exception& e) {
@@ -387,6 +436,7 @@ struct Executor::Impl {
 
   void call_taps(std::vector<TapCall>& calls, std::unique_lock<std::mutex>& lk) {
     if (calls.empty()) return;
+    kick();
     lk.unlock();
     for (auto& [fn, packet] : calls) {
       try {
@@ -425,11 +475,26 @@ struct Executor::Impl {
           n->views[i].bound_stamp_ns = e->bound_stamp_ns;
         }
       }
-      const auto outcome =
-          detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
+      detail::AlignOutcome outcome;
+      if (n->single_input >= 0 && n->def->align != AlignBy::kStamp) {
+        // One connected input: no alignment, take the head.
+        EdgeRt* e = n->in_edges[static_cast<std::size_t>(n->single_input)];
+        if (!e->queue.empty()) {
+          w.inputs.resize(n->in_edges.size());
+          w.enqueued.resize(n->in_edges.size());
+          w.inputs[static_cast<std::size_t>(n->single_input)] = std::move(e->queue.front().packet);
+          w.enqueued[static_cast<std::size_t>(n->single_input)] = e->queue.front().enqueued;
+          e->queue.pop_front();
+          outcome = detail::AlignOutcome::kStep;
+        } else {
+          outcome = e->ended ? detail::AlignOutcome::kExhausted : detail::AlignOutcome::kWait;
+        }
+      } else {
+        outcome = detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
+      }
       // Consumed or dropped inputs free credits upstream.
       for (EdgeRt* e : n->in_edges)
-        if (e) enqueue(e->from, false);
+        if (e && !busy(e->from)) enqueue(e->from, false);
       if (outcome == detail::AlignOutcome::kExhausted) n->inputs_exhausted = true;
       if (outcome == detail::AlignOutcome::kWait) n->waiting = true;
       if (outcome != detail::AlignOutcome::kStep) return false;
@@ -446,8 +511,11 @@ struct Executor::Impl {
     for (auto& port : n->out_edges)
       for (EdgeRt* e : port)
         if (e->policy == QueuePolicy::kBlock && consumer_alive(e)) ++e->reserved;
-    n->pending.push_back(PendingStep{n->next_ticket++, false, false, std::move(header), {}});
-    w.step = &n->pending.back();
+    PendingStep* step = n->new_step();
+    step->ticket = n->next_ticket++;
+    step->header = std::move(header);
+    n->pending.push_back(step);
+    w.step = step;
     return true;
   }
 
@@ -469,9 +537,10 @@ struct Executor::Impl {
     Node& node = *n->instances[instance];
     std::size_t ran = 0;
     while (formed) {
+      kick();
       lk.unlock();
       std::string failure;
-      StepContext ctx(*n, w.inputs, *w.step, stop_visible, [this, n](const std::string& m) { warn(*n, m); });
+      StepContext ctx(*n, w.inputs, *w.step, stop_visible, *this);
       const auto t0 = Clock::now();
       try {
         node.process(ctx);
@@ -491,9 +560,12 @@ struct Executor::Impl {
       w.step->done = true;
       if (!failure.empty()) record_failure(*n, failure);
       release(*n, tap_calls);
-      wake_downstream(*n);
+      // Depth first: when a consumer became ready, this worker goes on with it
+      // (front of the queue) and another worker may take this node, so a message
+      // crosses the graph on one thread while the next one is produced.
+      const bool woke = wake_downstream(*n);
       ++ran;
-      formed = !n->failed && !parallel && ran < options.batch && tap_calls.empty() && form_step(n, w);
+      formed = !n->failed && !parallel && !woke && ran < options.batch && tap_calls.empty() && form_step(n, w);
     }
     n->free_instances.push_back(instance);
     --n->in_flight;
@@ -502,16 +574,27 @@ struct Executor::Impl {
     call_taps(tap_calls, lk);
   }
 
-  void wake_downstream(NodeRt& n) {
+  /// Makes consumers of `n` ready; true when one was queued (at the front).
+  bool wake_downstream(NodeRt& n) {
+    bool woke = false;
     for (auto& port : n.out_edges)
-      for (EdgeRt* e : port) enqueue(e->to, true);
+      for (EdgeRt* e : port) {
+        if (busy(e->to)) continue;
+        enqueue(e->to, true);
+        woke = woke || e->to->queued;
+      }
+    return woke;
   }
 
   void worker() {
     StepWork work;
     std::unique_lock lk(mu);
     for (;;) {
-      cv.wait(lk, [this] { return all_done || !ready.empty() || !flush_queue.empty(); });
+      while (!all_done && ready.empty() && flush_queue.empty()) {
+        ++idle_workers;
+        cv.wait(lk);
+        --idle_workers;
+      }
       if (!flush_queue.empty()) {
         NodeRt* n = flush_queue.front();
         flush_queue.pop_front();
@@ -522,6 +605,7 @@ struct Executor::Impl {
       NodeRt* n = ready.front();
       ready.pop_front();
       n->queued = false;
+      if (!ready.empty()) kick();
       run_node(n, lk, work);
     }
   }
@@ -650,6 +734,14 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
     im.edges.push_back(std::move(e));
   }
   for (auto& n : im.nodes) {
+    int connected = 0;
+    for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+      if (n->in_edges[i]) {
+        ++connected;
+        n->single_input = static_cast<int>(i);
+      }
+    }
+    if (connected != 1) n->single_input = -1;
     for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
       detail::InputView& v = n->views[i];
       EdgeRt* e = n->in_edges[i];
@@ -749,6 +841,7 @@ RunResult Executor::run() {
       if (im.stop_flag.load() && !im.stopping) {
         im.interrupted = true;
         im.begin_stop();
+        im.cv.notify_all();
       }
       if (Clock::now() >= next_metrics && !im.all_done) {
         MetricsSnapshot s = im.snapshot_locked(false);
