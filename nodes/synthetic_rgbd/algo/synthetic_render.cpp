@@ -491,6 +491,21 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
   return out;
 }
 
+bool box_fully_visible(const BoxState& box, const Camera& camera, const Eigen::Isometry3d& T_world_camera) {
+  const Eigen::Isometry3d T_camera_box = T_world_camera.inverse() * box.T_world_box;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner(((k & 1) ? 0.5 : -0.5) * box.size_m.x(),
+                                 ((k & 2) ? 0.5 : -0.5) * box.size_m.y(),
+                                 ((k & 4) ? 0.5 : -0.5) * box.size_m.z());
+    const Eigen::Vector3d q = T_camera_box * corner;
+    if (q.z() <= kNear) return false;
+    const double u = camera.fx * q.x() / q.z() + camera.cx;
+    const double v = camera.fy * q.y() / q.z() + camera.cy;
+    if (u < -0.5 || v < -0.5 || u > camera.width - 0.5 || v > camera.height - 0.5) return false;
+  }
+  return true;
+}
+
 std::vector<Eigen::Vector3d> sample_visible_surface(const Scene& scene, const Camera& camera,
                                                     const std::vector<Eigen::Isometry3d>& T_world_cameras,
                                                     double spacing_m, double depth_min_m, double depth_max_m,

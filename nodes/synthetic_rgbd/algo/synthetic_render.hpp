@@ -117,6 +117,9 @@ class Renderer {
   std::vector<float> gauss_table_;
 };
 
+/// True when all 8 corners of the box are in front of the camera and inside its image.
+bool box_fully_visible(const BoxState& box, const Camera& camera, const Eigen::Isometry3d& T_world_camera);
+
 /// Surface samples (spacing_m grid of sample_surface) seen by at least one of the
 /// given depth-camera poses within [depth_min_m, depth_max_m]: the part of the
 /// truth a reconstruction can be complete on. `stride` uses every stride-th pose.
