@@ -14,6 +14,7 @@ add_library(rgbdflow_graph SHARED
 )
 add_library(rgbdflow::graph ALIAS rgbdflow_graph)
 set_target_properties(rgbdflow_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME rgbdflow_graph
+  VERSION ${PROJECT_VERSION} SOVERSION 0
   CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
 target_include_directories(rgbdflow_graph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
