@@ -777,6 +777,32 @@ TEST_F(LoaderTest, NotAMapping) {
   EXPECT_EQ(d.message, "expected a graph: a mapping with 'graph' and 'nodes', got a list");
 }
 
+TEST_F(LoaderTest, QuotedReferenceColumnsAccountForTheQuote) {
+  const Diagnostic d = error(R"(graph: g
+nodes:
+  camera:
+    type: cam
+  sift:
+    type: feat
+    inputs: { frame: "camera.fram" }
+)");
+  EXPECT_EQ(d.loc.line, 7);
+  EXPECT_EQ(d.loc.col, 30);  // the 'fram' inside the quotes
+}
+
+TEST_F(LoaderTest, SchemaLocationCanBeOverridden) {
+  ::setenv("RGBDFLOW_SCHEMA", "/nonexistent/graph.schema.json", 1);
+  try {
+    load(kChain);
+    ADD_FAILURE() << "expected a GraphError";
+  } catch (const GraphError& e) {
+    EXPECT_EQ(e.diagnostics().at(0).str(),
+              "/nonexistent/graph.schema.json: error: cannot read the graph schema");
+  }
+  ::unsetenv("RGBDFLOW_SCHEMA");
+  EXPECT_NO_THROW(load(kChain));
+}
+
 // ---------------------------------------------------------------------------
 // Overrides
 

@@ -61,7 +61,7 @@ void print_params(std::ostream& os, const std::vector<ParamSpec>& params) {
   }
   std::size_t w = 0;
   for (const auto& p : params) w = std::max(w, p.name.size());
-  const std::string pad(w + 4, ' ');
+  const std::string pad(w + 6, ' ');
   for (const auto& p : params) {
     os << "  " << std::left << std::setw(static_cast<int>(w)) << p.name << "  : " << p.doc << '\n';
     os << pad << param_type_name(p.type);
