@@ -48,12 +48,17 @@ io::IoResult plot_top_view(const std::string& path, const AteResult& ate, const 
 
   cv::Mat img(height_px, width_px, CV_8UC3, cv::Scalar(255, 255, 255));
   // Grid with a round spacing and labels in metres.
-  const double step = std::pow(10.0, std::floor(std::log10(span / 2)));
+  double step = std::pow(10.0, std::floor(std::log10(span)));
+  if (span / step < 2.5)
+    step /= 5;
+  else if (span / step < 5)
+    step /= 2;
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
   for (double g = std::floor(lo[ax] / step) * step; g <= hi[ax] + 1e-12; g += step) {
     const int x = px(Eigen::Vector3d::Unit(ax) * g + Eigen::Vector3d::Unit(ay) * cy).x;
     cv::line(img, {x, legend_h}, {x, height_px}, cv::Scalar(225, 225, 225), 1);
     char b[32];
-    std::snprintf(b, sizeof(b), "%.2f", g);
+    std::snprintf(b, sizeof(b), "%.*f", decimals, g);
     cv::putText(img, b, {x + 2, height_px - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(120, 120, 120), 1,
                 cv::LINE_AA);
   }
@@ -62,7 +67,7 @@ io::IoResult plot_top_view(const std::string& path, const AteResult& ate, const 
     if (y < legend_h) continue;
     cv::line(img, {0, y}, {width_px, y}, cv::Scalar(225, 225, 225), 1);
     char b[32];
-    std::snprintf(b, sizeof(b), "%.2f", g);
+    std::snprintf(b, sizeof(b), "%.*f", decimals, g);
     cv::putText(img, b, {4, y - 3}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(120, 120, 120), 1, cv::LINE_AA);
   }
   const cv::Scalar kGt(40, 160, 40), kEst(200, 80, 30), kErr(60, 60, 230);
