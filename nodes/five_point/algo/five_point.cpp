@@ -26,9 +26,12 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 
 int cv_method(RobustMethod m) {
   switch (m) {
-    case RobustMethod::kUsacAccurate: return cv::USAC_ACCURATE;
-    case RobustMethod::kUsacMagsac: return cv::USAC_MAGSAC;
-    case RobustMethod::kRansac: return cv::RANSAC;
+    case RobustMethod::kUsacAccurate:
+      return cv::USAC_ACCURATE;
+    case RobustMethod::kUsacMagsac:
+      return cv::USAC_MAGSAC;
+    case RobustMethod::kRansac:
+      return cv::RANSAC;
   }
   return cv::USAC_ACCURATE;
 }
@@ -41,7 +44,8 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-double sampson_px(const Eigen::Matrix3d& E, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2, double focal_px) {
+double sampson_px(const Eigen::Matrix3d& E, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2,
+                  double focal_px) {
   const Eigen::Vector3d Ex1 = E * x1;
   const Eigen::Vector3d Etx2 = E.transpose() * x2;
   const double num = x2.dot(Ex1);
@@ -49,8 +53,9 @@ double sampson_px(const Eigen::Matrix3d& E, const Eigen::Vector3d& x1, const Eig
   return den > 0 ? std::abs(num) / std::sqrt(den) * focal_px : 0.0;
 }
 
-FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px, const std::vector<cv::Point2d>& cur_px,
-                                    const Eigen::Matrix3d& K, const FivePointOptions& o) {
+FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px,
+                                    const std::vector<cv::Point2d>& cur_px, const Eigen::Matrix3d& K,
+                                    const FivePointOptions& o) {
   if (ref_px.size() != cur_px.size()) throw std::invalid_argument("estimate_five_point: size mismatch");
   FivePointResult r;
   const int n = static_cast<int>(ref_px.size());
@@ -110,21 +115,32 @@ FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px, cons
 
   if (o.refine) {
     const auto t1 = Clock::now();
-    for (int round = 0; round < std::max(1, o.refine_rounds); ++round) {
-      const RefineResult lm = refine_relative_pose(x1, x2, R, t, focal, o.refine_huber_px, o.refine_iterations);
+    const int rounds = std::max(1, o.refine_rounds);
+    for (int round = 0; round < rounds; ++round) {
+      // Robust noise scale of the current inliers (MAD of the Sampson errors): the Huber
+      // scale and the re-selection threshold follow the data, so a precise matcher is
+      // not dragged by near-threshold mismatches and a noisy one does not lose inliers.
+      const Eigen::Matrix3d E0 = skew(t) * R;
+      std::vector<double> abs_err;
+      abs_err.reserve(x1.size());
+      for (std::size_t k = 0; k < x1.size(); ++k) abs_err.push_back(sampson_px(E0, x1[k], x2[k], focal));
+      const double sigma = std::max(0.02, 1.4826 * median(abs_err));
+      const double huber = std::clamp(2.0 * sigma, 0.05, o.refine_huber_px);
+      const RefineResult lm = refine_relative_pose(x1, x2, R, t, focal, huber, o.refine_iterations);
       r.refine_iterations += lm.iterations;
       // Keep the refinement only if it lowered the robust cost.
       if (!(lm.final_cost <= lm.initial_cost && lm.R.allFinite() && lm.t.allFinite())) break;
       R = lm.R;
       t = lm.t.normalized();
       r.refined = true;
-      if (round + 1 == std::max(1, o.refine_rounds)) break;
-      // Re-select inliers under the refined model: Sampson error and cheirality
-      // (the point must lie in front of both cameras: check the ray-depth signs).
+      if (round + 1 == rounds) break;
+      // Re-select inliers under the refined model: Sampson error within 3 sigma (bounded
+      // by refine_inlier_px) and cheirality (in front of both cameras).
+      const double gate = std::clamp(3.0 * sigma, 0.5 * o.threshold_px, o.refine_inlier_px);
       const Eigen::Matrix3d Ecur = skew(t) * R;
       const std::size_t before = idx.size();
       select([&](int i) {
-        if (sampson_px(Ecur, all1[i], all2[i], focal) > o.refine_inlier_px) return false;
+        if (sampson_px(Ecur, all1[i], all2[i], focal) > gate) return false;
         const Eigen::Vector3d a = R * all1[i];
         // Depths (z1, z2) solving z2 x2 = z1 R x1 + t in least squares.
         Eigen::Matrix<double, 3, 2> A;
@@ -165,9 +181,10 @@ FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px, cons
   }
   if (r.median_parallax_px < o.min_parallax_px) {
     char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "degenerate: median parallax %.2f px < %.2f px after rotation (pure rotation or no baseline)",
-                  r.median_parallax_px, o.min_parallax_px);
+    std::snprintf(
+        buf, sizeof buf,
+        "degenerate: median parallax %.2f px < %.2f px after rotation (pure rotation or no baseline)",
+        r.median_parallax_px, o.min_parallax_px);
     r.status = buf;
     return r;
   }

@@ -37,9 +37,10 @@ struct SampsonResidual {
 
 }  // namespace
 
-RefineResult refine_relative_pose(const std::vector<Eigen::Vector3d>& x1, const std::vector<Eigen::Vector3d>& x2,
-                                  const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, double focal_px,
-                                  double huber_px, int max_iterations) {
+RefineResult refine_relative_pose(const std::vector<Eigen::Vector3d>& x1,
+                                  const std::vector<Eigen::Vector3d>& x2, const Eigen::Matrix3d& R0,
+                                  const Eigen::Vector3d& t0, double focal_px, double huber_px,
+                                  int max_iterations) {
   RefineResult out;
   out.R = R0;
   out.t = t0.normalized();
@@ -54,7 +55,8 @@ RefineResult refine_relative_pose(const std::vector<Eigen::Vector3d>& x1, const 
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
   for (std::size_t i = 0; i < x1.size(); ++i) {
-    auto* cost = new ceres::AutoDiffCostFunction<SampsonResidual, 1, 4, 3>(new SampsonResidual(x1[i], x2[i], focal_px));
+    auto* cost = new ceres::AutoDiffCostFunction<SampsonResidual, 1, 4, 3>(
+        new SampsonResidual(x1[i], x2[i], focal_px));
     problem.AddResidualBlock(cost, huber_px > 0 ? new ceres::HuberLoss(huber_px) : nullptr, qv, tv);
   }
   problem.SetManifold(qv, new ceres::EigenQuaternionManifold);

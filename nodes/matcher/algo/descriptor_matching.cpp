@@ -59,10 +59,12 @@ MatchResult match_descriptors(const DescriptorIndex& ref_index, const cv::Mat& c
   if (cur_index == nullptr) throw std::invalid_argument("match_descriptors: mutual check needs cur_index");
   // Reverse query only for the ref descriptors that were matched.
   cv::Mat ref_rows(static_cast<int>(kept.size()), ref.cols, CV_32F);
-  for (std::size_t i = 0; i < kept.size(); ++i) ref.row(kept[i].trainIdx).copyTo(ref_rows.row(static_cast<int>(i)));
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    ref.row(kept[i].trainIdx).copyTo(ref_rows.row(static_cast<int>(i)));
   const auto back = cur_index->knn(ref_rows, 1);
   for (std::size_t i = 0; i < kept.size(); ++i) {
-    if (i < back.size() && !back[i].empty() && back[i][0].trainIdx == kept[i].queryIdx) r.matches.push_back(kept[i]);
+    if (i < back.size() && !back[i].empty() && back[i][0].trainIdx == kept[i].queryIdx)
+      r.matches.push_back(kept[i]);
   }
   r.after_mutual = static_cast<int>(r.matches.size());
   return r;

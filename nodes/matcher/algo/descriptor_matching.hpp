@@ -19,10 +19,10 @@ enum class MatchAlgorithm { kFlann, kBruteForce };
 
 struct MatchOptions {
   MatchAlgorithm algorithm = MatchAlgorithm::kFlann;
-  int kd_trees = 4;     ///< FLANN randomised kd-trees
-  int checks = 32;      ///< FLANN leaves visited per query (accuracy vs speed)
-  double ratio = 0.8;   ///< Lowe ratio: best < ratio * second best
-  bool mutual = true;   ///< keep a match only if ref's nearest neighbour in cur is the same
+  int kd_trees = 4;    ///< FLANN randomised kd-trees
+  int checks = 32;     ///< FLANN leaves visited per query (accuracy vs speed)
+  double ratio = 0.8;  ///< Lowe ratio: best < ratio * second best
+  bool mutual = true;  ///< keep a match only if ref's nearest neighbour in cur is the same
 };
 
 /// An index over one descriptor set (the "train" side). Built once per keyframe and
@@ -46,7 +46,7 @@ class DescriptorIndex {
 struct MatchResult {
   /// queryIdx = cur keypoint, trainIdx = ref keypoint, distance = L2.
   std::vector<cv::DMatch> matches;
-  int candidates = 0;    ///< cur descriptors queried
+  int candidates = 0;  ///< cur descriptors queried
   int after_ratio = 0;
   int after_mutual = 0;  ///< = after_ratio when the mutual check is off
 };

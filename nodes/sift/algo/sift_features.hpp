@@ -15,11 +15,11 @@ class SIFT;
 namespace rgbdflow::colour {
 
 struct SiftOptions {
-  int n_features = 0;               ///< keep the best N keypoints; 0 = all
-  int n_octave_layers = 3;          ///< layers per octave (Lowe: 3)
-  double contrast_threshold = 0.04; ///< DoG contrast threshold (OpenCV default 0.04)
-  double edge_threshold = 10.0;     ///< principal-curvature ratio threshold
-  double sigma = 1.6;               ///< Gaussian sigma of octave 0 [px]
+  int n_features = 0;                ///< keep the best N keypoints; 0 = all
+  int n_octave_layers = 3;           ///< layers per octave (Lowe: 3)
+  double contrast_threshold = 0.04;  ///< DoG contrast threshold (OpenCV default 0.04)
+  double edge_threshold = 10.0;      ///< principal-curvature ratio threshold
+  double sigma = 1.6;                ///< Gaussian sigma of octave 0 [px]
 };
 
 struct SiftResult {

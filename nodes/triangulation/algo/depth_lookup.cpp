@@ -14,7 +14,8 @@ bool identity(const Eigen::Isometry3d& T) { return T.matrix().isApprox(Eigen::Ma
 ColourDepth::ColourDepth(const cv::Mat& depth, const Intrinsics& dc, const Intrinsics& cc,
                          const Eigen::Isometry3d& T_color_depth, const DepthLookupOptions& options)
     : colour_(cc), T_depth_color_(T_color_depth.inverse()), options_(options) {
-  if (!depth.empty() && depth.type() != CV_32FC1) throw std::invalid_argument("ColourDepth: depth must be CV_32FC1");
+  if (!depth.empty() && depth.type() != CV_32FC1)
+    throw std::invalid_argument("ColourDepth: depth must be CV_32FC1");
   if (depth.empty()) {
     z_ = cv::Mat::zeros(cc.height, cc.width, CV_32F);
     return;

@@ -26,9 +26,9 @@ struct Intrinsics {
 };
 
 struct DepthLookupOptions {
-  double min_depth_m = 0.1;      ///< closer is treated as missing
-  double max_depth_m = 10.0;     ///< farther is missing (also catches 65535 mm values)
-  double max_rel_step = 0.05;    ///< reject if the 3x3 neighbourhood spans more than this share of z
+  double min_depth_m = 0.1;    ///< closer is treated as missing
+  double max_depth_m = 10.0;   ///< farther is missing (also catches 65535 mm values)
+  double max_rel_step = 0.05;  ///< reject if the 3x3 neighbourhood spans more than this share of z
 };
 
 /// The depth of one frame as seen from its colour camera.

@@ -9,9 +9,9 @@
 
 namespace rgbdflow::colour {
 
-TriangulationResult triangulate(const std::vector<cv::Point2d>& ref_px, const std::vector<cv::Point2d>& cur_px,
-                                const Eigen::Matrix3d& K, const Eigen::Isometry3d& T_cur_ref,
-                                const TriangulationOptions& o) {
+TriangulationResult triangulate(const std::vector<cv::Point2d>& ref_px,
+                                const std::vector<cv::Point2d>& cur_px, const Eigen::Matrix3d& K,
+                                const Eigen::Isometry3d& T_cur_ref, const TriangulationOptions& o) {
   if (ref_px.size() != cur_px.size()) throw std::invalid_argument("triangulate: size mismatch");
   TriangulationResult r;
   Eigen::Matrix<double, 3, 4> P1 = Eigen::Matrix<double, 3, 4>::Zero(), P2;
@@ -52,13 +52,14 @@ TriangulationResult triangulate(const std::vector<cv::Point2d>& ref_px, const st
       ++r.rejected_angle;
       continue;
     }
-    r.points.push_back({static_cast<int>(i), X, err, std::acos(std::clamp(cosang, -1.0, 1.0)) * 180.0 / M_PI});
+    r.points.push_back(
+        {static_cast<int>(i), X, err, std::acos(std::clamp(cosang, -1.0, 1.0)) * 180.0 / M_PI});
   }
   return r;
 }
 
-ScaleLink link_scale(const std::unordered_map<int, double>& z_prev, const std::unordered_map<int, double>& z_new,
-                     int min_common) {
+ScaleLink link_scale(const std::unordered_map<int, double>& z_prev,
+                     const std::unordered_map<int, double>& z_new, int min_common) {
   ScaleLink s;
   std::vector<double> logr;
   for (const auto& [kp, z] : z_new) {

@@ -19,10 +19,10 @@ struct TriangulationOptions {
 };
 
 struct TriangulatedPoint {
-  int input = -1;                ///< index into the correspondences given
-  Eigen::Vector3d X_ref;         ///< in the ref camera frame, units of the given baseline
-  double reprojection_px = 0;    ///< max over both views
-  double angle_deg = 0;          ///< ray intersection angle
+  int input = -1;              ///< index into the correspondences given
+  Eigen::Vector3d X_ref;       ///< in the ref camera frame, units of the given baseline
+  double reprojection_px = 0;  ///< max over both views
+  double angle_deg = 0;        ///< ray intersection angle
 };
 
 struct TriangulationResult {
@@ -33,21 +33,21 @@ struct TriangulationResult {
 };
 
 /// ref_px[i] <-> cur_px[i], both cameras with intrinsics K; X_cur = T_cur_ref X_ref.
-TriangulationResult triangulate(const std::vector<cv::Point2d>& ref_px, const std::vector<cv::Point2d>& cur_px,
-                                const Eigen::Matrix3d& K, const Eigen::Isometry3d& T_cur_ref,
-                                const TriangulationOptions& options);
+TriangulationResult triangulate(const std::vector<cv::Point2d>& ref_px,
+                                const std::vector<cv::Point2d>& cur_px, const Eigen::Matrix3d& K,
+                                const Eigen::Isometry3d& T_cur_ref, const TriangulationOptions& options);
 
 struct ScaleLink {
   bool valid = false;
-  double scale = 1.0;   ///< multiply the new pair's units by this to get the previous pair's
-  int common = 0;       ///< tracks seen by both pairs
-  double mad = 0;       ///< median absolute deviation of the log-ratios
+  double scale = 1.0;  ///< multiply the new pair's units by this to get the previous pair's
+  int common = 0;      ///< tracks seen by both pairs
+  double mad = 0;      ///< median absolute deviation of the log-ratios
 };
 
 /// Relative scale from the depths of the same keyframe features in two reconstructions:
 /// z_prev[kp] (previous pair, in the shared keyframe's frame) and z_new[kp] (new pair,
 /// same keyframe, its own units). Median of z_prev / z_new over common keypoints.
-ScaleLink link_scale(const std::unordered_map<int, double>& z_prev, const std::unordered_map<int, double>& z_new,
-                     int min_common);
+ScaleLink link_scale(const std::unordered_map<int, double>& z_prev,
+                     const std::unordered_map<int, double>& z_new, int min_common);
 
 }  // namespace rgbdflow::colour

@@ -50,7 +50,8 @@ TEST(FivePoint, RefinementDoesNotHurtAndHelpsOnAverage) {
   }
   EXPECT_LE(err_on, err_off * 1.05);
   EXPECT_LT(err_on / 10, 2.0);
-  std::printf("mean direction error over 10 pairs: LM off %.3f deg, on %.3f deg\n", err_off / 10, err_on / 10);
+  std::printf("mean direction error over 10 pairs: LM off %.3f deg, on %.3f deg\n", err_off / 10,
+              err_on / 10);
 }
 
 TEST(FivePoint, RejectsHalfOutliers) {
@@ -91,7 +92,8 @@ TEST(FivePoint, PureRotationIsDegenerate) {
   EXPECT_FALSE(r.valid);
   EXPECT_NE(r.status.find("degenerate"), std::string::npos) << r.status;
   // Rotation itself is still well determined and reported.
-  EXPECT_LT(rotation_error_deg(r.R_cur_ref, make_motion(4.0, 1.0, 0.0, Eigen::Vector3d::Zero()).rotation()), 0.2);
+  EXPECT_LT(rotation_error_deg(r.R_cur_ref, make_motion(4.0, 1.0, 0.0, Eigen::Vector3d::Zero()).rotation()),
+            0.2);
 }
 
 TEST(FivePoint, PriorRejectsMatchesInconsistentWithDepth) {
@@ -103,8 +105,10 @@ TEST(FivePoint, PriorRejectsMatchesInconsistentWithDepth) {
   EXPECT_EQ(rej.checked, static_cast<int>(X.size()) - 1);
   int outliers_kept = 0, inliers_lost = 0;
   for (std::size_t i = 1; i < X.size(); ++i) {
-    if (p.outlier[i]) outliers_kept += rej.keep[i];
-    else inliers_lost += 1 - rej.keep[i];
+    if (p.outlier[i])
+      outliers_kept += rej.keep[i];
+    else
+      inliers_lost += 1 - rej.keep[i];
   }
   EXPECT_EQ(inliers_lost, 0);
   EXPECT_LT(outliers_kept, 5);
@@ -142,7 +146,7 @@ TEST(Triangulation, RejectsBadRaysAndOutliers) {
 TEST(DepthLookup, SameCameraAndExtrinsics) {
   Intrinsics dc{640, 480, 525, 525, 319.5, 239.5};
   cv::Mat depth(480, 640, CV_32F, cv::Scalar(2.0f));
-  depth.at<float>(100, 100) = 0.f;   // hole: the neighbourhood still has enough support
+  depth.at<float>(100, 100) = 0.f;                // hole: the neighbourhood still has enough support
   depth(cv::Rect(300, 200, 10, 10)).setTo(1.0f);  // a step: keypoints at its edge are refused
   const ColourDepth same(depth, dc, dc, Eigen::Isometry3d::Identity());
   auto X = same.point_colour(319.5, 239.5);
@@ -162,8 +166,8 @@ TEST(DepthLookup, SameCameraAndExtrinsics) {
   auto Y = shifted.point_depth(160, 120);
   ASSERT_TRUE(Y);
   EXPECT_NEAR(Y->z(), 2.0, 1e-5);
-  const Eigen::Vector3d expected = T_color_depth.inverse() * Eigen::Vector3d((160 - 159.75) * 2 / 262.5,
-                                                                            (120 - 119.75) * 2 / 262.5, 2.0);
+  const Eigen::Vector3d expected =
+      T_color_depth.inverse() * Eigen::Vector3d((160 - 159.75) * 2 / 262.5, (120 - 119.75) * 2 / 262.5, 2.0);
   EXPECT_LT((*Y - expected).norm(), 1e-6);
 }
 

@@ -14,9 +14,9 @@ namespace rgbdflow::colour::testing {
 
 struct SyntheticPair {
   Eigen::Matrix3d K;
-  Eigen::Isometry3d T_cur_ref;                 ///< truth, metric
-  std::vector<Eigen::Vector3d> X_ref;          ///< truth, metric, ref camera frame
-  std::vector<cv::Point2d> ref_px, cur_px;     ///< observed (noisy; outliers replaced)
+  Eigen::Isometry3d T_cur_ref;              ///< truth, metric
+  std::vector<Eigen::Vector3d> X_ref;       ///< truth, metric, ref camera frame
+  std::vector<cv::Point2d> ref_px, cur_px;  ///< observed (noisy; outliers replaced)
   std::vector<bool> outlier;
 };
 
@@ -27,8 +27,8 @@ inline Eigen::Matrix3d test_K() {
 }
 
 /// `n` points at depth [z_min, z_max] inside the ref image that stay inside the cur image.
-inline SyntheticPair make_pair(const Eigen::Isometry3d& T_cur_ref, int n, double noise_px, double outlier_share,
-                               unsigned seed, double z_min = 1.0, double z_max = 5.0) {
+inline SyntheticPair make_pair(const Eigen::Isometry3d& T_cur_ref, int n, double noise_px,
+                               double outlier_share, unsigned seed, double z_min = 1.0, double z_max = 5.0) {
   SyntheticPair p;
   p.K = test_K();
   p.T_cur_ref = T_cur_ref;
@@ -58,7 +58,8 @@ inline SyntheticPair make_pair(const Eigen::Isometry3d& T_cur_ref, int n, double
   return p;
 }
 
-inline Eigen::Isometry3d make_motion(double yaw_deg, double pitch_deg, double roll_deg, const Eigen::Vector3d& t) {
+inline Eigen::Isometry3d make_motion(double yaw_deg, double pitch_deg, double roll_deg,
+                                     const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(pitch_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *

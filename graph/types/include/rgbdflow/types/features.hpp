@@ -33,9 +33,9 @@ struct Features {
 
 /// One correspondence: keypoint `ref` of the reference keyframe <-> keypoint `cur`.
 struct Match {
-  int ref = -1;            ///< index into ref Features::keypoints
-  int cur = -1;            ///< index into cur Features::keypoints
-  float distance = 0.f;    ///< descriptor L2 distance
+  int ref = -1;          ///< index into ref Features::keypoints
+  int cur = -1;          ///< index into cur Features::keypoints
+  float distance = 0.f;  ///< descriptor L2 distance
 };
 
 /// Matches of the current frame against the reference keyframe. The matcher emits one
@@ -45,17 +45,17 @@ struct Match {
 struct Matches {
   std::uint64_t ref_seq = 0;
   std::uint64_t cur_seq = 0;
-  std::vector<Match> matches;          ///< after the ratio test and (optional) mutual check
+  std::vector<Match> matches;           ///< after the ratio test and (optional) mutual check
   std::shared_ptr<const Features> ref;  ///< reference keyframe features (null for the first frame)
   std::shared_ptr<const Features> cur;  ///< current frame features
-  bool keyframe = false;               ///< cur is a new keyframe: (ref, cur) is a keyframe pair
-  bool valid = true;                   ///< false: nothing to estimate (first frame, no features)
-  std::string status;                  ///< why, when not valid; or the keyframe reason
+  bool keyframe = false;                ///< cur is a new keyframe: (ref, cur) is a keyframe pair
+  bool valid = true;                    ///< false: nothing to estimate (first frame, no features)
+  std::string status;                   ///< why, when not valid; or the keyframe reason
   // Statistics of the matching stages.
-  int candidates = 0;                  ///< cur keypoints queried (each with its 2 nearest neighbours)
-  int after_ratio = 0;                 ///< passing Lowe's ratio test
-  int after_mutual = 0;                ///< also passing the mutual check (= after_ratio when off)
-  double tracked_share = 0;            ///< matches / ref keypoints, the keyframe criterion
+  int candidates = 0;        ///< cur keypoints queried (each with its 2 nearest neighbours)
+  int after_ratio = 0;       ///< passing Lowe's ratio test
+  int after_mutual = 0;      ///< also passing the mutual check (= after_ratio when off)
+  double tracked_share = 0;  ///< matches / ref keypoints, the keyframe criterion
 };
 
 }  // namespace rgbdflow
