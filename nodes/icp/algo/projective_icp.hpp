@@ -1,0 +1,85 @@
+// Fast projective point-to-plane ICP on organised depth images (coarse-to-fine
+// pyramid, Eigen): depth frame alignment of the enhanced-mapping method
+// (section 3.4.1; eq. 1 back-projection, eq. 2 transform into the reference frame).
+//
+//   DepthPyramid ref = build_pyramid(depth_ref, intrinsics, opts);
+//   DepthPyramid cur = build_pyramid(depth_cur, intrinsics, opts);
+//   IcpResult r = align_projective(cur, ref, Eigen::Isometry3d::Identity(), opts);
+//   // r.T_ref_cur maps points of `cur` into `ref`.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+namespace rgbdflow::mapping {
+
+/// Pinhole intrinsics of the depth camera (u = fx x / z + cx, pixel centres at integers).
+struct DepthIntrinsics {
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  [[nodiscard]] DepthIntrinsics half() const {
+    return {width / 2, height / 2, fx * 0.5, fy * 0.5, (cx + 0.5) * 0.5 - 0.5, (cy + 0.5) * 0.5 - 0.5};
+  }
+};
+
+enum class RobustKernel { kNone, kHuber, kTukey };
+
+struct IcpOptions {
+  // Pyramid
+  int levels = 3;                            ///< pyramid levels (level 0 = full resolution)
+  std::vector<int> iterations = {4, 6, 10};  ///< per level, fine to coarse (level 0 first)
+  int finest_stride = 2;                     ///< source pixel stride at level 0 (1 = every pixel)
+  double min_depth_m = 0.2;                  ///< closer depth is ignored
+  double max_depth_m = 6.0;                  ///< farther depth (and 65535 mm artefacts) is ignored
+  double max_depth_step_rel = 0.04;  ///< neighbours differing more than this share of z are not one surface
+  // Association and weights
+  double max_distance_m = 0.08;  ///< association gate at level 0; doubled per coarser level
+  double min_normal_cos = 0.7;   ///< normals of associated points must agree this well
+  RobustKernel kernel = RobustKernel::kHuber;
+  double kernel_m = 0.01;  ///< Huber delta / Tukey c of the point-to-plane residual [m]
+  // Termination
+  double stop_rotation_rad = 1e-5;  ///< early exit when the update is below both
+  double stop_translation_m = 1e-5;
+  double min_inlier_share = 0.15;  ///< of the valid source pixels at level 0, for a valid result
+  double min_condition = 1e-6;     ///< smallest / largest eigenvalue of the 6x6 system (degeneracy)
+};
+
+/// One pyramid level: vertices and normals in the camera frame, row-major; NaN = invalid.
+struct DepthLevel {
+  DepthIntrinsics intrinsics;
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3f> normals;
+  int valid = 0;  ///< pixels with vertex and normal
+};
+
+struct DepthPyramid {
+  std::vector<DepthLevel> levels;
+  [[nodiscard]] bool empty() const { return levels.empty(); }
+};
+
+/// Builds the pyramid of a CV_32FC1 depth image [m] (0 = missing): 2x2 block
+/// averaging of consistent depths, eq. 1 back-projection, normals from neighbours.
+DepthPyramid build_pyramid(const cv::Mat& depth_m, const DepthIntrinsics& intrinsics,
+                           const IcpOptions& options);
+
+struct IcpResult {
+  bool valid = false;
+  std::string status;
+  Eigen::Isometry3d T_ref_cur = Eigen::Isometry3d::Identity();
+  int iterations = 0;       ///< over all levels
+  int inliers = 0;          ///< associations in the last iteration at level 0
+  double inlier_share = 0;  ///< inliers / valid source pixels considered at level 0
+  double rms_m = 0;         ///< RMS point-to-plane residual of the inliers at level 0
+  std::array<int, 8> iterations_per_level{};
+};
+
+/// Aligns `cur` (source) to `ref` (target) starting from `T_ref_cur_guess`.
+IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref,
+                           const Eigen::Isometry3d& T_ref_cur_guess, const IcpOptions& options);
+
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,110 @@
+// Absolute trajectory composition (eq. 11) and the voxel cloud accumulator.
+#include "trajectory/algo/absolute_trajectory.hpp"
+
+#include <cmath>
+
+namespace rgbdflow::mapping {
+
+void AbsoluteTrajectory::add_depth_pose(std::uint64_t seq, double stamp_s,
+                                        const Eigen::Isometry3d& T_world_camera) {
+  depth_[seq] = {stamp_s, T_world_camera};
+}
+
+void AbsoluteTrajectory::add_keyframe(std::uint64_t seq, const Eigen::Isometry3d& T_sfm_camera,
+                                      const std::string& chain) {
+  keyframes_[seq] = {T_sfm_camera, chain};
+}
+
+void AbsoluteTrajectory::set_registration(std::uint64_t seq, const std::string& chain,
+                                          const SfmToWorld& sfm_to_world) {
+  registrations_[chain] = sfm_to_world;
+  if (!registered_upto_ || seq > *registered_upto_) registered_upto_ = seq;
+}
+
+TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
+  const auto& [stamp, T_icp_i] = depth_.at(seq);
+  TrajectorySample s{seq, stamp, T_icp_i, "icp"};
+  if (options_.mode == TrajectoryOptions::Mode::kIcp || registrations_.empty() || keyframes_.empty())
+    return s;
+  // Anchor: the latest registered keyframe at or before this frame, else the first after it.
+  const auto usable = [&](const auto& kv) {
+    return depth_.count(kv.first) != 0 && registrations_.count(kv.second.chain) != 0;
+  };
+  auto it = keyframes_.upper_bound(seq);
+  std::optional<std::uint64_t> anchor;
+  for (auto b = std::make_reverse_iterator(it); b != keyframes_.rend(); ++b) {
+    if (usable(*b)) {
+      anchor = b->first;
+      break;
+    }
+  }
+  for (; !anchor && it != keyframes_.end(); ++it) {
+    if (usable(*it)) anchor = it->first;
+  }
+  if (!anchor) return s;
+  // Eq. 11: the keyframe's scaled, registered SFM pose, then the depth motion from
+  // the keyframe to this frame (T_icp_k^-1 * T_icp_i).
+  const Keyframe& kf = keyframes_.at(*anchor);
+  const Eigen::Isometry3d T_world_k = registrations_.at(kf.chain).pose(kf.T_sfm_camera) * T_sfmcam_camera_;
+  const Eigen::Isometry3d& T_icp_k = depth_.at(*anchor).second;
+  s.T_world_camera = T_world_k * (T_icp_k.inverse() * T_icp_i);
+  s.source = "sfm:" + std::to_string(*anchor);
+  return s;
+}
+
+const SfmToWorld* AbsoluteTrajectory::registration(const std::string& chain) const {
+  const auto it = registrations_.find(chain);
+  return it == registrations_.end() ? nullptr : &it->second;
+}
+
+std::optional<Eigen::Isometry3d> AbsoluteTrajectory::pose_of(std::uint64_t seq) const {
+  if (!depth_.count(seq)) return std::nullopt;
+  return compose(seq).T_world_camera;
+}
+
+std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
+  std::vector<TrajectorySample> out;
+  if (depth_.empty()) return out;
+  const std::uint64_t newest = depth_.rbegin()->first;
+  auto it = emitted_upto_ ? depth_.upper_bound(*emitted_upto_) : depth_.begin();
+  for (; it != depth_.end(); ++it) {
+    const std::uint64_t seq = it->first;
+    const bool ready = flush || options_.mode == TrajectoryOptions::Mode::kIcp ||
+                       (registered_upto_ && seq <= *registered_upto_) ||
+                       newest - seq >= static_cast<std::uint64_t>(std::max(0, options_.max_lag_frames));
+    if (!ready) break;
+    out.push_back(compose(seq));
+    emitted_upto_ = seq;
+  }
+  return out;
+}
+
+void VoxelCloud::add(const Eigen::Vector3d& p, const std::array<std::uint8_t, 3>* rgb) {
+  if (!p.allFinite()) return;
+  const auto q = [&](double v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / voxel_m_)) + (1 << 20)) &
+           0x1FFFFF;
+  };
+  const std::uint64_t key = (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
+  Cell& c = cells_[key];
+  c.sum += p;
+  if (rgb) c.rgb += Eigen::Vector3d((*rgb)[0], (*rgb)[1], (*rgb)[2]);
+  ++c.n;
+}
+
+void VoxelCloud::points(std::vector<Eigen::Vector3f>& xyz,
+                        std::vector<std::array<std::uint8_t, 3>>& rgb) const {
+  xyz.clear();
+  rgb.clear();
+  xyz.reserve(cells_.size());
+  rgb.reserve(cells_.size());
+  for (const auto& [key, c] : cells_) {
+    xyz.push_back((c.sum / c.n).cast<float>());
+    const Eigen::Vector3d m = c.rgb / c.n;
+    rgb.push_back({static_cast<std::uint8_t>(std::lround(m.x())),
+                   static_cast<std::uint8_t>(std::lround(m.y())),
+                   static_cast<std::uint8_t>(std::lround(m.z()))});
+  }
+}
+
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,110 @@
+// Absolute camera trajectory for every frame (eq. 11 of the enhanced-mapping method):
+// keyframe poses from SFM, scaled (eqs. 3-5) and registered into the depth world frame
+// (eqs. 6-7); frames between keyframes chained from their keyframe by the ICP motion.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace rgbdflow::mapping {
+
+/// The similarity that takes SFM coordinates into the depth world frame:
+/// x_world = T_world_sfm * (scale_xyz ⊙ x_sfm).
+struct SfmToWorld {
+  Eigen::Isometry3d T_world_sfm = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d scale_xyz = Eigen::Vector3d::Ones();
+
+  [[nodiscard]] Eigen::Vector3d point(const Eigen::Vector3d& x_sfm) const {
+    return T_world_sfm * x_sfm.cwiseProduct(scale_xyz);
+  }
+  /// Eq. 11: R_world_cam = R * R_sfm_cam, c_world = R (S ⊙ c_sfm) + t.
+  [[nodiscard]] Eigen::Isometry3d pose(const Eigen::Isometry3d& T_sfm_camera) const {
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.linear() = T_world_sfm.linear() * T_sfm_camera.linear();
+    out.translation() = point(T_sfm_camera.translation());
+    return out;
+  }
+};
+
+struct TrajectoryOptions {
+  enum class Mode { kSfm, kIcp };
+  Mode mode = Mode::kSfm;   ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
+  int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
+};
+
+struct TrajectorySample {
+  std::uint64_t seq = 0;
+  double stamp_s = 0;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  std::string source;  ///< "sfm:<keyframe seq>" or "icp" (no registered keyframe yet)
+};
+
+/// Streaming composition: feed depth poses, SFM keyframe poses and registrations in any
+/// order; take_ready() returns the frames whose pose will not improve, in seq order.
+class AbsoluteTrajectory {
+ public:
+  explicit AbsoluteTrajectory(TrajectoryOptions options = {}) : options_(options) {}
+
+  void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
+  /// A keyframe's pose in the SFM frame `chain` (SFM chains are registered separately).
+  void add_keyframe(std::uint64_t seq, const Eigen::Isometry3d& T_sfm_camera,
+                    const std::string& chain = "sfm");
+  [[nodiscard]] bool has_keyframe(std::uint64_t seq) const { return keyframes_.count(seq) != 0; }
+  /// The registration of `chain`, received for keyframe `seq`; it replaces earlier ones of
+  /// that chain (with an accumulating window it is the best estimate so far). Frames up
+  /// to `seq` become ready.
+  void set_registration(std::uint64_t seq, const std::string& chain, const SfmToWorld& sfm_to_world);
+
+  /// Frames ready to emit; `flush` emits everything still pending.
+  std::vector<TrajectorySample> take_ready(bool flush = false);
+  /// The pose of one frame with the current registration (nullopt without a depth pose).
+  [[nodiscard]] std::optional<Eigen::Isometry3d> pose_of(std::uint64_t seq) const;
+
+  [[nodiscard]] const SfmToWorld* registration(const std::string& chain) const;
+  /// Rigid offset from the SFM camera to the output camera, applied after the similarity
+  /// (e.g. T_color_depth when SFM tracks the colour camera and poses are of the depth camera).
+  void set_camera_offset(const Eigen::Isometry3d& T_sfmcam_camera) { T_sfmcam_camera_ = T_sfmcam_camera; }
+
+ private:
+  TrajectorySample compose(std::uint64_t seq) const;
+  TrajectoryOptions options_;
+  std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> depth_;  ///< seq -> (stamp, ICP pose)
+  struct Keyframe {
+    Eigen::Isometry3d T_sfm_camera;
+    std::string chain;
+  };
+  std::map<std::uint64_t, Keyframe> keyframes_;
+  std::map<std::string, SfmToWorld> registrations_;  ///< chain -> similarity
+  Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
+  std::optional<std::uint64_t> registered_upto_;
+  std::optional<std::uint64_t> emitted_upto_;
+};
+
+/// Sparse voxel grid keeping one averaged point (and colour) per voxel: bounded-memory
+/// accumulation of the depth cloud and of the far SFM points.
+class VoxelCloud {
+ public:
+  explicit VoxelCloud(double voxel_m) : voxel_m_(voxel_m) {}
+  void add(const Eigen::Vector3d& p, const std::array<std::uint8_t, 3>* rgb = nullptr);
+  void points(std::vector<Eigen::Vector3f>& xyz, std::vector<std::array<std::uint8_t, 3>>& rgb) const;
+  [[nodiscard]] std::size_t size() const { return cells_.size(); }
+
+ private:
+  struct Cell {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d rgb = Eigen::Vector3d::Zero();
+    int n = 0;
+  };
+  double voxel_m_;
+  std::unordered_map<std::uint64_t, Cell> cells_;
+};
+
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,158 @@
+// The icp, pauta, besl and trajectory nodes through their real plugins (Harness).
+#include <gtest/gtest.h>
+
+#include "box_scene.hpp"
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/types/report.hpp"
+#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/types/sfm.hpp"
+#include "synthetic_sets.hpp"
+
+namespace rgbdflow {
+namespace {
+
+Header header(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
+  h.frame_id = "camera";
+  return h;
+}
+
+RgbdFrame box_frame(const Eigen::Isometry3d& T_world_camera, std::uint64_t index) {
+  const auto k = mapping::test::vga();
+  RgbdFrame f;
+  f.depth = mapping::test::render_depth(mapping::test::BoxScene{}, T_world_camera, k);
+  f.color = cv::Mat(k.height, k.width, CV_8UC3, cv::Scalar(90, 120, 150));
+  f.depth_camera = {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+  f.color_camera = f.depth_camera;
+  f.T_world_camera_gt = T_world_camera;
+  f.stamp_s = 0.033 * static_cast<double>(index);
+  f.index = index;
+  return f;
+}
+
+TEST(IcpNode, TrajectoryFollowsKnownMotionAnchoredAtGroundTruth) {
+  Harness h("icp", {{"anchor", std::string("ground_truth")}});
+  std::vector<Eigen::Isometry3d> gt;
+  for (int i = 0; i < 4; ++i) {
+    gt.push_back(mapping::test::pose(0.01 * i, 0.02 * i, 0, 0.02 * i, 0, 0.03 * i + 0.1));
+    h.push("frame", box_frame(gt.back(), static_cast<std::uint64_t>(i)),
+           header(static_cast<std::uint64_t>(i)));
+  }
+  h.run();
+  const auto poses = h.outputs<PoseStamped>("pose");
+  const auto rel = h.outputs<RelativePose>("relative");
+  ASSERT_EQ(poses.size(), 4u);
+  ASSERT_EQ(rel.size(), 4u);
+  EXPECT_FALSE(rel[0]->valid);  // first frame
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(poses[static_cast<std::size_t>(i)]->valid) << poses[static_cast<std::size_t>(i)]->status;
+    EXPECT_LT((poses[static_cast<std::size_t>(i)]->T_world_camera.translation() -
+               gt[static_cast<std::size_t>(i)].translation())
+                  .norm(),
+              2e-3);
+  }
+  EXPECT_TRUE(rel[3]->valid);
+  EXPECT_FALSE(rel[3]->up_to_scale);
+  EXPECT_EQ(rel[3]->ref_seq, 2u);
+  const Eigen::Isometry3d truth = gt[2].inverse() * gt[3];
+  EXPECT_LT((rel[3]->T_ref_cur.translation() - truth.translation()).norm(), 1e-3);
+}
+
+TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
+  const Eigen::Isometry3d T = mapping::test::some_transform();
+  const auto s = mapping::test::make_sets(400, 0.3, 1.8, T, 31);
+  // Depth points in the camera frame of keyframe 0 whose depth pose is P.
+  const Eigen::Isometry3d P = mapping::test::pose(0.1, 0.2, 0.0, 0.5, 0.0, 0.2);
+  TiePoints tp;
+  tp.sfm = s.sfm;
+  for (const auto& d : s.depth) tp.depth.push_back(P.inverse() * d);
+  tp.ref_seq = 0;
+  tp.cur_seq = 5;
+  tp.sfm_frame = "sfm/0";
+
+  Harness pauta("pauta");
+  pauta.set_align(AlignBy::kAny);
+  PoseStamped p0;
+  p0.T_world_camera = P;
+  pauta.push("pose", p0, header(0));
+  pauta.push("tie_points", tp, header(5));
+  pauta.run();
+  const auto scales = pauta.outputs<ScaleEstimate>("scale");
+  const auto windows = pauta.outputs<TiePoints>("tie_points");
+  ASSERT_EQ(scales.size(), 1u);
+  ASSERT_EQ(windows.size(), 1u);
+  ASSERT_TRUE(scales[0]->valid) << scales[0]->status;
+  EXPECT_LT(std::abs(scales[0]->scale - 1.8) / 1.8, 1e-6);
+  EXPECT_EQ(pauta.packets("scale")[0].header().seq, 5u);
+  EXPECT_EQ(windows[0]->depth_frame, "world");
+
+  Harness besl("besl", {{"thresholds_m", std::vector<double>{0.2, 0.05}}});
+  besl.push("tie_points", windows[0], header(5));
+  besl.push("scale", scales[0], header(5));
+  besl.run();
+  const auto regs = besl.outputs<Registration>("registration");
+  ASSERT_EQ(regs.size(), 1u);
+  ASSERT_TRUE(regs[0]->valid) << regs[0]->status;
+  // The registration maps scaled SFM points into the world (pose P applied to depth).
+  const Eigen::Isometry3d truth = T;  // make_sets' depth is already the world here
+  EXPECT_LT((regs[0]->T_depth_sfm.translation() - truth.translation()).norm(), 1e-6);
+  const auto reports = besl.outputs<Report>("report");
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_EQ(reports[0]->name, "registration");
+  EXPECT_NE(reports[0]->markdown.find("| Threshold (m) | Iteration | Check points |"), std::string::npos);
+  EXPECT_NE(reports[0]->json.find("\"iterations\""), std::string::npos);
+}
+
+TEST(PautaNode, DegenerateInputComesBackExplained) {
+  Harness pauta("pauta", {{"use_pose", false}, {"window", std::int64_t{1}}});
+  TiePoints tp;
+  tp.sfm = {{0, 0, 1}, {1, 0, 1}};
+  tp.depth = tp.sfm;
+  pauta.push("tie_points", tp, header(3));
+  pauta.run();
+  const auto scales = pauta.outputs<ScaleEstimate>("scale");
+  ASSERT_EQ(scales.size(), 1u);
+  EXPECT_FALSE(scales[0]->valid);
+  EXPECT_NE(scales[0]->status.find("at least 3"), std::string::npos) << scales[0]->status;
+}
+
+TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
+  Harness h("trajectory");
+  h.set_align(AlignBy::kAny);
+  // Depth world = SFM world scaled by 2 (identity rotation), keyframes 0 and 3.
+  std::vector<Eigen::Isometry3d> gt;
+  for (int i = 0; i < 6; ++i) {
+    gt.push_back(mapping::test::pose(0, 0.05 * i, 0, 0.1 * i, 0, 0.02 * i));
+    PoseStamped p;
+    p.T_world_camera = gt.back();
+    h.push("pose", p, header(static_cast<std::uint64_t>(i)));
+  }
+  TiePoints tp;
+  tp.ref_seq = 0;
+  tp.cur_seq = 3;
+  tp.sfm_frame = "sfm/0";
+  tp.T_sfm_cur = gt[3];
+  tp.T_sfm_cur.translation() /= 2.0;
+  tp.sfm_only = {{0, 0, 5}};
+  h.push("tie_points", tp, header(3));
+  Registration r;
+  r.valid = true;
+  r.scale = 2.0;
+  h.push("registration", r, header(3));
+  h.run();
+  const auto out = h.outputs<PoseStamped>("pose");
+  ASSERT_EQ(out.size(), 6u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(h.packets("pose")[i].header().seq, i);
+    EXPECT_LT((out[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
+  }
+  const auto far = h.outputs<PointCloud>("sfm_points");
+  ASSERT_EQ(far.size(), 1u);
+  ASSERT_EQ(far[0]->points.size(), 1u);
+  EXPECT_NEAR(far[0]->points[0].z(), 10.0f, 1e-5f);
+}
+
+}  // namespace
+}  // namespace rgbdflow
