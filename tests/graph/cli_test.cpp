@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -173,11 +174,13 @@ nodes:
 }
 
 TEST_F(CliTest, SigintExits4) {
+  const fs::path started = dir_ / "started";
   const std::string path = write("slow.yaml", R"(graph: slow
 nodes:
   count:
     type: test_count
-    params: { n: 100000, period_ms: 5 }
+    params: { n: 100000, period_ms: 5, started_file: ')" +
+                                                  started.string() + R"(' }
   sum:
     type: test_sum_file
     inputs: { in: count.out }
@@ -188,16 +191,24 @@ nodes:
     ::setenv("RGBDFLOW_PLUGIN_PATH", RGBDFLOW_TEST_PLUGIN_DIR, 1);
     const std::string out = dir_.string();
     std::freopen("/dev/null", "w", stdout);
+    std::freopen((dir_ / "stderr.txt").c_str(), "w", stderr);
     ::execl(RGBDFLOW_CLI, RGBDFLOW_CLI, "run", "--quiet", path.c_str(), "--out", out.c_str(),
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Interrupt once the graph runs (the signal handlers are installed by then).
+  for (int i = 0; i < 2000 && !fs::exists(started); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(started));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 4);
+  std::ifstream err(dir_ / "stderr.txt");
+  const std::string err_text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err_text.find("interrupted"), std::string::npos) << err_text;
   std::ifstream sum(dir_ / "sum.txt");
   std::int64_t value = -1;
   sum >> value;

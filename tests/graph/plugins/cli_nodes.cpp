@@ -18,11 +18,15 @@ class Count : public rgbdflow::Node {
     s.output(kOut);
     s.param("n", 10, "how many").range(0, 1000000);
     s.param("period_ms", 0.0, "pause before each value (tests of Ctrl-C only)").min(0).unit("ms");
+    s.param("started_file", "", "created on the first step, so a test knows the graph runs");
   }
   explicit Count(const rgbdflow::NodeConfig& c)
-      : n_(c.params.get<std::int64_t>("n")), period_ms_(c.params.get<double>("period_ms")) {}
+      : n_(c.params.get<std::int64_t>("n")),
+        period_ms_(c.params.get<double>("period_ms")),
+        started_file_(c.params.get<std::string>("started_file")) {}
   void process(rgbdflow::Context& ctx) override {
     ctx.set_total(n_);
+    if (i_ == 0 && !started_file_.empty()) std::ofstream(started_file_) << "started\n";
     if (i_ >= n_ || ctx.stop_requested()) {
       ctx.finish();
       return;
@@ -34,6 +38,7 @@ class Count : public rgbdflow::Node {
  private:
   std::int64_t n_;
   double period_ms_;
+  std::string started_file_;
   std::int64_t i_ = 0;
 };
 
