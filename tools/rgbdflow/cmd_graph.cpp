@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -36,14 +37,15 @@ class ProgressLine {
     const double rate = m.elapsed_s > 0 ? static_cast<double>(m.source_done) / m.elapsed_s : 0.0;
     char line[160];
     if (m.source_total >= 0) {
-      const double left = static_cast<double>(m.source_total) - static_cast<double>(m.source_done);
-      const double pct = m.source_total > 0 ? 100.0 * static_cast<double>(m.source_done) /
-                                                  static_cast<double>(m.source_total)
-                                            : 100.0;
-      std::snprintf(line, sizeof line, "%s: %llu/%lld (%.0f%%), %.1f msg/s, elapsed %s, ETA %s",
-                    m.graph.c_str(), static_cast<unsigned long long>(m.source_done),
-                    static_cast<long long>(m.source_total), pct, rate, format_duration(m.elapsed_s).c_str(),
-                    rate > 0 ? format_duration(left / rate).c_str() : "?");
+      const auto total = static_cast<std::uint64_t>(m.source_total);
+      const std::uint64_t done = std::min(m.source_done, total);
+      const double left = static_cast<double>(total - done);
+      const double pct = total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
+      const std::string eta = left <= 0 ? "0:00" : rate > 0 ? format_duration(left / rate) : "?";
+      std::snprintf(line, sizeof line, "%s: %llu/%llu (%.0f%%), %.1f msg/s, elapsed %s, ETA %s",
+                    m.graph.c_str(), static_cast<unsigned long long>(done),
+                    static_cast<unsigned long long>(total), pct, rate, format_duration(m.elapsed_s).c_str(),
+                    eta.c_str());
     } else {
       std::snprintf(line, sizeof line, "%s: %llu done, %.1f msg/s, elapsed %s", m.graph.c_str(),
                     static_cast<unsigned long long>(m.source_done), rate,
