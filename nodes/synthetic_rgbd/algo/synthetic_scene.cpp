@@ -48,42 +48,47 @@ Scene build_room() {
       material(0.35f, 0.40f, 0.45f, 0.90f, 0.002f, 0.6f),  // book shelf
   };
   std::uint32_t seed = 100;
-  add_box(s, at(0, 0, 1.35), {6.0, 4.8, 2.7}, kWall, true, seed++);
+  // 7 x 5.2 x 2.7 m room; the camera sweeps along one long side of a 3.2 x 1.2 m table.
+  add_box(s, at(0, 0, 1.35), {7.0, 5.2, 2.7}, kWall, true, seed++);
   // The shell's floor and ceiling faces are its -z / +z faces: give them their materials.
   for (auto& f : s.faces) {
     if (f.normal.z() > 0.5) f.material = kFloor;
     if (f.normal.z() < -0.5) f.material = kCeiling;
   }
   // Table: top, legs.
-  box(s, 0, 0, 0.72, 2.4, 1.1, 0.04, kWood, seed++);
-  for (double lx : {-1.1, 1.1})
-    for (double ly : {-0.45, 0.45}) box(s, lx, ly, 0.35, 0.06, 0.06, 0.70, kWood, seed++);
+  box(s, 0, 0, 0.72, 3.2, 1.2, 0.04, kWood, seed++);
+  for (double lx : {-1.5, 1.5})
+    for (double ly : {-0.5, 0.5}) box(s, lx, ly, 0.35, 0.06, 0.06, 0.70, kWood, seed++);
   // Objects on the table.
   box(s, 0.3, 0.2, 0.75, 0.35, 0.25, 0.02, kCabinet, seed++, 0.2);
-  box(s, -0.6, -0.2, 0.78, 0.21, 0.30, 0.08, kPoster, seed++, -0.3);
-  box(s, 0.8, -0.25, 0.815, 0.15, 0.15, 0.15, kShelf, seed++, 0.5);
-  // Chairs around the table: seat, back, pedestal.
+  box(s, -0.8, -0.15, 0.78, 0.21, 0.30, 0.08, kPoster, seed++, -0.3);
+  box(s, 1.0, -0.25, 0.815, 0.15, 0.15, 0.15, kShelf, seed++, 0.5);
+  box(s, -0.2, -0.35, 0.79, 0.3, 0.1, 0.1, kBoard, seed++, 0.1);
+  // Chairs around the table: seat, pedestal, back (away from the table).
   struct Chair {
     double x, y, yaw;
   };
-  const Chair chairs[] = {{-0.7, -0.85, 0.0},      {0.7, -0.85, 0.1},     {-0.7, 0.85, kPi},
-                          {0.7, 0.85, kPi - 0.15}, {-1.6, 0.0, -kPi / 2}, {1.6, 0.0, kPi / 2 + 0.1}};
+  const Chair chairs[] = {{-1.0, -0.9, 0.0},      {0.0, -0.95, 0.1},         {1.0, -0.9, -0.1},
+                          {-1.0, 0.9, kPi},       {0.0, 0.9, kPi - 0.15},    {1.0, 0.95, kPi + 0.1},
+                          {-1.95, 0.0, -kPi / 2}, {1.95, 0.0, kPi / 2 + 0.1}};
   for (const auto& c : chairs) {
     box(s, c.x, c.y, 0.45, 0.46, 0.46, 0.06, kChair, seed++, c.yaw);
     box(s, c.x, c.y, 0.21, 0.06, 0.06, 0.42, kCabinet, seed++, c.yaw);
-    Eigen::Isometry3d T = at(c.x, c.y, 0.0, c.yaw);
-    const Eigen::Vector3d back = T * Eigen::Vector3d(0.0, -0.21, 0.76);
+    const Eigen::Vector3d back = at(c.x, c.y, 0.0, c.yaw) * Eigen::Vector3d(0.0, -0.21, 0.76);
     box(s, back.x(), back.y(), back.z(), 0.46, 0.05, 0.55, kChair, seed++, c.yaw);
   }
   // Furniture and things on the walls.
-  box(s, 2.75, -1.2, 0.45, 0.45, 1.4, 0.9, kCabinet, seed++);
-  box(s, -2.99, 0.0, 1.4, 0.02, 2.0, 1.1, kBoard, seed++);
-  box(s, 1.5, 2.385, 1.025, 0.95, 0.03, 2.05, kDoor, seed++);
-  box(s, -1.5, -2.39, 1.5, 0.7, 0.02, 0.5, kPoster, seed++);
-  box(s, 0.5, -2.39, 1.6, 0.7, 0.02, 0.5, kPoster, seed++);
-  box(s, 2.0, -2.39, 1.4, 0.5, 0.02, 0.7, kPoster, seed++);
-  box(s, -1.5, 2.2, 1.0, 1.2, 0.4, 2.0, kShelf, seed++);
-  box(s, 2.99, 1.2, 1.5, 0.02, 0.8, 0.6, kPoster, seed++);
+  box(s, 3.25, -1.4, 0.45, 0.45, 1.4, 0.9, kCabinet, seed++);
+  box(s, -3.49, 0.0, 1.4, 0.02, 2.0, 1.1, kBoard, seed++);
+  box(s, 1.8, 2.585, 1.025, 0.95, 0.03, 2.05, kDoor, seed++);
+  box(s, -1.5, 2.59, 1.5, 0.7, 0.02, 0.5, kPoster, seed++);
+  box(s, 0.3, 2.59, 1.6, 0.7, 0.02, 0.5, kPoster, seed++);
+  box(s, 2.0, -2.59, 1.4, 0.5, 0.02, 0.7, kPoster, seed++);
+  box(s, -2.0, 2.4, 1.0, 1.2, 0.4, 2.0, kShelf, seed++);
+  box(s, 3.49, 1.2, 1.5, 0.02, 0.8, 0.6, kPoster, seed++);
+  box(s, -2.9, -2.2, 0.5, 0.8, 0.6, 1.0, kCabinet, seed++, 0.3);
+  box(s, 2.45, -0.3, 0.95, 0.75, 0.06, 1.9, kBoard, seed++, -0.4);  // flip chart
+  box(s, -2.55, 0.6, 0.7, 0.45, 0.45, 1.4, kShelf, seed++, 0.2);    // plant stand
   return s;
 }
 
@@ -241,9 +246,10 @@ Sequence::Sequence(const SequenceOptions& options) : options_(options) {
       const double h = options.camera_height_m;
       if (!(h > 0.05)) throw std::invalid_argument("camera_height_m must be > 0.05 m");
       static_.materials = {
-          material(0.62f, 0.64f, 0.66f, 0.70f),                 // hall walls
-          material(0.26f, 0.26f, 0.28f, 0.50f, 0.0015f),        // platform (belt)
-          material(0.35f, 0.55f, 0.72f, 0.35f, 0.0015f, 0.4f),  // cardboard
+          material(0.62f, 0.64f, 0.66f, 0.70f),  // hall walls
+          // Low-contrast belt and cardboard: the box outline is the strongest edge.
+          material(0.26f, 0.26f, 0.28f, 0.25f, 0.0008f, 0.1f),  // platform (belt)
+          material(0.35f, 0.55f, 0.72f, 0.15f, 0.0008f, 0.1f),  // cardboard
       };
       add_box(static_, at(0, 0, 1.1), {8.0, 8.0, 4.0}, 0, true, 500);
       add_box(static_, at(0, 0, -0.45), {2.4 * h + 0.8, 1.4 * h + 0.6, 0.9}, 1, false, 501);
@@ -262,13 +268,14 @@ Eigen::Isometry3d Sequence::T_world_camera(int i) const {
   const double s = frames_ > 1 ? static_cast<double>(i) / (frames_ - 1) : 0.0;
   switch (options_.kind) {
     case SceneKind::kRoom: {
-      // Orbit of 216 degrees around the table at 1.4-1.55 m, looking at a wandering target.
-      const double phi = -0.6 * kPi + 1.2 * kPi * s;
-      const Eigen::Vector3d eye(2.1 * std::cos(phi), 1.65 * std::sin(phi),
-                                1.45 + 0.08 * std::sin(2 * kPi * 1.5 * s));
-      const Eigen::Vector3d target(0.35 * std::sin(2 * kPi * 1.3 * s),
-                                   0.25 * std::sin(2 * kPi * 0.9 * s + 1.0),
-                                   0.55 + 0.1 * std::sin(2 * kPi * 0.7 * s));
+      // A 2.6 m sweep along the table at 1.45-1.55 m, looking down across it with a
+      // gentle yaw: about 5 x 2.2 x 1.4 m of it is within the 3 m depth range.
+      const double e = 0.5 - 0.5 * std::cos(kPi * s);  // eases in and out
+      const Eigen::Vector3d eye(-1.3 + 2.6 * e, -2.0 + 0.1 * std::sin(2 * kPi * s),
+                                1.5 + 0.05 * std::sin(2 * kPi * 1.5 * s));
+      const Eigen::Vector3d target(eye.x() * 0.8 + 0.35 * std::sin(2 * kPi * 1.1 * s),
+                                   0.3 + 0.25 * std::sin(2 * kPi * 0.8 * s + 1.0),
+                                   0.75 + 0.1 * std::sin(2 * kPi * 0.7 * s));
       return look_at(eye, target);
     }
     case SceneKind::kCorridor: {
