@@ -33,6 +33,8 @@
 //          fps              double  30       timestamps = index / fps [Hz]
 //          camera_height_m  double  0.3      boxes: camera above the platform [m]
 //          box_empty_frames, box_move_frames, box_still_frames  int 10, 10, 30   boxes timing
+//          box_mode         string  single   boxes: single | mixed (cycles of single, pair, single,
+//                                            border-crossing, single, non-box L-shape; see BoxTruth)
 //          threads          int     1        > 1: render bands with cv::parallel_for_
 //          frame_id         string  camera   header frame id
 // Threading: source, one instance; renders >= 60 frames/s at 640x480 on one core.
@@ -56,6 +58,20 @@ namespace rgbdflow {
 namespace {
 
 PinholeCamera to_pinhole(const synth::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+
+const char* event_name(synth::BoxEvent e) {
+  switch (e) {
+    case synth::BoxEvent::kSingle:
+      return "single";
+    case synth::BoxEvent::kPair:
+      return "pair";
+    case synth::BoxEvent::kBorder:
+      return "border";
+    case synth::BoxEvent::kNonBox:
+      return "non_box";
+  }
+  return "?";
+}
 
 }  // namespace
 
@@ -111,6 +127,9 @@ class SyntheticRgbdNode : public Node {
     s.param("box_empty_frames", 10, "boxes: empty-platform frames before each box").min(0);
     s.param("box_move_frames", 10, "boxes: frames to slide a box in (and out)").min(1);
     s.param("box_still_frames", 30, "boxes: frames a box is held still").min(1);
+    s.param("box_mode", "single",
+            "boxes: single box per cycle, or mixed (single, pair, single, border, single, non-box)")
+        .choices({"single", "mixed"});
     s.param("threads", 1, "render threads (cv::parallel_for_); 1: none").range(1, 64);
     s.param("frame_id", "camera", "header frame id");
   }
@@ -125,6 +144,7 @@ class SyntheticRgbdNode : public Node {
     so.box_empty_frames = p.get<int>("box_empty_frames");
     so.box_move_frames = p.get<int>("box_move_frames");
     so.box_still_frames = p.get<int>("box_still_frames");
+    so.box_mixed = p.get<std::string>("box_mode") == "mixed";
     sequence_ = std::make_unique<synth::Sequence>(so);
 
     synth::SensorOptions o = synth::default_sensor(so.kind);
@@ -196,9 +216,18 @@ class SyntheticRgbdNode : public Node {
     t.exposure_changed = r.effects.exposure_changed;
     t.gain_bgr = r.effects.gain_bgr;
     t.platform_plane = sequence_->platform_plane();
-    for (const auto& b : sequence_->boxes_at(i))
-      t.boxes.push_back({b.id, b.size_m, b.T_world_box, b.stationary,
-                         synth::box_fully_visible(b, o.depth_camera, T_world_camera)});
+    for (const auto& b : sequence_->boxes_at(i)) {
+      BoxTruth bt;
+      bt.id = b.id;
+      bt.part = b.part;
+      bt.event = event_name(b.event);
+      bt.is_box = b.is_box;
+      bt.size_m = b.size_m;
+      bt.T_world_box = b.T_world_box;
+      bt.stationary = b.stationary;
+      bt.fully_visible = synth::box_fully_visible(b, o.depth_camera, T_world_camera);
+      t.boxes.push_back(bt);
+    }
 
     Header h = ctx.header();
     h.seq = f.index;

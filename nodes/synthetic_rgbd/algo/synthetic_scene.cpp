@@ -296,47 +296,91 @@ Eigen::Isometry3d Sequence::T_world_camera(int i) const {
   return Eigen::Isometry3d::Identity();
 }
 
-BoxState Sequence::box_state(int box, int q) const {
+BoxEvent Sequence::event_of(int cycle) const {
+  if (!options_.box_mixed) return BoxEvent::kSingle;
+  constexpr BoxEvent kPattern[] = {BoxEvent::kSingle, BoxEvent::kPair,   BoxEvent::kSingle,
+                                   BoxEvent::kBorder, BoxEvent::kSingle, BoxEvent::kNonBox};
+  return kPattern[cycle % 6];
+}
+
+std::vector<BoxState> Sequence::box_states(int cycle, int q) const {
   const double h = options_.camera_height_m;
   const std::uint64_t seed = options_.seed;
-  auto u = [&](int k) { return hash_uniform(seed, 0xB0C5ull + static_cast<std::uint64_t>(box), k); };
-  BoxState b;
-  b.id = box;
+  auto u = [&](int k) { return hash_uniform(seed, 0xB0C5ull + static_cast<std::uint64_t>(cycle), k); };
+  const BoxEvent event = event_of(cycle);
+  // Sizes scale with the camera height so that every box fits the colour view.
   const double L = h * (0.20 + 0.35 * u(0));
   const double W = std::min(L, h * (0.15 + 0.25 * u(1)));
   const double H = h * (0.07 + 0.33 * u(2));
-  b.size_m = Eigen::Vector3d(L, W, H);
-  const double x_rest = (u(3) - 0.5) * 0.2 * h;
+  double x_rest = (u(3) - 0.5) * 0.2 * h;
   const double y_rest = (u(4) - 0.5) * 0.1 * h;
-  const double yaw = (u(5) - 0.5) * kPi / 3;
-  const int M = options_.box_move_frames;
-  const int S = options_.box_still_frames;
-  const double travel = 1.2 * h + L;
-  double x = x_rest;
-  if (q < M) {
-    x = x_rest - (1.0 - static_cast<double>(q + 1) / (M + 1)) * travel;
-  } else if (q >= M + S) {
-    x = x_rest + static_cast<double>(q - M - S + 1) / (M + 1) * travel;
+  double yaw = (u(5) - 0.5) * kPi / 3;
+  if (event == BoxEvent::kBorder) x_rest = 0.95 * h;  // the 90 deg depth view ends at x = h
+  std::vector<BoxState> out;
+  auto place = [&](int part, const Eigen::Vector3d& size, double y) {
+    BoxState b;
+    b.id = cycle;
+    b.part = part;
+    b.event = event;
+    b.is_box = event != BoxEvent::kNonBox;
+    b.size_m = size;
+    const int M = options_.box_move_frames;
+    const int S = options_.box_still_frames;
+    const double travel = 1.2 * h + L;
+    double x = x_rest;
+    if (q < M) {
+      x = x_rest - (1.0 - static_cast<double>(q + 1) / (M + 1)) * travel;
+    } else if (q >= M + S) {
+      x = x_rest + static_cast<double>(q - M - S + 1) / (M + 1) * travel;
+    } else {
+      b.stationary = true;
+    }
+    b.T_world_box = at(x, y, 0.5 * size.z(), yaw);
+    out.push_back(b);
+  };
+  if (event == BoxEvent::kPair) {
+    // Side by side across the belt, axis-aligned, a gap of 0.05 h between them.
+    yaw = 0;
+    const Eigen::Vector3d second(h * (0.15 + 0.15 * u(6)), h * (0.10 + 0.14 * u(7)),
+                                 h * (0.07 + 0.25 * u(8)));
+    const double gap = 0.05 * h;
+    const double total = W + gap + second.y();
+    place(0, Eigen::Vector3d(L, W, H), -0.5 * total + 0.5 * W);
+    place(1, second, 0.5 * total - 0.5 * second.y());
   } else {
-    b.stationary = true;
+    place(0, Eigen::Vector3d(L, W, H), y_rest);
   }
-  b.T_world_box = at(x, y_rest, 0.5 * H, yaw);
-  return b;
+  return out;
 }
 
 std::vector<BoxState> Sequence::boxes_at(int i) const {
   if (options_.kind != SceneKind::kBoxes || i < 0) return {};
   const int cycle = box_cycle_frames();
-  const int box = i / cycle;
   const int q = i % cycle - options_.box_empty_frames;
   if (q < 0) return {};
-  return {box_state(box, q)};
+  return box_states(i / cycle, q);
 }
 
 Scene Sequence::scene_at(int i) const {
   Scene s = static_;
-  for (const auto& b : boxes_at(i))
-    add_box(s, b.T_world_box, b.size_m, box_material_, false, 1000u + static_cast<std::uint32_t>(b.id), b.id);
+  for (const auto& b : boxes_at(i)) {
+    const int object = 2 * b.id + b.part;
+    const auto seed = 1000u + static_cast<std::uint32_t>(object);
+    if (b.is_box) {
+      add_box(s, b.T_world_box, b.size_m, box_material_, false, seed, object);
+      continue;
+    }
+    // L-shape inside the reported bounding box: a base of 2/3 of the height over the
+    // whole footprint and a block of 1/3 on its -x half.
+    const Eigen::Vector3d& z = b.size_m;
+    Eigen::Isometry3d T_base = b.T_world_box, T_top = b.T_world_box;
+    T_base.translate(Eigen::Vector3d(0, 0, -z.z() / 6));
+    // The block is inset by 1 mm so that no two faces are coplanar.
+    T_top.translate(Eigen::Vector3d(-z.x() / 4 + 0.001, 0, z.z() / 3));
+    add_box(s, T_base, Eigen::Vector3d(z.x(), z.y(), 2 * z.z() / 3), box_material_, false, seed, object);
+    add_box(s, T_top, Eigen::Vector3d(z.x() / 2 - 0.002, z.y() - 0.002, z.z() / 3), box_material_, false,
+            seed + 7919u, object);
+  }
   return s;
 }
 

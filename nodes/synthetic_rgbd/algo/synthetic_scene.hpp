@@ -60,9 +60,20 @@ double distance_to_surface(const Scene& scene, const Eigen::Vector3d& p_world);
 /// sample_visible_surface() for completeness metrics against what was observed.
 std::vector<Eigen::Vector3d> sample_surface(const Scene& scene, double spacing_m);
 
+/// What the production line places in one cycle.
+enum class BoxEvent {
+  kSingle,  ///< one box
+  kPair,    ///< two boxes side by side at once
+  kBorder,  ///< one box across the border of the depth image
+  kNonBox,  ///< an L-shaped object (a box with a block on one half): not a cuboid
+};
+
 /// A box of the production line at one frame.
 struct BoxState {
-  int id = 0;                                                     ///< index in the sequence of boxes
+  int id = 0;    ///< index of the cycle (event) in the sequence
+  int part = 0;  ///< 0, or 1 for the second box of a pair
+  BoxEvent event = BoxEvent::kSingle;
+  bool is_box = true;  ///< false: the non-box object (size and pose of its bounding box)
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();               ///< length >= width (x, y), height (z)
   Eigen::Isometry3d T_world_box = Eigen::Isometry3d::Identity();  ///< centre, z up
   bool stationary = false;                                        ///< held still on the platform this frame
@@ -76,6 +87,9 @@ struct SequenceOptions {
   int box_empty_frames = 10;     ///< boxes: empty platform before each box
   int box_move_frames = 10;      ///< boxes: frames to slide in, and to slide out
   int box_still_frames = 30;     ///< boxes: frames held still
+  /// boxes: false: one box per cycle; true: cycles of single, pair, single, border,
+  /// single, non-box (the bad inputs a dimensioner must flag).
+  bool box_mixed = false;
 };
 
 /// A scene with its trajectory (and, for boxes, its moving objects), frame by frame.
@@ -93,7 +107,7 @@ class Sequence {
   [[nodiscard]] const Scene& static_scene() const { return static_; }
   /// Geometry at frame i (static scene plus the boxes present at i).
   [[nodiscard]] Scene scene_at(int i) const;
-  /// Boxes present at frame i (at most one on this production line).
+  /// Boxes present at frame i (none, one, or two for a pair).
   [[nodiscard]] std::vector<BoxState> boxes_at(int i) const;
   /// Boxes: the platform's top plane (n, d) with n.p + d = 0, n up; zero otherwise.
   [[nodiscard]] Eigen::Vector4d platform_plane() const { return platform_; }
@@ -101,7 +115,8 @@ class Sequence {
   [[nodiscard]] int box_cycle_frames() const;
 
  private:
-  [[nodiscard]] BoxState box_state(int box, int phase_frame) const;
+  [[nodiscard]] BoxEvent event_of(int cycle) const;
+  [[nodiscard]] std::vector<BoxState> box_states(int cycle, int phase_frame) const;
   SequenceOptions options_;
   int frames_ = 0;
   Scene static_;

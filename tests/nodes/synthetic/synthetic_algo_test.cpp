@@ -319,6 +319,51 @@ TEST(SyntheticBoxes, TruthMatchesRenderedBox) {
   EXPECT_EQ(next[0].id, 1);
 }
 
+TEST(SyntheticBoxes, MixedModeHasPairsBorderAndNonBox) {
+  SequenceOptions so;
+  so.kind = SceneKind::kBoxes;
+  so.box_mixed = true;
+  const Sequence seq(so);
+  const int cycle = seq.box_cycle_frames();
+  const int still = so.box_empty_frames + so.box_move_frames + 10;
+  SensorOptions o = exact_sensor(SceneKind::kBoxes);
+  const Camera& c = o.depth_camera;
+  Renderer r(o);
+  // Cycle 1: two boxes side by side, apart, both held still.
+  const auto pair = seq.boxes_at(cycle + still);
+  ASSERT_EQ(pair.size(), 2u);
+  EXPECT_EQ(pair[0].event, BoxEvent::kPair);
+  EXPECT_TRUE(pair[0].stationary && pair[1].stationary);
+  const double gap = (pair[1].T_world_box.translation().y() - 0.5 * pair[1].size_m.y()) -
+                     (pair[0].T_world_box.translation().y() + 0.5 * pair[0].size_m.y());
+  EXPECT_NEAR(gap, 0.05 * so.camera_height_m, 1e-12);
+  EXPECT_TRUE(box_fully_visible(pair[0], c, seq.T_world_camera(0)));
+  EXPECT_TRUE(box_fully_visible(pair[1], c, seq.T_world_camera(0)));
+  // Cycle 3: across the border of the depth image.
+  const auto border = seq.boxes_at(3 * cycle + still);
+  ASSERT_EQ(border.size(), 1u);
+  EXPECT_EQ(border[0].event, BoxEvent::kBorder);
+  EXPECT_FALSE(box_fully_visible(border[0], c, seq.T_world_camera(0)));
+  // Cycle 5: an L-shape, reported as not a box; its halves have different heights.
+  const int i = 5 * cycle + still;
+  const auto l = seq.boxes_at(i);
+  ASSERT_EQ(l.size(), 1u);
+  EXPECT_FALSE(l[0].is_box);
+  const cv::Mat depth = r.render(seq.scene_at(i), seq.T_world_camera(i), i).depth;
+  const Eigen::Isometry3d T_cw = seq.T_world_camera(i).inverse();
+  auto depth_at = [&](const Eigen::Vector3d& p_box) {
+    const Eigen::Vector3d q = T_cw * l[0].T_world_box * p_box;
+    return depth.at<float>(static_cast<int>(std::lround(c.fy * q.y() / q.z() + c.cy)),
+                           static_cast<int>(std::lround(c.fx * q.x() / q.z() + c.cx)));
+  };
+  const Eigen::Vector3d s = l[0].size_m;
+  EXPECT_NEAR(depth_at({-s.x() / 4, 0, s.z() / 2}), so.camera_height_m - s.z(), 1e-5);
+  EXPECT_NEAR(depth_at({s.x() / 4, 0, s.z() / 6}), so.camera_height_m - 2 * s.z() / 3, 1e-5);
+  // Cycles 0, 2, 4 are single boxes.
+  EXPECT_EQ(seq.boxes_at(still)[0].event, BoxEvent::kSingle);
+  EXPECT_EQ(seq.boxes_at(4 * cycle + still)[0].event, BoxEvent::kSingle);
+}
+
 TEST(SyntheticRender, VisibleSurfaceSamplesAreSeen) {
   const Sequence seq({});
   std::vector<Eigen::Isometry3d> poses;

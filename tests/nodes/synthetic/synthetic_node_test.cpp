@@ -82,6 +82,8 @@ TEST(SyntheticRgbdNode, BoxesSceneReportsTruth) {
   EXPECT_GT(b.size_m.x(), 0.0);
   EXPECT_GE(b.size_m.x(), b.size_m.y());
   EXPECT_EQ(truth[0]->platform_plane, Eigen::Vector4d(0, 0, 1, 0));
+  EXPECT_EQ(b.event, "single");
+  EXPECT_TRUE(b.is_box);
   const Eigen::Vector3d top = b.T_world_box * Eigen::Vector3d(0, 0, 0.5 * b.size_m.z());
   const Eigen::Vector3d q = frames[0]->T_world_camera_gt->inverse() * top;
   const Eigen::Vector2d px = frames[0]->depth_camera.project(q);

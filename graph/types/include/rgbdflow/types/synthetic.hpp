@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,7 +15,10 @@ namespace rgbdflow {
 
 /// One box of the production line at one frame.
 struct BoxTruth {
-  int id = 0;                                        ///< index of the box in the sequence
+  int id = 0;                    ///< index of the placement cycle in the sequence
+  int part = 0;                  ///< 0, or 1 for the second box of a pair
+  std::string event = "single";  ///< single | pair | border | non_box (what this cycle places)
+  bool is_box = true;            ///< false: not a cuboid (size / pose are its bounding box)
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< length >= width (box x, y), height (z) [m]
   Eigen::Isometry3d T_world_box = Eigen::Isometry3d::Identity();  ///< box centre, z up
   bool stationary = false;     ///< held still on the platform in this frame
