@@ -1235,6 +1235,17 @@ GraphDef load(const YAML::Node& root, Registry& registry, const LoadOptions& opt
   SemanticPass pass(root, registry, options, semantic, file);
   GraphDef graph = pass.run();
   auto all = merge(std::move(structural.list()), std::move(semantic.list()), name, options.overrides);
+  if (options.loader) {
+    // The search path is spelled out once, in the first diagnostic that needs it.
+    const std::string full = "not found on the search path: " + join(options.loader->search_path(), ":");
+    bool shown = false;
+    for (auto& d : all) {
+      const auto at = d.message.find(full);
+      if (at == std::string::npos) continue;
+      if (shown) d.message.replace(at, full.size(), "not found on the search path (listed above)");
+      shown = true;
+    }
+  }
   if (!all.empty()) throw GraphError(std::move(all));
   return graph;
 }

@@ -360,12 +360,17 @@ TEST_F(LoaderTest, PluginNotFoundNamesTheSearchPath) {
   rgbdflow::PluginLoader loader({dir.string()});
   LoadOptions o;
   o.loader = &loader;
-  const Diagnostic d = error("graph: g\nnodes:\n  a:\n    type: no_such_type\n", o);
-  EXPECT_EQ(d.loc.line, 4);
-  EXPECT_NE(d.message.find("unknown node type 'no_such_type'"), std::string::npos) << d.message;
-  EXPECT_NE(d.message.find("rgbdflow_node_no_such_type.so not found on the search path: " + dir.string()),
-            std::string::npos)
-      << d.message;
+  const auto d = errors("graph: g\nnodes:\n  a:\n    type: no_such_type\n  b:\n    type: other_type\n", o);
+  ASSERT_EQ(d.size(), 2u) << dump(d);
+  EXPECT_EQ(d[0].loc.line, 4);
+  EXPECT_EQ(d[0].message,
+            "node 'a': unknown node type 'no_such_type'; plugin rgbdflow_node_no_such_type.so not "
+            "found on the search path: " +
+                dir.string());
+  EXPECT_EQ(d[1].loc.line, 6);
+  EXPECT_EQ(d[1].message,
+            "node 'b': unknown node type 'other_type'; plugin rgbdflow_node_other_type.so not "
+            "found on the search path (listed above)");
   std::filesystem::remove_all(dir);
 }
 
