@@ -26,6 +26,7 @@
 //          disparity_step_px double 0.03125  disparity quantisation [px], with stereo_baseline_m 0.05 [m]
 //          grazing_deg      double  80       incidence above which depth is missing [deg] (90: off)
 //          dropout_share    double  0        random missing depth pixels
+//          noisy_share, noisy_scale  double 0, 3     share of frames whose depth sigma is scaled
 //          blur_share, blur_px       double 0, 8     share of frames with colour motion blur, length [px]
 //          exposure_share   double  0        share of frames with exposure / colour deviation,
 //          exposure_gain_min/max     double 0.6/1.5  gain range (per-channel deviation color_shift 0.08)
@@ -118,6 +119,8 @@ class SyntheticRgbdNode : public Node {
     s.param("dropout_share", 0.0, "share of randomly missing depth pixels").range(0, 1);
     s.param("blur_share", 0.0, "share of frames with colour motion blur").range(0, 1);
     s.param("blur_px", 8.0, "motion blur length").range(0, 200).unit("px");
+    s.param("noisy_share", 0.0, "share of frames with depth noise scaled by noisy_scale").range(0, 1);
+    s.param("noisy_scale", 3.0, "depth sigma multiplier on noisy frames").range(0, 100);
     s.param("exposure_share", 0.0, "share of frames with an exposure / colour deviation").range(0, 1);
     s.param("exposure_gain_min", 0.6, "smallest exposure gain").range(0, 10);
     s.param("exposure_gain_max", 1.5, "largest exposure gain").range(0, 10);
@@ -170,6 +173,8 @@ class SyntheticRgbdNode : public Node {
     o.dropout_share = p.get<double>("dropout_share");
     o.blur_share = p.get<double>("blur_share");
     o.blur_px = p.get<double>("blur_px");
+    o.noisy_share = p.get<double>("noisy_share");
+    o.noisy_scale = p.get<double>("noisy_scale");
     o.exposure_share = p.get<double>("exposure_share");
     o.exposure_gain_min = p.get<double>("exposure_gain_min");
     o.exposure_gain_max = p.get<double>("exposure_gain_max");
@@ -213,6 +218,7 @@ class SyntheticRgbdNode : public Node {
     t.T_world_camera = T_world_camera;
     t.blurred = r.effects.blurred;
     t.blur_px = r.effects.blur_px;
+    t.noise_scale = r.effects.noise_scale;
     t.exposure_changed = r.effects.exposure_changed;
     t.gain_bgr = r.effects.gain_bgr;
     t.platform_plane = sequence_->platform_plane();

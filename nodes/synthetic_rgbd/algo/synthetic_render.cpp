@@ -289,7 +289,8 @@ SensorOptions default_sensor(SceneKind kind) {
 
 FrameEffects frame_effects(const SensorOptions& o, std::uint64_t frame) {
   FrameEffects e;
-  constexpr std::uint64_t kBlur = 0xB1u, kExposure = 0xE7u;
+  constexpr std::uint64_t kBlur = 0xB1u, kExposure = 0xE7u, kNoisy = 0x7Au;
+  if (hash_uniform(o.seed, frame, kNoisy) < o.noisy_share) e.noise_scale = o.noisy_scale;
   if (o.blur_px > 0 && hash_uniform(o.seed, frame, kBlur) < o.blur_share) {
     e.blurred = true;
     e.blur_px = o.blur_px;
@@ -354,7 +355,8 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
   const std::uint64_t frame_key = mix64(mix64(o.seed ^ 0xD3E7ull) ^ mix64(frame));
   const float* gauss = gauss_table_.data();
   const double fb = db.cam.fx * o.stereo_baseline_m;
-  const bool noisy = o.noise_c0_m != 0 || o.noise_c2 != 0;
+  const bool noisy = (o.noise_c0_m != 0 || o.noise_c2 != 0) && out.effects.noise_scale != 0;
+  const double c0 = o.noise_c0_m * out.effects.noise_scale, c2 = o.noise_c2 * out.effects.noise_scale;
   const std::uint32_t drop_threshold =
       static_cast<std::uint32_t>(std::clamp(o.dropout_share, 0.0, 1.0) * 16777216.0);
   for_rows(db.cam.height, o.threads, [&](int r0, int r1) {
@@ -375,7 +377,7 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
         if (drop_threshold && static_cast<std::uint32_t>(h >> 40) < drop_threshold) continue;
         if (noisy) {
           const double dz = z - o.noise_z0_m;
-          z += (o.noise_c0_m + o.noise_c2 * dz * dz) * gauss[h & 0xFFFF];
+          z += (c0 + c2 * dz * dz) * gauss[h & 0xFFFF];
         }
         switch (o.quantisation) {
           case Quantisation::kNone:

@@ -57,6 +57,8 @@ struct SensorOptions {
 
   double blur_share = 0;      ///< share of frames with colour motion blur, [0, 1]
   double blur_px = 8;         ///< blur length [px]
+  double noisy_share = 0;     ///< share of frames whose depth noise is scaled by noisy_scale
+  double noisy_scale = 3;     ///< sigma multiplier on those frames
   double exposure_share = 0;  ///< share of frames with an exposure / colour deviation
   double exposure_gain_min = 0.6;
   double exposure_gain_max = 1.5;
@@ -73,6 +75,7 @@ SensorOptions default_sensor(SceneKind kind);
 
 /// The random colour effects of one frame (a function of seed and frame only).
 struct FrameEffects {
+  double noise_scale = 1;  ///< depth sigma multiplier (noisy_share frames: noisy_scale)
   bool blurred = false;
   double blur_px = 0;         ///< [px]
   double blur_angle_rad = 0;  ///< direction in the image

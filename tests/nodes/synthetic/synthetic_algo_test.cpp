@@ -155,6 +155,85 @@ TEST(SyntheticRender, NoiseFollowsSigmaOfZ) {
   }
 }
 
+TEST(SyntheticRender, NoisyFramesScaleSigma) {
+  SensorOptions o = default_sensor(SceneKind::kRoom);
+  o.quantisation = Quantisation::kNone;
+  o.noisy_share = 0.5;
+  o.noisy_scale = 3.0;
+  Renderer r(o);
+  const Scene s = plane_scene({0, 0, 2.0}, {0, 0, -1});
+  int noisy = 0, clean = 0;
+  for (int i = 0; i < 40 && (noisy == 0 || clean == 0); ++i) {
+    const RenderedFrame f = r.render(s, Eigen::Isometry3d::Identity(), i);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(f.depth - 2.0, mean, sd);
+    const double sigma = f.effects.noise_scale * (0.0012 + 0.0019 * 1.6 * 1.6);
+    EXPECT_NEAR(sd[0] / sigma, 1.0, 0.03) << "frame " << i;
+    (f.effects.noise_scale > 1 ? noisy : clean) += 1;
+  }
+  EXPECT_GT(noisy, 0);
+  EXPECT_GT(clean, 0);
+}
+
+TEST(SyntheticRender, ThreadsGiveIdenticalImages) {
+  SequenceOptions so;
+  so.kind = SceneKind::kCorridor;
+  const Sequence seq(so);
+  SensorOptions o = default_sensor(SceneKind::kCorridor);
+  o.dropout_share = 0.02;
+  Renderer one(o);
+  o.threads = 2;
+  Renderer two(o);
+  const RenderedFrame a = one.render(seq.scene_at(42), seq.T_world_camera(42), 42);
+  const RenderedFrame b = two.render(seq.scene_at(42), seq.T_world_camera(42), 42);
+  EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.color, b.color, cv::NORM_INF), 0.0);
+}
+
+TEST(SyntheticRender, ColourCameraFollowsTColorDepth) {
+  // Depth points mapped with T_color_depth land where the colour camera sees the same
+  // surface at the same distance (exact colour-camera depth of the renderer).
+  SequenceOptions so;
+  const Sequence seq(so);
+  SensorOptions o = exact_sensor();
+  o.color_camera = o.color_camera.scaled(960, 720);
+  o.T_color_depth.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  o.T_color_depth.translation() = Eigen::Vector3d(-0.05, 0.01, 0.0);
+  Renderer r(o);
+  const int i = 60;
+  const Scene scene = seq.scene_at(i);
+  const Eigen::Isometry3d T = seq.T_world_camera(i);
+  const RenderedFrame f = r.render(scene, T, i);
+  // The colour camera alone, as the depth camera of a second renderer at T_world_color.
+  SensorOptions oc = o;
+  oc.depth_camera = o.color_camera;
+  oc.T_color_depth = Eigen::Isometry3d::Identity();
+  oc.depth_max_m = 100;
+  Renderer rc(oc);
+  const RenderedFrame fc = rc.render(scene, T * o.T_color_depth.inverse(), i);
+  EXPECT_EQ(cv::norm(f.color, fc.color, cv::NORM_INF), 0.0);
+  const cv::Mat& zc = fc.depth;
+  const Camera& d = o.depth_camera;
+  const Camera& c = o.color_camera;
+  int checked = 0, agree = 0;
+  for (int v = 5; v < d.height; v += 10)
+    for (int u = 5; u < d.width; u += 10) {
+      const double z = f.depth.at<float>(v, u);
+      if (z <= 0) continue;
+      const Eigen::Vector3d q =
+          o.T_color_depth * Eigen::Vector3d((u - d.cx) * z / d.fx, (v - d.cy) * z / d.fy, z);
+      const double uc = c.fx * q.x() / q.z() + c.cx, vc = c.fy * q.y() / q.z() + c.cy;
+      const int iu = static_cast<int>(std::lround(uc)), iv = static_cast<int>(std::lround(vc));
+      if (iu < 1 || iv < 1 || iu >= c.width - 1 || iv >= c.height - 1) continue;
+      ++checked;
+      // Sub-pixel offset: compare with the nearest colour pixel's depth, allowing the
+      // depth slope over half a pixel; occlusion edges are the rare exceptions.
+      if (std::abs(zc.at<float>(iv, iu) - q.z()) < 0.01 * q.z()) ++agree;
+    }
+  EXPECT_GT(checked, 1000);
+  EXPECT_GT(agree, 0.97 * checked);
+}
+
 TEST(SyntheticRender, QuantisationSteps) {
   SensorOptions o = default_sensor(SceneKind::kRoom);
   o.quant_step_m = 0.005;

@@ -31,9 +31,10 @@ struct SyntheticTruth {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  ///< depth camera -> world
   bool blurred = false;                                              ///< colour motion blur applied
   double blur_px = 0;                                                ///< its length [px]
-  bool exposure_changed = false;                                     ///< exposure / colour deviation applied
-  Eigen::Vector3d gain_bgr = Eigen::Vector3d::Ones();                ///< per-channel colour gain applied
-  std::vector<BoxTruth> boxes;  ///< boxes scene: boxes present (empty platform: none)
+  double noise_scale = 1;         ///< depth noise sigma multiplier applied (noisy_share frames)
+  bool exposure_changed = false;  ///< exposure / colour deviation applied
+  Eigen::Vector3d gain_bgr = Eigen::Vector3d::Ones();  ///< per-channel colour gain applied
+  std::vector<BoxTruth> boxes;                         ///< boxes scene: boxes present (empty platform: none)
   Eigen::Vector4d platform_plane = Eigen::Vector4d::Zero();  ///< boxes: n.p + d = 0, world, n up
 };
 
