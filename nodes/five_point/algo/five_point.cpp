@@ -126,6 +126,8 @@ FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px,
       for (std::size_t k = 0; k < x1.size(); ++k) abs_err.push_back(sampson_px(E0, x1[k], x2[k], focal));
       const double sigma = std::max(0.02, 1.4826 * median(abs_err));
       const double huber = std::clamp(2.0 * sigma, 0.05, o.refine_huber_px);
+      const Eigen::Matrix3d R_before = R;
+      const Eigen::Vector3d t_before = t;
       const RefineResult lm = refine_relative_pose(x1, x2, R, t, focal, huber, o.refine_iterations);
       r.refine_iterations += lm.iterations;
       // Keep the refinement only if it lowered the robust cost.
@@ -139,6 +141,8 @@ FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px,
       const double gate = std::clamp(3.0 * sigma, 0.5 * o.threshold_px, o.refine_inlier_px);
       const Eigen::Matrix3d Ecur = skew(t) * R;
       const std::size_t before = idx.size();
+      const auto keep_x1 = x1, keep_x2 = x2;
+      const auto keep_idx = idx;
       select([&](int i) {
         if (sampson_px(Ecur, all1[i], all2[i], focal) > gate) return false;
         const Eigen::Vector3d a = R * all1[i];
@@ -148,7 +152,16 @@ FivePointResult estimate_five_point(const std::vector<cv::Point2d>& ref_px,
         const Eigen::Vector2d z = A.colPivHouseholderQr().solve(-t);
         return z.x() > 0 && z.y() > 0;
       });
-      if (static_cast<int>(idx.size()) < o.min_inliers) break;
+      if (static_cast<int>(idx.size()) < std::max<int>(o.min_inliers, static_cast<int>(before / 2))) {
+        // The refined model explains far fewer matches (e.g. t drifted where cheirality
+        // fails): keep the previous model and its inlier set.
+        R = R_before;
+        t = t_before;
+        x1 = keep_x1;
+        x2 = keep_x2;
+        idx = keep_idx;
+        break;
+      }
       if (idx.size() == before && round > 0) break;
     }
     r.refine_ms = ms_since(t1);

@@ -1,0 +1,490 @@
+// Colour-motion benchmark: accuracy of sift -> matcher -> five_point (the real plugins,
+// through rgbdflow::Harness) per keyframe pair against ground truth on the synthetic
+// room and corridor and on kitchen-50; speed of SIFT, matching (FLANN vs brute force),
+// RANSAC and LM; node overhead against the same OpenCV calls in a loop; and the
+// throughput of `parallel: 2` against `parallel: 1` for sift in the executor.
+//
+//   colour_bench [--frames N] [--data DIR] [--no-parallel] [--cv-threads N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "descriptor_matching.hpp"
+#include "five_point.hpp"
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/features.hpp"
+#include "sift_features.hpp"
+#include "synthetic_render.hpp"
+
+namespace {
+
+using namespace rgbdflow;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// CPU time of the whole process (all threads, incl. OpenCV's) [ms]: robust to other
+// processes competing for the cores, unlike wall time.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+}
+
+double rotation_error_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
+}
+double direction_error_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  if (a.norm() == 0 || b.norm() == 0) return 180.0;
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+Header header_of(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
+  h.frame_id = "camera";
+  return h;
+}
+
+// ---------------------------------------------------------------------------------
+// Data
+
+std::vector<std::shared_ptr<const RgbdFrame>> synthetic_frames(const std::string& scene, int n) {
+  using namespace rgbdflow::synth;
+  SequenceOptions so;
+  so.kind = parse_scene_kind(scene);
+  const Sequence seq(so);
+  const SensorOptions opt = default_sensor(so.kind);
+  Renderer renderer(opt);
+  const auto pin = [](const Camera& c) { return PinholeCamera{c.width, c.height, c.fx, c.fy, c.cx, c.cy}; };
+  std::vector<std::shared_ptr<const RgbdFrame>> out;
+  for (int i = 0; i < std::min(n, seq.frames()); ++i) {
+    const Eigen::Isometry3d T = seq.T_world_camera(i);
+    RenderedFrame r = renderer.render(seq.scene_at(i), T, static_cast<std::uint64_t>(i));
+    auto f = std::make_shared<RgbdFrame>();
+    f->color = r.color;
+    f->depth = r.depth;
+    f->color_camera = pin(opt.color_camera);
+    f->depth_camera = pin(opt.depth_camera);
+    f->T_color_depth = opt.T_color_depth;
+    f->T_world_camera_gt = T;
+    f->index = static_cast<std::uint64_t>(i);
+    f->stamp_s = i / 30.0;
+    f->source = "synthetic:" + scene;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& dir) {
+  std::vector<std::shared_ptr<const RgbdFrame>> out;
+  std::ifstream cam(dir + "/camera.yaml"), gt(dir + "/groundtruth.txt"), rgb(dir + "/rgb.txt"),
+      dep(dir + "/depth.txt");
+  if (!cam || !gt || !rgb || !dep) return out;
+  std::map<std::string, double> c;
+  for (std::string line; std::getline(cam, line);) {
+    const auto colon = line.find(':');
+    if (line.empty() || line[0] == '#' || colon == std::string::npos) continue;
+    c[line.substr(0, colon)] = std::atof(line.c_str() + colon + 1);
+  }
+  const PinholeCamera K{
+      static_cast<int>(c["width"]), static_cast<int>(c["height"]), c["fx"], c["fy"], c["cx"], c["cy"]};
+  const double scale = c.count("depth_scale") ? c["depth_scale"] : 1000.0;
+  const auto rows = [](std::ifstream& in) {
+    std::vector<std::vector<std::string>> r;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream s(line);
+      std::vector<std::string> t;
+      for (std::string w; s >> w;) t.push_back(w);
+      r.push_back(t);
+    }
+    return r;
+  };
+  const auto g = rows(gt), cr = rows(rgb), dr = rows(dep);
+  for (std::size_t i = 0; i < std::min({g.size(), cr.size(), dr.size()}); ++i) {
+    auto f = std::make_shared<RgbdFrame>();
+    f->color = cv::imread(dir + "/" + cr[i][1], cv::IMREAD_COLOR);
+    cv::Mat d16 = cv::imread(dir + "/" + dr[i][1], cv::IMREAD_UNCHANGED);
+    if (f->color.empty() || d16.empty()) return {};
+    d16.convertTo(f->depth, CV_32F, 1.0 / scale);
+    f->depth.setTo(0, f->depth > 8.0f);  // 65535 values: missing
+    f->color_camera = f->depth_camera = K;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(std::stod(g[i][1]), std::stod(g[i][2]), std::stod(g[i][3]));
+    T.linear() =
+        Eigen::Quaterniond(std::stod(g[i][7]), std::stod(g[i][4]), std::stod(g[i][5]), std::stod(g[i][6]))
+            .normalized()
+            .toRotationMatrix();
+    f->T_world_camera_gt = T;
+    f->index = i;
+    f->stamp_s = std::stod(g[i][0]);
+    f->source = "tum:" + dir;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+Eigen::Isometry3d colour_truth(const RgbdFrame& a, const RgbdFrame& b) {
+  const Eigen::Isometry3d& Tcd = a.T_color_depth;
+  return Tcd * a.T_world_camera_gt->inverse() * *b.T_world_camera_gt * Tcd.inverse();
+}
+
+// ---------------------------------------------------------------------------------
+// Pipeline through the real plugins
+
+std::vector<Packet> run_sift(const std::vector<std::shared_ptr<const RgbdFrame>>& frames,
+                             double* ms = nullptr) {
+  Harness h("sift");
+  for (const auto& f : frames) h.push_packet("frame", make_packet<RgbdFrame>(header_of(f->index), f));
+  const auto t0 = Clock::now();
+  h.run();
+  if (ms) *ms = ms_since(t0);
+  return h.packets("features");
+}
+
+std::vector<Packet> run_node(const std::string& type, const std::map<std::string, ParamValue>& params,
+                             const std::vector<std::pair<std::string, std::vector<Packet>>>& in,
+                             const std::string& out, double* ms = nullptr) {
+  Harness h(type, params);
+  for (const auto& [port, packets] : in)
+    for (const auto& p : packets) h.push_packet(port, p);
+  const auto t0 = Clock::now();
+  h.run();
+  if (ms) *ms = ms_since(t0);
+  return h.packets(out);
+}
+
+struct Accuracy {
+  int frames = 0, keyframe_pairs = 0, valid = 0;
+  std::vector<double> rot, dir, inliers;
+  std::map<std::string, int> failures;
+};
+
+Accuracy accuracy(const std::vector<std::shared_ptr<const RgbdFrame>>& frames,
+                  const std::vector<Packet>& features,
+                  const std::map<std::string, ParamValue>& matcher_params, bool gt_prior) {
+  Accuracy a;
+  a.frames = static_cast<int>(frames.size());
+  const auto matches = run_node("matcher", matcher_params, {{"features", features}}, "matches");
+  std::vector<std::pair<std::string, std::vector<Packet>>> in{{"matches", matches}};
+  if (gt_prior) {
+    std::vector<Packet> priors;
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      RelativePose p;
+      p.ref_seq = i - 1;
+      p.cur_seq = i;
+      p.T_ref_cur = frames[i - 1]->T_world_camera_gt->inverse() * *frames[i]->T_world_camera_gt;
+      priors.push_back(make_packet<RelativePose>(header_of(i), std::make_shared<const RelativePose>(p)));
+    }
+    in.push_back({"prior", priors});
+  }
+  const auto poses = run_node("five_point", {}, in, "pose");
+  for (const auto& p : poses) {
+    const auto pose = p.as<RelativePose>();
+    if (pose->status == "not a keyframe" || pose->status == "first keyframe") continue;
+    ++a.keyframe_pairs;
+    if (!pose->valid) {
+      ++a.failures[pose->status.substr(0, 40)];
+      continue;
+    }
+    ++a.valid;
+    const Eigen::Isometry3d truth = colour_truth(*frames[pose->ref_seq], *frames[pose->cur_seq]);
+    a.rot.push_back(rotation_error_deg(pose->T_ref_cur.rotation(), truth.rotation()));
+    a.dir.push_back(direction_error_deg(pose->T_ref_cur.translation(), truth.translation()));
+    a.inliers.push_back(pose->inliers);
+  }
+  return a;
+}
+
+void print_accuracy(const char* name, const Accuracy& a) {
+  std::printf("| %-34s | %6d | %5d/%-5d | %9.4f | %9.4f | %9.3f | %9.3f | %7.0f |\n", name, a.frames, a.valid,
+              a.keyframe_pairs, median(a.rot), percentile(a.rot, 0.9), median(a.dir), percentile(a.dir, 0.9),
+              median(a.inliers));
+  for (const auto& [why, n] : a.failures) std::printf("|   invalid x%d: %s\n", n, why.c_str());
+}
+
+// ---------------------------------------------------------------------------------
+// Executor: an in-memory frame source, to time sift alone with parallel: 1 / 2.
+
+std::vector<std::shared_ptr<const RgbdFrame>> g_frames;
+int g_repeat = 1;
+
+class MemoryFrames : public Node {
+ public:
+  static constexpr Output<RgbdFrame> kFrame{"frame", "pre-loaded frames"};
+  static void describe(NodeSpec& s) {
+    s.doc("Benchmark source: emits pre-loaded frames.").traits(kSource);
+    s.output(kFrame);
+  }
+  explicit MemoryFrames(const NodeConfig&) {}
+  void process(Context& ctx) override {
+    const std::size_t n = g_frames.size() * static_cast<std::size_t>(g_repeat);
+    if (i_ >= n) {
+      ctx.finish();
+      return;
+    }
+    ctx.emit(kFrame, g_frames[i_ % g_frames.size()], header_of(i_));
+    ++i_;
+  }
+
+ private:
+  std::size_t i_ = 0;
+};
+
+double run_graph_fps(int parallel, int threads, std::size_t* delivered) {
+  Registry reg;
+  reg.add_node<MemoryFrames>("bench_frames");
+  PluginLoader loader;
+  LoadOptions lo;
+  lo.loader = &loader;
+  const std::string yaml =
+      "graph: colour_bench\nnodes:\n  frames:\n    type: bench_frames\n  sift:\n    type: sift\n"
+      "    parallel: " +
+      std::to_string(parallel) + "\n    inputs: { frame: { from: frames.frame, queue: 8 } }\n";
+  const GraphDef g = load_graph_string(yaml, reg, lo);
+  ExecutorOptions eo;
+  eo.threads = threads;
+  std::atomic<std::size_t> n{0};
+  eo.taps.push_back({"sift.features", [&](const Packet&) { ++n; }});
+  Executor ex(g, reg, eo);
+  const auto t0 = Clock::now();
+  const RunResult r = ex.run();
+  const double s = ms_since(t0) / 1000.0;
+  if (r.status != RunStatus::kOk) std::printf("graph failed: %s\n", r.error.c_str());
+  *delivered = n;
+  return n / s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int n_frames = 60;
+  bool parallel = true;
+  int cv_threads = -1;
+  std::string data =
+      std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      n_frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+      data = argv[++i];
+    else if (!std::strcmp(argv[i], "--no-parallel"))
+      parallel = false;
+    else if (!std::strcmp(argv[i], "--cv-threads") && i + 1 < argc)
+      cv_threads = std::atoi(argv[++i]);
+  }
+  if (cv_threads >= 0) cv::setNumThreads(cv_threads);
+  std::printf("colour_bench: OpenCV %s, cv::getNumThreads() = %d\n\n", CV_VERSION, cv::getNumThreads());
+
+  // ---- Accuracy ------------------------------------------------------------------
+  std::printf("## Accuracy per keyframe pair (sift -> matcher -> five_point, default parameters)\n\n");
+  std::printf("| %-34s | %6s | %11s | %9s | %9s | %9s | %9s | %7s |\n", "sequence", "frames", "valid/pairs",
+              "rot p50", "rot p90", "dir p50", "dir p90", "inliers");
+  std::printf("|%s|\n", std::string(120, '-').c_str());
+  std::map<std::string, std::vector<std::shared_ptr<const RgbdFrame>>> sets;
+  std::map<std::string, std::vector<Packet>> feats;
+  for (const std::string scene : {"room", "corridor"}) {
+    sets[scene] = synthetic_frames(scene, n_frames);
+    feats[scene] = run_sift(sets[scene]);
+    print_accuracy(("synthetic " + scene).c_str(), accuracy(sets[scene], feats[scene], {}, false));
+    print_accuracy(("synthetic " + scene + " + GT prior").c_str(),
+                   accuracy(sets[scene], feats[scene], {}, true));
+  }
+  const auto kitchen = kitchen_frames(data + "/kitchen-50");
+  if (!kitchen.empty()) {
+    sets["kitchen"] = kitchen;
+    feats["kitchen"] = run_sift(kitchen);
+    print_accuracy("kitchen-50", accuracy(kitchen, feats["kitchen"], {}, false));
+    print_accuracy("kitchen-50 + GT prior", accuracy(kitchen, feats["kitchen"], {}, true));
+    print_accuracy("kitchen-50, keyframe_share 0.3",
+                   accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.3}}, false));
+  } else {
+    std::printf("| kitchen-50 not found under %s: skipped\n", data.c_str());
+  }
+  std::printf(
+      "\nrot: rotation error [deg]; dir: translation-direction error [deg]; truth = colour-camera motion "
+      "T_cd T_wd(ref)^-1 T_wd(cur) T_cd^-1.\n\n");
+
+  // ---- Speed ----------------------------------------------------------------------
+  std::printf("## Speed (one thread of work; ms)\n\n");
+  for (auto& [name, frames] : sets) {
+    colour::SiftDetector sift({});
+    std::vector<double> t_sift, c_sift;
+    std::vector<colour::SiftResult> res;
+    for (std::size_t i = 0; i < std::min<std::size_t>(frames.size(), 31); ++i) {
+      const auto t0 = Clock::now();
+      const double c0 = cpu_ms();
+      res.push_back(sift.detect(frames[i]->color));
+      c_sift.push_back(cpu_ms() - c0);
+      t_sift.push_back(ms_since(t0));
+    }
+    std::vector<double> kps;
+    for (const auto& r : res) kps.push_back(static_cast<double>(r.keypoints.size()));
+    // Matching every 3rd pair (i, i+3): FLANN vs brute force, with index build.
+    std::vector<double> t_flann, t_bf, n_flann, n_bf, t_ransac, t_lm, c_flann, c_bf, c_fp;
+    int same = 0, total = 0;
+    for (std::size_t i = 0; i + 3 < res.size(); i += 3) {
+      colour::MatchOptions fo, bo;
+      bo.algorithm = colour::MatchAlgorithm::kBruteForce;
+      auto t0 = Clock::now();
+      double c0 = cpu_ms();
+      colour::DescriptorIndex fr(res[i].descriptors, fo), fc(res[i + 3].descriptors, fo);
+      const auto mf = colour::match_descriptors(fr, res[i + 3].descriptors, &fc, res[i].descriptors, fo);
+      t_flann.push_back(ms_since(t0));
+      c_flann.push_back(cpu_ms() - c0);
+      t0 = Clock::now();
+      c0 = cpu_ms();
+      colour::DescriptorIndex br(res[i].descriptors, bo), bc(res[i + 3].descriptors, bo);
+      const auto mb = colour::match_descriptors(br, res[i + 3].descriptors, &bc, res[i].descriptors, bo);
+      t_bf.push_back(ms_since(t0));
+      c_bf.push_back(cpu_ms() - c0);
+      n_flann.push_back(static_cast<double>(mf.matches.size()));
+      n_bf.push_back(static_cast<double>(mb.matches.size()));
+      std::map<int, int> bmap;
+      for (const auto& d : mb.matches) bmap[d.queryIdx] = d.trainIdx;
+      for (const auto& d : mf.matches) {
+        ++total;
+        same += bmap.count(d.queryIdx) && bmap[d.queryIdx] == d.trainIdx;
+      }
+      std::vector<cv::Point2d> a, b;
+      for (const auto& d : mf.matches) {
+        a.emplace_back(res[i].keypoints[d.trainIdx].pt.x, res[i].keypoints[d.trainIdx].pt.y);
+        b.emplace_back(res[i + 3].keypoints[d.queryIdx].pt.x, res[i + 3].keypoints[d.queryIdx].pt.y);
+      }
+      c0 = cpu_ms();
+      const auto fp = colour::estimate_five_point(a, b, frames[i]->color_camera.K(), {});
+      c_fp.push_back(cpu_ms() - c0);
+      t_ransac.push_back(fp.ransac_ms);
+      t_lm.push_back(fp.refine_ms);
+    }
+    std::printf("- %-9s %dx%d, %.0f keypoints/frame (p50):\n", name.c_str(), frames[0]->color.cols,
+                frames[0]->color.rows, median(kps));
+    std::printf("    SIFT                         %7.1f ms wall, %7.1f ms CPU per frame\n", median(t_sift),
+                median(c_sift));
+    std::printf(
+        "    FLANN kd-tree (4 trees, 32 checks) + ratio + mutual %7.2f ms wall, %7.2f ms CPU per pair, %.0f "
+        "matches\n",
+        median(t_flann), median(c_flann), median(n_flann));
+    std::printf(
+        "    brute force   + ratio + mutual %7.2f ms wall, %7.2f ms CPU per pair, %.0f matches; %.1f %% of "
+        "FLANN matches identical to brute force\n",
+        median(t_bf), median(c_bf), median(n_bf), total ? 100.0 * same / total : 0.0);
+    std::printf(
+        "    five-point USAC_ACCURATE + recoverPose %.2f ms wall; LM refinement %.2f ms wall; whole "
+        "estimate %.2f ms CPU per pair\n\n",
+        median(t_ransac), median(t_lm), median(c_fp));
+  }
+
+  // ---- Node overhead ----------------------------------------------------------------
+  const auto& ov_frames = sets.count("kitchen") ? sets["kitchen"] : sets["room"];
+  std::vector<std::shared_ptr<const RgbdFrame>> ov(
+      ov_frames.begin(), ov_frames.begin() + std::min<std::ptrdiff_t>(20, ov_frames.size()));
+  std::printf("## Node overhead (sift on %zu frames; best of 3, wall and CPU)\n\n", ov.size());
+  double best_direct = 1e30, best_node = 1e30, cpu_direct = 1e30, cpu_node = 1e30;
+  for (int rep = 0; rep < 3; ++rep) {
+    cv::Ptr<cv::SIFT> s = cv::SIFT::create();
+    auto t0 = Clock::now();
+    double c0 = cpu_ms();
+    for (const auto& f : ov) {
+      cv::Mat grey;
+      cv::cvtColor(f->color, grey, cv::COLOR_BGR2GRAY);
+      std::vector<cv::KeyPoint> k;
+      cv::Mat d;
+      s->detectAndCompute(grey, cv::noArray(), k, d);
+    }
+    best_direct = std::min(best_direct, ms_since(t0));
+    cpu_direct = std::min(cpu_direct, cpu_ms() - c0);
+    double node_ms = 0;
+    c0 = cpu_ms();
+    run_sift(ov, &node_ms);
+    cpu_node = std::min(cpu_node, cpu_ms() - c0);
+    best_node = std::min(best_node, node_ms);
+  }
+  std::printf(
+      "- direct cv::SIFT loop %.1f ms wall / %.1f ms CPU, sift node via Harness %.1f ms wall / %.1f ms CPU: "
+      "ratio %.3f wall, %.3f CPU (target <= 1.05)\n",
+      best_direct, cpu_direct, best_node, cpu_node, best_node / best_direct, cpu_node / cpu_direct);
+  {
+    // five_point node vs estimate_five_point on the same keyframe matches.
+    const auto matches = run_node(
+        "matcher", {}, {{"features", feats.count("kitchen") ? feats["kitchen"] : feats["room"]}}, "matches");
+    double best_d = 1e30, best_n = 1e30, cd = 1e30, cn = 1e30;
+    for (int rep = 0; rep < 5; ++rep) {
+      auto t0 = Clock::now();
+      double c0 = cpu_ms();
+      for (const auto& p : matches) {
+        const auto m = p.as<Matches>();
+        if (!m->keyframe || !m->valid) continue;
+        std::vector<cv::Point2d> a, b;
+        for (const auto& x : m->matches) {
+          a.emplace_back(m->ref->keypoints[x.ref].pt.x, m->ref->keypoints[x.ref].pt.y);
+          b.emplace_back(m->cur->keypoints[x.cur].pt.x, m->cur->keypoints[x.cur].pt.y);
+        }
+        (void)colour::estimate_five_point(a, b, m->cur->camera.K(), {});
+      }
+      best_d = std::min(best_d, ms_since(t0));
+      cd = std::min(cd, cpu_ms() - c0);
+      double n_ms = 0;
+      c0 = cpu_ms();
+      run_node("five_point", {}, {{"matches", matches}}, "pose", &n_ms);
+      cn = std::min(cn, cpu_ms() - c0);
+      best_n = std::min(best_n, n_ms);
+    }
+    std::printf(
+        "- direct estimate_five_point loop %.1f ms wall / %.1f ms CPU, five_point node via Harness %.1f ms "
+        "wall / %.1f ms CPU: ratio %.3f wall, %.3f CPU\n",
+        best_d, cd, best_n, cn, best_n / best_d, cn / cd);
+  }
+
+  // ---- Parallel ----------------------------------------------------------------------
+  if (parallel) {
+    g_frames = ov;
+    g_repeat = 2;
+    std::size_t n1 = 0, n2 = 0, n0 = 0;
+    const double fps_exec1 = run_graph_fps(1, 1, &n0);
+    const double fps1 = run_graph_fps(1, 2, &n1);
+    const double fps2 = run_graph_fps(2, 2, &n2);
+    std::printf("\n## Executor: memory source -> sift, %zu frames\n\n", n1);
+    std::printf(
+        "- executor 1 thread, parallel: 1 : %.2f frames/s (%.1f ms/frame; vs direct loop %.1f ms/frame: "
+        "ratio %.3f)\n",
+        fps_exec1, 1000.0 / fps_exec1, best_direct / ov.size(),
+        (1000.0 / fps_exec1) / (best_direct / ov.size()));
+    std::printf("- executor 2 threads, parallel: 1 : %.2f frames/s\n", fps1);
+    std::printf("- executor 2 threads, parallel: 2 : %.2f frames/s  -> speed-up %.2fx (target >= 1.8x)\n",
+                fps2, fps2 / fps1);
+    if (n0 != n1 || n1 != n2) std::printf("  (delivered %zu / %zu / %zu)\n", n0, n1, n2);
+  }
+  return 0;
+}
