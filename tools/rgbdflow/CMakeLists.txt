@@ -7,8 +7,9 @@ add_executable(rgbdflow
   cmd_graph.cpp
   cmd_nodes.cpp
   cmd_eval.cpp
+  cmd_calibrate.cpp
 )
-target_link_libraries(rgbdflow PRIVATE rgbdflow_graph CLI11::CLI11 rgbdflow_eval rgbdflow_io)
+target_link_libraries(rgbdflow PRIVATE rgbdflow_graph CLI11::CLI11 rgbdflow_eval rgbdflow_calib rgbdflow_io)
 target_include_directories(rgbdflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 rgbdflow_set_warnings(rgbdflow)
 install(TARGETS rgbdflow EXPORT rgbdflowTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

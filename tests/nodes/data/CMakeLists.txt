@@ -9,3 +9,7 @@ if(TARGET rgbdflow_graph AND TARGET rgbdflow_node_tum_rgbd)
   add_dependencies(data_nodes_test rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer
     rgbdflow_node_ply_writer rgbdflow_node_image_writer rgbdflow_node_report_writer)
 endif()
+if(TARGET rgbdflow_calib)
+  rgbdflow_add_gtest(NAME data_calibrate_test SOURCES data_calibrate_test.cpp
+    LIBS rgbdflow_calib rgbdflow_io opencv_imgproc opencv_imgcodecs)
+endif()
