@@ -1,0 +1,63 @@
+// Plane-to-plane odometry: the rigid motion between two frames from matched planes.
+// A plane n . p + d = 0 of the current frame maps into the reference frame under
+// p_ref = R p_cur + t as
+//   n_ref = R n_cur,   d_ref = d_cur - n_ref . t.
+// Rotation: maximise sum_i w_i n_ref_i . (R n_cur_i) (Kabsch / SVD of
+// H = sum_i w_i n_cur_i n_ref_i^T; two non-parallel normals suffice).
+// Translation: the intersection of the plane constraints n_ref_i . t = d_cur_i - d_ref_i,
+// weighted least squares; three planes with independent normals make it exact.
+// The pose is rejected when the normals do not span 3-D (smallest singular value of
+// the stacked normals below min_conditioning) or a residual exceeds its threshold.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace rgbdflow::planes {
+
+struct PlaneObservation {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit
+  double d = 0;                                       ///< [m]
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double weight = 1;  ///< e.g. flatness
+};
+
+struct MotionOptions {
+  double match_angle_deg = 8.0;              ///< normal angle of a match after the prior motion [deg]
+  double match_offset_m = 0.08;              ///< |d| difference of a match after the prior motion [m]
+  double min_conditioning = 0.15;            ///< smallest singular value of the unit normals, / sqrt(count)
+  double max_rotation_residual_deg = 1.5;    ///< weighted RMS normal misalignment [deg]
+  double max_translation_residual_m = 0.02;  ///< weighted RMS plane offset residual [m]
+};
+
+struct MotionResult {
+  bool valid = false;
+  std::string status;  ///< why not valid
+  Eigen::Isometry3d T_ref_cur = Eigen::Isometry3d::Identity();
+  std::vector<std::pair<int, int>> matches;  ///< (ref index, cur index)
+  double rotation_residual_deg = 0;
+  double translation_residual_m = 0;
+  double conditioning = 0;
+};
+
+/// Mutual-best matches within the thresholds after applying the prior motion.
+std::vector<std::pair<int, int>> match_planes(const std::vector<PlaneObservation>& ref,
+                                              const std::vector<PlaneObservation>& cur,
+                                              const Eigen::Isometry3d& T_ref_cur_prior,
+                                              const MotionOptions& o);
+
+/// Motion from given matches.
+MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
+                                const std::vector<PlaneObservation>& cur,
+                                const std::vector<std::pair<int, int>>& matches, const MotionOptions& o);
+
+/// match_planes, then motion_from_planes.
+MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
+                                   const std::vector<PlaneObservation>& cur,
+                                   const Eigen::Isometry3d& T_ref_cur_prior, const MotionOptions& o);
+
+}  // namespace rgbdflow::planes

@@ -1,0 +1,6 @@
+# Winner-take-all area: sharpness / flatness scorer, AHC planes, plane odometry,
+# plane boundaries, WTA plane map. Algorithm tests on synthetic data with exact truth
+# and node tests through the harness.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+rgbdflow_add_gtest(NAME wta_planes_test SOURCES planes_algo_test.cpp
+  LIBS rgbdflow_planes_algo rgbdflow_synthetic_algo)
