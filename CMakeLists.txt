@@ -29,6 +29,8 @@ if(RGBDFLOW_USE_CCACHE)
 endif()
 
 include(GNUInstallDirs)
+# Relocatable install: the CLI finds the runtime library, plugins find it too.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/..;$ORIGIN")
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RgbdflowHelpers)
 

@@ -2,6 +2,7 @@
 # scheduler, metrics, test harness.
 add_library(rgbdflow_graph SHARED
   src/error.cpp
+  src/message.cpp
   src/params.cpp
   src/spec.cpp
   src/registry.cpp

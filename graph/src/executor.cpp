@@ -78,6 +78,7 @@ struct NodeRt {
   std::vector<detail::InputView> views;          // per input port
   std::vector<std::vector<std::function<void(const Packet&)>>> taps;  // per output port
   bool source = false;
+  FrameId frame;          // the node name, for headers of source steps
   int single_input = -1;  // index of the only connected input, -1 otherwise
   bool queued = false;
   bool source_finished = false;
@@ -280,6 +281,8 @@ struct Executor::Impl final : WarningSink {
     for (EdgeRt* e : n.in_edges)
       if (e) e->queue.clear();
     n.inputs_exhausted = true;
+    for (EdgeRt* e : n.in_edges)  // producers no longer need credits from this node
+      if (e) enqueue(e->from, false);
     begin_stop();
   }
 
@@ -361,14 +364,6 @@ struct Executor::Impl final : WarningSink {
     }
   }
 
-  void wake_neighbours(NodeRt& n) {
-    for (auto& port : n.out_edges)
-      for (EdgeRt* e : port) enqueue(e->to, true);
-    for (EdgeRt* e : n.in_edges)
-      if (e) enqueue(e->from, false);
-    enqueue(&n, false);
-  }
-
   void check_all_done() {
     if (flushed_count == nodes.size()) {
       all_done = true;
@@ -396,7 +391,7 @@ struct Executor::Impl final : WarningSink {
     std::vector<Packet> no_inputs(n->spec->inputs().size());
     std::string failure;
     for (std::size_t i = 0; i < n->instances.size(); ++i) {
-      flushes[i].header.frame_id = n->def->name;
+      flushes[i].header.frame_id = n->frame;
       flushes[i].header.stamp_ns = wall_ns();
       StepContext ctx(*n, no_inputs, flushes[i], stop_visible, *this);
       try {
@@ -464,7 +459,7 @@ struct Executor::Impl final : WarningSink {
       if (n->source_finished || stopping) return false;
       header.seq = n->source_seq++;
       header.stamp_ns = wall_ns();
-      header.frame_id = n->def->name;
+      header.frame_id = n->frame;
       w.inputs.clear();
     } else {
       if (n->inputs_exhausted) return false;
@@ -569,8 +564,9 @@ struct Executor::Impl final : WarningSink {
     }
     n->free_instances.push_back(instance);
     --n->in_flight;
-    wake_neighbours(*n);
-    maybe_finish(n);
+    // Consumers were woken after each step and producers when inputs were taken;
+    // only this node itself needs another look.
+    enqueue(n, false);
     call_taps(tap_calls, lk);
   }
 
@@ -705,6 +701,7 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
     n->type = type;
     n->spec = &type->spec;
     n->source = type->spec.is_source();
+    n->frame = def.name;
     n->in_edges.assign(type->spec.inputs().size(), nullptr);
     n->out_edges.resize(type->spec.outputs().size());
     n->taps.resize(type->spec.outputs().size());

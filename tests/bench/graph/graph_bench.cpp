@@ -261,8 +261,13 @@ int main(int argc, char** argv) {
   std::int64_t latency_messages = 20000;
   double period_us = 50;
   int threads = 2;
+  std::string only;  // profile one framework: "rgbdflow" or "tbb" (chain, throughput only)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
+    if (a == "--only") {
+      only = argv[i + 1];
+      continue;
+    }
     if (a == "--messages") messages = std::stoll(argv[i + 1]);
     else if (a == "--latency-messages") latency_messages = std::stoll(argv[i + 1]);
     else if (a == "--period-us") period_us = std::stod(argv[i + 1]);
@@ -278,6 +283,12 @@ int main(int argc, char** argv) {
   reg.add_node<Join>("join");
   reg.add_node<Sink>("sink");
 
+  if (!only.empty()) {
+    g_samples.reset(0);
+    const double t = only == "tbb" ? run_tbb(false, messages, 0, threads) : run_rgbdflow(reg, false, messages, 0, threads);
+    std::printf("%s chain8: %.0f messages/s\n", only.c_str(), static_cast<double>(messages) / t);
+    return 0;
+  }
   std::printf("rgbdflow vs oneTBB flow_graph: %lld messages (throughput), %lld at one per %.0f us (latency), %d threads\n",
               static_cast<long long>(messages), static_cast<long long>(latency_messages), period_us, threads);
   std::printf("%-8s %-10s %14s %12s %12s\n", "topology", "framework", "messages/s", "hop p50 us", "hop p99 us");

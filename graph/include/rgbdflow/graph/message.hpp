@@ -4,11 +4,37 @@
 
 #include <cstdint>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <utility>
 
 namespace rgbdflow {
+
+/// An interned frame / source name: copying it copies a pointer, which keeps the
+/// header of every message cheap. Converts to and from std::string.
+class FrameId {
+ public:
+  FrameId() = default;
+  FrameId(std::string_view name);              // NOLINT(google-explicit-constructor)
+  FrameId(const std::string& name) : FrameId(std::string_view(name)) {}  // NOLINT
+  FrameId(const char* name) : FrameId(std::string_view(name)) {}  // NOLINT
+
+  [[nodiscard]] const std::string& str() const { return name_ ? *name_ : empty_name(); }
+  operator const std::string&() const { return str(); }  // NOLINT(google-explicit-constructor)
+  [[nodiscard]] bool empty() const { return name_ == nullptr; }
+  [[nodiscard]] const char* c_str() const { return str().c_str(); }
+
+  friend bool operator==(const FrameId& a, const FrameId& b) { return a.name_ == b.name_; }
+  friend bool operator==(const FrameId& a, std::string_view b) { return a.str() == b; }
+  friend bool operator==(const FrameId& a, const char* b) { return a.str() == b; }
+  friend bool operator==(const FrameId& a, const std::string& b) { return a.str() == b; }
+  friend std::ostream& operator<<(std::ostream& os, const FrameId& f) { return os << f.str(); }
+
+ private:
+  static const std::string& empty_name();
+  const std::string* name_ = nullptr;  // interned, never freed; nullptr = ""
+};
 
 /// Stable, human-readable name of a payload type: used in YAML errors, `inspect`, DDS.
 /// Specialise with RGBDFLOW_PAYLOAD(Type, "Name") right after the type's definition.
@@ -18,7 +44,7 @@ struct PayloadName;
 struct Header {
   std::uint64_t seq = 0;       ///< sequence number assigned by the source, strictly increasing
   std::int64_t stamp_ns = 0;   ///< acquisition time [ns], sensor or dataset clock
-  std::string frame_id;        ///< coordinate frame / source id, e.g. "camera"
+  FrameId frame_id;            ///< coordinate frame / source id, e.g. "camera"
 
   [[nodiscard]] double stamp_s() const { return static_cast<double>(stamp_ns) * 1e-9; }
 };
