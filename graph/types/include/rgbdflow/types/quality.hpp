@@ -10,12 +10,12 @@ namespace rgbdflow {
 /// Quality of one frame. `score` is what winner-take-all fusion compares (higher is
 /// better; only its order matters across frames of one run); the components explain it.
 struct Quality {
-  double score = 1.0;      ///< combined quality used by vdb_fusion mode `wta`
-  double sharpness = 0;    ///< share of the centred, normalised Fourier magnitude above a threshold, [0, 1]
-  double flatness = 0;     ///< plane area / plane depth error [m^2 / m]
-  double fitness = 0;      ///< overlap area / plane error against the global map [m^2 / m]
-  bool gated = false;      ///< under the thresholds: consumers skip this frame
-  std::string status;      ///< why gated, or "" when not
+  double score = 1.0;    ///< combined quality used by vdb_fusion mode `wta`
+  double sharpness = 0;  ///< share of the centred, normalised Fourier magnitude above a threshold, [0, 1]
+  double flatness = 0;   ///< plane area / plane depth error [m^2 / m]
+  double fitness = 0;    ///< overlap area / plane error against the global map [m^2 / m]
+  bool gated = false;    ///< under the thresholds: consumers skip this frame
+  std::string status;    ///< why gated, or "" when not
 };
 
 }  // namespace rgbdflow

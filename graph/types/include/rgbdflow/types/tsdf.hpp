@@ -23,9 +23,9 @@ class TsdfVolume;  // nodes/vdb_fusion/algo/tsdf_volume.hpp (library rgbdflow_vd
 /// include "vdb_fusion/algo/tsdf_volume.hpp" and link rgbdflow_vdb_algo.
 struct TsdfMap {
   std::shared_ptr<const vdb::TsdfVolume> volume;  ///< immutable once emitted
-  double voxel_m = 0;             ///< [m]
-  double truncation_m = 0;        ///< [m]
-  std::string mode;               ///< "weighted" | "wta"
+  double voxel_m = 0;                             ///< [m]
+  double truncation_m = 0;                        ///< [m]
+  std::string mode;                               ///< "weighted" | "wta"
   std::int64_t active_voxels = 0;
   std::int64_t leaf_count = 0;    ///< 8^3-voxel blocks allocated
   std::int64_t memory_bytes = 0;  ///< all grids (OpenVDB's accounting)
@@ -35,16 +35,16 @@ struct TsdfMap {
   std::int64_t points_integrated = 0;
   Eigen::Vector3d bbox_min_m = Eigen::Vector3d::Zero();  ///< active voxels, world [m]
   Eigen::Vector3d bbox_max_m = Eigen::Vector3d::Zero();
-  std::uint64_t revision = 0;     ///< frames integrated when the snapshot was taken
+  std::uint64_t revision = 0;  ///< frames integrated when the snapshot was taken
 };
 
 /// One 8x8x8 leaf block; voxel i = x * 64 + y * 8 + z from `origin` (index space,
 /// world = index * voxel_m). Mirrors schemas/msgs/MapUpdate.idl LeafBlock.
 struct MapBlock {
   std::array<std::int32_t, 3> origin{};
-  std::vector<float> tsdf;           ///< 512 values [m]
-  std::vector<float> weight;         ///< 512 values, 0 = unobserved
-  std::vector<std::uint8_t> rgb;     ///< empty or 3 * 512 (RGB)
+  std::vector<float> tsdf;                     ///< 512 values [m]
+  std::vector<float> weight;                   ///< 512 values, 0 = unobserved
+  std::vector<std::uint8_t> rgb;               ///< empty or 3 * 512 (RGB)
   std::array<std::uint8_t, 64> active_mask{};  ///< bit i % 8 of byte i / 8: voxel i observed
 };
 
@@ -53,7 +53,7 @@ struct MapUpdate {
   std::string grid_name = "tsdf";
   double voxel_m = 0;
   double truncation_m = 0;
-  std::uint64_t revision = 0;        ///< update counter of the map
+  std::uint64_t revision = 0;  ///< update counter of the map
   bool full = false;
   std::vector<MapBlock> blocks;
 };

@@ -1,0 +1,192 @@
+// Node tests of vdb_fusion through its real plugin (rgbdflow::Harness): outputs,
+// files written in flush, skipped / gated frames counted, map updates.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "analytic_scene.hpp"
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/types/quality.hpp"
+#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/types/tsdf.hpp"
+#include "vdb_fusion/algo/tsdf_volume.hpp"
+
+namespace rgbdflow {
+namespace {
+
+namespace fs = std::filesystem;
+using vdb::test::look_at;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("rgbdflow_vdb_node_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+RgbdFrame make_frame(const vdb::test::Scene& scene, const Eigen::Isometry3d& T, std::uint64_t index) {
+  const vdb::Intrinsics K = vdb::test::test_camera(320, 240);
+  RgbdFrame f;
+  f.depth_camera = {K.width, K.height, K.fx, K.fy, K.cx, K.cy};
+  f.color_camera = f.depth_camera;
+  f.depth = scene.render(K, T);
+  f.color = cv::Mat(K.height, K.width, CV_8UC3, cv::Scalar(30, 160, 60));
+  f.T_world_camera_gt = T;
+  f.index = index;
+  f.stamp_s = static_cast<double>(index) / 30.0;
+  return f;
+}
+
+vdb::test::Scene box_on_floor() {
+  vdb::test::Scene s;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});
+  s.boxes.push_back({Eigen::Vector3d(-0.2, -0.2, 0.0), Eigen::Vector3d(0.2, 0.2, 0.3)});
+  return s;
+}
+
+Header hdr(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
+  return h;
+}
+
+TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
+  TempDir dir;
+  Harness h("vdb_fusion",
+            {{"voxel_m", 0.02},
+             {"truncation_m", 0.06},
+             {"preview_width", std::int64_t{160}},
+             {"preview_height", std::int64_t{120}}},
+            dir.path.string());
+  const auto scene = box_on_floor();
+  for (int i = 0; i < 4; ++i) {
+    const double a = 0.4 * i;
+    h.push("frame",
+           make_frame(scene,
+                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
+                              Eigen::Vector3d(0, 0, 0.1)),
+                      static_cast<std::uint64_t>(i)),
+           hdr(static_cast<std::uint64_t>(i)));
+  }
+  h.run();
+  EXPECT_TRUE(h.warnings().empty());
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);  // map_every 0: only the final map
+  const TsdfMap& m = *maps.back();
+  EXPECT_EQ(m.frames_integrated, 4);
+  EXPECT_EQ(m.frames_skipped, 0);
+  EXPECT_EQ(m.mode, "weighted");
+  EXPECT_GT(m.active_voxels, 1000);
+  ASSERT_TRUE(m.volume);
+  EXPECT_EQ(m.volume->stats().active_voxels, m.active_voxels);
+  // the box top is at z = 0.3: the map reads ~0 there
+  const auto d = m.volume->tsdf_at(Eigen::Vector3d(0.0, 0.0, 0.3));
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(*d, 0.0, 0.005);
+
+  const auto meshes = h.outputs<TriangleMesh>("mesh");
+  ASSERT_EQ(meshes.size(), 1u);
+  EXPECT_GT(meshes[0]->triangles.size(), 500u);
+  EXPECT_EQ(meshes[0]->colors.size(), meshes[0]->vertices.size());
+
+  // one MapUpdate per frame with the changed blocks; the union covers the map
+  const auto updates = h.outputs<MapUpdate>("update");
+  ASSERT_EQ(updates.size(), 4u);
+  std::set<std::array<std::int32_t, 3>> blocks;
+  for (const auto& u : updates) {
+    EXPECT_DOUBLE_EQ(u->voxel_m, 0.02);
+    for (const auto& b : u->blocks) {
+      ASSERT_EQ(b.tsdf.size(), 512u);
+      ASSERT_EQ(b.rgb.size(), 3 * 512u);
+      blocks.insert(b.origin);
+    }
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(blocks.size()), m.leaf_count);
+
+  // files
+  ASSERT_TRUE(fs::exists(dir.path / "map.vdb"));
+  ASSERT_TRUE(fs::exists(dir.path / "mesh.ply"));
+  ASSERT_TRUE(fs::exists(dir.path / "preview.png"));
+  vdb::IoResult r;
+  auto back = vdb::TsdfVolume::load((dir.path / "map.vdb").string(), &r);
+  ASSERT_TRUE(back) << r.error;
+  EXPECT_EQ(back->stats().active_voxels, m.active_voxels);
+  const cv::Mat png = cv::imread((dir.path / "preview.png").string());
+  ASSERT_EQ(png.cols, 160);
+  ASSERT_EQ(png.rows, 120);
+  cv::Scalar mean = cv::mean(png);
+  EXPECT_GT(mean[1], 40.0);  // something green was hit
+}
+
+TEST(VdbFusionNode, EmptyInvalidAndPoselessFramesAreCountedAndChangeNothing) {
+  TempDir dir;
+  Harness h("vdb_fusion",
+            {{"voxel_m", 0.02},
+             {"vdb_file", std::string()},
+             {"mesh_file", std::string()},
+             {"preview_file", std::string()}},
+            dir.path.string());
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  RgbdFrame empty = make_frame(scene, T, 0);
+  empty.depth.setTo(0.0f);
+  RgbdFrame no_pose = make_frame(scene, T, 1);
+  no_pose.T_world_camera_gt.reset();
+  h.push("frame", empty, hdr(0));
+  h.push("frame", no_pose, hdr(1));
+  h.run();
+  EXPECT_EQ(h.warnings().size(), 2u);
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->frames_integrated, 0);
+  EXPECT_EQ(maps[0]->frames_skipped, 2);
+  EXPECT_EQ(maps[0]->active_voxels, 0);
+  EXPECT_TRUE(h.outputs<MapUpdate>("update").empty());
+  EXPECT_TRUE(fs::is_empty(dir.path));
+}
+
+TEST(VdbFusionNode, PoseInputAndGatedQuality) {
+  Harness h("vdb_fusion", {{"mode", std::string("wta")},
+                           {"vdb_file", std::string()},
+                           {"mesh_file", std::string()},
+                           {"preview_file", std::string()}});
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  for (std::uint64_t i = 0; i < 3; ++i) {
+    RgbdFrame f = make_frame(scene, T, i);
+    f.T_world_camera_gt.reset();  // the pose input is what counts
+    h.push("frame", f, hdr(i));
+    PoseStamped p;
+    p.T_world_camera = T;
+    p.valid = i != 1;
+    p.status = "lost";
+    h.push("pose", p, hdr(i));
+    Quality q;
+    q.score = 0.5;
+    q.gated = i == 2;
+    h.push("quality", q, hdr(i));
+  }
+  h.run();
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->mode, "wta");
+  EXPECT_EQ(maps[0]->frames_integrated, 1);
+  EXPECT_EQ(maps[0]->frames_skipped, 1);  // invalid pose
+  EXPECT_EQ(maps[0]->frames_gated, 1);
+  ASSERT_EQ(h.warnings().size(), 1u);
+  EXPECT_NE(h.warnings()[0].find("lost"), std::string::npos);
+}
+
+TEST(VdbFusionNode, BadPreviewPoseIsRejected) {
+  EXPECT_ANY_THROW(Harness("vdb_fusion", {{"preview_pose", std::vector<double>{1, 2, 3}}}));
+}
+
+}  // namespace
+}  // namespace rgbdflow
