@@ -7,6 +7,7 @@
 #include <future>
 
 #include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
 #include "test_nodes.hpp"
 
 namespace rgbdflow {
@@ -286,6 +287,30 @@ TEST(Executor, MetricsCountEverything) {
   EXPECT_EQ(edge_metrics(r, "sink.in").delivered, 100u);
   EXPECT_NE(r.metrics.table().find("sink"), std::string::npos);
   for (const auto& n : r.metrics.nodes) EXPECT_EQ(n.state, NodeState::kFinished) << n.name;
+}
+
+TEST(Executor, RunsAWholeGraphFromInlineYaml) {
+  collected().clear();
+  Registry registry;
+  test::register_test_nodes(registry);
+  const GraphDef g = load_graph_string(R"(
+graph: inline
+nodes:
+  src: { type: counter, params: { count: 60 } }
+  even: { type: relay, params: { keep_every: 2 }, inputs: { in: src.out } }
+  all: { type: relay, parallel: 2, inputs: { in: src.out } }
+  join: { type: join, inputs: { a: all.out, b: { from: even.out, queue: 2, policy: block } } }
+  sink: { type: collect, inputs: { in: join.out } }
+)",
+                                        registry);
+  ExecutorOptions o;
+  o.threads = 2;
+  Executor ex(g, registry, o);
+  const RunResult r = ex.run();
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 30u);
+  for (std::size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i], static_cast<std::int64_t>(4 * i));
 }
 
 }  // namespace
