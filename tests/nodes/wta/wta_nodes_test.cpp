@@ -1,0 +1,136 @@
+// Node tests of the winner-take-all area through the real plugins (rgbdflow::Harness).
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/types/planes.hpp"
+#include "rgbdflow/types/quality.hpp"
+#include "rgbdflow/types/rgbd.hpp"
+#include "synthetic_render.hpp"
+
+using rgbdflow::Harness;
+using rgbdflow::Header;
+namespace rs = rgbdflow::synth;
+
+namespace {
+
+rgbdflow::PinholeCamera pinhole(const rs::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+
+// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
+std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
+  rs::Sequence seq(rs::SequenceOptions{});
+  rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
+  rs::Renderer r(so);
+  std::vector<rgbdflow::RgbdFrame> out;
+  for (int k = 0; k < n; ++k) {
+    const int i = k * step;
+    auto f = r.render(seq.scene_at(i), seq.T_world_camera(i), i);
+    rgbdflow::RgbdFrame fr;
+    fr.color = f.color;
+    fr.depth = f.depth;
+    fr.color_camera = pinhole(so.color_camera);
+    fr.depth_camera = pinhole(so.depth_camera);
+    fr.T_color_depth = so.T_color_depth;
+    fr.T_world_camera_gt = seq.T_world_camera(i);
+    fr.index = static_cast<std::uint64_t>(i);
+    fr.stamp_s = i / 30.0;
+    out.push_back(fr);
+  }
+  return out;
+}
+
+Header hdr(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
+  h.frame_id = "camera";
+  return h;
+}
+
+}  // namespace
+
+TEST(PlanesNode, EmitsPlanesWithLabelImage) {
+  const auto frames = room_frames(2);
+  Harness h("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], hdr(i));
+  h.run();
+  const auto out = h.outputs<rgbdflow::Planes>("planes");
+  ASSERT_EQ(out.size(), 2u);
+  for (const auto& p : out) {
+    ASSERT_GE(p->planes.size(), 3u);
+    EXPECT_EQ(p->labels.type(), CV_16UC1);
+    EXPECT_EQ(p->labels.size(), frames[0].depth.size());
+    std::int64_t labelled = cv::countNonZero(p->labels);
+    std::int64_t sum = 0;
+    for (const auto& pl : p->planes) {
+      sum += pl.inliers;
+      EXPECT_NEAR(pl.normal.norm(), 1.0, 1e-9);
+      EXPECT_GT(pl.d, 0.0);  // faces the camera
+      EXPECT_GT(pl.area_m2, 0.0);
+      EXPECT_FALSE(pl.samples.empty());
+    }
+    EXPECT_EQ(labelled, sum);
+  }
+}
+
+TEST(WtaScorerNode, GatesBlurredFramesAndPassesTheOthersOn) {
+  auto frames = room_frames(6);
+  // Frames 2 and 4 get a 9 px horizontal motion blur.
+  for (int i : {2, 4}) {
+    cv::Mat k = cv::Mat::ones(1, 9, CV_32F) / 9.0;
+    cv::Mat b;
+    cv::filter2D(frames[i].color, b, -1, k);
+    frames[i].color = b;
+  }
+  Harness h("wta_scorer", {{"min_sharpness_ratio", 0.85}});
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], hdr(i));
+  h.run();
+  const auto q = h.outputs<rgbdflow::Quality>("quality");
+  ASSERT_EQ(q.size(), 6u);
+  for (int i : {0, 1, 3, 5}) EXPECT_FALSE(q[i]->gated) << i << ": " << q[i]->status;
+  for (int i : {2, 4}) {
+    EXPECT_TRUE(q[i]->gated) << i;
+    EXPECT_LT(q[i]->sharpness, q[i - 1]->sharpness);
+    EXPECT_LT(q[i]->score, q[i - 1]->score);
+  }
+  const auto& passed = h.packets("frame");
+  ASSERT_EQ(passed.size(), 4u);
+  EXPECT_EQ(passed[2].header().seq, 3u);
+}
+
+TEST(WtaScorerNode, BuildsTheWtaPlaneMapFromPlanesAndPoses) {
+  const auto frames = room_frames(4, 5);
+  Harness planes("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], hdr(i));
+  planes.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  ASSERT_EQ(pl.size(), frames.size());
+  Harness h("wta_scorer");
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    rgbdflow::PoseStamped p;
+    p.T_world_camera = *frames[i].T_world_camera_gt;
+    p.stamp_s = frames[i].stamp_s;
+    h.push("frame", frames[i], hdr(i));
+    h.push("planes", pl[i], hdr(i));
+    h.push("pose", p, hdr(i));
+  }
+  h.run();
+  const auto q = h.outputs<rgbdflow::Quality>("quality");
+  ASSERT_EQ(q.size(), frames.size());
+  EXPECT_GT(q[0]->flatness, 0.0);
+  EXPECT_EQ(q[0]->fitness, 0.0);  // the map is empty before the first frame
+  EXPECT_GT(q[1]->fitness, 0.0);  // later frames overlap the map
+  const auto pq = h.outputs<rgbdflow::PlaneQualities>("plane_quality");
+  ASSERT_EQ(pq.size(), frames.size());
+  int matched = 0;
+  for (const auto& r : pq[3]->planes) matched += r.map_plane >= 0 ? 1 : 0;
+  EXPECT_GE(matched, 3);
+  const auto maps = h.outputs<rgbdflow::PlaneMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  // The room's floor (z = 0, normal up) is in the map within 1 cm.
+  bool floor = false;
+  for (const auto& mp : maps[0]->planes)
+    if (mp.normal.z() > 0.99 && std::abs(mp.d) < 0.01 && mp.area_m2 > 0.5) floor = true;
+  EXPECT_TRUE(floor);
+  EXPECT_EQ(h.outputs<rgbdflow::PointCloud>("map_cloud").size(), 1u);
+}
