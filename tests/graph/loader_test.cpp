@@ -612,6 +612,14 @@ nodes:
   EXPECT_EQ(d.message, "duplicate node name 'camera' (first defined at line 3)");
 }
 
+TEST_F(LoaderTest, BadNodeName) {
+  const Diagnostic d = error("graph: g\nnodes:\n  cam.era:\n    type: cam\n");
+  EXPECT_EQ(d.loc.line, 3);
+  EXPECT_EQ(d.loc.col, 3);
+  EXPECT_EQ(d.message,
+            "bad node name 'cam.era': expected letters, digits, '_' or '-', starting with a letter or '_'");
+}
+
 TEST_F(LoaderTest, BadQueuePolicy) {
   const Diagnostic d = error(R"(graph: g
 nodes:
