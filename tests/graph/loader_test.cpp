@@ -223,7 +223,7 @@ nodes:
     inputs:
       keypoints: { from: sift.keypoints, policy: block }
     publish:
-      matches: { topic: rgbdflow/matches, reliability: reliable, depth: 5 }
+      matches: { topic: rgbdflow/matches, reliability: reliable, depth: 5, publish_mode: async }
   out:
     type: writer
     align: any
@@ -269,6 +269,7 @@ extensions:
   EXPECT_EQ(g.publish[1].type, "Int");
   EXPECT_EQ(g.publish[1].options.at("reliability"), "reliable");
   EXPECT_EQ(g.publish[1].options.at("depth"), "5");
+  EXPECT_EQ(g.publish[1].options.at("publish_mode"), "async");  // checked by the extension, not the loader
   ASSERT_EQ(g.extensions.count("dds"), 1u);
   EXPECT_EQ(g.extensions.at("dds").options.at("domain"), "3");
   EXPECT_EQ(g.extensions.at("dds").options.at("profile"), "p.xml");
