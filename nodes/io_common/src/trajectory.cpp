@@ -95,7 +95,8 @@ TrajectoryReadResult read_tum_trajectory(const std::string& path, const Trajecto
 }
 
 std::string format_tum_line(const TimedPose& pose) {
-  const Eigen::Quaterniond q(pose.T_world_camera.rotation());
+  Eigen::Quaterniond q(pose.T_world_camera.rotation());
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // same rotation; qw >= 0 reads better
   const Eigen::Vector3d t = pose.T_world_camera.translation();
   char buf[256];
   std::snprintf(buf, sizeof(buf), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f", pose.stamp_s, t.x(), t.y(),

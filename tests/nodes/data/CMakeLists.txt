@@ -13,3 +13,9 @@ if(TARGET rgbdflow_calib)
   rgbdflow_add_gtest(NAME data_calibrate_test SOURCES data_calibrate_test.cpp
     LIBS rgbdflow_calib rgbdflow_io opencv_imgproc opencv_imgcodecs)
 endif()
+if(TARGET rgbdflow_graph AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_tum_rgbd)
+  rgbdflow_add_gtest(NAME data_graph_test SOURCES data_graph_test.cpp LIBS rgbdflow::types rgbdflow_eval rgbdflow_io)
+  target_compile_definitions(data_graph_test PRIVATE RGBDFLOW_DATA_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(data_graph_test rgbdflow_node_synthetic_rgbd rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose
+    rgbdflow_node_trajectory_writer)
+endif()
