@@ -221,15 +221,19 @@ TEST_F(CliTest, NodesListsTypesAndInspectDescribesOne) {
   fs::create_directories(plugins);
   fs::copy_file(fs::path(RGBDFLOW_TEST_PLUGIN_DIR) / "rgbdflow_node_test_count.so",
                 plugins / "rgbdflow_node_test_count.so");
+  // The default search path also holds the build tree's plugins, so only what this
+  // test controls is asserted: its plugins, and exit code 2 exactly when some failed.
   Result r = rgbdflow("nodes", plugins.string());
-  EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("test_count  Emits the integers 0 .. n-1."), std::string::npos) << r.output;
+  const bool others_failed = r.output.find("Plugins that failed to load") != std::string::npos;
+  EXPECT_EQ(r.exit_code, others_failed ? 2 : 0) << r.output;
+  EXPECT_EQ(r.output.find(plugins.string() + "/"), std::string::npos) << r.output;  // ours loaded
   write("plugins/rgbdflow_node_garbage.so", "not a shared object");
   r = rgbdflow("nodes", plugins.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("test_count"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("Plugins that failed to load (1)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("rgbdflow_node_garbage.so"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Plugins that failed to load ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find((plugins / "rgbdflow_node_garbage.so").string()), std::string::npos) << r.output;
 
   r = rgbdflow("inspect test_count");
   EXPECT_EQ(r.exit_code, 0) << r.output;
