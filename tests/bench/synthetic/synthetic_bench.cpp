@@ -1,11 +1,13 @@
 // Benchmark of the synthetic RGB-D renderer: frames/s of depth + colour, one thread,
 // for room and corridor at 640x480 (target >= 60 frames/s, issue 3) and for boxes at
 // its default D435-like resolutions (1280x720 depth, 1920x1080 colour).
-//   usage: synthetic_bench [frames_per_scene=120] [threads=1]
+//   usage: synthetic_bench [frames_per_scene=120] [threads=1] [scene=all]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <string>
+#include <vector>
 
 #include "synthetic_render.hpp"
 
@@ -23,16 +25,21 @@ double thread_cpu_s() {
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 120;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
+  const std::string only = argc > 3 ? argv[3] : "all";
   constexpr double kTarget = 60.0;
+  std::vector<double> setup_ms;
   std::printf("%-9s %-22s %6s %10s %10s %11s %7s %13s\n", "scene", "depth + colour", "frames", "cpu ms/fr",
               "cpu fr/s", "wall fr/s", "target", "cpu/target");
   for (SceneKind kind : {SceneKind::kRoom, SceneKind::kCorridor, SceneKind::kBoxes}) {
+    if (only != "all" && only != scene_kind_name(kind)) continue;
     SequenceOptions so;
     so.kind = kind;
     const Sequence seq(so);
     SensorOptions opt = default_sensor(kind);
     opt.threads = threads;
-    Renderer renderer(opt);
+    const double s0 = thread_cpu_s();
+    Renderer renderer(opt);  // the first one also builds the shared texture table
+    setup_ms.push_back(1e3 * (thread_cpu_s() - s0));
     const int n = kind == SceneKind::kBoxes ? std::max(1, frames / 4) : frames;
     double checksum = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -52,6 +59,9 @@ int main(int argc, char** argv) {
                 1e3 * cpu / n, n / cpu, n / s, kTarget, n / cpu / kTarget);
     if (checksum == 12345.678) std::printf("\n");  // keeps the work observable
   }
+  std::printf("renderer setup (cpu ms, the first builds the shared texture table):");
+  for (double ms : setup_ms) std::printf(" %.1f", ms);
+  std::printf("\n");
   std::printf(
       "threads: %d (renderer option 'threads'); per frame: scene update, both rasterisations, shading,\n"
       "sensor model. cpu = CPU time of this thread (wall time is inflated on a shared machine)\n",
