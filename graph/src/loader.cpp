@@ -922,8 +922,9 @@ class SemanticPass {
     // Inputs -> edges.
     const YAML::Node inputs = entry.body["inputs"];
     if (inputs && inputs.IsMap()) {
+      std::set<std::string> seen;  // a repeated key is reported by the structural pass
       for (auto it = inputs.begin(); it != inputs.end(); ++it) {
-        if (!it->first.IsScalar()) continue;
+        if (!it->first.IsScalar() || !seen.insert(it->first.Scalar()).second) continue;
         build_edge(entry, it->first, it->second);
       }
     }
@@ -931,8 +932,9 @@ class SemanticPass {
     // Publish requests.
     const YAML::Node publish = entry.body["publish"];
     if (publish && publish.IsMap()) {
+      std::set<std::string> seen;
       for (auto it = publish.begin(); it != publish.end(); ++it) {
-        if (!it->first.IsScalar()) continue;
+        if (!it->first.IsScalar() || !seen.insert(it->first.Scalar()).second) continue;
         const std::string port = it->first.Scalar();
         const PortSpec* out = spec.find_output(port);
         if (!out) {

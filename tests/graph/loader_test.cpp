@@ -613,6 +613,23 @@ nodes:
   EXPECT_EQ(d.message, "duplicate node name 'camera' (first defined at line 3)");
 }
 
+TEST_F(LoaderTest, DuplicateInputKeyIsReportedOnce) {
+  const auto d = errors(R"(graph: g
+nodes:
+  camera:
+    type: cam
+  sift:
+    type: feat
+    inputs:
+      frame: camera.frame
+      frame: camera.frame
+)");
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_EQ(d[0].loc.line, 9);
+  EXPECT_EQ(d[0].loc.col, 7);
+  EXPECT_EQ(d[0].message, "duplicate key 'frame' (first at line 8)");
+}
+
 TEST_F(LoaderTest, BadNodeName) {
   const Diagnostic d = error("graph: g\nnodes:\n  cam.era:\n    type: cam\n");
   EXPECT_EQ(d.loc.line, 3);
