@@ -9,7 +9,7 @@
 // Params:
 //   topic       (string, required)  DDS topic, e.g. rgbdflow/camera/frame
 //   type        (string, RgbdFrame) payload type of the topic
-//   domain      (int, 0)            DDS domain id
+//   domain      (int, -1)           DDS domain id; -1: $RGBDFLOW_DDS_DOMAIN or 0
 //   transport   (string, loopback)  loopback | shm | udp | default | profile
 //   profile     (string, "")        Fast DDS XML profile file
 //   reliability (string, reliable)  reliable | best_effort (must be compatible with the writer)
@@ -56,7 +56,7 @@ class DdsSubscribe : public Node {
     s.required_param("topic", ParamType::kString, "DDS topic name");
     s.param("type", "RgbdFrame", "payload type of the topic")
         .choices({"RgbdFrame", "PoseStamped", "RelativePose", "PointCloud", "TriangleMesh", "Report"});
-    s.param("domain", 0, "DDS domain id").range(0, 232);
+    s.param("domain", -1, "DDS domain id; -1: $RGBDFLOW_DDS_DOMAIN or 0").range(-1, 232);
     s.param("transport", "loopback", "DDS transport").choices({"loopback", "shm", "udp", "default", "profile"});
     s.param("profile", "", "Fast DDS XML profile file");
     s.param("reliability", "reliable", "reader reliability").choices({"reliable", "best_effort"});
@@ -69,8 +69,8 @@ class DdsSubscribe : public Node {
   explicit DdsSubscribe(const NodeConfig& c)
       : timeout_s_(c.params.get<double>("timeout_s")), poll_s_(c.params.get<double>("poll_s")) {
     const auto type = c.params.get<std::string>("type");
-    std::map<std::string, std::string> o{{"domain", std::to_string(c.params.get<std::int64_t>("domain"))},
-                                         {"transport", c.params.get<std::string>("transport")}};
+    std::map<std::string, std::string> o{{"transport", c.params.get<std::string>("transport")}};
+    if (const auto d = c.params.get<std::int64_t>("domain"); d >= 0) o["domain"] = std::to_string(d);
     if (const auto p = c.params.get<std::string>("profile"); !p.empty()) o["profile"] = p;
     dds::ReaderSettings rs;
     rs.reliable = c.params.get<std::string>("reliability") == "reliable";

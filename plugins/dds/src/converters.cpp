@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "image_codec.hpp"
+#include "rgbdflow/types/features.hpp"
+#include "rgbdflow/types/image.hpp"
 #include "rgbdflow/types/report.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow/types/sfm.hpp"
@@ -21,6 +23,10 @@
 #include "rgbdflow_msgs/TelemetryPubSubTypes.h"
 #include "rgbdflow_msgs/TrajectorySamplePubSubTypes.h"
 #include "types.hpp"
+#if __has_include("rgbdflow/types/tsdf.hpp")
+#include "rgbdflow/types/tsdf.hpp"
+#define RGBDFLOW_DDS_HAVE_MAP_UPDATE 1
+#endif
 
 namespace rgbdflow::dds {
 
@@ -256,7 +262,16 @@ void register_all(TypeTable& t) {
           out.colors[i] = {in.rgb()[3 * i], in.rgb()[3 * i + 1], in.rgb()[3 * i + 2]};
       });
 
-  t.idl<msgs::Image, msgs::ImagePubSubType>(kLarge, echo_image);
+  add<Image>(
+      t, t.idl<msgs::Image, msgs::ImagePubSubType>(kLarge, echo_image), {"raw", "jpeg", "png"},
+      +[](const Image& in, const ConvertOptions& o, msgs::Image& out) {
+        encode_image(in.image, o.encoding, o.jpeg_quality, out);
+        out.name(in.name);
+      },
+      +[](const msgs::Image& in, Image& out) {
+        out.image = decode_image(in, true);
+        out.name = in.name();
+      });
   add<RgbdFrame>(
       t, t.idl<msgs::RgbdImage, msgs::RgbdImagePubSubType>(kLarge, echo_rgbd), {"raw", "jpeg", "png"},
       +[](const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out) {
@@ -328,10 +343,57 @@ void register_all(TypeTable& t) {
     to_idl(Eigen::Isometry3d::Identity(), out.T_depth_sfm());
   });
 
+  // Keypoint / match statistics: counts and keypoint positions, never descriptors.
+  const IdlType& stats = t.idl<msgs::FeatureStats, msgs::FeatureStatsPubSubType>(kSmall, echo_features);
+  add<Features>(t, stats, {}, +[](const Features& in, const ConvertOptions&, msgs::FeatureStats& out) {
+    out.cur_seq(in.seq);
+    out.keypoints(static_cast<std::uint32_t>(in.keypoints.size()));
+    double response = 0;
+    out.keypoints_xy().reserve(2 * in.keypoints.size());
+    for (const auto& k : in.keypoints) {
+      response += k.response;
+      out.keypoints_xy().push_back(k.pt.x);
+      out.keypoints_xy().push_back(k.pt.y);
+    }
+    out.mean_response(in.keypoints.empty() ? 0.0 : response / static_cast<double>(in.keypoints.size()));
+    out.detector("sift");
+  });
+  add<Matches>(t, stats, {}, +[](const Matches& in, const ConvertOptions&, msgs::FeatureStats& out) {
+    out.ref_seq(in.ref_seq);
+    out.cur_seq(in.cur_seq);
+    out.keypoints(in.cur ? static_cast<std::uint32_t>(in.cur->size()) : 0u);
+    out.keypoints_ref(in.ref ? static_cast<std::uint32_t>(in.ref->size()) : 0u);
+    out.matches(static_cast<std::uint32_t>(in.matches.size()));
+    double d = 0;
+    for (const auto& m : in.matches) d += m.distance;
+    out.mean_distance(in.matches.empty() ? 0.0 : d / static_cast<double>(in.matches.size()));
+    out.detector(in.keyframe ? "sift keyframe" : "sift");
+  });
+
+  // Map updates: the changed 8x8x8 leaf blocks only.
+  [[maybe_unused]] const IdlType& map = t.idl<msgs::MapUpdate, msgs::MapUpdatePubSubType>(kLarge, echo_map);
+#ifdef RGBDFLOW_DDS_HAVE_MAP_UPDATE
+  add<MapUpdate>(t, map, {}, +[](const MapUpdate& in, const ConvertOptions&, msgs::MapUpdate& out) {
+    out.grid_name(in.grid_name);
+    out.voxel_m(in.voxel_m);
+    out.truncation_m(in.truncation_m);
+    out.revision(in.revision);
+    out.full(in.full);
+    out.blocks().resize(in.blocks.size());
+    for (std::size_t i = 0; i < in.blocks.size(); ++i) {
+      const MapBlock& b = in.blocks[i];
+      msgs::LeafBlock& o = out.blocks()[i];
+      o.origin({b.origin[0], b.origin[1], b.origin[2]});
+      o.tsdf(b.tsdf);
+      o.weight(b.weight);
+      o.rgb(b.rgb);
+      o.active_mask(b.active_mask);
+    }
+  });
+#endif
+
   // IDL types without a payload converter yet (other areas add theirs here).
   t.idl<msgs::TrajectorySample, msgs::TrajectorySamplePubSubType>(kSmall, echo_trajectory);
-  t.idl<msgs::FeatureStats, msgs::FeatureStatsPubSubType>(kSmall, echo_features);
-  t.idl<msgs::MapUpdate, msgs::MapUpdatePubSubType>(kLarge, echo_map);
   t.idl<msgs::BoxMeasurement, msgs::BoxMeasurementPubSubType>(kSmall, echo_box);
   t.idl<msgs::Telemetry, msgs::TelemetryPubSubType>(kSmall, echo_telemetry);
 }

@@ -57,6 +57,14 @@ const std::string* opt(const std::map<std::string, std::string>& m, const char* 
   return it == m.end() ? nullptr : &it->second;
 }
 
+constexpr const char* kTopicOptions[] = {"reliability", "depth", "history", "durability", "queue",
+                                         "encoding", "depth_encoding", "jpeg_quality", "publish_mode"};
+
+bool is_topic_option(const std::string& key) {
+  return std::find_if(std::begin(kTopicOptions), std::end(kTopicOptions), [&](const char* k) { return key == k; }) !=
+         std::end(kTopicOptions);
+}
+
 class Tap : public PortTap {
  public:
   explicit Tap(TopicWriter* w) : writer_(w) {}
@@ -107,16 +115,15 @@ struct DdsExtension::Impl {
     s.async = c->idl->large;
     s.depth = c->idl->large ? 2 : 16;
     s.queue = c->idl->large ? 4 : 32;
-    static const char* known[] = {"reliability", "depth", "history", "durability", "queue", "encoding",
-                                  "depth_encoding", "jpeg_quality", "publish_mode"};
     for (const auto& [key, value] : r.options) {
-      if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) == std::end(known))
+      if (!is_topic_option(key))
         fail("unknown publish option '" + key + "' (known: reliability, depth, history, durability, queue, "
              "encoding, depth_encoding, jpeg_quality, publish_mode)");
     }
     if (const auto* v = opt(r.options, "reliability")) {
       if (*v == "reliable") s.reliable = true;
       else if (*v == "best_effort") s.reliable = false;
+      else if (*v == "auto") s.reliable = !c->idl->large;
       else fail("option 'reliability': expected reliable or best_effort, got '" + *v + "'");
     }
     long n = 0;
@@ -200,6 +207,8 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
     long n = 0;
     if (key == "domain" || key == "transport" || key == "profile" || key == "profile_name" || key == "intraprocess") {
       continue;
+    } else if (is_topic_option(key)) {
+      continue;  // a default for every topic, merged below
     } else if (key == "telemetry") {
       if (value == "on" || value == "true") telemetry_on = true;
       else if (value == "off" || value == "false") telemetry_on = false;
@@ -217,7 +226,13 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
     }
   }
   m.entries.clear();
-  for (const auto& r : publish) {
+  for (PublishRequest r : publish) {
+    const Converter* conv = TypeTable::instance().find_payload(r.type);
+    const bool images = conv != nullptr && !conv->encodings.empty();
+    for (const auto& [key, value] : ctx.options) {
+      const bool image_key = key == "encoding" || key == "depth_encoding" || key == "jpeg_quality";
+      if (is_topic_option(key) && (images || !image_key)) r.options.emplace(key, value);  // the topic's own wins
+    }
     Impl::Entry e;
     e.request = r;
     m.check(r, diags, e.settings);

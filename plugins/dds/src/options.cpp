@@ -1,5 +1,6 @@
 // DdsOptions parsing and topic-name rules.
 #include <cctype>
+#include <cstdlib>
 #include <ctime>
 #include <stdexcept>
 
@@ -9,6 +10,7 @@ namespace rgbdflow::dds {
 
 DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& options) {
   DdsOptions o;
+  o.domain = default_domain();
   if (auto it = options.find("domain"); it != options.end()) {
     std::size_t used = 0;
     int d = -1;
@@ -42,6 +44,14 @@ DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& option
     o.intraprocess = v;
   }
   return o;
+}
+
+int default_domain() {
+  const char* env = std::getenv("RGBDFLOW_DDS_DOMAIN");
+  if (env == nullptr || *env == '\0') return 0;
+  char* end = nullptr;
+  const long d = std::strtol(env, &end, 10);
+  return (*end == '\0' && d >= 0 && d <= 232) ? static_cast<int>(d) : 0;
 }
 
 std::string check_topic_name(std::string_view topic, bool allow_reserved) {

@@ -14,3 +14,13 @@ rgbdflow_add_gtest(NAME dds_pubsub_test SOURCES dds_pubsub_test.cpp
   LIBS rgbdflow_dds_internal opencv_core LABELS dds TIMEOUT 120)
 target_compile_definitions(dds_pubsub_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>")
 add_dependencies(dds_pubsub_test dds_peer)
+
+# Needs the rgbdflow CLI (with `monitor`) and the example's node plugins.
+if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose
+   AND TARGET rgbdflow_node_trajectory_writer)
+  rgbdflow_add_gtest(NAME dds_split_test SOURCES dds_split_test.cpp LABELS dds TIMEOUT 180)
+  target_compile_definitions(dds_split_test PRIVATE RGBDFLOW_BIN="$<TARGET_FILE:rgbdflow>"
+    RGBDFLOW_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+  add_dependencies(dds_split_test rgbdflow rgbdflow_ext_dds rgbdflow_node_dds_subscribe
+    rgbdflow_node_synthetic_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer)
+endif()

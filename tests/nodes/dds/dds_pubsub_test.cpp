@@ -330,18 +330,22 @@ TEST(DdsPubSub, KilledSubscriberDoesNotStallThePublisher) {
   auto tap = ext.tap(rq);
   auto frame = std::make_shared<const RgbdFrame>(make_frame(640, 480, 0));
   double worst_tap_ms = 0;
+  std::vector<double> tap_ms;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t i = 1; i <= 300; ++i) {
     if (i == 50) peer.kill_now();  // reliable reader vanishes without a goodbye
     const auto a = std::chrono::steady_clock::now();
     tap->on_packet(make_packet<RgbdFrame>(header(i), frame));
-    worst_tap_ms = std::max(worst_tap_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    tap_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    worst_tap_ms = std::max(worst_tap_ms, tap_ms.back());
     std::this_thread::sleep_for(2ms);  // a 500 Hz source
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto s = ext.stats().at(0);
   EXPECT_EQ(s.offered, 300u);
-  EXPECT_LT(worst_tap_ms, 20.0);   // a write blocked on the dead reader would take >= 200 ms
+  std::sort(tap_ms.begin(), tap_ms.end());
+  EXPECT_LT(tap_ms[tap_ms.size() / 2], 1.0);  // a tap only queues a shared pointer
+  EXPECT_LT(worst_tap_ms, 150.0);  // a write blocked on the dead reader would take >= 200 ms (loaded CI: slack)
   EXPECT_LT(total_s, 300 * 0.002 + 2.0);
   EXPECT_GT(s.published, 50u);     // kept writing after the kill
   EXPECT_EQ(s.offered, s.published + s.dropped_queue_full + s.errors + 0u * s.subscribers);

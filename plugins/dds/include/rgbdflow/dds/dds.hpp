@@ -22,7 +22,7 @@ inline constexpr std::string_view kTelemetryTopic = "rgbdflow/telemetry";
 /// Domain and transport of one DomainParticipant. The same keys are accepted by the
 /// `extensions: {dds: ...}` YAML section, the dds_subscribe params and the monitor.
 struct DdsOptions {
-  int domain = 0;                    ///< DDS domain id [0, 232]
+  int domain = 0;                    ///< DDS domain id [0, 232]; from_map: $RGBDFLOW_DDS_DOMAIN or 0
   /// loopback: UDPv4 on 127.0.0.1 (initial peer 127.0.0.1) + shared memory (default);
   /// shm: shared memory only; udp: UDPv4 on 127.0.0.1 only; default: Fast DDS
   /// built-ins (UDPv4 on every interface with multicast discovery + shared memory);
@@ -38,6 +38,9 @@ struct DdsOptions {
   /// other keys are ignored. Throws std::invalid_argument naming the bad key.
   static DdsOptions from_map(const std::map<std::string, std::string>& options);
 };
+
+/// $RGBDFLOW_DDS_DOMAIN when set to a valid id, else 0: the domain when none is given.
+int default_domain();
 
 /// "" when `topic` is a valid rgbdflow topic name, else what is wrong with it.
 /// Rules: 1-200 characters of [A-Za-z0-9_/], starts with a letter, no "//", no
