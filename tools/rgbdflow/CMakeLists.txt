@@ -8,8 +8,14 @@ add_executable(rgbdflow
   cmd_nodes.cpp
   cmd_eval.cpp
   cmd_calibrate.cpp
+  cmd_monitor.cpp
 )
 target_link_libraries(rgbdflow PRIVATE rgbdflow_graph CLI11::CLI11 rgbdflow_eval rgbdflow_calib rgbdflow_io)
 target_include_directories(rgbdflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# `monitor` talks DDS through rgbdflow_dds (plugins/dds); without it, a stub says so.
+if(TARGET rgbdflow_dds)
+  target_link_libraries(rgbdflow PRIVATE rgbdflow_dds)
+  target_compile_definitions(rgbdflow PRIVATE RGBDFLOW_HAVE_DDS)
+endif()
 rgbdflow_set_warnings(rgbdflow)
 install(TARGETS rgbdflow EXPORT rgbdflowTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add_dot_command(app, exit_code);
   add_eval_command(app, exit_code);
   add_calibrate_command(app, exit_code);
+  add_monitor_command(app, exit_code);
   // Further subcommands: one line each here (and their file in CMakeLists.txt).
 
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) sub->footer(exit_codes_footer());
