@@ -366,6 +366,49 @@ TEST(SyntheticRender, RichTextureForSift) {
   }
 }
 
+TEST(SyntheticRender, TexturesAreConsistentAcrossViews) {
+  // SIFT matches between two colour views of the corridor agree with the exact
+  // geometry: the keypoint of view i, lifted with the exact depth and moved with the
+  // true poses, lands on its match in view j.
+  SequenceOptions so;
+  so.kind = SceneKind::kCorridor;
+  const Sequence seq(so);
+  const SensorOptions o = default_sensor(SceneKind::kCorridor);
+  Renderer r(o);
+  const int i = 120, j = 123;
+  const Scene si = seq.scene_at(i), sj = seq.scene_at(j);
+  const Eigen::Isometry3d Ti = seq.T_world_camera(i) * o.T_color_depth.inverse();  // colour cameras
+  const Eigen::Isometry3d Tj = seq.T_world_camera(j) * o.T_color_depth.inverse();
+  cv::Mat gi, gj;
+  cv::cvtColor(r.render(si, seq.T_world_camera(i), i).color, gi, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(r.render(sj, seq.T_world_camera(j), j).color, gj, cv::COLOR_BGR2GRAY);
+  const cv::Mat zi = r.exact_depth(si, o.color_camera, Ti);
+  auto sift = cv::SIFT::create();
+  std::vector<cv::KeyPoint> ki, kj;
+  cv::Mat di, dj;
+  sift->detectAndCompute(gi, cv::noArray(), ki, di);
+  sift->detectAndCompute(gj, cv::noArray(), kj, dj);
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_L2).knnMatch(di, dj, knn, 2);
+  const Camera& c = o.color_camera;
+  int matches = 0, correct = 0;
+  for (const auto& m : knn) {
+    if (m.size() < 2 || m[0].distance > 0.7f * m[1].distance) continue;
+    const cv::Point2f a = ki[m[0].queryIdx].pt, b = kj[m[0].trainIdx].pt;
+    const double z = zi.at<float>(cvRound(a.y), cvRound(a.x));
+    if (z <= 0) continue;
+    ++matches;
+    const Eigen::Vector3d q =
+        Tj.inverse() * Ti * Eigen::Vector3d((a.x - c.cx) * z / c.fx, (a.y - c.cy) * z / c.fy, z);
+    const double du = c.fx * q.x() / q.z() + c.cx - b.x, dv = c.fy * q.y() / q.z() + c.cy - b.y;
+    if (du * du + dv * dv < 2.0 * 2.0) ++correct;
+  }
+  std::printf("[ info ] corridor %d-%d: %d ratio-test matches, %.1f%% geometrically correct\n", i, j, matches,
+              100.0 * correct / std::max(1, matches));
+  EXPECT_GT(matches, 500);
+  EXPECT_GT(correct, 0.9 * matches);
+}
+
 TEST(SyntheticBoxes, TruthMatchesRenderedBox) {
   SequenceOptions so;
   so.kind = SceneKind::kBoxes;
