@@ -112,6 +112,7 @@ struct NodeRt {
   std::int64_t total = -1;
   // metrics
   std::uint64_t steps = 0;
+  std::uint64_t productive_steps = 0;  // steps that emitted something
   std::uint64_t messages_in = 0;
   std::uint64_t messages_out = 0;
   std::uint64_t warnings = 0;
@@ -358,6 +359,7 @@ struct Executor::Impl final : WarningSink {
         }
       }
       if (s.finish) n.source_finished = true;
+      if (!s.outputs.empty()) ++n.productive_steps;
       n.recycle(n.pending.front());
       n.pending.pop_front();
       ++n.released;
@@ -640,7 +642,7 @@ struct Executor::Impl final : WarningSink {
                 : n.in_flight > 0 ? NodeState::kRunning
                 : NodeState::kIdle;
       if (n.source) {
-        s.source_done += n.messages_out > 0 ? n.released : 0;
+        s.source_done += n.productive_steps;
         if (n.total < 0) totals_known = false;
         total += n.total;
       }

@@ -1,5 +1,22 @@
 # Runtime tests: params, registry, loader, executor, harness, signals.
 
+# Real plugins for harness and loader tests, in their own directory so that
+# `rgbdflow nodes` does not list them.
+set(RGBDFLOW_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/lib/rgbdflow-test)
+foreach(p test_scale:scale_node test_bad_abi:bad_abi test_no_entry:no_entry)
+  string(REPLACE ":" ";" parts ${p})
+  list(GET parts 0 type)
+  list(GET parts 1 file)
+  add_library(rgbdflow_node_${type} MODULE plugins/${file}.cpp)
+  set_target_properties(rgbdflow_node_${type} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${RGBDFLOW_TEST_PLUGIN_DIR})
+  target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_graph)
+endforeach()
+
+rgbdflow_add_gtest(NAME graph_runtime_test
+  SOURCES executor_test.cpp harness_test.cpp test_nodes.cpp)
+target_compile_definitions(graph_runtime_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
+add_dependencies(graph_runtime_test rgbdflow_node_test_scale rgbdflow_node_test_bad_abi rgbdflow_node_test_no_entry)
+
 # YAML loader: every loader error with its message and place; valid graphs round-trip.
 rgbdflow_add_gtest(NAME graph_loader_test SOURCES loader_test.cpp)
 # The CLI end to end: exit codes, `validate` on a broken file prints the line,
