@@ -412,22 +412,37 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
   }
   out.color.create(cb.cam.height, cb.cam.width, CV_8UC3);
   const TextureSet& tex = *textures_;
-  const int levels = static_cast<int>(tex.levels.size());
+  // Everything the loop reads is held in locals: the uint8 stores below may alias any
+  // object, so reads through members would be reloaded after every store.
+  const int levels = std::min(static_cast<int>(tex.levels.size()), 16);
+  const std::uint8_t* level_data[16];
+  std::size_t level_step[16];
+  int level_mask[16];
+  for (int l = 0; l < levels; ++l) {
+    level_data[l] = tex.levels[l].data;
+    level_step[l] = tex.levels[l].step[0];
+    level_mask[l] = tex.levels[l].cols - 1;
+  }
+  const FaceCam* faces = cb.faces.data();
+  const float* xn_table = cb.xn.data();
+  const float* yn_table = cb.yn.data();
+  const int width = cb.cam.width;
   for_rows(cb.cam.height, o.threads, [&](int r0, int r1) {
     for (int v = r0; v < r1; ++v) {
       const float* zr = cb.z.ptr<float>(v);
       const int* ir = cb.id.ptr<int>(v);
       std::uint8_t* outr = out.color.ptr<std::uint8_t>(v);
-      const float yn = cb.yn[v];
-      for (int u = 0; u < cb.cam.width; ++u) {
+      const float yn = yn_table[v];
+      for (int u = 0; u < width; ++u) {
         std::uint8_t* px = outr + 3 * u;
-        if (ir[u] < 0) {
+        const int id = ir[u];
+        if (id < 0) {
           px[0] = px[1] = px[2] = 0;
           continue;
         }
-        const FaceCam& f = cb.faces[ir[u]];
+        const FaceCam& f = faces[id];
         const float z = zr[u];
-        const float xn = cb.xn[u];
+        const float xn = xn_table[u];
         // Surface coordinates [m] anchored to the face.
         const float a = z * (f.ux * xn + f.uy * yn + f.uz) + f.u0;
         const float b = z * (f.vx * xn + f.vy * yn + f.vz) + f.v0;
@@ -435,8 +450,9 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
         const float r = z * std::sqrt(1.0f + xn * xn + yn * yn);
         const int e = floor_log2(r * r * r * f.level_k);
         const int level = std::min(levels - 1, e > 0 ? e >> 1 : 0);
-        const cv::Mat& P = tex.levels[level];
-        const int mask = P.cols - 1;
+        const std::uint8_t* P = level_data[level];
+        const std::size_t step = level_step[level];
+        const int mask = level_mask[level];
         const float scale = 1.0f / static_cast<float>(1 << level);
         const float s = (a * f.inv_texel + f.off_u) * scale - 0.5f;
         const float t = (b * f.inv_texel + f.off_v) * scale - 0.5f;
@@ -446,21 +462,23 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
         const std::uint32_t w00 = ((256 - ws) * (256 - wt)) >> 8, w01 = (ws * (256 - wt)) >> 8,
                             w10 = ((256 - ws) * wt) >> 8, w11 = 256 - w00 - w01 - w10;
         const int s0 = si & mask, t0 = ti & mask, s1 = (s0 + 1) & mask, t1 = (t0 + 1) & mask;
-        const std::uint32_t* row0 = P.ptr<std::uint32_t>(t0);
-        const std::uint32_t* row1 = P.ptr<std::uint32_t>(t1);
+        std::uint32_t q00, q01, q10, q11;
+        std::memcpy(&q00, P + t0 * step + 4 * s0, 4);
+        std::memcpy(&q01, P + t0 * step + 4 * s1, 4);
+        std::memcpy(&q10, P + t1 * step + 4 * s0, 4);
+        std::memcpy(&q11, P + t1 * step + 4 * s1, 4);
         // Bilinear on four packed 8-bit channels, two 16-bit lanes at a time.
         constexpr std::uint32_t kM = 0x00FF00FFu;
-        const std::uint32_t q00 = row0[s0], q01 = row0[s1], q10 = row1[s0], q11 = row1[s1];
         const std::uint32_t lo = (q00 & kM) * w00 + (q01 & kM) * w01 + (q10 & kM) * w10 + (q11 & kM) * w11;
         const std::uint32_t hi = ((q00 >> 8) & kM) * w00 + ((q01 >> 8) & kM) * w01 + ((q10 >> 8) & kM) * w10 +
                                  ((q11 >> 8) & kM) * w11;
         const float albedo = f.albedo0 + f.albedo1 * static_cast<float>(hi >> 16);
-        const float lane[3] = {static_cast<float>(lo & 0xFFFF), static_cast<float>(hi & 0xFFFF),
-                               static_cast<float>(lo >> 16)};
-        for (int ch = 0; ch < 3; ++ch) {
-          const float value = f.k[ch] * albedo * (f.tint0 + f.tint1 * lane[ch]);
-          px[ch] = static_cast<std::uint8_t>(std::min(value, 254.5f) + 0.5f);
-        }
+        const float c0 = f.k[0] * albedo * (f.tint0 + f.tint1 * static_cast<float>(lo & 0xFFFF));
+        const float c1 = f.k[1] * albedo * (f.tint0 + f.tint1 * static_cast<float>(hi & 0xFFFF));
+        const float c2 = f.k[2] * albedo * (f.tint0 + f.tint1 * static_cast<float>(lo >> 16));
+        px[0] = static_cast<std::uint8_t>(std::min(c0, 254.5f) + 0.5f);
+        px[1] = static_cast<std::uint8_t>(std::min(c1, 254.5f) + 0.5f);
+        px[2] = static_cast<std::uint8_t>(std::min(c2, 254.5f) + 0.5f);
       }
     }
   });
