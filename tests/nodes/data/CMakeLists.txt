@@ -2,6 +2,7 @@
 # and (when the runtime is built) the data nodes through the harness and graphs.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 rgbdflow_add_gtest(NAME data_eval_test SOURCES data_eval_test.cpp LIBS rgbdflow_eval rgbdflow_io)
+target_compile_definitions(data_eval_test PRIVATE RGBDFLOW_DATA_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rgbdflow_add_gtest(NAME data_io_test SOURCES data_io_test.cpp LIBS rgbdflow_io opencv_imgcodecs)
 rgbdflow_add_gtest(NAME data_tum_reader_test SOURCES data_tum_reader_test.cpp LIBS rgbdflow_io opencv_imgcodecs)
 if(TARGET rgbdflow_graph AND TARGET rgbdflow_node_tum_rgbd)

@@ -246,4 +246,66 @@ TEST(EvalZero, GroundTruthAgainstItself) {
   std::filesystem::remove_all(dir);
 }
 
+// Pinned vector from an independent implementation (vectors/reference.py: pure
+// Python, Horn's quaternion method with a Jacobi eigen-solver, associate.py's
+// all-pairs scan): a 100 Hz helix ground truth and a 30 Hz estimate with 3 ms offset,
+// 2 ms clock jitter, a rigid misalignment, scale 0.8 and smooth perturbations.
+// Expected figures as printed by `python3 reference.py` (12 decimals).
+std::string vector_file(const std::string& name) {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  return std::string(src ? src : RGBDFLOW_DATA_TEST_SOURCE_DIR) + "/tests/nodes/data/vectors/" + name;
+}
+
+TEST(EvalPinned, IndependentReferenceImplementation) {
+  const auto gt = rgbdflow::io::read_tum_trajectory(vector_file("gt.txt"));
+  const auto est = rgbdflow::io::read_tum_trajectory(vector_file("est.txt"));
+  ASSERT_TRUE(gt.ok) << gt.error;
+  ASSERT_TRUE(est.ok) << est.error;
+  constexpr double kPin = 1e-9;  // the reference prints 12 decimals; the issue asks 1e-6 m
+
+  auto r = rgbdflow::eval::evaluate_ate(gt.poses, est.poses, {Alignment::kRigid});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.stats.count, 88u);
+  EXPECT_NEAR(r.stats.rmse, 0.207639430342, kPin);
+  EXPECT_NEAR(r.stats.mean, 0.191950718221, kPin);
+  EXPECT_NEAR(r.stats.median, 0.186290162166, kPin);
+  EXPECT_NEAR(r.stats.std, 0.079177362971, kPin);
+  EXPECT_NEAR(r.stats.min, 0.072778330966, kPin);
+  EXPECT_NEAR(r.stats.max, 0.335468939362, kPin);
+
+  r = rgbdflow::eval::evaluate_ate(gt.poses, est.poses, {Alignment::kSimilarity});
+  ASSERT_TRUE(r.ok);
+  EXPECT_NEAR(r.T_gt_est.scale, 1.246161202402, kPin);
+  EXPECT_NEAR(r.stats.rmse, 0.009690487605, kPin);
+  EXPECT_NEAR(r.stats.mean, 0.009031368305, kPin);
+  EXPECT_NEAR(r.stats.median, 0.008869237700, kPin);
+  EXPECT_NEAR(r.stats.max, 0.018390143931, kPin);
+
+  r = rgbdflow::eval::evaluate_ate(gt.poses, est.poses, {Alignment::kNone});
+  ASSERT_TRUE(r.ok);
+  EXPECT_NEAR(r.stats.rmse, 1.267081035956, kPin);
+  EXPECT_NEAR(r.stats.median, 1.248921027711, kPin);
+
+  auto p = rgbdflow::eval::evaluate_rpe(gt.poses, est.poses, {1.0, DeltaUnit::kFrames});
+  ASSERT_TRUE(p.ok) << p.error;
+  EXPECT_EQ(p.trans_m.count, 86u);
+  EXPECT_NEAR(p.trans_m.rmse, 0.017399849344, kPin);
+  EXPECT_NEAR(p.trans_m.mean, 0.015556034700, kPin);
+  EXPECT_NEAR(p.trans_m.median, 0.014726177553, kPin);
+  EXPECT_NEAR(p.trans_m.max, 0.036507027760, kPin);
+  EXPECT_NEAR(p.rot_deg.rmse, 0.408048990554, 1e-7);
+  EXPECT_NEAR(p.rot_deg.mean, 0.354976012389, 1e-7);
+  EXPECT_NEAR(p.rot_deg.max, 0.771141444039, 1e-7);
+
+  p = rgbdflow::eval::evaluate_rpe(gt.poses, est.poses, {1.0, DeltaUnit::kSeconds});
+  ASSERT_TRUE(p.ok) << p.error;
+  EXPECT_EQ(p.trans_m.count, 57u);
+  EXPECT_NEAR(p.trans_m.rmse, 0.265555110824, kPin);
+  EXPECT_NEAR(p.trans_m.mean, 0.265498355743, kPin);
+  EXPECT_NEAR(p.trans_m.median, 0.265190224076, kPin);
+  EXPECT_NEAR(p.trans_m.max, 0.282523799743, kPin);
+  EXPECT_NEAR(p.rot_deg.rmse, 0.523912268218, 1e-7);
+  EXPECT_NEAR(p.rot_deg.max, 0.785857905037, 1e-7);
+}
+
 }  // namespace
