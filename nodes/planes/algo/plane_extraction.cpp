@@ -155,22 +155,24 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
   for (int i = 0; i < static_cast<int>(nodes.size()); ++i) heap.push({nodes[i].fit.mse_m2, i});
-  std::vector<int> clusters;  // node ids of extracted planes
+  std::vector<int> clusters;                                  // node ids of extracted planes
+  std::vector<std::uint32_t> stamp(2 * nodes.size() + 1, 0);  // neighbour-set union marks
+  std::uint32_t stamp_now = 0;
   while (!heap.empty()) {
     const int v = heap.top().second;
     heap.pop();
     if (!nodes[v].alive) continue;
     int best = -1;
-    PlaneFitResult best_fit;
+    double best_mse = 0;
     Moments best_m;
     for (int u : nodes[v].nbrs) {
       Moments mm = nodes[v].m;
       mm.merge(nodes[u].m);
-      PlaneFitResult f = fit_plane(mm);
-      if (best < 0 || f.mse_m2 < best_fit.mse_m2) best = u, best_fit = f, best_m = mm;
+      const double mse = fit_mse(mm);
+      if (best < 0 || mse < best_mse) best = u, best_mse = mse, best_m = mm;
     }
-    const double t = best >= 0 ? T(best_fit.centroid.z()) : 0.0;
-    if (best < 0 || best_fit.mse_m2 > t * t) {
+    const double t = best >= 0 ? T(best_m.mean().z()) : 0.0;
+    if (best < 0 || best_mse > t * t) {
       // No acceptable merge: v is a plane when large enough; it leaves the graph.
       nodes[v].alive = false;
       for (int u : nodes[v].nbrs) {
@@ -184,17 +186,18 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
     const int w = static_cast<int>(nodes.size());
     Node n;
     n.m = best_m;
-    n.fit = best_fit;
+    n.fit.mse_m2 = best_mse;  // the full fit is only needed for the extracted planes
     Node& a = nodes[v];
     Node& b = nodes[best];
     const bool a_larger = a.cells.size() >= b.cells.size();
     n.cells = std::move(a_larger ? a.cells : b.cells);
     const auto& small = a_larger ? b.cells : a.cells;
     n.cells.insert(n.cells.end(), small.begin(), small.end());
+    ++stamp_now;
     for (int x : a.nbrs)
-      if (x != best) n.nbrs.push_back(x);
+      if (x != best) n.nbrs.push_back(x), stamp[x] = stamp_now;
     for (int x : b.nbrs)
-      if (x != v && std::find(n.nbrs.begin(), n.nbrs.end(), x) == n.nbrs.end()) n.nbrs.push_back(x);
+      if (x != v && stamp[x] != stamp_now) n.nbrs.push_back(x);
     a.alive = b.alive = false;
     const int bid = best;
     for (int x : n.nbrs) replace_neighbour(nodes[x].nbrs, v, bid, w);
@@ -212,20 +215,24 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
   std::vector<double> pd(K);
   for (int k = 0; k < K; ++k) {
     for (int c : nodes[clusters[k]].cells) block_label[c] = static_cast<std::uint16_t>(k + 1);
+    nodes[clusters[k]].fit = fit_plane(nodes[clusters[k]].m);
     pn[k] = nodes[clusters[k]].fit.normal;
     pd[k] = nodes[clusters[k]].fit.d;
   }
   const double refine_k = o.refine_k;
   // Inlier distance of plane k at depth z: refine_k T(z), or tighter once the plane's
-  // robust residual scale is known (3 sigma, scaled with T(z) / T(z_centroid)).
-  std::vector<double> sigma(K, -1.0), zc(K, 1.0);
-  auto tau = [&](int k, double z) {
-    const double loose = refine_k * T(z);
-    if (sigma[k] < 0) return loose;
-    return std::min(loose, std::max(o.min_inlier_m, 3.0 * sigma[k] * T(z) / T(zc[k])));
-  };
-  // Assigns each pixel of the blocks near a plane to the closest adjacent plane.
-  auto assign_pixels = [&](bool relabel_all) {
+  // robust residual scale is known: max(min_inlier_m, 3 sigma T(z) / T(z_centroid)).
+  std::vector<double> scale(K, refine_k);  // tau = min(refine_k, scale_k) T(z), floored
+  std::vector<Moments> mom(K);
+  for (int k = 0; k < K; ++k) mom[k].ref = nodes[clusters[k]].fit.centroid;
+  // Assigns each pixel of the blocks near a plane to the closest adjacent plane and
+  // accumulates the moments of every plane's pixels.
+  auto assign_pixels = [&]() {
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d ref = mom[k].ref;
+      mom[k] = Moments();
+      mom[k].ref = ref;
+    }
     for (int by = 0; by < bh; ++by) {
       for (int bx = 0; bx < bw; ++bx) {
         std::uint16_t cand[9];
@@ -237,7 +244,13 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
             const std::uint16_t l = block_label[y * bw + x];
             if (l != 0 && std::find(cand, cand + nc, l) == cand + nc) cand[nc++] = l;
           }
-        if (nc == 0 && !relabel_all) continue;
+        if (nc == 0) continue;
+        double cn[9][4], cs[9];
+        for (int i = 0; i < nc; ++i) {
+          const int k = cand[i] - 1;
+          cn[i][0] = pn[k].x(), cn[i][1] = pn[k].y(), cn[i][2] = pn[k].z(), cn[i][3] = pd[k];
+          cs[i] = std::min(refine_k, scale[k]);
+        }
         const int u0 = bx * B, v0 = by * B, u1 = std::min(W, u0 + B), v1 = std::min(H, v0 + B);
         for (int v = v0; v < v1; ++v) {
           const Eigen::Vector3f* row = &pts[static_cast<std::size_t>(v) * W];
@@ -246,41 +259,30 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
             lab[u] = 0;
             const Eigen::Vector3f& pf = row[u];
             if (pf.z() == 0) continue;
-            const Eigen::Vector3d p = pf.cast<double>();
+            const double x = pf.x(), y = pf.y(), z = pf.z();
+            const double tz = T(z);
             double best = 1e300;
+            int bi = -1;
             for (int i = 0; i < nc; ++i) {
-              const int k = cand[i] - 1;
-              const double e = std::abs(pn[k].dot(p) + pd[k]);
-              if (e < best && e < tau(k, p.z())) best = e, lab[u] = cand[i];
+              const double e = std::abs(cn[i][0] * x + cn[i][1] * y + cn[i][2] * z + cn[i][3]);
+              const double tau = std::min(refine_k * tz, std::max(o.min_inlier_m, cs[i] * tz));
+              if (e < best && e < tau) best = e, bi = i;
+            }
+            if (bi >= 0) {
+              lab[u] = cand[bi];
+              mom[cand[bi] - 1].add(x, y, z);
             }
           }
         }
       }
     }
   };
-  assign_pixels(false);
+  assign_pixels();
 
   // 4. Per plane: least squares on the assigned pixels, RANSAC check on a subsample,
-  // re-assignment to the final planes, final fit and statistics.
-  std::vector<Moments> mom(K);
-  for (int k = 0; k < K; ++k) mom[k].ref = nodes[clusters[k]].fit.centroid;
-  std::vector<std::vector<int>> subs(K);
-  auto accumulate = [&]() {
-    for (int k = 0; k < K; ++k) {
-      const Eigen::Vector3d ref = mom[k].ref;
-      mom[k] = Moments();
-      mom[k].ref = ref;
-    }
-    for (int v = 0; v < H; ++v) {
-      const std::uint16_t* lab = res.labels.ptr<std::uint16_t>(v);
-      const Eigen::Vector3f* row = &pts[static_cast<std::size_t>(v) * W];
-      for (int u = 0; u < W; ++u)
-        if (lab[u]) mom[lab[u] - 1].add(row[u].x(), row[u].y(), row[u].z());
-    }
-  };
-  accumulate();
+  // robust scale, re-assignment to the refined planes; final fit and statistics.
   std::mt19937_64 rng(o.seed);
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < o.refine_passes; ++pass) {
     for (int k = 0; k < K; ++k) {
       PlaneFitResult f = fit_plane(mom[k]);
       if (!f.ok) continue;
@@ -310,7 +312,10 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
         for (const auto& p : sub) in += std::abs(n.dot(p) + d) < refine_k * T(p.z()) ? 1 : 0;
         return in;
       };
-      int best_in = score(pn[k], pd[k]);
+      const int ls_in = score(pn[k], pd[k]);
+      // A hypothesis replaces the least-squares plane only with clearly more inliers:
+      // on clean data the 3-point planes are noisier than the least-squares fit.
+      int best_in = ls_in + std::max(1, static_cast<int>(o.ransac_margin * ls_in));
       Eigen::Vector3d bn = pn[k];
       double bd = pd[k];
       std::uniform_int_distribution<std::size_t> pick(0, sub.size() - 1);
@@ -334,13 +339,12 @@ ExtractResult extract_planes(const cv::Mat& depth, const DepthIntrinsics& cam, c
       double zs = 0;
       for (const auto& p : sub) res_abs.push_back(std::abs(bn.dot(p) + bd)), zs += p.z();
       std::nth_element(res_abs.begin(), res_abs.begin() + res_abs.size() / 2, res_abs.end());
-      sigma[k] = 1.4826 * res_abs[res_abs.size() / 2];
-      zc[k] = zs / static_cast<double>(sub.size());
+      const double sigma = 1.4826 * res_abs[res_abs.size() / 2];
+      scale[k] = 3.0 * sigma / T(zs / static_cast<double>(sub.size()));
     }
     // Re-assignment against the refined planes (blocks keep their AHC labels as the
-    // candidate sets); the second pass refits and tightens once more.
-    assign_pixels(false);
-    accumulate();
+    // candidate sets); a further pass refits and tightens once more.
+    assign_pixels();
   }
   std::vector<ExtractedPlane> out(K);
   std::vector<double> sq(K, 0.0), area(K, 0.0);

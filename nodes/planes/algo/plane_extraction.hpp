@@ -13,7 +13,7 @@
 //   3. pixel refinement: every pixel of a cell next to (or in) a plane's cells goes to
 //      the adjacent plane of least point-to-plane distance within refine_k T(z);
 //   4. per plane: least squares on those pixels, RANSAC over a subsample (kept when
-//      it has more inliers), robust residual scale sigma = 1.4826 MAD, pixels
+//      it has ransac_margin more inliers), robust residual scale sigma = 1.4826 MAD, pixels
 //      re-assigned to the refined planes within max(min_inlier_m, 3 sigma) (scaled
 //      with T(z), capped at refine_k T(z)), final least-squares fit.
 // Plain OpenCV core + Eigen.
@@ -45,8 +45,10 @@ struct ExtractOptions {
   std::int64_t min_inliers = 800;  ///< pixels a plane needs after refinement
   double refine_k = 2.5;           ///< pixel inlier distance = refine_k T(z) ...
   double min_inlier_m = 0.001;  ///< ... tightened to max(min_inlier_m, 3 sigma_robust) in the final pass [m]
+  int refine_passes = 1;        ///< fit + robust scale + re-assignment rounds
   int ransac_iterations = 30;   ///< per plane; 0: least squares only
   int ransac_samples = 1000;    ///< subsample scored by RANSAC
+  double ransac_margin = 0.05;  ///< a hypothesis needs this share more inliers than least squares
   int sample_stride_px = 4;     ///< ExtractedPlane::samples: every n-th pixel
   std::uint64_t seed = 1;       ///< RANSAC sampling
 };

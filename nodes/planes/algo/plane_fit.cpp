@@ -1,7 +1,9 @@
 // Plane fitting from moments.
 #include "plane_fit.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -26,6 +28,32 @@ void Moments::merge(const Moments& o) {
   sxy += o.sxy + dl.x() * os.y() + dl.y() * os.x() + on * dl.x() * dl.y();
   sxz += o.sxz + dl.x() * os.z() + dl.z() * os.x() + on * dl.x() * dl.z();
   syz += o.syz + dl.y() * os.z() + dl.z() * os.y() + on * dl.y() * dl.z();
+}
+
+double fit_mse(const Moments& m) {
+  if (m.n < 3) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d mu = m.s / m.n;
+  const double a = m.sxx / m.n - mu.x() * mu.x(), b = m.syy / m.n - mu.y() * mu.y();
+  const double c = m.szz / m.n - mu.z() * mu.z();
+  const double d = m.sxy / m.n - mu.x() * mu.y(), e = m.syz / m.n - mu.y() * mu.z();
+  const double f = m.sxz / m.n - mu.x() * mu.z();
+  // Smallest eigenvalue of C = [[a d f] [d b e] [f e c]]: the smallest root of
+  // g(l) = l^3 - tr l^2 + c2 l - det C. g(0) = -det <= 0 and g is increasing and concave
+  // on [0, l_min] (l_min <= tr / 3), so Newton from 0 converges monotonically from the
+  // left; for a planar set l_min << the other roots and 3-4 steps suffice.
+  const double tr = a + b + c;
+  const double c2 = a * b + b * c + a * c - d * d - e * e - f * f;
+  const double det = a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f);
+  double l = 0;
+  for (int it = 0; it < 12; ++it) {
+    const double g = ((l - tr) * l + c2) * l - det;
+    const double gd = (3 * l - 2 * tr) * l + c2;
+    if (gd <= 0) break;
+    const double step = -g / gd;
+    l += step;
+    if (std::abs(step) <= 1e-9 * l + 1e-18) break;
+  }
+  return std::max(0.0, l);
 }
 
 PlaneFitResult fit_plane(const Moments& m) {

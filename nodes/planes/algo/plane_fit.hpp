@@ -41,6 +41,9 @@ struct PlaneFitResult {
 
 /// Total least squares plane of the moments (eigenvector of the smallest covariance eigenvalue).
 PlaneFitResult fit_plane(const Moments& m);
+/// Only the fit MSE (smallest covariance eigenvalue, closed form; ~20x cheaper than
+/// fit_plane). Returns +inf for fewer than 3 points.
+double fit_mse(const Moments& m);
 /// Convenience: fit to points.
 PlaneFitResult fit_plane(const std::vector<Eigen::Vector3d>& points);
 
