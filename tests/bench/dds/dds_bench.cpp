@@ -5,7 +5,7 @@
 // in a second process. For each target rate both paths run in turn; a rate is
 // "sustained" when every frame arrived. Then: CPU time of the telemetry path.
 //
-//   dds_bench [--seconds 1.5] [--rates 15,30,60,120,240,480] [--domain N]
+//   dds_bench [--seconds 1.5] [--rates 15,30,45,60,90,120,240] [--domain N]
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -84,6 +84,16 @@ pid_t spawn(const std::vector<std::string>& argv, int* out_fd) {
   return pid;
 }
 
+/// Reads up to and including the first "ready" line of the child.
+void wait_ready(int fd) {
+  std::string s;
+  char c;
+  while (read(fd, &c, 1) == 1) {
+    s += c;
+    if (s.size() >= 6 && s.compare(s.size() - 6, 6, "ready\n") == 0) return;
+  }
+}
+
 std::string read_all(int fd) {
   std::string s;
   char buf[4096];
@@ -109,6 +119,11 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
   std::uint64_t received = 0;
   auto last = Clock::now();
   bool eos = false;
+  // Up to 30 s for the first frame (discovery on a loaded machine), then 2 s idle ends it.
+  auto running = [&] {
+    return !eos && (received == 0 ? Clock::now() - last < std::chrono::seconds(30)
+                                  : Clock::now() - last < std::chrono::seconds(2));
+  };
   if (mode == "rgbdflow") {
     rdds::ReaderSettings rs;
     rs.reliable = false;
@@ -116,7 +131,7 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     rdds::PacketReader reader(o, topic, "RgbdFrame", rs);
     std::printf("ready\n");
     std::fflush(stdout);
-    while (!eos && Clock::now() - last < std::chrono::seconds(2)) {
+    while (running()) {
       if (auto p = reader.take(0.05)) {
         // Latency: graph emission (stamp) -> RgbdFrame rebuilt in this process.
         lat_ms.push_back(static_cast<double>(rdds::realtime_ns() - p->header().stamp_ns) * 1e-6);
@@ -140,7 +155,7 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     std::fflush(stdout);
     msgs::RgbdImage sample;
     fdds::SampleInfo info;
-    while (!eos && Clock::now() - last < std::chrono::seconds(2)) {
+    while (running()) {
       reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000));
       while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
@@ -185,6 +200,7 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
   const std::string topic = "bench/" + mode + "_frame";
   int fd = -1;
   const pid_t child = spawn({self_path(), "--sub", mode, std::to_string(domain), topic}, &fd);
+  wait_ready(fd);  // the subscriber exists before the publisher announces itself
   StepResult r;
   const int count = std::max(10, static_cast<int>(rate_hz * seconds));
   if (mode == "rgbdflow") {
@@ -288,6 +304,7 @@ void telemetry_cost(int domain) {
   // A monitor in a second process so that the reliable writer has a real reader.
   int fd = -1;
   const pid_t child = spawn({self_path(), "--telemetry-sub", std::to_string(domain)}, &fd);
+  wait_ready(fd);
   rdds::DdsExtension ext;
   ExtensionContext ctx;
   ctx.graph_name = "enhanced_rgbd_mapping";
@@ -298,7 +315,7 @@ void telemetry_cost(int domain) {
   rq.type = "PoseStamped";
   rq.topic = "bench/pose";
   ext.configure(ctx, {rq});
-  std::this_thread::sleep_for(std::chrono::seconds(1));  // monitor matched
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // monitor matched (loaded machine)
   constexpr int kCalls = 200;
   for (int i = 0; i < kCalls; ++i) {
     ext.on_metrics(big_snapshot(i));
@@ -324,6 +341,8 @@ int run_telemetry_sub(int domain) {
   o.domain = domain;
   std::atomic<int> n{0};
   rdds::TelemetrySubscriber sub(o, [&](const rdds::TelemetryRecord&) { ++n; });
+  std::printf("ready\n");
+  std::fflush(stdout);
   static std::atomic<bool> stop{false};
   signal(SIGTERM, [](int) { stop = true; });
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -337,7 +356,7 @@ int main(int argc, char** argv) {
   if (argc >= 5 && std::strcmp(argv[1], "--sub") == 0) return run_subscriber(argv[2], std::atoi(argv[3]), argv[4]);
   if (argc >= 3 && std::strcmp(argv[1], "--telemetry-sub") == 0) return run_telemetry_sub(std::atoi(argv[2]));
   double seconds = 1.5;
-  std::vector<double> rates = {15, 30, 60, 120, 240, 480};
+  std::vector<double> rates = {15, 30, 45, 60, 90, 120, 240};
   int domain = 150 + static_cast<int>(getpid() % 50);
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];

@@ -24,3 +24,9 @@ if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_n
   add_dependencies(dds_split_test rgbdflow rgbdflow_ext_dds rgbdflow_node_dds_subscribe
     rgbdflow_node_synthetic_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer)
 endif()
+
+if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose)
+  rgbdflow_add_gtest(NAME dds_graph_test SOURCES dds_graph_test.cpp LABELS dds TIMEOUT 120)
+  target_compile_definitions(dds_graph_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>")
+  add_dependencies(dds_graph_test dds_peer rgbdflow_ext_dds rgbdflow_node_synthetic_rgbd rgbdflow_node_gt_pose)
+endif()
