@@ -20,3 +20,9 @@ if(TARGET rgbdflow_graph AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbd
   add_dependencies(data_graph_test rgbdflow_node_synthetic_rgbd rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose
     rgbdflow_node_trajectory_writer)
 endif()
+if(TARGET rgbdflow AND TARGET rgbdflow_node_tum_rgbd)
+  rgbdflow_add_gtest(NAME data_cli_test SOURCES data_cli_test.cpp LIBS rgbdflow::types opencv_imgcodecs nlohmann_json::nlohmann_json)
+  target_compile_definitions(data_cli_test PRIVATE RGBDFLOW_CLI="$<TARGET_FILE:rgbdflow>"
+    RGBDFLOW_DATA_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(data_cli_test rgbdflow rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer)
+endif()
