@@ -115,12 +115,12 @@ class IcpNode : public Node {
     const Header& h = ctx.header_of(kFrame);
     const PinholeCamera& cam = f->depth_camera;
     const mapping::DepthIntrinsics k{cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy};
-    auto cur = std::make_shared<mapping::DepthPyramid>(mapping::build_pyramid(f->depth, k, opt_));
+    mapping::build_pyramid(f->depth, k, opt_, cur_);  // reuses the buffers of a previous frame
     PoseStamped pose;
     pose.stamp_s = f->stamp_s;
     RelativePose rel;
     rel.cur_seq = h.seq;
-    if (!ref_) {
+    if (!have_ref_) {
       T_world_ref_ =
           anchor_gt_ && f->T_world_camera_gt ? *f->T_world_camera_gt : Eigen::Isometry3d::Identity();
       if (anchor_gt_ && !f->T_world_camera_gt)
@@ -130,7 +130,8 @@ class IcpNode : public Node {
       rel.ref_seq = h.seq;
       rel.valid = false;
       rel.status = "first frame";
-      ref_ = cur;
+      std::swap(ref_, cur_);
+      have_ref_ = true;
     } else {
       const Eigen::Isometry3d predicted =
           T_world_prev_ * (constant_velocity_ ? velocity_ : Eigen::Isometry3d::Identity());
@@ -141,8 +142,8 @@ class IcpNode : public Node {
       std::string status;
       if (gicp_) {
 #ifdef RGBDFLOW_HAVE_PCL
-        const auto& s = cur->levels[0];
-        const auto& t = ref_->levels[0];
+        const auto& s = cur_.levels[0];
+        const auto& t = ref_.levels[0];
         const auto r = mapping::pcl_register({&s.vertices, nullptr}, {&t.vertices, nullptr}, guess, pcl_);
         ok = r.valid;
         status = r.status;
@@ -152,7 +153,7 @@ class IcpNode : public Node {
         rel.residual = std::sqrt(std::max(0.0, r.fitness));
 #endif
       } else {
-        const mapping::IcpResult r = mapping::align_projective(*cur, *ref_, guess, opt_);
+        const mapping::IcpResult r = mapping::align_projective(cur_, ref_, guess, opt_);
         ok = r.valid;
         status = r.status;
         share = r.inlier_share;
@@ -177,7 +178,7 @@ class IcpNode : public Node {
       const bool new_kf = !keyframe_mode_ || !ok || T_ref_cur.translation().norm() > kf_translation_m_ ||
                           angle > kf_rotation_rad_ || share < kf_min_share_;
       if (new_kf) {
-        ref_ = cur;
+        std::swap(ref_, cur_);
         T_world_ref_ = T_world_cur;
       }
     }
@@ -193,7 +194,8 @@ class IcpNode : public Node {
 #endif
   bool gicp_ = false, keyframe_mode_ = true, anchor_gt_ = false, constant_velocity_ = true;
   double kf_translation_m_ = 0.1, kf_rotation_rad_ = 0.087, kf_min_share_ = 0.6;
-  std::shared_ptr<const mapping::DepthPyramid> ref_;
+  mapping::DepthPyramid ref_, cur_;  // swapped, never reallocated
+  bool have_ref_ = false;
   Eigen::Isometry3d T_world_ref_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_prev_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();

@@ -15,8 +15,8 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // 2x2 block average of the depths that agree with the block's first valid depth.
-cv::Mat downsample_depth(const cv::Mat& d, double step_rel) {
-  cv::Mat out(d.rows / 2, d.cols / 2, CV_32F);
+void downsample_depth(const cv::Mat& d, double step_rel, cv::Mat& out) {
+  out.create(d.rows / 2, d.cols / 2, CV_32F);
   for (int v = 0; v < out.rows; ++v) {
     const float* r0 = d.ptr<float>(2 * v);
     const float* r1 = d.ptr<float>(2 * v + 1);
@@ -39,12 +39,14 @@ cv::Mat downsample_depth(const cv::Mat& d, double step_rel) {
       o[u] = n ? sum / static_cast<float>(n) : 0.f;
     }
   }
-  return out;
 }
 
-DepthLevel make_level(const cv::Mat& d, const DepthIntrinsics& k, double step_rel) {
-  DepthLevel L;
+// Fills L in place: its buffers are reused from frame to frame (fresh multi-megabyte
+// allocations cost more in page faults than the computation itself).
+void make_level(const cv::Mat& d, const DepthIntrinsics& k, double step_rel, bool with_normals,
+                DepthLevel& L) {
   L.intrinsics = k;
+  L.valid = 0;
   const int w = d.cols, h = d.rows;
   L.vertices.assign(static_cast<std::size_t>(w) * h, Eigen::Vector3f::Constant(kNaN));
   L.normals.assign(static_cast<std::size_t>(w) * h, Eigen::Vector3f::Constant(kNaN));
@@ -60,6 +62,7 @@ DepthLevel make_level(const cv::Mat& d, const DepthIntrinsics& k, double step_re
                   z};  // eq. 1
     }
   }
+  if (!with_normals) return;
   const float step = static_cast<float>(step_rel);
   for (int v = 1; v + 1 < h; ++v) {
     for (int u = 1; u + 1 < w; ++u) {
@@ -84,7 +87,6 @@ DepthLevel make_level(const cv::Mat& d, const DepthIntrinsics& k, double step_re
       ++L.valid;
     }
   }
-  return L;
 }
 
 Eigen::Isometry3d se3_exp(const Eigen::Matrix<double, 6, 1>& xi) {
@@ -117,16 +119,20 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
   const int dw = k.width, dh = k.height;
   const float max_d2 = max_dist * max_dist;
   for (int v = 0; v < h; v += stride) {
+    // Per-row sums in float (a few hundred terms), then into the double totals.
+    float rh[21] = {}, rb[6] = {}, rcost = 0;
+    int rn = 0, rconsidered = 0;
     for (int u = 0; u < w; u += stride) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
       const Eigen::Vector3f& ns = src.normals[i];
       if (!(ns.x() == ns.x())) continue;
-      ++acc.considered;
+      ++rconsidered;
       const Eigen::Vector3f q = R * src.vertices[i] + t;  // eq. 2
       if (!(q.z() > 0)) continue;
-      const int pu = static_cast<int>(std::lround(fx * q.x() / q.z() + cx));
-      const int pv = static_cast<int>(std::lround(fy * q.y() / q.z() + cy));
-      if (pu < 0 || pv < 0 || pu >= dw || pv >= dh) continue;
+      const float iz = 1.f / q.z();
+      const float fu = fx * q.x() * iz + cx + 0.5f, fv = fy * q.y() * iz + cy + 0.5f;  // nearest pixel
+      if (!(fu >= 0.f && fv >= 0.f && fu < static_cast<float>(dw) && fv < static_cast<float>(dh))) continue;
+      const int pu = static_cast<int>(fu), pv = static_cast<int>(fv);
       const std::size_t j = static_cast<std::size_t>(pv) * dw + pu;
       const Eigen::Vector3f& nd = dst.normals[j];
       if (!(nd.x() == nd.x())) continue;
@@ -144,45 +150,83 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
         wgt = x * x;
       }
       const Eigen::Vector3f a = q.cross(nd);
-      const double J[6] = {a.x(), a.y(), a.z(), nd.x(), nd.y(), nd.z()};
-      const double wr = static_cast<double>(wgt) * r;
+      const float J[6] = {a.x(), a.y(), a.z(), nd.x(), nd.y(), nd.z()};
+      const float wr = wgt * r;
       int m = 0;
       for (int p = 0; p < 6; ++p) {
-        const double wj = wgt * J[p];
-        for (int s = p; s < 6; ++s) acc.h[m++] += wj * J[s];
-        acc.b[p] += wr * J[p];
+        const float wj = wgt * J[p];
+        for (int s = p; s < 6; ++s) rh[m++] += wj * J[s];
+        rb[p] += wr * J[p];
       }
-      acc.cost += static_cast<double>(wgt) * r * r;
-      ++acc.n;
+      rcost += wr * r;
+      ++rn;
     }
+    for (int m = 0; m < 21; ++m) acc.h[m] += rh[m];
+    for (int p = 0; p < 6; ++p) acc.b[p] += rb[p];
+    acc.cost += rcost;
+    acc.n += rn;
+    acc.considered += rconsidered;
   }
 }
 
 }  // namespace
 
 DepthPyramid build_pyramid(const cv::Mat& depth_m, const DepthIntrinsics& intrinsics, const IcpOptions& o) {
+  DepthPyramid p;
+  build_pyramid(depth_m, intrinsics, o, p);
+  return p;
+}
+
+void build_pyramid(const cv::Mat& depth_m, const DepthIntrinsics& intrinsics, const IcpOptions& o,
+                   DepthPyramid& p) {
   if (depth_m.empty() || depth_m.type() != CV_32FC1)
     throw std::invalid_argument("build_pyramid: depth must be a non-empty CV_32FC1 image in metres");
   if (depth_m.cols != intrinsics.width || depth_m.rows != intrinsics.height)
     throw std::invalid_argument("build_pyramid: depth size differs from the intrinsics");
   if (o.levels < 1 || o.levels > 8) throw std::invalid_argument("build_pyramid: levels must be in [1, 8]");
-  cv::Mat d = depth_m.clone();
+  p.levels.resize(static_cast<std::size_t>(o.levels));
+  p.depth.resize(static_cast<std::size_t>(o.levels));
+  cv::Mat& d0 = p.depth[0];
+  d0.create(depth_m.rows, depth_m.cols, CV_32F);
   const float lo = static_cast<float>(o.min_depth_m), hi = static_cast<float>(o.max_depth_m);
-  for (int v = 0; v < d.rows; ++v) {
-    float* row = d.ptr<float>(v);
-    for (int u = 0; u < d.cols; ++u)
-      if (!(row[u] >= lo && row[u] <= hi)) row[u] = 0.f;
+  for (int v = 0; v < d0.rows; ++v) {
+    const float* in = depth_m.ptr<float>(v);
+    float* row = d0.ptr<float>(v);
+    for (int u = 0; u < d0.cols; ++u) row[u] = in[u] >= lo && in[u] <= hi ? in[u] : 0.f;
   }
-  DepthPyramid p;
   DepthIntrinsics k = intrinsics;
   for (int l = 0; l < o.levels; ++l) {
+    const auto ul = static_cast<std::size_t>(l);
     if (l > 0) {
-      d = downsample_depth(d, o.max_depth_step_rel);
+      downsample_depth(p.depth[ul - 1], o.max_depth_step_rel, p.depth[ul]);
       k = k.half();
     }
-    p.levels.push_back(make_level(d, k, o.max_depth_step_rel));
+    const bool coarse_normals = l == 0 && o.levels > 1 && o.fine_normals_from_coarse;
+    make_level(p.depth[ul], k, o.max_depth_step_rel, !coarse_normals, p.levels[ul]);
   }
-  return p;
+  if (o.levels > 1 && o.fine_normals_from_coarse) {
+    // Full-resolution normals from the 2x2-averaged level: less noisy than central
+    // differences of raw depth, and not computed twice. The depth test keeps a normal
+    // from crossing an edge.
+    DepthLevel& f = p.levels[0];
+    const DepthLevel& c = p.levels[1];
+    const int w = f.intrinsics.width, h = f.intrinsics.height, cw = c.intrinsics.width,
+              ch = c.intrinsics.height;
+    const float step = static_cast<float>(2.0 * o.max_depth_step_rel);
+    for (int v = 0; v < h; ++v) {
+      const int cv = std::min(v / 2, ch - 1);
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        const float z = f.vertices[i].z();
+        if (!(z > 0)) continue;
+        const std::size_t j = static_cast<std::size_t>(cv) * cw + std::min(u / 2, cw - 1);
+        const Eigen::Vector3f& n = c.normals[j];
+        if (!(n.x() == n.x()) || std::abs(c.vertices[j].z() - z) > step * z) continue;
+        f.normals[i] = n;
+        ++f.valid;
+      }
+    }
+  }
 }
 
 IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, const Eigen::Isometry3d& guess,

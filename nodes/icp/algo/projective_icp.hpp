@@ -37,16 +37,17 @@ struct IcpOptions {
   double min_depth_m = 0.2;                  ///< closer depth is ignored
   double max_depth_m = 6.0;                  ///< farther depth (and 65535 mm artefacts) is ignored
   double max_depth_step_rel = 0.04;  ///< neighbours differing more than this share of z are not one surface
+  bool fine_normals_from_coarse = true;  ///< level-0 normals taken from level 1 (smoother, cheaper)
   // Association and weights
   double max_distance_m = 0.08;  ///< association gate at level 0; doubled per coarser level
   double min_normal_cos = 0.7;   ///< normals of associated points must agree this well
   RobustKernel kernel = RobustKernel::kHuber;
   double kernel_m = 0.01;  ///< Huber delta / Tukey c of the point-to-plane residual [m]
   // Termination
-  double stop_rotation_rad = 1e-5;  ///< early exit when the update is below both
-  double stop_translation_m = 1e-5;
-  double min_inlier_share = 0.15;  ///< of the valid source pixels at level 0, for a valid result
-  double min_condition = 1e-6;     ///< smallest / largest eigenvalue of the 6x6 system (degeneracy)
+  double stop_rotation_rad = 3e-4;   ///< early exit when the update is below both (x2 per coarser level)
+  double stop_translation_m = 3e-4;  ///< [m]
+  double min_inlier_share = 0.15;    ///< of the valid source pixels at level 0, for a valid result
+  double min_condition = 1e-6;       ///< smallest / largest eigenvalue of the 6x6 system (degeneracy)
 };
 
 /// One pyramid level: vertices and normals in the camera frame, row-major; NaN = invalid.
@@ -59,6 +60,7 @@ struct DepthLevel {
 
 struct DepthPyramid {
   std::vector<DepthLevel> levels;
+  std::vector<cv::Mat> depth;  ///< per level, depth-range limited [m] (reused buffers)
   [[nodiscard]] bool empty() const { return levels.empty(); }
 };
 
@@ -66,6 +68,9 @@ struct DepthPyramid {
 /// averaging of consistent depths, eq. 1 back-projection, normals from neighbours.
 DepthPyramid build_pyramid(const cv::Mat& depth_m, const DepthIntrinsics& intrinsics,
                            const IcpOptions& options);
+/// The same into an existing pyramid, reusing its buffers (the streaming case).
+void build_pyramid(const cv::Mat& depth_m, const DepthIntrinsics& intrinsics, const IcpOptions& options,
+                   DepthPyramid& pyramid);
 
 struct IcpResult {
   bool valid = false;
