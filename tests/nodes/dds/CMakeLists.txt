@@ -12,7 +12,8 @@ rgbdflow_set_warnings(dds_peer)
 
 rgbdflow_add_gtest(NAME dds_pubsub_test SOURCES dds_pubsub_test.cpp
   LIBS rgbdflow_dds_internal opencv_core LABELS dds TIMEOUT 120)
-target_compile_definitions(dds_pubsub_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>")
+target_compile_definitions(dds_pubsub_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>"
+  DDS_PROFILE_DIR="${PROJECT_SOURCE_DIR}/plugins/dds/profiles")
 add_dependencies(dds_pubsub_test dds_peer)
 
 # Needs the rgbdflow CLI (with `monitor`) and the example's node plugins.

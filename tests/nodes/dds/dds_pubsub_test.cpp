@@ -471,3 +471,44 @@ TEST(DdsEcho, DiscoversTheTypeFromTheWriter) {
   EXPECT_NE(lines[0].find("seq=1 "), std::string::npos) << lines[0];
   EXPECT_NE(lines[2].find("t=[3.0000 2.0000 3.0000]"), std::string::npos) << lines[2];
 }
+
+// ---- profile file -------------------------------------------------------------------------
+
+TEST(DdsProfile, XmlProfileSelectsTheTransport) {
+  const std::string profile = std::string(DDS_PROFILE_DIR) + "/loopback.xml";
+  dds::ReaderSettings rs;
+  rs.depth = 16;
+  dds::PacketReader poses(options(), "test/profile_pose", "PoseStamped", rs);  // built-in loopback
+  dds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.options = ext_options();
+  ctx.options["profile"] = profile;  // transport from the XML file
+  ctx.options["profile_name"] = "rgbdflow_loopback";
+  ctx.options["telemetry"] = "off";
+  const auto rq = request("est", "pose", "PoseStamped", "test/profile_pose");
+  ext.configure(ctx, {rq});
+  ASSERT_TRUE(ext.wait_for_subscribers(1, 10.0));
+  ASSERT_TRUE(poses.wait_for_writers(1, 10.0));
+  ext.tap(rq)->on_packet(make_packet<PoseStamped>(header(9), std::make_shared<const PoseStamped>(make_pose(9))));
+  std::optional<Packet> p;
+  for (int i = 0; i < 100 && !p; ++i) p = poses.take(0.05);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->header().seq, 9u);
+}
+
+TEST(DdsProfile, MissingProfileFileIsAnErrorAtTheExtension) {
+  dds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.loc = {"graph.yaml", 3, 3};
+  ctx.options = ext_options();
+  ctx.options["profile"] = "/nonexistent/profile.xml";
+  try {
+    ext.configure(ctx, {request("est", "pose", "PoseStamped", "test/p")});
+    FAIL() << "no error";
+  } catch (const GraphError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    EXPECT_EQ(e.diagnostics()[0].loc.line, 3);
+    EXPECT_NE(e.diagnostics()[0].message.find("/nonexistent/profile.xml"), std::string::npos)
+        << e.diagnostics()[0].message;
+  }
+}
