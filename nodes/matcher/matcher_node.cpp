@@ -12,7 +12,8 @@
 //          checks           int    32       FLANN leaves visited per query
 //          ratio            double 0.8      Lowe ratio (best < ratio * second best)
 //          mutual           bool   true     keep only mutual nearest neighbours
-//          keyframe_share   double 0.5      new keyframe when matches / keyframe keypoints < this
+//          keyframe_share   double 0.5      new keyframe when matches / best matches since the
+//                                           keyframe < this (features still tracked)
 //          keyframe_min_tracked int 0       ... or fewer matches than this (0 = off)
 //          keyframe_max_gap int    0        ... or this many frames after the keyframe (0 = off)
 //          keyframe_min_gap int    1        never sooner than this many frames
@@ -23,6 +24,7 @@
 //     type: matcher
 //     inputs: { features: { from: sift.features, queue: 8 } }
 //     params: { ratio: 0.8, keyframe_share: 0.5 }
+#include <algorithm>
 #include <memory>
 
 #include "descriptor_matching.hpp"
@@ -44,7 +46,8 @@ class MatcherNode : public Node {
     s.param("checks", 32, "FLANN leaves visited per query").range(1, 4096);
     s.param("ratio", 0.8, "Lowe ratio: best < ratio * second best").range(0.1, 1.0);
     s.param("mutual", true, "keep only mutual nearest neighbours");
-    s.param("keyframe_share", 0.5, "new keyframe when matches / keyframe keypoints drop below").range(0, 1);
+    s.param("keyframe_share", 0.5, "new keyframe when matches / best matches since the keyframe drop below")
+        .range(0, 1);
     s.param("keyframe_min_tracked", 0, "new keyframe when fewer matches remain; 0 = off").min(0);
     s.param("keyframe_max_gap", 0, "new keyframe after this many frames; 0 = off").min(0).unit("frames");
     s.param("keyframe_min_gap", 1, "never a new keyframe sooner").min(1).unit("frames");
@@ -85,12 +88,13 @@ class MatcherNode : public Node {
       m->ref_seq = ref_->seq;
       m->after_ratio = r.after_ratio;
       m->after_mutual = r.after_mutual;
-      m->tracked_share = ref_->size() ? static_cast<double>(r.matches.size()) / ref_->size() : 0.0;
+      const int tracked = static_cast<int>(r.matches.size());
+      best_since_keyframe_ = std::max(best_since_keyframe_, tracked);
+      m->tracked_share = best_since_keyframe_ > 0 ? static_cast<double>(tracked) / best_since_keyframe_ : 0.0;
       m->matches.reserve(r.matches.size());
       for (const auto& d : r.matches) m->matches.push_back({d.trainIdx, d.queryIdx, d.distance});
       const int gap = static_cast<int>(cur->seq - ref_->seq);
-      m->status = colour::keyframe_reason(static_cast<int>(r.matches.size()), static_cast<int>(ref_->size()),
-                                          gap, kf_);
+      m->status = colour::keyframe_reason(tracked, best_since_keyframe_, gap, kf_);
       m->keyframe = !m->status.empty();
       if (m->keyframe) make_keyframe(cur, std::move(cur_index));
     }
@@ -101,6 +105,7 @@ class MatcherNode : public Node {
   void make_keyframe(const std::shared_ptr<const Features>& f,
                      std::unique_ptr<colour::DescriptorIndex> index) {
     ref_ = f;
+    best_since_keyframe_ = 0;
     ref_index_ = index ? std::move(index) : std::make_unique<colour::DescriptorIndex>(f->descriptors, opt_);
   }
 
@@ -108,6 +113,7 @@ class MatcherNode : public Node {
   colour::KeyframeOptions kf_;
   std::shared_ptr<const Features> ref_;
   std::unique_ptr<colour::DescriptorIndex> ref_index_;
+  int best_since_keyframe_ = 0;
 };
 
 }  // namespace rgbdflow

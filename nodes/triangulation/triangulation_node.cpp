@@ -8,6 +8,8 @@
 //          pose     RelativePose  five_point.pose (colour camera, unit translation)
 // Outputs: tie_points TiePoints   one per valid keyframe pair; nothing for other frames
 //                                 (seq joins downstream are released by the runtime)
+//          cloud      PointCloud  the same pair's SFM points (sfm + sfm_only), frame =
+//                                 sfm_frame, coloured from the ref image (for a ply sink)
 // The SFM frame (see README.md):
 //   sfm_frame: chained (default) - the colour camera of the first keyframe of a chain,
 //     its first pair's baseline = 1 unit. Each new pair (k, k+1) is scaled into the
@@ -22,7 +24,7 @@
 //   frame (translation in SFM units).
 // Params:  sfm_frame            string "chained"  | "pair"
 //          max_reprojection_px  double 2.0   [px] reprojection limit in either view
-//          min_angle_deg        double 0.5   [deg] minimum ray intersection angle
+//          min_angle_deg        double 0.25  [deg] minimum ray intersection angle
 //          min_common_tracks    int    15    tracks needed to link a pair into the chain
 //          depth_max_m          double 10.0  [m] farther depth is missing (point -> sfm_only)
 //          depth_min_m          double 0.1   [m]
@@ -33,6 +35,8 @@
 //     type: triangulation
 //     inputs: { inliers: motion.inliers, pose: motion.pose }
 //     params: { sfm_frame: chained }
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <unordered_map>
 
@@ -49,14 +53,15 @@ class TriangulationNode : public Node {
   static constexpr Input<Matches> kInliers{"inliers", "inlier matches of a keyframe pair"};
   static constexpr Input<RelativePose> kPose{"pose", "colour-camera T_ref_cur, unit translation"};
   static constexpr Output<TiePoints> kTiePoints{"tie_points", "SFM points paired with depth points"};
+  static constexpr Output<PointCloud> kCloud{"cloud", "the pair's SFM points, coloured (SFM frame)"};
 
   static void describe(NodeSpec& s) {
     s.doc("Triangulates inlier tie points in the SFM frame and pairs them with depth points (eq. 1).");
-    s.input(kInliers).input(kPose).output(kTiePoints);
+    s.input(kInliers).input(kPose).output(kTiePoints).output(kCloud);
     s.param("sfm_frame", "chained", "one SFM frame per chain of pairs, or per pair")
         .choices({"chained", "pair"});
     s.param("max_reprojection_px", 2.0, "reprojection limit in either view").range(0.01, 100).unit("px");
-    s.param("min_angle_deg", 0.5, "minimum ray intersection angle").range(0, 90).unit("deg");
+    s.param("min_angle_deg", 0.25, "minimum ray intersection angle").range(0, 90).unit("deg");
     s.param("min_common_tracks", 15, "tracks needed to link a pair into the chain").min(1);
     s.param("depth_max_m", 10.0, "farther depth is missing").range(0.1, 100).unit("m");
     s.param("depth_min_m", 0.1, "closer depth is missing").range(0, 10).unit("m");
@@ -113,6 +118,9 @@ class TriangulationNode : public Node {
     out->T_sfm_cur = T_sfm_ref * T_ref_cur;
 
     const auto depth = colour::colour_depth(m->ref->frame.get(), depth_);
+    const cv::Mat* image = m->ref->frame ? &m->ref->frame->color : nullptr;
+    auto cloud = std::make_shared<PointCloud>();
+    cloud->frame = out->sfm_frame;
     prev_z_cur_.clear();
     for (const auto& q : tri.points) {
       const Eigen::Vector3d X_ref = scale * q.X_ref;
@@ -125,6 +133,13 @@ class TriangulationNode : public Node {
       } else {
         out->sfm_only.push_back(X_sfm);
       }
+      cloud->points.push_back(X_sfm.cast<float>());
+      if (image != nullptr && !image->empty()) {
+        const int u = std::clamp(static_cast<int>(std::lround(px.x)), 0, image->cols - 1);
+        const int v = std::clamp(static_cast<int>(std::lround(px.y)), 0, image->rows - 1);
+        const cv::Vec3b bgr = image->at<cv::Vec3b>(v, u);
+        cloud->colors.push_back({bgr[2], bgr[1], bgr[0]});
+      }
       const Eigen::Vector3d X_cur = T_ref_cur.inverse() * X_ref;
       prev_z_cur_[m->matches[static_cast<std::size_t>(q.input)].cur] = X_cur.z();
     }
@@ -132,6 +147,7 @@ class TriangulationNode : public Node {
     prev_cur_seq_ = m->cur_seq;
     T_sfm_prev_cur_ = out->T_sfm_cur;
     ctx.emit(kTiePoints, std::shared_ptr<const TiePoints>(std::move(out)));
+    ctx.emit(kCloud, std::shared_ptr<const PointCloud>(std::move(cloud)));
   }
 
  private:

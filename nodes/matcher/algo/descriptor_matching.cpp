@@ -70,10 +70,10 @@ MatchResult match_descriptors(const DescriptorIndex& ref_index, const cv::Mat& c
   return r;
 }
 
-std::string keyframe_reason(int tracked, int ref_keypoints, int gap, const KeyframeOptions& o) {
+std::string keyframe_reason(int tracked, int baseline, int gap, const KeyframeOptions& o) {
   if (gap < o.min_gap) return "";
   char buf[128];
-  const double share = ref_keypoints > 0 ? static_cast<double>(tracked) / ref_keypoints : 0.0;
+  const double share = baseline > 0 ? static_cast<double>(tracked) / baseline : 0.0;
   if (share < o.min_tracked_share) {
     std::snprintf(buf, sizeof buf, "tracked share %.3f < %.3f", share, o.min_tracked_share);
     return buf;

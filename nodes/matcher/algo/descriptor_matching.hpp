@@ -57,14 +57,19 @@ MatchResult match_descriptors(const DescriptorIndex& ref_index, const cv::Mat& c
                               const DescriptorIndex* cur_index, const cv::Mat& ref,
                               const MatchOptions& options);
 
+/// "Still tracked" is measured against the best match count seen since the keyframe
+/// (normally the frame right after it), not against all keyframe keypoints: on richly
+/// textured images half the SIFT keypoints never repeat even between consecutive frames.
 struct KeyframeOptions {
-  double min_tracked_share = 0.5;  ///< new keyframe when matches / ref keypoints drop below this
+  double min_tracked_share = 0.5;  ///< new keyframe when matches / best matches since the keyframe drop below
   int min_tracked = 0;             ///< ... or when fewer matches than this remain (0 = off)
   int max_gap = 0;                 ///< ... or after this many frames since the keyframe (0 = off)
   int min_gap = 1;                 ///< never sooner than this many frames
 };
 
-/// The keyframe rule. Returns "" when cur is not a new keyframe, else the reason.
-std::string keyframe_reason(int tracked, int ref_keypoints, int gap, const KeyframeOptions& options);
+/// The keyframe rule: `tracked` matches now, `baseline` = the most matches of any frame
+/// since the keyframe (this one included), `gap` frames since the keyframe. Returns ""
+/// when cur is not a new keyframe, else the reason.
+std::string keyframe_reason(int tracked, int baseline, int gap, const KeyframeOptions& options);
 
 }  // namespace rgbdflow::colour

@@ -15,7 +15,7 @@ namespace rgbdflow::colour {
 
 struct TriangulationOptions {
   double max_reprojection_px = 2.0;  ///< reject points reprojecting farther in either view [px]
-  double min_angle_deg = 0.5;        ///< reject points whose rays meet at a smaller angle [deg]
+  double min_angle_deg = 0.25;       ///< reject points whose rays meet at a smaller angle [deg]
 };
 
 struct TriangulatedPoint {

@@ -55,7 +55,7 @@ struct Matches {
   int candidates = 0;        ///< cur keypoints queried (each with its 2 nearest neighbours)
   int after_ratio = 0;       ///< passing Lowe's ratio test
   int after_mutual = 0;      ///< also passing the mutual check (= after_ratio when off)
-  double tracked_share = 0;  ///< matches / ref keypoints, the keyframe criterion
+  double tracked_share = 0;  ///< matches / best matches since the keyframe (keyframe criterion)
 };
 
 }  // namespace rgbdflow
