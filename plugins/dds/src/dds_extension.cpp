@@ -65,13 +65,14 @@ bool is_topic_option(const std::string& key) {
          std::end(kTopicOptions);
 }
 
+/// Holds its writer: a tap the executor keeps a little longer than the extension stays valid.
 class Tap : public PortTap {
  public:
-  explicit Tap(TopicWriter* w) : writer_(w) {}
+  explicit Tap(std::shared_ptr<TopicWriter> w) : writer_(std::move(w)) {}
   void on_packet(const Packet& packet) override { writer_->offer(packet); }
 
  private:
-  TopicWriter* writer_;
+  std::shared_ptr<TopicWriter> writer_;
 };
 
 }  // namespace
@@ -83,7 +84,7 @@ struct DdsExtension::Impl {
   struct Entry {
     PublishRequest request;
     WriterSettings settings;
-    std::unique_ptr<TopicWriter> writer;
+    std::shared_ptr<TopicWriter> writer;
   };
   std::vector<Entry> entries;
   std::unique_ptr<TopicWriter> telemetry;
@@ -248,7 +249,7 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
 
   try {
     m.participant = make_participant(m.options, ctx.graph_name.empty() ? "rgbdflow" : ctx.graph_name);
-    for (auto& e : m.entries) e.writer = std::make_unique<TopicWriter>(m.participant.get(), e.settings);
+    for (auto& e : m.entries) e.writer = std::make_shared<TopicWriter>(m.participant, e.settings);
     if (telemetry_on) {
       WriterSettings s;
       s.topic = std::string(kTelemetryTopic);
@@ -256,7 +257,7 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
       s.reliable = true;
       s.depth = 4;
       s.queue = 2;
-      m.telemetry = std::make_unique<TopicWriter>(m.participant.get(), s);
+      m.telemetry = std::make_unique<TopicWriter>(m.participant, s);
     }
   } catch (const std::exception& e) {
     throw GraphError({{ctx.loc, where + ": " + e.what()}});
@@ -277,7 +278,7 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
 std::shared_ptr<PortTap> DdsExtension::tap(const PublishRequest& request) {
   for (auto& e : impl_->entries) {
     if (e.request.node == request.node && e.request.port == request.port && e.request.topic == request.topic)
-      return std::make_shared<Tap>(e.writer.get());
+      return std::make_shared<Tap>(e.writer);
   }
   throw GraphError({{request.loc, "node '" + request.node + "' port '" + request.port +
                                       "': publish request was not configured"}});

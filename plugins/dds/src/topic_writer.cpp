@@ -26,11 +26,11 @@ std::int64_t thread_cpu_ns() {
 
 }  // namespace
 
-TopicWriter::TopicWriter(fdds::DomainParticipant* participant, WriterSettings settings)
-    : settings_(std::move(settings)), participant_(participant), type_(settings_.idl->make_pubsub()) {
+TopicWriter::TopicWriter(ParticipantPtr participant, WriterSettings settings)
+    : settings_(std::move(settings)), participant_(std::move(participant)), type_(settings_.idl->make_pubsub()) {
   if (settings_.queue == 0) settings_.queue = 1;
   // A participant registers a type once; a second topic of the same type reuses it.
-  if (participant_->find_type(settings_.idl->name).empty() && type_.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+  if (participant_->find_type(settings_.idl->name).empty() && type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("DDS: cannot register type " + settings_.idl->name);
   topic_ = participant_->create_topic(settings_.topic, settings_.idl->name, fdds::TOPIC_QOS_DEFAULT);
   if (topic_ == nullptr) throw std::runtime_error("DDS: cannot create topic '" + settings_.topic + "'");

@@ -17,6 +17,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "participant.hpp"
 #include "rgbdflow/dds/extension.hpp"
 #include "types.hpp"
 
@@ -37,8 +38,9 @@ struct WriterSettings {
 
 class TopicWriter {
  public:
-  /// Creates topic, publisher and DataWriter on `participant`; throws std::runtime_error.
-  TopicWriter(eprosima::fastdds::dds::DomainParticipant* participant, WriterSettings settings);
+  /// Creates topic, publisher and DataWriter on `participant` (kept alive as long as
+  /// this writer); throws std::runtime_error.
+  TopicWriter(ParticipantPtr participant, WriterSettings settings);
   ~TopicWriter();
   TopicWriter(const TopicWriter&) = delete;
   TopicWriter& operator=(const TopicWriter&) = delete;
@@ -66,7 +68,7 @@ class TopicWriter {
   void push(Item item);
 
   WriterSettings settings_;
-  eprosima::fastdds::dds::DomainParticipant* participant_;
+  ParticipantPtr participant_;
   eprosima::fastdds::dds::TypeSupport type_;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
