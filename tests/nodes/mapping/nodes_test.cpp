@@ -156,3 +156,27 @@ TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
 
 }  // namespace
 }  // namespace rgbdflow
+
+namespace rgbdflow {
+namespace {
+
+// The synth helper's renderer through its own plugin: corridor frames, depth <= 3 m.
+TEST(IcpNode, FollowsTheSyntheticCorridor) {
+  Harness cam("synthetic_rgbd", {{"scene", std::string("corridor")}, {"depth_max_m", 3.0}, {"seed", std::int64_t{7}}});
+  cam.run(8);
+  const auto frames = cam.outputs<RgbdFrame>("frame");
+  ASSERT_GE(frames.size(), 6u);
+  Harness icp("icp", {{"anchor", std::string("ground_truth")}});
+  for (std::size_t i = 0; i < frames.size(); ++i) icp.push("frame", frames[i], cam.packets("frame")[i].header());
+  icp.run();
+  const auto poses = icp.outputs<PoseStamped>("pose");
+  ASSERT_EQ(poses.size(), frames.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_TRUE(poses[i]->valid) << poses[i]->status;
+    EXPECT_LT((poses[i]->T_world_camera.translation() - frames[i]->T_world_camera_gt->translation()).norm(), 0.01)
+        << "frame " << i;
+  }
+}
+
+}  // namespace
+}  // namespace rgbdflow
