@@ -10,8 +10,7 @@ target_compile_features(rgbdflow_wta_algo PUBLIC cxx_std_20)
 set_target_properties(rgbdflow_wta_algo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 rgbdflow_set_warnings(rgbdflow_wta_algo)
 
-if(NOT TARGET rgbdflow_planes_algo)
-  message(FATAL_ERROR "wta_scorer needs the planes folder (rgbdflow_planes_algo): add 'planes' to RGBDFLOW_NODES")
-endif()
+# rgbdflow_planes_algo comes from nodes/planes (keep 'planes' in RGBDFLOW_NODES); the
+# target is resolved at generate time, so folder order does not matter.
 rgbdflow_add_node(NAME wta_scorer SOURCES wta_scorer_node.cpp
   LIBS rgbdflow::types rgbdflow_wta_algo rgbdflow_planes_algo)

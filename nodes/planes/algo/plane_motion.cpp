@@ -117,4 +117,46 @@ MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
   return motion_from_planes(ref, cur, match_planes(ref, cur, prior, o), o);
 }
 
+PlaneOdometry::Step PlaneOdometry::track(const std::vector<PlaneObservation>& planes, bool skip) {
+  Step st;
+  if (!have_ref_) {
+    if (skip) {
+      st.status = "skipped before the first frame";
+      return st;
+    }
+    ref_ = planes;
+    have_ref_ = true;
+    st.valid = true;
+    st.T_world_camera = T_world_ref_;
+    return st;
+  }
+  ++frames_since_ref_;
+  // Prior: the last tracked pose in the reference, advanced at constant velocity.
+  Eigen::Isometry3d prior = constant_velocity_ ? T_ref_last_ * velocity_ : T_ref_last_;
+  if (skip) {
+    st.status = "skipped";
+    st.T_world_camera = T_world_ref_ * prior;
+    T_ref_last_ = prior;
+    return st;
+  }
+  st.motion = estimate_plane_motion(ref_, planes, prior, o_);
+  if (!st.motion.valid) {
+    st.status = st.motion.status;
+    st.T_world_camera = T_world_ref_ * prior;
+    T_ref_last_ = prior;
+    return st;
+  }
+  velocity_ = T_ref_last_.inverse() * st.motion.T_ref_cur;
+  T_ref_last_ = st.motion.T_ref_cur;
+  st.valid = true;
+  st.T_world_camera = T_world_ref_ * st.motion.T_ref_cur;
+  if (frames_since_ref_ >= keyframe_every_ || st.motion.matches.size() < 4) {
+    T_world_ref_ = st.T_world_camera;
+    ref_ = planes;
+    frames_since_ref_ = 0;
+    T_ref_last_ = Eigen::Isometry3d::Identity();
+  }
+  return st;
+}
+
 }  // namespace rgbdflow::planes

@@ -60,4 +60,38 @@ MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
                                    const std::vector<PlaneObservation>& cur,
                                    const Eigen::Isometry3d& T_ref_cur_prior, const MotionOptions& o);
 
+/// Frame-to-reference plane odometry. The reference is the last accepted frame; a
+/// rejected or skipped frame keeps it, and its pose is the constant-velocity
+/// prediction, marked invalid.
+class PlaneOdometry {
+ public:
+  struct Step {
+    bool valid = false;
+    std::string status;
+    Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+    MotionResult motion;  ///< against the reference frame
+  };
+
+  /// keyframe_every: the reference is replaced after this many tracked frames (1: every
+  /// frame, frame-to-frame), or earlier when fewer than 4 planes matched.
+  explicit PlaneOdometry(const MotionOptions& options = {}, bool constant_velocity = true,
+                         int keyframe_every = 1)
+      : o_(options), constant_velocity_(constant_velocity), keyframe_every_(keyframe_every) {}
+  /// Tracks one frame; `skip` (e.g. a gated frame) only predicts.
+  Step track(const std::vector<PlaneObservation>& planes, bool skip = false);
+  /// True when the last tracked frame became the new reference.
+  [[nodiscard]] bool reference_changed() const { return have_ref_ && frames_since_ref_ == 0; }
+
+ private:
+  MotionOptions o_;
+  bool constant_velocity_;
+  int keyframe_every_;
+  bool have_ref_ = false;
+  Eigen::Isometry3d T_ref_last_ = Eigen::Isometry3d::Identity();  ///< last tracked frame, in the reference
+  std::vector<PlaneObservation> ref_;
+  Eigen::Isometry3d T_world_ref_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  ///< per frame: T_prev_cur
+  int frames_since_ref_ = 0;
+};
+
 }  // namespace rgbdflow::planes

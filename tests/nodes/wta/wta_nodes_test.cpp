@@ -134,3 +134,51 @@ TEST(WtaScorerNode, BuildsTheWtaPlaneMapFromPlanesAndPoses) {
   EXPECT_TRUE(floor);
   EXPECT_EQ(h.outputs<rgbdflow::PointCloud>("map_cloud").size(), 1u);
 }
+
+TEST(PlaneOdometryNode, TracksRoomFramesAgainstGroundTruth) {
+  const auto frames = room_frames(12, 2);
+  Harness planes("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], hdr(i));
+  planes.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  Harness h("plane_odometry");
+  for (std::size_t i = 0; i < pl.size(); ++i) h.push("planes", pl[i], hdr(i));
+  h.run();
+  const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
+  ASSERT_EQ(poses.size(), frames.size());
+  const Eigen::Isometry3d T0 = *frames[0].T_world_camera_gt;
+  int valid = 0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (!poses[i]->valid) continue;
+    ++valid;
+    // Ground truth relative to the first camera (the odometry's world).
+    const Eigen::Isometry3d gt = T0.inverse() * *frames[i].T_world_camera_gt;
+    const Eigen::Isometry3d err = gt.inverse() * poses[i]->T_world_camera;
+    EXPECT_LT(err.translation().norm(), 0.05) << "frame " << i;  // drift over a 0.6 m path
+    EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle() * 180 / M_PI, 1.0) << "frame " << i;
+  }
+  EXPECT_GE(valid, 8);
+  EXPECT_EQ(h.outputs<rgbdflow::RelativePose>("relative").size(), frames.size());
+}
+
+TEST(PlaneOdometryNode, GatedFramesAreNotTracked) {
+  const auto frames = room_frames(3, 2);
+  Harness planes("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], hdr(i));
+  planes.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  Harness h("plane_odometry");
+  for (std::size_t i = 0; i < pl.size(); ++i) {
+    rgbdflow::Quality q;
+    q.gated = i == 1;
+    q.status = q.gated ? "test" : "";
+    h.push("planes", pl[i], hdr(i));
+    h.push("quality", q, hdr(i));
+  }
+  h.run();
+  const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
+  ASSERT_EQ(poses.size(), 3u);
+  EXPECT_TRUE(poses[0]->valid);
+  EXPECT_FALSE(poses[1]->valid);
+  EXPECT_NE(poses[1]->status.find("gated"), std::string::npos);
+}

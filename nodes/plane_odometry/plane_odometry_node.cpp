@@ -1,0 +1,102 @@
+// plane_odometry: camera motion from planes matched between the current frame and the
+// last accepted one. Rotation from the matched normals (weighted Kabsch / SVD),
+// translation from the intersection of the plane constraints of at least three
+// planes with independent normals; the pose is rejected when the normals do not
+// span 3-D or a residual exceeds its threshold (then the constant-velocity
+// prediction is emitted, marked invalid, and the reference frame is kept).
+//
+// Inputs:  planes    Planes        planes of each frame (planes node)
+//          quality   Quality       optional: gated frames are not tracked (pose invalid)
+// Outputs: pose      PoseStamped   T_world_camera (world = the first frame's camera)
+//          relative  RelativePose  T_ref_cur against the reference frame, residual, inliers = matches
+// Params:  match_angle_deg            double 8     match: normal angle after the prior [deg]
+//          match_offset_m             double 0.08  match: plane offset after the prior [m]
+//          min_conditioning           double 0.15  smallest singular value of the normals / sqrt(n)
+//          max_rotation_residual_deg  double 1.5   reject above [deg]
+//          max_translation_residual_m double 0.02  reject above [m]
+//          min_inliers                int    0     ignore smaller planes [px]
+//          constant_velocity          bool   true  prior for matching
+//          keyframe_every             int    5     reference replaced after n tracked frames (or < 4 matches)
+// Threading: stateful (reference frame), one instance; < 0.1 ms per frame.
+//
+//   odom:
+//     type: plane_odometry
+//     inputs: { planes: planes.planes, quality: score.quality }
+//
+// Implements n_ref = R n_cur, d_ref = d_cur - n_ref . t (plane transformation) with
+// R = argmax sum w n_ref . R n_cur and sum w n n^T t = sum w n (d_cur - d_ref), w = flatness.
+#include "planes/algo/plane_fit.hpp"
+#include "planes/algo/plane_motion.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/planes.hpp"
+#include "rgbdflow/types/quality.hpp"
+#include "rgbdflow/types/rgbd.hpp"
+
+namespace rgbdflow {
+
+class PlaneOdometryNode : public Node {
+ public:
+  static constexpr Input<Planes> kPlanes{"planes", "planes of the frame"};
+  static constexpr Input<Quality> kQuality{"quality", "frame quality; gated frames are skipped", true};
+  static constexpr Output<PoseStamped> kPose{"pose", "T_world_camera (invalid when rejected or skipped)"};
+  static constexpr Output<RelativePose> kRelative{"relative", "motion against the reference frame"};
+
+  static void describe(NodeSpec& s) {
+    s.doc("Camera motion from matched planes: rotation from normals, translation from three planes.");
+    s.input(kPlanes).input(kQuality).output(kPose).output(kRelative);
+    s.param("match_angle_deg", 8.0, "match: normal angle after the prior").range(0, 90).unit("deg");
+    s.param("match_offset_m", 0.08, "match: plane offset after the prior").min(0).unit("m");
+    s.param("min_conditioning", 0.15, "smallest singular value of the matched normals / sqrt(n)").range(0, 1);
+    s.param("max_rotation_residual_deg", 1.5, "reject above this normal misalignment").min(0).unit("deg");
+    s.param("max_translation_residual_m", 0.02, "reject above this plane-offset residual").min(0).unit("m");
+    s.param("min_inliers", 0, "ignore planes with fewer pixels").min(0).unit("px");
+    s.param("constant_velocity", true, "use the previous motion as the matching prior");
+    s.param("keyframe_every", 5, "replace the reference after this many tracked frames (1: frame to frame)")
+        .min(1);
+  }
+
+  explicit PlaneOdometryNode(const NodeConfig& c)
+      : odo_(options(c.params), c.params.get<bool>("constant_velocity"), c.params.get<int>("keyframe_every")),
+        min_inliers_(c.params.get<std::int64_t>("min_inliers")) {}
+
+  void process(Context& ctx) override {
+    const auto pl = ctx.get(kPlanes);
+    const auto q = ctx.get(kQuality);
+    std::vector<planes::PlaneObservation> obs;
+    for (const auto& p : pl->planes)
+      if (p.inliers >= min_inliers_)
+        obs.push_back({p.normal, p.d, p.centroid, planes::flatness(p.area_m2, p.rms_m)});
+    const bool skip = q && q->gated;
+    const planes::PlaneOdometry::Step st = odo_.track(obs, skip);
+    PoseStamped pose{st.T_world_camera, pl->stamp_s, st.valid, skip ? "gated: " + q->status : st.status};
+    RelativePose rel;
+    rel.T_ref_cur = st.motion.T_ref_cur;
+    rel.cur_seq = ctx.header().seq;
+    rel.ref_seq = ref_seq_;
+    if (st.valid && odo_.reference_changed()) ref_seq_ = ctx.header().seq;
+    rel.valid = st.valid;
+    rel.status = pose.status;
+    rel.inliers = static_cast<int>(st.motion.matches.size());
+    rel.residual = st.motion.translation_residual_m;
+    ctx.emit(kPose, std::move(pose));
+    ctx.emit(kRelative, std::move(rel));
+  }
+
+ private:
+  static planes::MotionOptions options(const Params& p) {
+    planes::MotionOptions o;
+    o.match_angle_deg = p.get<double>("match_angle_deg");
+    o.match_offset_m = p.get<double>("match_offset_m");
+    o.min_conditioning = p.get<double>("min_conditioning");
+    o.max_rotation_residual_deg = p.get<double>("max_rotation_residual_deg");
+    o.max_translation_residual_m = p.get<double>("max_translation_residual_m");
+    return o;
+  }
+  planes::PlaneOdometry odo_;
+  std::int64_t min_inliers_ = 0;
+  std::uint64_t ref_seq_ = 0;
+};
+
+}  // namespace rgbdflow
+
+RGBDFLOW_NODE(rgbdflow::PlaneOdometryNode, "plane_odometry")
