@@ -4,7 +4,8 @@
 // Inputs:  none (source).
 // Outputs: one port per subscribable payload type; only the one named by `type` emits:
 //   frame (RgbdFrame, from rgbdflow::msgs::RgbdImage), pose (PoseStamped),
-//   relative_pose (RelativePose), cloud (PointCloud), mesh (TriangleMesh), report (Report).
+//   relative_pose (RelativePose), cloud (PointCloud), mesh (TriangleMesh), report (Report),
+//   image (Image).
 //   Messages keep the publisher's header (seq, stamp, frame id).
 // Params:
 //   topic       (string, required)  DDS topic, e.g. rgbdflow/camera/frame
@@ -34,6 +35,7 @@
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow/graph/node.hpp"
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/image.hpp"
 #include "rgbdflow/types/report.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 
@@ -47,15 +49,16 @@ class DdsSubscribe : public Node {
   static constexpr Output<PointCloud> kCloud{"cloud", "point clouds (type PointCloud)"};
   static constexpr Output<TriangleMesh> kMesh{"mesh", "meshes (type TriangleMesh)"};
   static constexpr Output<Report> kReport{"report", "reports (type Report)"};
+  static constexpr Output<Image> kImage{"image", "images (type Image)"};
 
   static void describe(NodeSpec& s) {
     s.doc("Emits the samples of a DDS topic (published by another rgbdflow graph or any DDS "
           "application with the rgbdflow IDL) as messages with their original header.")
         .traits(kSource);
-    s.output(kFrame).output(kPose).output(kRelative).output(kCloud).output(kMesh).output(kReport);
+    s.output(kFrame).output(kPose).output(kRelative).output(kCloud).output(kMesh).output(kReport).output(kImage);
     s.required_param("topic", ParamType::kString, "DDS topic name");
     s.param("type", "RgbdFrame", "payload type of the topic")
-        .choices({"RgbdFrame", "PoseStamped", "RelativePose", "PointCloud", "TriangleMesh", "Report"});
+        .choices({"RgbdFrame", "PoseStamped", "RelativePose", "PointCloud", "TriangleMesh", "Report", "Image"});
     s.param("domain", -1, "DDS domain id; -1: $RGBDFLOW_DDS_DOMAIN or 0").range(-1, 232);
     s.param("transport", "loopback", "DDS transport").choices({"loopback", "shm", "udp", "default", "profile"});
     s.param("profile", "", "Fast DDS XML profile file");
@@ -109,6 +112,7 @@ class DdsSubscribe : public Node {
     if (type == "PointCloud") return emit_on(kCloud);
     if (type == "TriangleMesh") return emit_on(kMesh);
     if (type == "Report") return emit_on(kReport);
+    if (type == "Image") return emit_on(kImage);
     return emit_on(kFrame);
   }
 

@@ -27,7 +27,8 @@ if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_n
 endif()
 
 if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose)
-  rgbdflow_add_gtest(NAME dds_graph_test SOURCES dds_graph_test.cpp LABELS dds TIMEOUT 120)
+  rgbdflow_add_gtest(NAME dds_graph_test SOURCES dds_graph_test.cpp LIBS rgbdflow_dds LABELS dds TIMEOUT 120)
   target_compile_definitions(dds_graph_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>")
-  add_dependencies(dds_graph_test dds_peer rgbdflow_ext_dds rgbdflow_node_synthetic_rgbd rgbdflow_node_gt_pose)
+  add_dependencies(dds_graph_test dds_peer rgbdflow_ext_dds rgbdflow_node_dds_subscribe rgbdflow_node_synthetic_rgbd
+    rgbdflow_node_gt_pose)
 endif()

@@ -7,9 +7,12 @@
 #include <cstdlib>
 
 #include "dds_test_util.hpp"
+#include "rgbdflow/dds/extension.hpp"
 #include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/rgbd.hpp"
 
 using namespace rgbdflow;
 using rgbdflow::dds::test::Child;
@@ -99,4 +102,42 @@ TEST(DdsGraph, KilledSubscriberDoesNotStallTheGraph) {
   // 150 small frames render in well under a second; blocked writes (>= 200 ms each)
   // on the graph's path would take tens of seconds. Includes drain + end-of-stream.
   EXPECT_LT(run_s, 20.0);
+}
+
+TEST(DdsSubscribeNode, EmitsPublishedPosesWithTheirHeadersAndEndsOnEndOfStream) {
+  const auto domain = static_cast<std::int64_t>(dds::test::unique_domain());
+  Harness h("dds_subscribe", {{"topic", std::string("test/harness_pose")},
+                              {"type", std::string("PoseStamped")},
+                              {"domain", domain},
+                              {"timeout_s", 20.0}});
+  dds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.options = {{"domain", std::to_string(domain)}, {"telemetry", "off"}, {"wait_for_subscribers", "1"}};
+  PublishRequest rq;
+  rq.node = "est";
+  rq.port = "pose";
+  rq.type = "PoseStamped";
+  rq.topic = "test/harness_pose";
+  ext.configure(ctx, {rq});  // waits for the node's reader
+  auto tap = ext.tap(rq);
+  for (std::uint64_t seq : {5, 6, 9}) {
+    PoseStamped p;
+    p.T_world_camera.translation() = Eigen::Vector3d(static_cast<double>(seq), 0, 0);
+    Header hd;
+    hd.seq = seq;
+    hd.stamp_ns = static_cast<std::int64_t>(seq) * 1000;
+    hd.frame_id = "camera";
+    tap->on_packet(make_packet<PoseStamped>(hd, std::make_shared<const PoseStamped>(p)));
+  }
+  ext.on_stop();  // end-of-stream marker
+  h.run(100000);
+  EXPECT_TRUE(h.finished());
+  const auto& packets = h.packets("pose");
+  ASSERT_EQ(packets.size(), 3u);
+  EXPECT_EQ(packets[0].header().seq, 5u);
+  EXPECT_EQ(packets[2].header().seq, 9u);
+  EXPECT_EQ(packets[2].header().stamp_ns, 9000);
+  EXPECT_EQ(packets[1].header().frame_id, "camera");
+  EXPECT_DOUBLE_EQ(packets[2].as<PoseStamped>()->T_world_camera.translation().x(), 9.0);
+  EXPECT_TRUE(h.packets("frame").empty());
 }
