@@ -1,0 +1,26 @@
+# Box dimensioning on a production line (synthetic): boxes of random known size slide
+# onto a platform, are held still and leave; box_measure learns the empty platform,
+# waits until each box is still for 0.5 s, measures length x width x height [mm]
+# (depth, then edges refined in the 1920x1080 colour image) and box_log writes
+# boxes.csv / boxes.json. box_mode mixed adds the bad inputs every dimensioner must
+# flag: two boxes at once, a box across the image border, a non-box L-shape.
+#
+#   synthetic_rgbd (boxes) --frame--> box_measure --measurement--> box_log
+#
+#   rgbdflow run examples/box_dimensioning.yaml -o out/boxes
+#
+# DDS publishing of the measurements is not configured: the dds plugin has the
+# BoxMeasurement IDL type but no converter from the BoxMeasurement payload yet.
+graph: box_dimensioning
+nodes:
+  camera:
+    type: synthetic_rgbd
+    params: { scene: boxes, box_mode: mixed, frames: 360, camera_height_m: 0.3, seed: 1 }
+  measure:
+    type: box_measure
+    inputs: { frame: camera.frame }
+    params: { still_time_s: 0.5, height_threshold_m: 0.01, background_frames: 5 }
+  log:
+    type: box_log
+    inputs: { measurement: measure.measurement }
+    params: { csv: boxes.csv, json: boxes.json }
