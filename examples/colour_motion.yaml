@@ -24,7 +24,7 @@ nodes:
     type: matcher
     inputs:
       features: { from: sift.features, queue: 8, policy: block }
-    params: { algorithm: flann, ratio: 0.8, mutual: true, keyframe_share: 0.5 }
+    params: { algorithm: flann, ratio: 0.8, mutual: true, keyframe_share: 0.7 }
   motion:
     type: five_point
     inputs: { matches: match.matches }

@@ -91,8 +91,16 @@ class FivePointNode : public Node {
     pose.cur_seq = m->cur_seq;
     pose.up_to_scale = true;
     pose.valid = false;
-    auto inliers = std::make_shared<Matches>(*m);
-    inliers->matches.clear();
+    auto inliers = std::make_shared<Matches>();  // the header fields of m, without copying its matches
+    inliers->ref_seq = m->ref_seq;
+    inliers->cur_seq = m->cur_seq;
+    inliers->ref = m->ref;
+    inliers->cur = m->cur;
+    inliers->keyframe = m->keyframe;
+    inliers->candidates = m->candidates;
+    inliers->after_ratio = m->after_ratio;
+    inliers->after_mutual = m->after_mutual;
+    inliers->tracked_share = m->tracked_share;
     inliers->valid = false;
     if (!m->valid) {
       pose.status = m->status;

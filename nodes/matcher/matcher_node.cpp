@@ -12,7 +12,7 @@
 //          checks           int    32       FLANN leaves visited per query
 //          ratio            double 0.8      Lowe ratio (best < ratio * second best)
 //          mutual           bool   true     keep only mutual nearest neighbours
-//          keyframe_share   double 0.5      new keyframe when matches / best matches since the
+//          keyframe_share   double 0.7      new keyframe when matches / best matches since the
 //                                           keyframe < this (features still tracked)
 //          keyframe_min_tracked int 0       ... or fewer matches than this (0 = off)
 //          keyframe_max_gap int    0        ... or this many frames after the keyframe (0 = off)
@@ -46,7 +46,7 @@ class MatcherNode : public Node {
     s.param("checks", 32, "FLANN leaves visited per query").range(1, 4096);
     s.param("ratio", 0.8, "Lowe ratio: best < ratio * second best").range(0.1, 1.0);
     s.param("mutual", true, "keep only mutual nearest neighbours");
-    s.param("keyframe_share", 0.5, "new keyframe when matches / best matches since the keyframe drop below")
+    s.param("keyframe_share", 0.7, "new keyframe when matches / best matches since the keyframe drop below")
         .range(0, 1);
     s.param("keyframe_min_tracked", 0, "new keyframe when fewer matches remain; 0 = off").min(0);
     s.param("keyframe_max_gap", 0, "new keyframe after this many frames; 0 = off").min(0).unit("frames");

@@ -61,7 +61,7 @@ MatchResult match_descriptors(const DescriptorIndex& ref_index, const cv::Mat& c
 /// (normally the frame right after it), not against all keyframe keypoints: on richly
 /// textured images half the SIFT keypoints never repeat even between consecutive frames.
 struct KeyframeOptions {
-  double min_tracked_share = 0.5;  ///< new keyframe when matches / best matches since the keyframe drop below
+  double min_tracked_share = 0.7;  ///< new keyframe when matches / best matches since the keyframe drop below
   int min_tracked = 0;             ///< ... or when fewer matches than this remain (0 = off)
   int max_gap = 0;                 ///< ... or after this many frames since the keyframe (0 = off)
   int min_gap = 1;                 ///< never sooner than this many frames

@@ -4,7 +4,9 @@
 // RANSAC and LM; node overhead against the same OpenCV calls in a loop; and the
 // throughput of `parallel: 2` against `parallel: 1` for sift in the executor.
 //
-//   colour_bench [--frames N] [--data DIR] [--no-parallel] [--cv-threads N]
+//   colour_bench [--frames N] [--data DIR] [--no-parallel] [--cv-threads N] [--kitchen-f F]
+// (--kitchen-f: an extra kitchen-50 row with the colour focal length set to F px, to
+// measure the sensitivity to the nominal intrinsics of camera.yaml)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -106,7 +108,7 @@ std::vector<std::shared_ptr<const RgbdFrame>> synthetic_frames(const std::string
   return out;
 }
 
-std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& dir) {
+std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& dir, double colour_f = 0) {
   std::vector<std::shared_ptr<const RgbdFrame>> out;
   std::ifstream cam(dir + "/camera.yaml"), gt(dir + "/groundtruth.txt"), rgb(dir + "/rgb.txt"),
       dep(dir + "/depth.txt");
@@ -140,6 +142,8 @@ std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& 
     d16.convertTo(f->depth, CV_32F, 1.0 / scale);
     f->depth.setTo(0, f->depth > 8.0f);  // 65535 values: missing
     f->color_camera = f->depth_camera = K;
+    if (colour_f > 0) f->color_camera.fx = f->color_camera.fy = colour_f;  // intrinsics sensitivity check
+    if (colour_f > 0) f->color_camera.fx = f->color_camera.fy = colour_f;  // intrinsics sensitivity check
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(std::stod(g[i][1]), std::stod(g[i][2]), std::stod(g[i][3]));
     T.linear() =
@@ -262,7 +266,7 @@ class MemoryFrames : public Node {
   std::size_t i_ = 0;
 };
 
-double run_graph_fps(int parallel, int threads, std::size_t* delivered) {
+double run_graph_fps(int parallel, int threads, std::size_t* delivered, double* concurrency) {
   Registry reg;
   reg.add_node<MemoryFrames>("bench_frames");
   PluginLoader loader;
@@ -283,7 +287,19 @@ double run_graph_fps(int parallel, int threads, std::size_t* delivered) {
   const double s = ms_since(t0) / 1000.0;
   if (r.status != RunStatus::kOk) std::printf("graph failed: %s\n", r.error.c_str());
   *delivered = n;
+  // Mean number of sift steps in progress at once: busy time of all instances / elapsed.
+  *concurrency = 0;
+  for (const auto& nm : r.metrics.nodes)
+    if (nm.type == "sift") *concurrency += nm.busy_s;
+  *concurrency /= std::max(1e-9, s);
   return n / s;
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a;
+  in >> a;
+  return a;
 }
 
 }  // namespace
@@ -292,6 +308,7 @@ int main(int argc, char** argv) {
   int n_frames = 60;
   bool parallel = true;
   int cv_threads = -1;
+  double kitchen_f = 0;
   std::string data =
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   for (int i = 1; i < argc; ++i) {
@@ -303,6 +320,8 @@ int main(int argc, char** argv) {
       parallel = false;
     else if (!std::strcmp(argv[i], "--cv-threads") && i + 1 < argc)
       cv_threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--kitchen-f") && i + 1 < argc)
+      kitchen_f = std::atof(argv[++i]);
   }
   if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   std::printf("colour_bench: OpenCV %s, cv::getNumThreads() = %d\n\n", CV_VERSION, cv::getNumThreads());
@@ -327,8 +346,17 @@ int main(int argc, char** argv) {
     feats["kitchen"] = run_sift(kitchen);
     print_accuracy("kitchen-50", accuracy(kitchen, feats["kitchen"], {}, false));
     print_accuracy("kitchen-50 + GT prior", accuracy(kitchen, feats["kitchen"], {}, true));
-    print_accuracy("kitchen-50, keyframe_share 0.3",
-                   accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.3}}, false));
+    print_accuracy("kitchen-50, keyframe_share 0.5",
+                   accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.5}}, false));
+    print_accuracy(
+        "kitchen-50, keyframe_max_gap 5, share 0",
+        accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
+    if (kitchen_f > 0) {
+      const auto kf = kitchen_frames(data + "/kitchen-50", kitchen_f);
+      const std::string label =
+          "kitchen-50, colour f = " + std::to_string(static_cast<int>(kitchen_f)) + " px";
+      print_accuracy(label.c_str(), accuracy(kf, run_sift(kf), {}, false));
+    }
   } else {
     std::printf("| kitchen-50 not found under %s: skipped\n", data.c_str());
   }
@@ -437,8 +465,9 @@ int main(int argc, char** argv) {
       best_direct, cpu_direct, best_node, cpu_node, best_node / best_direct, cpu_node / cpu_direct);
   {
     // five_point node vs estimate_five_point on the same keyframe matches.
-    const auto matches = run_node(
-        "matcher", {}, {{"features", feats.count("kitchen") ? feats["kitchen"] : feats["room"]}}, "matches");
+    // On the corridor with a keyframe every 3rd frame: enough pairs for a measurable total.
+    const auto matches = run_node("matcher", {{"keyframe_share", 0.0}, {"keyframe_max_gap", 3}},
+                                  {{"features", feats["corridor"]}}, "matches");
     double best_d = 1e30, best_n = 1e30, cd = 1e30, cn = 1e30;
     for (int rep = 0; rep < 5; ++rep) {
       auto t0 = Clock::now();
@@ -472,18 +501,21 @@ int main(int argc, char** argv) {
     g_frames = ov;
     g_repeat = 2;
     std::size_t n1 = 0, n2 = 0, n0 = 0;
-    const double fps_exec1 = run_graph_fps(1, 1, &n0);
-    const double fps1 = run_graph_fps(1, 2, &n1);
-    const double fps2 = run_graph_fps(2, 2, &n2);
+    double c0 = 0, c1 = 0, c2 = 0;
+    const double fps_exec1 = run_graph_fps(1, 1, &n0, &c0);
+    const double fps1 = run_graph_fps(1, 2, &n1, &c1);
+    const double fps2 = run_graph_fps(2, 2, &n2, &c2);
     std::printf("\n## Executor: memory source -> sift, %zu frames\n\n", n1);
     std::printf(
         "- executor 1 thread, parallel: 1 : %.2f frames/s (%.1f ms/frame; vs direct loop %.1f ms/frame: "
         "ratio %.3f)\n",
         fps_exec1, 1000.0 / fps_exec1, best_direct / ov.size(),
         (1000.0 / fps_exec1) / (best_direct / ov.size()));
-    std::printf("- executor 2 threads, parallel: 1 : %.2f frames/s\n", fps1);
-    std::printf("- executor 2 threads, parallel: 2 : %.2f frames/s  -> speed-up %.2fx (target >= 1.8x)\n",
-                fps2, fps2 / fps1);
+    std::printf("- executor 2 threads, parallel: 1 : %.2f frames/s (sift steps in flight: %.2f)\n", fps1, c1);
+    std::printf(
+        "- executor 2 threads, parallel: 2 : %.2f frames/s (sift steps in flight: %.2f) -> speed-up %.2fx "
+        "(target >= 1.8x; needs 2 idle cores: load average now %s)\n",
+        fps2, c2, fps2 / fps1, load_average().c_str());
     if (n0 != n1 || n1 != n2) std::printf("  (delivered %zu / %zu / %zu)\n", n0, n1, n2);
   }
   return 0;
