@@ -25,7 +25,7 @@
 //          noise_c0_m, noise_c2 double 0.0001, 0.0025  sigma(z) = c0 + c2 z^2 (uncertainty, tolerances)
 //          top_tilt_deg        double  5      max tilt of the top against the platform [deg]
 //          min_fill            double  0.85   top points / top rectangle (rectangularity)
-//          max_rect_ratio      double  1.15   object footprint / top rectangle
+//          max_outside_share   double  0.1    object points outside the top's footprint
 //          refine_colour       bool    true   refine the edges in the colour image
 //          edge_search_px      double  0      colour search half-width (0: 2 depth px) [px]
 // Threading: stateful (one instance); about 30-60 ms per 1280x720 frame.
@@ -69,7 +69,8 @@ class BoxMeasureNode : public Node {
     s.param("noise_c2", 0.0025, "c2").min(0).unit("1/m");
     s.param("top_tilt_deg", 5.0, "max tilt of the top against the platform").range(0, 45).unit("deg");
     s.param("min_fill", 0.85, "top points / top rectangle").range(0, 1);
-    s.param("max_rect_ratio", 1.15, "object footprint / top rectangle").min(1);
+    s.param("max_outside_share", 0.1, "share of object points outside the top's footprint (non-box)")
+        .range(0, 1);
     s.param("refine_colour", true, "refine the top edges in the colour image");
     s.param("edge_search_px", 0.0, "colour edge search half-width; 0: 2 depth pixels").min(0).unit("px");
   }
@@ -143,7 +144,7 @@ class BoxMeasureNode : public Node {
     o.noise_c2 = p.get<double>("noise_c2");
     o.top_tilt_deg = p.get<double>("top_tilt_deg");
     o.min_fill = p.get<double>("min_fill");
-    o.max_rect_ratio = p.get<double>("max_rect_ratio");
+    o.max_outside_share = p.get<double>("max_outside_share");
     o.refine_colour = p.get<bool>("refine_colour");
     o.edge_search_px = p.get<double>("edge_search_px");
     return o;

@@ -367,7 +367,7 @@ Measurement measure_box(const cv::Mat& depth, const cv::Mat& color, const Camera
   double H = 0, z_top = 0;
   cv::Mat is_top(mask.size(), CV_8U, cv::Scalar(0));
   const PlaneFrame F(platform.n);
-  std::vector<cv::Point2f> top2, all2;
+  std::vector<cv::Point2f> top2;
   for (int k : top.inliers) {
     const int i = upper_idx[static_cast<std::size_t>(k)];
     H += hts[static_cast<std::size_t>(i)];
@@ -379,14 +379,7 @@ Measurement measure_box(const cv::Mat& depth, const cv::Mat& color, const Camera
   const double n_top = static_cast<double>(top.inliers.size());
   H /= n_top;
   z_top /= n_top;
-  for (const auto& p : pts) {
-    const Eigen::Vector2d q = F.to2(p);
-    all2.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
-  }
   const cv::RotatedRect rect_top = cv::minAreaRect(top2);
-  const cv::RotatedRect rect_all = cv::minAreaRect(all2);
-  const double area_top = static_cast<double>(rect_top.size.area());
-  m.rect_ratio = area_top > 0 ? rect_all.size.area() / area_top : 1e9;
   // Fill: top points over the rectangle's area in depth pixels.
   const double dtop = platform.d - H;  // the top as a plane parallel to the platform
   cv::Point2f rc[4];
@@ -400,11 +393,27 @@ Measurement measure_box(const cv::Mat& depth, const cv::Mat& color, const Camera
   }
   const double area_px = cv::contourArea(rc_img);
   m.fill = area_px > 0 ? n_top / area_px : 0;
-  if (m.fill < o.min_fill || m.rect_ratio > o.max_rect_ratio) {
+  // Object points outside the top rectangle (grown by a margin) on the platform: a box's
+  // visible sides project onto its footprint edges; a lower part (L-shape) does not.
+  {
+    const Eigen::Vector2d c(rect_top.center.x, rect_top.center.y);
+    const Eigen::Vector2d a0 = (corner2[1] - corner2[0]), a1 = (corner2[2] - corner2[1]);
+    const double l0 = a0.norm(), l1 = a1.norm();
+    const double margin = 3 * z_top / dc.fx + 0.002;
+    std::size_t outside = 0;
+    for (const auto& p : pts) {
+      const Eigen::Vector2d q = F.to2(p) - c;
+      if (std::abs(q.dot(a0) / l0) > 0.5 * l0 + margin || std::abs(q.dot(a1) / l1) > 0.5 * l1 + margin)
+        ++outside;
+    }
+    m.outside_share = static_cast<double>(outside) / static_cast<double>(pts.size());
+  }
+  if (m.fill < o.min_fill || m.outside_share > o.max_outside_share) {
     m.status = Status::kNotABox;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "footprint not rectangular (top fill %.2f, object/top rectangle %.2f)",
-                  m.fill, m.rect_ratio);
+    std::snprintf(buf, sizeof buf,
+                  "footprint not rectangular (top fill %.2f, object points outside the top %.0f %%)", m.fill,
+                  100 * m.outside_share);
     m.detail = buf;
     return m;
   }

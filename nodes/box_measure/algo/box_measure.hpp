@@ -65,7 +65,7 @@ struct Options {
   double noise_c2 = 0.0025;           ///< [1/m]
   double top_tilt_deg = 5;            ///< top plane may tilt this much against the platform [deg]
   double min_fill = 0.85;             ///< top points / top rectangle area (rectangularity)
-  double max_rect_ratio = 1.15;       ///< footprint rect of all object points / of the top face
+  double max_outside_share = 0.1;     ///< object points outside the top's footprint (+ margin)
   double max_top_rms_factor = 4;      ///< top RMS may be this many sigma(z) (planarity)
   bool refine_colour = true;          ///< refine the top edges in the colour image
   double edge_search_px = 0;          ///< colour search half-width [px]; 0: from the depth pixel size
@@ -87,9 +87,9 @@ struct Measurement {
   Eigen::Isometry3d T_camera_box = Eigen::Isometry3d::Identity();  ///< top-face centre in the depth camera
   int frames_averaged = 0;
   double top_rms_m = 0;
-  double fill = 0;         ///< top points / rectangle area
-  double rect_ratio = 0;   ///< all-points rectangle / top rectangle area
-  double edge_rms_px = 0;  ///< mean RMS of the colour edge-line fits [colour px]
+  double fill = 0;           ///< top points / rectangle area
+  double outside_share = 0;  ///< object points outside the top's footprint
+  double edge_rms_px = 0;    ///< mean RMS of the colour edge-line fits [colour px]
 };
 
 /// Robust plane fit (RANSAC + least squares) of every valid depth pixel (0 = missing).

@@ -6,7 +6,7 @@
 // colour-refined, next to the targets (colour RMS <= 1 mm, depth-only <= 2 mm at
 // 300 mm, worst case < 5 mm).
 //
-//   box_accuracy_bench [--boxes 50] [--frames 8] [--heights 0.3,1.0] [--seed 1] [--verbose]
+//   box_accuracy_bench [--boxes 50] [--frames 8] [--heights 0.3,1.0] [--seed 1] [--fatten-px 2] [--verbose]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -43,6 +43,42 @@ cv::Mat average(const std::vector<cv::Mat>& depths) {
   return avg;
 }
 
+/// D435-like artefacts the renderer does not model: spatially correlated depth noise
+/// (stereo matching window, correlation ~1.5 px, sigma(z) of the sensor model) and
+/// edge fattening (a pixel within fatten_px of a surface >= 1 cm nearer takes that
+/// depth with p = 0.5, i.e. the foreground grows by about fatten_px / 2 per side); colour: optics blur 0.6 px
+/// + 2 DN noise.
+void add_artefacts(cv::Mat& depth, cv::Mat& color, const rs::SensorOptions& so, std::uint64_t frame,
+                   int fatten_px) {
+  cv::RNG rng(0x5EEDull + frame);
+  cv::Mat w(depth.size(), CV_32F);
+  rng.fill(w, cv::RNG::NORMAL, 0, 1);
+  cv::GaussianBlur(w, w, {0, 0}, 1.5);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(w, mean, sd);
+  w /= sd[0];
+  cv::Mat big = depth.clone();
+  big.setTo(100.0f, depth <= 0);
+  cv::Mat nearest;
+  cv::erode(big, nearest, cv::getStructuringElement(cv::MORPH_RECT, {2 * fatten_px + 1, 2 * fatten_px + 1}));
+  cv::Mat coin(depth.size(), CV_32F);
+  rng.fill(coin, cv::RNG::UNIFORM, 0, 1);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      float& z = depth.at<float>(v, u);
+      const float zn = nearest.at<float>(v, u);
+      if (zn < 50 && zn < z - 0.01f && coin.at<float>(v, u) < 0.5f) z = zn;
+      if (z > 0) z += static_cast<float>((so.noise_c0_m + so.noise_c2 * z * z) * w.at<float>(v, u));
+    }
+  cv::GaussianBlur(color, color, {0, 0}, 0.6);
+  cv::Mat n(color.size(), CV_16SC3);
+  rng.fill(n, cv::RNG::NORMAL, 0, 2);
+  cv::Mat c16;
+  color.convertTo(c16, CV_16SC3);
+  c16 += n;
+  c16.convertTo(color, CV_8UC3);
+}
+
 struct Stats {
   double ss = 0, worst = 0;
   int n = 0;
@@ -57,7 +93,7 @@ struct Stats {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int boxes = 50, frames = 8;
+  int boxes = 50, frames = 8, fatten_px = 2;
   std::uint64_t seed = 1;
   bool verbose = false;
   std::vector<double> heights = {0.3, 1.0};
@@ -82,10 +118,12 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("box_accuracy_bench: %d boxes per height, %d averaged still depth frames, seed %llu\n", boxes,
-              frames, static_cast<unsigned long long>(seed));
-  std::printf("%-7s %-12s %8s %8s %8s %8s %9s %9s %6s %7s\n", "height", "mode", "RMS_L", "RMS_W", "RMS_H",
-              "RMS_all", "worst", "mean_sig", "ok", "target");
+  std::printf(
+      "box_accuracy_bench: %d boxes per height, %d averaged still depth frames, seed %llu, d435-like "
+      "edge fattening %d px\n",
+      boxes, frames, static_cast<unsigned long long>(seed), fatten_px);
+  std::printf("%-7s %-10s %-11s %8s %8s %8s %8s %9s %9s %6s %7s\n", "height", "sensor", "estimate", "RMS_L",
+              "RMS_W", "RMS_H", "RMS_all", "worst", "mean_sig", "ok", "target");
   bool all_met = true;
   for (double h : heights) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -109,76 +147,90 @@ int main(int argc, char** argv) {
       all_met = false;
       continue;
     }
-    Stats depth[4], colour[4];  // L, W, H, all
-    double sig_depth = 0, sig_colour = 0;
-    int ok = 0, refined = 0;
-    std::map<std::string, int> statuses;
+    struct Mode {
+      const char* name = "";
+      bool artefacts = false;
+      Stats depth[4], colour[4];  // L, W, H, all
+      double sig_depth = 0, sig_colour = 0;
+      int ok = 0, refined = 0;
+      std::map<std::string, int> statuses;
+    };
+    Mode modes[2];
+    modes[0].name = "ideal";
+    modes[0].artefacts = false;
+    modes[1].name = "d435-like";
+    modes[1].artefacts = true;
     const int cycle = seq.box_cycle_frames();
     for (int b = 0; b < boxes; ++b) {
       const int first = b * cycle + so.box_empty_frames + so.box_move_frames;
-      std::vector<cv::Mat> d;
-      cv::Mat color;
-      for (int k = 0; k < frames; ++k) {
-        auto f = r.render(seq.scene_at(first + k), seq.T_world_camera(first + k),
-                          static_cast<std::uint64_t>(first + k));
-        d.push_back(f.depth);
-        color = f.color;
+      std::vector<rs::RenderedFrame> fr;
+      for (int k = 0; k < frames; ++k)
+        fr.push_back(r.render(seq.scene_at(first + k), seq.T_world_camera(first + k),
+                              static_cast<std::uint64_t>(first + k)));
+      const Eigen::Vector3d t = seq.boxes_at(first).at(0).size_m;  // length >= width, height
+      for (Mode& md : modes) {
+        std::vector<cv::Mat> d;
+        cv::Mat color;
+        for (int k = 0; k < frames; ++k) {
+          cv::Mat dk = fr[static_cast<std::size_t>(k)].depth.clone();
+          color = fr[static_cast<std::size_t>(k)].color.clone();
+          if (md.artefacts)
+            add_artefacts(dk, color, sensor, static_cast<std::uint64_t>(first + k), fatten_px);
+          d.push_back(dk);
+        }
+        const bx::Measurement m =
+            bx::measure_box(average(d), color, dc, cc, sensor.T_color_depth, platform, o);
+        ++md.statuses[bx::status_name(m.status)];
+        if (m.status != bx::Status::kOk) {
+          if (verbose)
+            std::printf("  %s box %d: %s (%s)\n", md.name, b, bx::status_name(m.status), m.detail.c_str());
+          continue;
+        }
+        ++md.ok;
+        const Eigen::Vector3d ed = (m.depth_dims_m - t) * 1e3, ec = (m.dims_m - t) * 1e3;
+        for (int i = 0; i < 3; ++i) {
+          md.depth[i].add(ed[i]);
+          md.depth[3].add(ed[i]);
+          md.colour[i].add(ec[i]);
+          md.colour[3].add(ec[i]);
+        }
+        md.sig_depth += m.depth_sigma_m.head<2>().mean() * 1e3;
+        md.sig_colour += m.sigma_m.head<2>().mean() * 1e3;
+        if (m.colour_refined) ++md.refined;
+        if (verbose)
+          std::printf(
+              "  %s box %2d true %6.1f %6.1f %6.1f | depth %+6.2f %+6.2f %+6.2f | colour%s %+6.2f %+6.2f "
+              "%+6.2f  %s\n",
+              md.name, b, t.x() * 1e3, t.y() * 1e3, t.z() * 1e3, ed.x(), ed.y(), ed.z(),
+              m.colour_refined ? " " : "*", ec.x(), ec.y(), ec.z(), m.detail.c_str());
       }
-      const auto truth = seq.boxes_at(first);
-      const Eigen::Vector3d t = truth.at(0).size_m;  // length >= width, height
-      const bx::Measurement m = bx::measure_box(average(d), color, dc, cc, sensor.T_color_depth, platform, o);
-      ++statuses[bx::status_name(m.status)];
-      if (m.status != bx::Status::kOk) {
-        if (verbose) std::printf("  box %d: %s (%s)\n", b, bx::status_name(m.status), m.detail.c_str());
-        continue;
-      }
-      ++ok;
-      const Eigen::Vector3d ed = (m.depth_dims_m - t) * 1e3, ec = (m.dims_m - t) * 1e3;
-      if (verbose)
-        std::printf(
-            "  raw depth %.5f %.5f %.5f colour %.5f %.5f true %.5f %.5f fill %.3f ratio %.3f edge_rms %.2f "
-            "px\n",
-            m.depth_dims_m.x(), m.depth_dims_m.y(), m.depth_dims_m.z(), m.dims_m.x(), m.dims_m.y(), t.x(),
-            t.y(), m.fill, m.rect_ratio, m.edge_rms_px);
-      for (int i = 0; i < 3; ++i) {
-        depth[i].add(ed[i]);
-        depth[3].add(ed[i]);
-        colour[i].add(ec[i]);
-        colour[3].add(ec[i]);
-      }
-      sig_depth += m.depth_sigma_m.head<2>().mean() * 1e3;
-      sig_colour += m.sigma_m.head<2>().mean() * 1e3;
-      if (m.colour_refined) ++refined;
-      if (verbose)
-        std::printf(
-            "  box %2d true %6.1f %6.1f %6.1f | depth %+6.2f %+6.2f %+6.2f | colour%s %+6.2f %+6.2f %+6.2f  "
-            "%s\n",
-            b, t.x() * 1e3, t.y() * 1e3, t.z() * 1e3, ed.x(), ed.y(), ed.z(), m.colour_refined ? " " : "*",
-            ec.x(), ec.y(), ec.z(), m.detail.c_str());
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool at300 = std::abs(h - 0.3) < 1e-6;
-    auto row = [&](const char* mode, const Stats* s, double sig, double target_rms) {
-      const bool met = s[3].n > 0 && s[3].rms() <= target_rms && s[3].worst < 5.0 && ok == boxes;
-      if (target_rms > 0 && !met) all_met = false;
-      char target[32];
-      if (target_rms > 0)
-        std::snprintf(target, sizeof target, "%s", met ? "met" : "MISSED");
-      else
-        std::snprintf(target, sizeof target, "%s", s[3].worst < 5.0 ? "wc<5" : "wc>=5");
-      std::printf("%5.0fmm %-12s %8.3f %8.3f %8.3f %8.3f %9.3f %9.3f %3d/%-3d %7s\n", h * 1e3, mode,
-                  s[0].rms(), s[1].rms(), s[2].rms(), s[3].rms(), s[3].worst, ok ? sig / ok : 0.0, ok, boxes,
-                  target);
-    };
-    row("depth-only", depth, sig_depth, at300 ? 2.0 : 0.0);
-    row("colour", colour, sig_colour, at300 ? 1.0 : 0.0);
-    std::printf("        colour-refined %d/%d; statuses:", refined, ok);
-    for (const auto& [k, v] : statuses) std::printf(" %s=%d", k.c_str(), v);
-    std::printf("; %.1f s\n", secs);
+    for (Mode& md : modes) {
+      auto row = [&](const char* kind, const Stats* st, double sig, double target_rms) {
+        const bool met = st[3].n > 0 && st[3].rms() <= target_rms && st[3].worst < 5.0 && md.ok == boxes;
+        if (target_rms > 0 && !met) all_met = false;
+        const char* target =
+            target_rms > 0 ? (met ? "met" : "MISSED") : (st[3].worst < 5.0 ? "wc<5" : "wc>=5");
+        std::printf("%5.0fmm %-10s %-11s %8.3f %8.3f %8.3f %8.3f %9.3f %9.3f %3d/%-3d %7s\n", h * 1e3,
+                    md.name, kind, st[0].rms(), st[1].rms(), st[2].rms(), st[3].rms(), st[3].worst,
+                    md.ok ? sig / md.ok : 0.0, md.ok, boxes, target);
+      };
+      row("depth-only", md.depth, md.sig_depth, at300 ? 2.0 : 0.0);
+      row("colour", md.colour, md.sig_colour, at300 ? 1.0 : 0.0);
+      std::printf("        %s: colour-refined %d/%d; statuses:", md.name, md.refined, md.ok);
+      for (const auto& [k, v] : md.statuses) std::printf(" %s=%d", k.c_str(), v);
+      std::printf("\n");
+    }
+    std::printf("        %.0f mm: %.1f s\n", h * 1e3, secs);
   }
   std::printf(
       "errors in mm (measured - true); RMS_all over L, W, H; worst = max |error| over L, W, H; "
       "mean_sig = mean reported 1-sigma of L, W\n");
+  std::printf(
+      "ideal: the renderer's sensor model as is (iid noise, exact edges); d435-like: plus correlated "
+      "noise, edge fattening, colour blur + noise (see add_artefacts)\n");
   std::printf("targets at 300 mm: colour RMS <= 1 mm, depth-only RMS <= 2 mm, worst < 5 mm: %s\n",
               all_met ? "all met" : "NOT all met");
   return 0;

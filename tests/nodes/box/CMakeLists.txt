@@ -4,3 +4,17 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
 rgbdflow_add_gtest(NAME box_algo_test SOURCES box_algo_test.cpp LIBS rgbdflow_box_algo rgbdflow_synthetic_algo)
 rgbdflow_add_gtest(NAME box_nodes_test SOURCES box_nodes_test.cpp LIBS rgbdflow::types rgbdflow_synthetic_algo)
 add_dependencies(box_nodes_test rgbdflow_node_box_measure rgbdflow_node_box_log rgbdflow_node_synthetic_rgbd)
+
+# Graph tier: examples/box_dimensioning.yaml through the CLI at a small resolution
+# (5 mixed cycles: single, pair, single, border, single); the log must hold them in order.
+if(TARGET rgbdflow)
+  set(box_out ${CMAKE_CURRENT_BINARY_DIR}/box_graph_out)
+  add_test(NAME box_graph_example COMMAND sh -c
+    "rm -rf ${box_out} && $<TARGET_FILE:rgbdflow> run -q ${PROJECT_SOURCE_DIR}/examples/box_dimensioning.yaml \
+     --set camera.frames=120 --set camera.width=320 --set camera.height=180 --set camera.color_width=480 \
+     --set camera.color_height=270 --set camera.box_empty_frames=6 --set camera.box_move_frames=4 \
+     --set camera.box_still_frames=10 --set measure.still_time_s=0.2 --set measure.min_object_px=100 \
+     -o ${box_out} && cat ${box_out}/boxes.csv")
+  set_tests_properties(box_graph_example PROPERTIES TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "0,[0-9]+,[0-9.]+,ok,.*1,[0-9]+,[0-9.]+,multiple_objects,.*2,[0-9]+,[0-9.]+,ok,.*3,[0-9]+,[0-9.]+,touching_border,.*4,[0-9]+,[0-9.]+,ok,")
+endif()
