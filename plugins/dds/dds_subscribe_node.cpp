@@ -52,15 +52,19 @@ class DdsSubscribe : public Node {
   static constexpr Output<Image> kImage{"image", "images (type Image)"};
 
   static void describe(NodeSpec& s) {
-    s.doc("Emits the samples of a DDS topic (published by another rgbdflow graph or any DDS "
-          "application with the rgbdflow IDL) as messages with their original header.")
+    s.doc(
+         "Emits the samples of a DDS topic (published by another rgbdflow graph or any DDS "
+         "application with the rgbdflow IDL) as messages with their original header.")
         .traits(kSource);
-    s.output(kFrame).output(kPose).output(kRelative).output(kCloud).output(kMesh).output(kReport).output(kImage);
+    s.output(kFrame).output(kPose).output(kRelative).output(kCloud).output(kMesh).output(kReport).output(
+        kImage);
     s.required_param("topic", ParamType::kString, "DDS topic name");
     s.param("type", "RgbdFrame", "payload type of the topic")
-        .choices({"RgbdFrame", "PoseStamped", "RelativePose", "PointCloud", "TriangleMesh", "Report", "Image"});
+        .choices(
+            {"RgbdFrame", "PoseStamped", "RelativePose", "PointCloud", "TriangleMesh", "Report", "Image"});
     s.param("domain", -1, "DDS domain id; -1: $RGBDFLOW_DDS_DOMAIN or 0").range(-1, 232);
-    s.param("transport", "loopback", "DDS transport").choices({"loopback", "shm", "udp", "default", "profile"});
+    s.param("transport", "loopback", "DDS transport")
+        .choices({"loopback", "shm", "udp", "default", "profile"});
     s.param("profile", "", "Fast DDS XML profile file");
     s.param("reliability", "reliable", "reader reliability").choices({"reliable", "best_effort"});
     s.param("depth", 16, "reader history depth").range(1, 100000);
@@ -79,8 +83,8 @@ class DdsSubscribe : public Node {
     rs.reliable = c.params.get<std::string>("reliability") == "reliable";
     rs.depth = static_cast<int>(c.params.get<std::int64_t>("depth"));
     rs.transient_local = c.params.get<std::string>("durability") == "transient_local";
-    reader_ = std::make_unique<dds::PacketReader>(dds::DdsOptions::from_map(o), c.params.get<std::string>("topic"),
-                                                  type, rs);
+    reader_ = std::make_unique<dds::PacketReader>(dds::DdsOptions::from_map(o),
+                                                  c.params.get<std::string>("topic"), type, rs);
     emit_ = emitter(type);
     last_sample_ = std::chrono::steady_clock::now();
   }

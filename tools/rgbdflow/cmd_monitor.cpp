@@ -28,15 +28,15 @@ std::atomic<bool> g_interrupted{false};
 void on_signal(int) { g_interrupted = true; }
 
 struct MonitorArgs {
-  int domain = -1;        ///< -1: $RGBDFLOW_DDS_DOMAIN or 0
+  int domain = -1;  ///< -1: $RGBDFLOW_DDS_DOMAIN or 0
   std::string transport = "loopback";
   std::string profile;
   std::string topic;
-  std::string graph;      ///< only this graph's telemetry
+  std::string graph;  ///< only this graph's telemetry
   bool once = false;
-  long count = 0;         ///< stop after N updates (0: never)
-  double timeout_s = 0;   ///< stop after S seconds (0: never)
-  bool lines = false;     ///< line output even on a terminal
+  long count = 0;        ///< stop after N updates (0: never)
+  double timeout_s = 0;  ///< stop after S seconds (0: never)
+  bool lines = false;    ///< line output even on a terminal
 };
 
 /// Thread-safe hand-over from DDS callbacks to the printing (main) thread.

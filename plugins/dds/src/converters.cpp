@@ -106,20 +106,22 @@ std::string echo_pose(const msgs::Pose& s) {
          (s.status().empty() ? "" : " status=\"" + s.status() + "\"");
 }
 std::string echo_relative(const msgs::RelativePose& s) {
-  return echo_header(s.header()) + " ref=" + std::to_string(s.ref_seq()) + " cur=" + std::to_string(s.cur_seq()) +
-         " valid=" + (s.valid() ? "1" : "0") + " up_to_scale=" + (s.up_to_scale() ? "1 " : "0 ") +
-         fmt_transform(s.T_ref_cur()) + " inliers=" + std::to_string(s.inliers()) +
-         " residual=" + std::to_string(s.residual());
+  return echo_header(s.header()) + " ref=" + std::to_string(s.ref_seq()) +
+         " cur=" + std::to_string(s.cur_seq()) + " valid=" + (s.valid() ? "1" : "0") +
+         " up_to_scale=" + (s.up_to_scale() ? "1 " : "0 ") + fmt_transform(s.T_ref_cur()) +
+         " inliers=" + std::to_string(s.inliers()) + " residual=" + std::to_string(s.residual());
 }
 std::string echo_trajectory(const msgs::TrajectorySample& s) {
-  return echo_header(s.header()) + " index=" + std::to_string(s.index()) + " " + fmt_transform(s.T_world_camera()) +
+  return echo_header(s.header()) + " index=" + std::to_string(s.index()) + " " +
+         fmt_transform(s.T_world_camera()) +
          (s.has_ground_truth() ? " err_t_m=" + std::to_string(s.translation_error_m()) +
                                      " err_r_deg=" + std::to_string(s.rotation_error_deg())
                                : "");
 }
 std::string echo_features(const msgs::FeatureStats& s) {
-  return echo_header(s.header()) + " detector=" + s.detector() + " keypoints=" + std::to_string(s.keypoints()) +
-         " matches=" + std::to_string(s.matches()) + " inliers=" + std::to_string(s.inliers());
+  return echo_header(s.header()) + " detector=" + s.detector() +
+         " keypoints=" + std::to_string(s.keypoints()) + " matches=" + std::to_string(s.matches()) +
+         " inliers=" + std::to_string(s.inliers());
 }
 std::string echo_registration(const msgs::RegistrationReport& s) {
   return echo_header(s.header()) + " kind=" + s.kind() + " valid=" + (s.valid() ? "1" : "0") +
@@ -136,7 +138,8 @@ std::string echo_cloud(const msgs::PointCloud& s) {
 }
 std::string echo_mesh(const msgs::Mesh& s) {
   return echo_header(s.header()) + " vertices=" + std::to_string(s.vertices().size() / 3) +
-         " triangles=" + std::to_string(s.triangles().size() / 3) + " colors=" + (s.rgb().empty() ? "0" : "1");
+         " triangles=" + std::to_string(s.triangles().size() / 3) +
+         " colors=" + (s.rgb().empty() ? "0" : "1");
 }
 std::string image_str(const msgs::Image& s) {
   return std::to_string(s.width()) + "x" + std::to_string(s.height()) + " " + s.encoding() + " " +
@@ -160,9 +163,10 @@ std::string echo_box(const msgs::BoxMeasurement& s) {
   return echo_header(s.header()) + buf;
 }
 std::string echo_telemetry(const msgs::Telemetry& s) {
-  return echo_header(s.header()) + " graph=" + s.graph() + " host=" + s.host() + " pid=" + std::to_string(s.pid()) +
-         " elapsed_s=" + std::to_string(s.elapsed_s()) + " nodes=" + std::to_string(s.nodes().size()) +
-         " edges=" + std::to_string(s.edges().size()) + " topics=" + std::to_string(s.topics().size());
+  return echo_header(s.header()) + " graph=" + s.graph() + " host=" + s.host() +
+         " pid=" + std::to_string(s.pid()) + " elapsed_s=" + std::to_string(s.elapsed_s()) +
+         " nodes=" + std::to_string(s.nodes().size()) + " edges=" + std::to_string(s.edges().size()) +
+         " topics=" + std::to_string(s.topics().size());
 }
 
 // ---- converters ---------------------------------------------------------------------------
@@ -213,7 +217,8 @@ void register_all(TypeTable& t) {
         out.count(static_cast<std::uint32_t>(in.points.size()));
         auto pack = [](const std::vector<Eigen::Vector3f>& v, std::vector<float>& o) {
           o.resize(v.size() * 3);
-          for (std::size_t i = 0; i < v.size(); ++i) std::copy(v[i].data(), v[i].data() + 3, o.data() + 3 * i);
+          for (std::size_t i = 0; i < v.size(); ++i)
+            std::copy(v[i].data(), v[i].data() + 3, o.data() + 3 * i);
         };
         pack(in.points, out.xyz());
         pack(in.normals, out.normals());
@@ -225,7 +230,8 @@ void register_all(TypeTable& t) {
         out.frame = in.frame();
         auto unpack = [](const std::vector<float>& v, std::vector<Eigen::Vector3f>& o) {
           o.resize(v.size() / 3);
-          for (std::size_t i = 0; i < o.size(); ++i) o[i] = Eigen::Vector3f(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+          for (std::size_t i = 0; i < o.size(); ++i)
+            o[i] = Eigen::Vector3f(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
         };
         unpack(in.xyz(), out.points);
         unpack(in.normals(), out.normals);
@@ -242,7 +248,8 @@ void register_all(TypeTable& t) {
           std::copy(in.vertices[i].data(), in.vertices[i].data() + 3, out.vertices().data() + 3 * i);
         out.triangles().resize(in.triangles.size() * 3);
         for (std::size_t i = 0; i < in.triangles.size(); ++i)
-          for (int k = 0; k < 3; ++k) out.triangles()[3 * i + k] = static_cast<std::uint32_t>(in.triangles[i][k]);
+          for (int k = 0; k < 3; ++k)
+            out.triangles()[3 * i + k] = static_cast<std::uint32_t>(in.triangles[i][k]);
         out.rgb().resize(in.colors.size() * 3);
         for (std::size_t i = 0; i < in.colors.size(); ++i)
           std::copy(in.colors[i].begin(), in.colors[i].end(), out.rgb().begin() + 3 * i);
@@ -313,83 +320,89 @@ void register_all(TypeTable& t) {
         out.markdown = in.markdown();
       });
 
-  const IdlType& reg = t.idl<msgs::RegistrationReport, msgs::RegistrationReportPubSubType>(kSmall, echo_registration);
-  add<Registration>(t, reg, {}, +[](const Registration& in, const ConvertOptions&, msgs::RegistrationReport& out) {
-    out.kind("registration");
-    out.valid(in.valid);
-    out.status(in.status);
-    out.scale(in.scale);
-    out.scale_xyz({in.scale, in.scale, in.scale});
-    to_idl(in.T_depth_sfm, out.T_depth_sfm());
-    for (const auto& it : in.iterations) {
-      msgs::RegistrationIteration r;
-      r.threshold_m(it.threshold_m);
-      r.iteration(it.iteration);
-      r.check_points(it.check_points);
-      r.mean_abs_error_m({it.mean_abs_error_m.x(), it.mean_abs_error_m.y(), it.mean_abs_error_m.z()});
-      out.iterations().push_back(r);
-    }
-  });
-  add<ScaleEstimate>(t, reg, {}, +[](const ScaleEstimate& in, const ConvertOptions&, msgs::RegistrationReport& out) {
-    out.kind("scale");
-    out.valid(in.valid);
-    out.status(in.status);
-    out.scale(in.scale);
-    out.scale_xyz({in.scale_xyz.x(), in.scale_xyz.y(), in.scale_xyz.z()});
-    out.per_axis(in.per_axis);
-    out.ratios_used(in.ratios_used);
-    out.inliers(in.inliers);
-    out.sigma(in.sigma);
-    to_idl(Eigen::Isometry3d::Identity(), out.T_depth_sfm());
-  });
+  const IdlType& reg =
+      t.idl<msgs::RegistrationReport, msgs::RegistrationReportPubSubType>(kSmall, echo_registration);
+  add<Registration>(
+      t, reg, {}, +[](const Registration& in, const ConvertOptions&, msgs::RegistrationReport& out) {
+        out.kind("registration");
+        out.valid(in.valid);
+        out.status(in.status);
+        out.scale(in.scale);
+        out.scale_xyz({in.scale, in.scale, in.scale});
+        to_idl(in.T_depth_sfm, out.T_depth_sfm());
+        for (const auto& it : in.iterations) {
+          msgs::RegistrationIteration r;
+          r.threshold_m(it.threshold_m);
+          r.iteration(it.iteration);
+          r.check_points(it.check_points);
+          r.mean_abs_error_m({it.mean_abs_error_m.x(), it.mean_abs_error_m.y(), it.mean_abs_error_m.z()});
+          out.iterations().push_back(r);
+        }
+      });
+  add<ScaleEstimate>(
+      t, reg, {}, +[](const ScaleEstimate& in, const ConvertOptions&, msgs::RegistrationReport& out) {
+        out.kind("scale");
+        out.valid(in.valid);
+        out.status(in.status);
+        out.scale(in.scale);
+        out.scale_xyz({in.scale_xyz.x(), in.scale_xyz.y(), in.scale_xyz.z()});
+        out.per_axis(in.per_axis);
+        out.ratios_used(in.ratios_used);
+        out.inliers(in.inliers);
+        out.sigma(in.sigma);
+        to_idl(Eigen::Isometry3d::Identity(), out.T_depth_sfm());
+      });
 
   // Keypoint / match statistics: counts and keypoint positions, never descriptors.
   const IdlType& stats = t.idl<msgs::FeatureStats, msgs::FeatureStatsPubSubType>(kSmall, echo_features);
-  add<Features>(t, stats, {}, +[](const Features& in, const ConvertOptions&, msgs::FeatureStats& out) {
-    out.cur_seq(in.seq);
-    out.keypoints(static_cast<std::uint32_t>(in.keypoints.size()));
-    double response = 0;
-    out.keypoints_xy().reserve(2 * in.keypoints.size());
-    for (const auto& k : in.keypoints) {
-      response += k.response;
-      out.keypoints_xy().push_back(k.pt.x);
-      out.keypoints_xy().push_back(k.pt.y);
-    }
-    out.mean_response(in.keypoints.empty() ? 0.0 : response / static_cast<double>(in.keypoints.size()));
-    out.detector("sift");
-  });
-  add<Matches>(t, stats, {}, +[](const Matches& in, const ConvertOptions&, msgs::FeatureStats& out) {
-    out.ref_seq(in.ref_seq);
-    out.cur_seq(in.cur_seq);
-    out.keypoints(in.cur ? static_cast<std::uint32_t>(in.cur->size()) : 0u);
-    out.keypoints_ref(in.ref ? static_cast<std::uint32_t>(in.ref->size()) : 0u);
-    out.matches(static_cast<std::uint32_t>(in.matches.size()));
-    double d = 0;
-    for (const auto& m : in.matches) d += m.distance;
-    out.mean_distance(in.matches.empty() ? 0.0 : d / static_cast<double>(in.matches.size()));
-    out.detector(in.keyframe ? "sift keyframe" : "sift");
-  });
+  add<Features>(
+      t, stats, {}, +[](const Features& in, const ConvertOptions&, msgs::FeatureStats& out) {
+        out.cur_seq(in.seq);
+        out.keypoints(static_cast<std::uint32_t>(in.keypoints.size()));
+        double response = 0;
+        out.keypoints_xy().reserve(2 * in.keypoints.size());
+        for (const auto& k : in.keypoints) {
+          response += k.response;
+          out.keypoints_xy().push_back(k.pt.x);
+          out.keypoints_xy().push_back(k.pt.y);
+        }
+        out.mean_response(in.keypoints.empty() ? 0.0 : response / static_cast<double>(in.keypoints.size()));
+        out.detector("sift");
+      });
+  add<Matches>(
+      t, stats, {}, +[](const Matches& in, const ConvertOptions&, msgs::FeatureStats& out) {
+        out.ref_seq(in.ref_seq);
+        out.cur_seq(in.cur_seq);
+        out.keypoints(in.cur ? static_cast<std::uint32_t>(in.cur->size()) : 0u);
+        out.keypoints_ref(in.ref ? static_cast<std::uint32_t>(in.ref->size()) : 0u);
+        out.matches(static_cast<std::uint32_t>(in.matches.size()));
+        double d = 0;
+        for (const auto& m : in.matches) d += m.distance;
+        out.mean_distance(in.matches.empty() ? 0.0 : d / static_cast<double>(in.matches.size()));
+        out.detector(in.keyframe ? "sift keyframe" : "sift");
+      });
 
   // Map updates: the changed 8x8x8 leaf blocks only.
   [[maybe_unused]] const IdlType& map = t.idl<msgs::MapUpdate, msgs::MapUpdatePubSubType>(kLarge, echo_map);
 #ifdef RGBDFLOW_DDS_HAVE_MAP_UPDATE
-  add<MapUpdate>(t, map, {}, +[](const MapUpdate& in, const ConvertOptions&, msgs::MapUpdate& out) {
-    out.grid_name(in.grid_name);
-    out.voxel_m(in.voxel_m);
-    out.truncation_m(in.truncation_m);
-    out.revision(in.revision);
-    out.full(in.full);
-    out.blocks().resize(in.blocks.size());
-    for (std::size_t i = 0; i < in.blocks.size(); ++i) {
-      const MapBlock& b = in.blocks[i];
-      msgs::LeafBlock& o = out.blocks()[i];
-      o.origin({b.origin[0], b.origin[1], b.origin[2]});
-      o.tsdf(b.tsdf);
-      o.weight(b.weight);
-      o.rgb(b.rgb);
-      o.active_mask(b.active_mask);
-    }
-  });
+  add<MapUpdate>(
+      t, map, {}, +[](const MapUpdate& in, const ConvertOptions&, msgs::MapUpdate& out) {
+        out.grid_name(in.grid_name);
+        out.voxel_m(in.voxel_m);
+        out.truncation_m(in.truncation_m);
+        out.revision(in.revision);
+        out.full(in.full);
+        out.blocks().resize(in.blocks.size());
+        for (std::size_t i = 0; i < in.blocks.size(); ++i) {
+          const MapBlock& b = in.blocks[i];
+          msgs::LeafBlock& o = out.blocks()[i];
+          o.origin({b.origin[0], b.origin[1], b.origin[2]});
+          o.tsdf(b.tsdf);
+          o.weight(b.weight);
+          o.rgb(b.rgb);
+          o.active_mask(b.active_mask);
+        }
+      });
 #endif
 
   // IDL types without a payload converter yet (other areas add theirs here).

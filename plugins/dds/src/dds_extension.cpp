@@ -57,12 +57,13 @@ const std::string* opt(const std::map<std::string, std::string>& m, const char* 
   return it == m.end() ? nullptr : &it->second;
 }
 
-constexpr const char* kTopicOptions[] = {"reliability", "depth", "history", "durability", "queue",
-                                         "encoding", "depth_encoding", "jpeg_quality", "publish_mode"};
+constexpr const char* kTopicOptions[] = {"reliability",    "depth",        "history",
+                                         "durability",     "queue",        "encoding",
+                                         "depth_encoding", "jpeg_quality", "publish_mode"};
 
 bool is_topic_option(const std::string& key) {
-  return std::find_if(std::begin(kTopicOptions), std::end(kTopicOptions), [&](const char* k) { return key == k; }) !=
-         std::end(kTopicOptions);
+  return std::find_if(std::begin(kTopicOptions), std::end(kTopicOptions),
+                      [&](const char* k) { return key == k; }) != std::end(kTopicOptions);
 }
 
 /// Holds its writer: a tap the executor keeps a little longer than the extension stays valid.
@@ -106,7 +107,8 @@ struct DdsExtension::Impl {
       fail("invalid DDS topic name '" + r.topic + "': " + why);
     const Converter* c = TypeTable::instance().find_payload(r.type);
     if (c == nullptr) {
-      fail("payload type '" + r.type + "' has no DDS IDL type; publishable types: " + join(publishable_payloads()));
+      fail("payload type '" + r.type +
+           "' has no DDS IDL type; publishable types: " + join(publishable_payloads()));
       return;
     }
     s.topic = r.topic;
@@ -118,52 +120,72 @@ struct DdsExtension::Impl {
     s.queue = c->idl->large ? 4 : 32;
     for (const auto& [key, value] : r.options) {
       if (!is_topic_option(key))
-        fail("unknown publish option '" + key + "' (known: reliability, depth, history, durability, queue, "
+        fail("unknown publish option '" + key +
+             "' (known: reliability, depth, history, durability, queue, "
              "encoding, depth_encoding, jpeg_quality, publish_mode)");
     }
     if (const auto* v = opt(r.options, "reliability")) {
-      if (*v == "reliable") s.reliable = true;
-      else if (*v == "best_effort") s.reliable = false;
-      else if (*v == "auto") s.reliable = !c->idl->large;
-      else fail("option 'reliability': expected reliable or best_effort, got '" + *v + "'");
+      if (*v == "reliable")
+        s.reliable = true;
+      else if (*v == "best_effort")
+        s.reliable = false;
+      else if (*v == "auto")
+        s.reliable = !c->idl->large;
+      else
+        fail("option 'reliability': expected reliable or best_effort, got '" + *v + "'");
     }
     long n = 0;
     if (const auto* v = opt(r.options, "depth")) {
-      if (parse_int(*v, 1, 100000, n)) s.depth = static_cast<int>(n);
-      else fail("option 'depth': expected an integer in [1, 100000], got '" + *v + "'");
+      if (parse_int(*v, 1, 100000, n))
+        s.depth = static_cast<int>(n);
+      else
+        fail("option 'depth': expected an integer in [1, 100000], got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "queue")) {
-      if (parse_int(*v, 1, 100000, n)) s.queue = static_cast<std::size_t>(n);
-      else fail("option 'queue': expected an integer in [1, 100000], got '" + *v + "'");
+      if (parse_int(*v, 1, 100000, n))
+        s.queue = static_cast<std::size_t>(n);
+      else
+        fail("option 'queue': expected an integer in [1, 100000], got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "history")) {
-      if (*v == "keep_all") s.keep_all = true;
-      else if (*v != "keep_last") fail("option 'history': expected keep_last or keep_all, got '" + *v + "'");
+      if (*v == "keep_all")
+        s.keep_all = true;
+      else if (*v != "keep_last")
+        fail("option 'history': expected keep_last or keep_all, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "durability")) {
-      if (*v == "transient_local") s.transient_local = true;
-      else if (*v != "volatile") fail("option 'durability': expected volatile or transient_local, got '" + *v + "'");
+      if (*v == "transient_local")
+        s.transient_local = true;
+      else if (*v != "volatile")
+        fail("option 'durability': expected volatile or transient_local, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "publish_mode")) {
-      if (*v == "async") s.async = true;
-      else if (*v == "sync") s.async = false;
-      else fail("option 'publish_mode': expected sync or async, got '" + *v + "'");
+      if (*v == "async")
+        s.async = true;
+      else if (*v == "sync")
+        s.async = false;
+      else
+        fail("option 'publish_mode': expected sync or async, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "encoding")) {
       if (std::find(c->encodings.begin(), c->encodings.end(), *v) == c->encodings.end())
-        fail("option 'encoding': " +
-             (c->encodings.empty() ? "payload type '" + r.type + "' takes no encoding"
-                                   : "expected one of " + join(c->encodings) + ", got '" + *v + "'"));
-      else s.convert.encoding = *v;
+        fail("option 'encoding': " + (c->encodings.empty()
+                                          ? "payload type '" + r.type + "' takes no encoding"
+                                          : "expected one of " + join(c->encodings) + ", got '" + *v + "'"));
+      else
+        s.convert.encoding = *v;
     }
     if (const auto* v = opt(r.options, "depth_encoding")) {
       if (*v != "32FC1" && *v != "16UC1" && *v != "png")
         fail("option 'depth_encoding': expected 32FC1, 16UC1 or png, got '" + *v + "'");
-      else s.convert.depth_encoding = *v == "32FC1" ? "raw" : *v;
+      else
+        s.convert.depth_encoding = *v == "32FC1" ? "raw" : *v;
     }
     if (const auto* v = opt(r.options, "jpeg_quality")) {
-      if (parse_int(*v, 0, 100, n)) s.convert.jpeg_quality = static_cast<int>(n);
-      else fail("option 'jpeg_quality': expected an integer in [0, 100], got '" + *v + "'");
+      if (parse_int(*v, 0, 100, n))
+        s.convert.jpeg_quality = static_cast<int>(n);
+      else
+        fail("option 'jpeg_quality': expected an integer in [0, 100], got '" + *v + "'");
     }
   }
 
@@ -206,24 +228,33 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
   for (const auto& [key, value] : ctx.options) {
     double d = 0;
     long n = 0;
-    if (key == "domain" || key == "transport" || key == "profile" || key == "profile_name" || key == "intraprocess") {
+    if (key == "domain" || key == "transport" || key == "profile" || key == "profile_name" ||
+        key == "intraprocess") {
       continue;
     } else if (is_topic_option(key)) {
       continue;  // a default for every topic, merged below
     } else if (key == "telemetry") {
-      if (value == "on" || value == "true") telemetry_on = true;
-      else if (value == "off" || value == "false") telemetry_on = false;
-      else diags.push_back({ctx.loc, where + ": option 'telemetry': expected on or off, got '" + value + "'"});
+      if (value == "on" || value == "true")
+        telemetry_on = true;
+      else if (value == "off" || value == "false")
+        telemetry_on = false;
+      else
+        diags.push_back({ctx.loc, where + ": option 'telemetry': expected on or off, got '" + value + "'"});
     } else if (key == "wait_for_subscribers") {
-      if (parse_int(value, 0, 1000, n)) m.wait_for_subscribers = static_cast<int>(n);
-      else diags.push_back({ctx.loc, where + ": option 'wait_for_subscribers': expected an integer >= 0"});
+      if (parse_int(value, 0, 1000, n))
+        m.wait_for_subscribers = static_cast<int>(n);
+      else
+        diags.push_back({ctx.loc, where + ": option 'wait_for_subscribers': expected an integer >= 0"});
     } else if (key == "wait_timeout_s" || key == "drain_timeout_s") {
-      if (!parse_double(value, d)) diags.push_back({ctx.loc, where + ": option '" + key + "': expected seconds >= 0"});
-      else (key == "wait_timeout_s" ? m.wait_timeout_s : m.drain_timeout_s) = d;
+      if (!parse_double(value, d))
+        diags.push_back({ctx.loc, where + ": option '" + key + "': expected seconds >= 0"});
+      else
+        (key == "wait_timeout_s" ? m.wait_timeout_s : m.drain_timeout_s) = d;
     } else {
-      diags.push_back({ctx.loc, where + ": unknown option '" + key +
-                                    "' (known: domain, transport, profile, profile_name, intraprocess, telemetry, "
-                                    "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
+      diags.push_back(
+          {ctx.loc, where + ": unknown option '" + key +
+                        "' (known: domain, transport, profile, profile_name, intraprocess, telemetry, "
+                        "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
     }
   }
   m.entries.clear();
@@ -232,7 +263,8 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
     const bool images = conv != nullptr && !conv->encodings.empty();
     for (const auto& [key, value] : ctx.options) {
       const bool image_key = key == "encoding" || key == "depth_encoding" || key == "jpeg_quality";
-      if (is_topic_option(key) && (images || !image_key)) r.options.emplace(key, value);  // the topic's own wins
+      if (is_topic_option(key) && (images || !image_key))
+        r.options.emplace(key, value);  // the topic's own wins
     }
     Impl::Entry e;
     e.request = r;
@@ -267,7 +299,8 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
   m.identity = {ctx.graph_file, host, static_cast<int>(getpid())};
   if (m.wait_for_subscribers > 0) {
     if (!wait_for_subscribers(m.wait_for_subscribers, m.wait_timeout_s))
-      std::fprintf(stderr, "rgbdflow dds: not every topic has %d subscriber(s) after %.1f s; publishing anyway\n",
+      std::fprintf(stderr,
+                   "rgbdflow dds: not every topic has %d subscriber(s) after %.1f s; publishing anyway\n",
                    m.wait_for_subscribers, m.wait_timeout_s);
     // The writer saw the reader; give the reader a moment to see the writer too, or
     // the first samples wait for a heartbeat (~3 s) to be repaired.

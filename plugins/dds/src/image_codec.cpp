@@ -12,11 +12,16 @@ namespace {
 
 const char* raw_name(int type) {
   switch (type) {
-    case CV_8UC3: return "bgr8";
-    case CV_8UC1: return "mono8";
-    case CV_32FC1: return "32FC1";
-    case CV_16UC1: return "16UC1";
-    default: return nullptr;
+    case CV_8UC3:
+      return "bgr8";
+    case CV_8UC1:
+      return "mono8";
+    case CV_32FC1:
+      return "32FC1";
+    case CV_16UC1:
+      return "16UC1";
+    default:
+      return nullptr;
   }
 }
 
@@ -65,7 +70,8 @@ void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_qual
     return;
   }
   const char* raw = raw_name(mat.type());
-  if (raw == nullptr) throw std::invalid_argument("image pixel type " + std::to_string(mat.type()) + " has no DDS encoding");
+  if (raw == nullptr)
+    throw std::invalid_argument("image pixel type " + std::to_string(mat.type()) + " has no DDS encoding");
   if (encoding == "raw" || encoding == raw) {
     out.encoding(raw);
     copy_raw(mat, out);
@@ -78,18 +84,22 @@ void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_qual
     copy_raw(metres_to_mm(mat), out);
     return;
   }
-  if (encoding != "jpeg" && encoding != "png") throw std::invalid_argument("unknown image encoding '" + encoding + "'");
+  if (encoding != "jpeg" && encoding != "png")
+    throw std::invalid_argument("unknown image encoding '" + encoding + "'");
   cv::Mat src = mat;
   if (mat.type() == CV_32FC1) {
-    if (encoding == "jpeg") throw std::invalid_argument("a depth image cannot be sent as jpeg (lossy); use png");
+    if (encoding == "jpeg")
+      throw std::invalid_argument("a depth image cannot be sent as jpeg (lossy); use png");
     src = metres_to_mm(mat);
     out.depth_scale(0.001);
   } else if (mat.type() == CV_16UC1 && encoding == "jpeg") {
     throw std::invalid_argument("a 16-bit image cannot be sent as jpeg; use png");
   }
   std::vector<int> params;
-  if (encoding == "jpeg") params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
-  else params = {cv::IMWRITE_PNG_COMPRESSION, 1};  // fast: ~2x smaller depth, few ms
+  if (encoding == "jpeg")
+    params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
+  else
+    params = {cv::IMWRITE_PNG_COMPRESSION, 1};  // fast: ~2x smaller depth, few ms
   std::vector<std::uint8_t> buf;
   if (!cv::imencode(encoding == "jpeg" ? ".jpg" : ".png", src, buf, params))
     throw std::invalid_argument("cv::imencode failed for " + encoding);

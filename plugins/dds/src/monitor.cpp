@@ -5,9 +5,9 @@
 #include <mutex>
 #include <thread>
 
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include "participant.hpp"
 #include "reader_entities.hpp"
@@ -48,12 +48,11 @@ struct TelemetrySubscriber::Impl {
   ParticipantPtr participant;
   std::unique_ptr<TakeAllListener> listener;
   ReaderEntities entities;
-  ~Impl() {
-    entities.destroy();
-  }
+  ~Impl() { entities.destroy(); }
 };
 
-TelemetrySubscriber::TelemetrySubscriber(const DdsOptions& options, std::function<void(const TelemetryRecord&)> on_record)
+TelemetrySubscriber::TelemetrySubscriber(const DdsOptions& options,
+                                         std::function<void(const TelemetryRecord&)> on_record)
     : impl_(std::make_unique<Impl>()) {
   const IdlType* idl = TypeTable::instance().find_idl("rgbdflow::msgs::Telemetry");
   impl_->listener = std::make_unique<TakeAllListener>(*idl, [cb = std::move(on_record)](const void* s) {
@@ -63,7 +62,8 @@ TelemetrySubscriber::TelemetrySubscriber(const DdsOptions& options, std::functio
   ReaderSettings rs;
   rs.reliable = true;
   rs.depth = 32;
-  impl_->entities.create(impl_->participant.get(), std::string(kTelemetryTopic), *idl, rs, impl_->listener.get());
+  impl_->entities.create(impl_->participant.get(), std::string(kTelemetryTopic), *idl, rs,
+                         impl_->listener.get());
 }
 
 TelemetrySubscriber::~TelemetrySubscriber() = default;
@@ -73,7 +73,8 @@ namespace {
 class DiscoveryListener : public fdds::DomainParticipantListener {
  public:
   explicit DiscoveryListener(std::string topic) : topic_(std::move(topic)) {}
-  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
     if (std::string(info.info.topicName().c_str()) != topic_) return;
     std::lock_guard<std::mutex> lock(mutex);
@@ -117,7 +118,8 @@ struct TopicEcho::Impl {
   }
 };
 
-TopicEcho::TopicEcho(const DdsOptions& options, std::string topic, std::function<void(const std::string&)> on_line)
+TopicEcho::TopicEcho(const DdsOptions& options, std::string topic,
+                     std::function<void(const std::string&)> on_line)
     : impl_(std::make_unique<Impl>()) {
   impl_->topic = std::move(topic);
   impl_->on_line = std::move(on_line);
@@ -141,8 +143,8 @@ TopicEcho::TopicEcho(const DdsOptions& options, std::string topic, std::function
       impl->on_line("# topic '" + impl->topic + "' has type '" + type + "', unknown to this build");
       return;
     }
-    impl->listener = std::make_unique<TakeAllListener>(
-        *idl, [impl, idl](const void* s) { impl->on_line(idl->echo(s)); });
+    impl->listener =
+        std::make_unique<TakeAllListener>(*idl, [impl, idl](const void* s) { impl->on_line(idl->echo(s)); });
     ReaderSettings rs;
     rs.reliable = reliable;  // mirror the writer: the strongest QoS it offers
     rs.transient_local = transient_local;

@@ -20,7 +20,8 @@ DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& option
       used = 0;
     }
     if (used != it->second.size() || d < 0 || d > 232)
-      throw std::invalid_argument("option 'domain': expected an integer in [0, 232], got '" + it->second + "'");
+      throw std::invalid_argument("option 'domain': expected an integer in [0, 232], got '" + it->second +
+                                  "'");
     o.domain = d;
   }
   if (auto it = options.find("profile"); it != options.end()) {
@@ -31,8 +32,8 @@ DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& option
   if (auto it = options.find("transport"); it != options.end()) {
     const std::string& t = it->second;
     if (t != "loopback" && t != "shm" && t != "udp" && t != "default" && t != "profile")
-      throw std::invalid_argument("option 'transport': expected loopback, shm, udp, default or profile, got '" + t +
-                                  "'");
+      throw std::invalid_argument(
+          "option 'transport': expected loopback, shm, udp, default or profile, got '" + t + "'");
     o.transport = t;
   }
   if (o.transport == "profile" && o.profile.empty())

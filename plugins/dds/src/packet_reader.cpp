@@ -26,13 +26,16 @@ void ReaderEntities::create(fdds::DomainParticipant* p, const std::string& topic
   subscriber = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber == nullptr) throw std::runtime_error("DDS: cannot create a subscriber");
   fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
-  qos.reliability().kind = settings.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.durability().kind = settings.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.reliability().kind =
+      settings.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind =
+      settings.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = std::max(settings.depth, 1);
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   reader = subscriber->create_datareader(topic, qos, listener,
-                                         listener ? fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched()
+                                         listener ? fdds::StatusMask::data_available()
+                                                        << fdds::StatusMask::subscription_matched()
                                                   : fdds::StatusMask::none());
   if (reader == nullptr) throw std::runtime_error("DDS: cannot create a reader for '" + topic_name + "'");
 }
@@ -69,9 +72,7 @@ PacketReader::PacketReader(const DdsOptions& options, const std::string& topic, 
   impl_->sample = impl_->converter->idl->create();
 }
 
-PacketReader::~PacketReader() {
-  impl_->entities.destroy();
-}
+PacketReader::~PacketReader() { impl_->entities.destroy(); }
 
 std::optional<Packet> PacketReader::take(double wait_s) {
   auto* reader = impl_->entities.reader;

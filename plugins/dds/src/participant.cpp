@@ -5,13 +5,13 @@
 #include <mutex>
 #include <stdexcept>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 namespace rgbdflow::dds {
 
@@ -84,8 +84,8 @@ ParticipantPtr make_participant(const DdsOptions& options, const std::string& na
   auto mask = fdds::StatusMask::none();
   fdds::DomainParticipant* p = factory->create_participant(options.domain, qos, listener, mask);
   if (p == nullptr)
-    throw std::runtime_error("DDS participant on domain " + std::to_string(options.domain) + " (transport " + t +
-                             ") could not be created");
+    throw std::runtime_error("DDS participant on domain " + std::to_string(options.domain) + " (transport " +
+                             t + ") could not be created");
   return ParticipantPtr(p, [](fdds::DomainParticipant* q) {
     q->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(q);

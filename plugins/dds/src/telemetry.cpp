@@ -11,10 +11,14 @@ namespace {
 
 const char* state_str(NodeState s) {
   switch (s) {
-    case NodeState::kIdle: return "idle";
-    case NodeState::kRunning: return "running";
-    case NodeState::kFinished: return "finished";
-    case NodeState::kFailed: return "failed";
+    case NodeState::kIdle:
+      return "idle";
+    case NodeState::kRunning:
+      return "running";
+    case NodeState::kFinished:
+      return "finished";
+    case NodeState::kFailed:
+      return "failed";
   }
   return "unknown";
 }
@@ -98,12 +102,12 @@ TelemetryRecord to_record(const msgs::Telemetry& in) {
   r.source_total = in.source_total();
   r.end_of_stream = in.header().end_of_stream();
   for (const auto& n : in.nodes()) {
-    r.nodes.push_back({n.name(), n.type(), n.state(), n.rate_hz(), n.latency_p50_ms(), n.latency_p99_ms(), n.busy_s(),
-                       n.steps(), n.messages_in(), n.messages_out(), n.warnings()});
+    r.nodes.push_back({n.name(), n.type(), n.state(), n.rate_hz(), n.latency_p50_ms(), n.latency_p99_ms(),
+                       n.busy_s(), n.steps(), n.messages_in(), n.messages_out(), n.warnings()});
   }
   for (const auto& e : in.edges()) {
-    r.edges.push_back({e.from(), e.to(), e.depth(), e.capacity(), e.high_water(), e.delivered(), e.dropped_full(),
-                       e.dropped_unmatched(), e.latency_p50_ms(), e.latency_p99_ms()});
+    r.edges.push_back({e.from(), e.to(), e.depth(), e.capacity(), e.high_water(), e.delivered(),
+                       e.dropped_full(), e.dropped_unmatched(), e.latency_p50_ms(), e.latency_p99_ms()});
   }
   for (const auto& t : in.topics()) {
     r.topics.push_back({t.topic(), t.type(), t.published(), t.dropped_queue_full(), t.subscribers()});
@@ -114,27 +118,28 @@ TelemetryRecord to_record(const msgs::Telemetry& in) {
 std::string TelemetryRecord::key() const { return graph + "@" + host + ":" + std::to_string(pid); }
 
 std::vector<std::string> format_lines(const TelemetryRecord& r) {
-  const std::string id = "graph=" + word(r.graph) + " host=" + word(r.host) + " pid=" + std::to_string(r.pid) +
-                         " elapsed_s=" + num(r.elapsed_s, 1);
+  const std::string id = "graph=" + word(r.graph) + " host=" + word(r.host) +
+                         " pid=" + std::to_string(r.pid) + " elapsed_s=" + num(r.elapsed_s, 1);
   std::vector<std::string> lines;
   if (r.end_of_stream) lines.push_back("end " + id);
   for (const auto& n : r.nodes) {
-    lines.push_back("node " + id + " name=" + word(n.name) + " type=" + word(n.type) + " state=" + word(n.state) +
-                    " rate_hz=" + num(n.rate_hz) + " p50_ms=" + num(n.latency_p50_ms, 3) +
-                    " p99_ms=" + num(n.latency_p99_ms, 3) + " steps=" + std::to_string(n.steps) +
-                    " in=" + std::to_string(n.messages_in) + " out=" + std::to_string(n.messages_out) +
-                    " warnings=" + std::to_string(n.warnings));
+    lines.push_back("node " + id + " name=" + word(n.name) + " type=" + word(n.type) +
+                    " state=" + word(n.state) + " rate_hz=" + num(n.rate_hz) +
+                    " p50_ms=" + num(n.latency_p50_ms, 3) + " p99_ms=" + num(n.latency_p99_ms, 3) +
+                    " steps=" + std::to_string(n.steps) + " in=" + std::to_string(n.messages_in) +
+                    " out=" + std::to_string(n.messages_out) + " warnings=" + std::to_string(n.warnings));
   }
   for (const auto& e : r.edges) {
-    lines.push_back("edge " + id + " from=" + word(e.from) + " to=" + word(e.to) + " depth=" + std::to_string(e.depth) +
-                    " capacity=" + std::to_string(e.capacity) + " delivered=" + std::to_string(e.delivered) +
+    lines.push_back("edge " + id + " from=" + word(e.from) + " to=" + word(e.to) +
+                    " depth=" + std::to_string(e.depth) + " capacity=" + std::to_string(e.capacity) +
+                    " delivered=" + std::to_string(e.delivered) +
                     " drops_full=" + std::to_string(e.dropped_full) +
-                    " drops_unmatched=" + std::to_string(e.dropped_unmatched) + " p50_ms=" + num(e.latency_p50_ms, 3) +
-                    " p99_ms=" + num(e.latency_p99_ms, 3));
+                    " drops_unmatched=" + std::to_string(e.dropped_unmatched) +
+                    " p50_ms=" + num(e.latency_p50_ms, 3) + " p99_ms=" + num(e.latency_p99_ms, 3));
   }
   for (const auto& t : r.topics) {
-    lines.push_back("topic " + id + " topic=" + word(t.topic) + " type=" + word(t.type) +
-                    " published=" + std::to_string(t.published) + " dropped=" + std::to_string(t.dropped_queue_full) +
+    lines.push_back("topic " + id + " topic=" + word(t.topic) + " type=" + word(t.type) + " published=" +
+                    std::to_string(t.published) + " dropped=" + std::to_string(t.dropped_queue_full) +
                     " subscribers=" + std::to_string(t.subscribers));
   }
   return lines;
@@ -145,30 +150,33 @@ std::string format_table(const std::vector<TelemetryRecord>& records) {
   char buf[256];
   if (records.empty()) os << "waiting for telemetry on the domain...\n";
   for (const auto& r : records) {
-    os << "graph " << r.graph << "  (" << r.host << ":" << r.pid << ")  elapsed " << num(r.elapsed_s, 1) << " s";
+    os << "graph " << r.graph << "  (" << r.host << ":" << r.pid << ")  elapsed " << num(r.elapsed_s, 1)
+       << " s";
     if (r.source_total >= 0) os << "  progress " << r.source_done << "/" << r.source_total;
     if (r.end_of_stream) os << "  [stopped]";
     os << "\n";
-    std::snprintf(buf, sizeof buf, "  %-18s %-16s %-9s %9s %9s %9s %9s %9s %6s\n", "node", "type", "state", "rate/s",
-                  "p50 ms", "p99 ms", "in", "out", "warn");
+    std::snprintf(buf, sizeof buf, "  %-18s %-16s %-9s %9s %9s %9s %9s %9s %6s\n", "node", "type", "state",
+                  "rate/s", "p50 ms", "p99 ms", "in", "out", "warn");
     os << buf;
     for (const auto& n : r.nodes) {
-      std::snprintf(buf, sizeof buf, "  %-18.18s %-16.16s %-9.9s %9.1f %9.2f %9.2f %9llu %9llu %6llu\n", n.name.c_str(),
-                    n.type.c_str(), n.state.c_str(), n.rate_hz, n.latency_p50_ms, n.latency_p99_ms,
-                    static_cast<unsigned long long>(n.messages_in), static_cast<unsigned long long>(n.messages_out),
+      std::snprintf(buf, sizeof buf, "  %-18.18s %-16.16s %-9.9s %9.1f %9.2f %9.2f %9llu %9llu %6llu\n",
+                    n.name.c_str(), n.type.c_str(), n.state.c_str(), n.rate_hz, n.latency_p50_ms,
+                    n.latency_p99_ms, static_cast<unsigned long long>(n.messages_in),
+                    static_cast<unsigned long long>(n.messages_out),
                     static_cast<unsigned long long>(n.warnings));
       os << buf;
     }
     if (!r.edges.empty()) {
-      std::snprintf(buf, sizeof buf, "  %-37s %9s %9s %9s %9s %9s\n", "edge", "depth", "drops", "unmatched", "p50 ms",
-                    "p99 ms");
+      std::snprintf(buf, sizeof buf, "  %-37s %9s %9s %9s %9s %9s\n", "edge", "depth", "drops", "unmatched",
+                    "p50 ms", "p99 ms");
       os << buf;
       for (const auto& e : r.edges) {
         const std::string name = e.from + " -> " + e.to;
         const std::string depth = std::to_string(e.depth) + "/" + std::to_string(e.capacity);
-        std::snprintf(buf, sizeof buf, "  %-37.37s %9s %9llu %9llu %9.2f %9.2f\n", name.c_str(), depth.c_str(),
-                      static_cast<unsigned long long>(e.dropped_full),
-                      static_cast<unsigned long long>(e.dropped_unmatched), e.latency_p50_ms, e.latency_p99_ms);
+        std::snprintf(buf, sizeof buf, "  %-37.37s %9s %9llu %9llu %9.2f %9.2f\n", name.c_str(),
+                      depth.c_str(), static_cast<unsigned long long>(e.dropped_full),
+                      static_cast<unsigned long long>(e.dropped_unmatched), e.latency_p50_ms,
+                      e.latency_p99_ms);
         os << buf;
       }
     }

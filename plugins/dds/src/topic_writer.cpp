@@ -27,19 +27,24 @@ std::int64_t thread_cpu_ns() {
 }  // namespace
 
 TopicWriter::TopicWriter(ParticipantPtr participant, WriterSettings settings)
-    : settings_(std::move(settings)), participant_(std::move(participant)), type_(settings_.idl->make_pubsub()) {
+    : settings_(std::move(settings)),
+      participant_(std::move(participant)),
+      type_(settings_.idl->make_pubsub()) {
   if (settings_.queue == 0) settings_.queue = 1;
   // A participant registers a type once; a second topic of the same type reuses it.
-  if (participant_->find_type(settings_.idl->name).empty() && type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
+  if (participant_->find_type(settings_.idl->name).empty() &&
+      type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("DDS: cannot register type " + settings_.idl->name);
   topic_ = participant_->create_topic(settings_.topic, settings_.idl->name, fdds::TOPIC_QOS_DEFAULT);
   if (topic_ == nullptr) throw std::runtime_error("DDS: cannot create topic '" + settings_.topic + "'");
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   if (publisher_ == nullptr) throw std::runtime_error("DDS: cannot create a publisher");
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
-  qos.reliability().kind = settings_.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.reliability().kind =
+      settings_.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 200000000);  // 200 ms
-  qos.durability().kind = settings_.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.durability().kind =
+      settings_.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   if (settings_.keep_all) {
     qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
     qos.resource_limits().max_samples = std::max(settings_.depth, 1);
@@ -51,7 +56,8 @@ TopicWriter::TopicWriter(ParticipantPtr participant, WriterSettings settings)
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   if (settings_.async) qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
   writer_ = publisher_->create_datawriter(topic_, qos);
-  if (writer_ == nullptr) throw std::runtime_error("DDS: cannot create a writer for '" + settings_.topic + "'");
+  if (writer_ == nullptr)
+    throw std::runtime_error("DDS: cannot create a writer for '" + settings_.topic + "'");
   thread_ = std::thread([this] { run(); });
 }
 
@@ -101,8 +107,8 @@ void TopicWriter::write_item(Item& item) {
       errors_.fetch_add(1, std::memory_order_relaxed);
   } catch (const std::exception& e) {
     if (errors_.fetch_add(1, std::memory_order_relaxed) == 0)
-      std::fprintf(stderr, "rgbdflow dds: topic '%s': %s (further errors counted only)\n", settings_.topic.c_str(),
-                   e.what());
+      std::fprintf(stderr, "rgbdflow dds: topic '%s': %s (further errors counted only)\n",
+                   settings_.topic.c_str(), e.what());
   }
 }
 
@@ -139,7 +145,8 @@ void TopicWriter::close(bool eos, double drain_timeout_s) {
   {
     // Let the writer thread drain the queue, bounded by the timeout.
     std::unique_lock<std::mutex> lock(mutex_);
-    idle_cv_.wait_for(lock, std::chrono::duration<double>(drain_timeout_s), [this] { return queue_.empty() && !busy_; });
+    idle_cv_.wait_for(lock, std::chrono::duration<double>(drain_timeout_s),
+                      [this] { return queue_.empty() && !busy_; });
     if (!queue_.empty()) dropped_.fetch_add(queue_.size(), std::memory_order_relaxed);
     queue_.clear();
     stopping_ = true;

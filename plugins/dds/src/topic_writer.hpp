@@ -29,11 +29,11 @@ struct WriterSettings {
   const Converter* converter = nullptr;  ///< null: only offer_sample() (pre-converted)
   ConvertOptions convert;
   bool reliable = false;
-  int depth = 1;                   ///< KEEP_LAST depth
-  bool keep_all = false;           ///< KEEP_ALL history (reliable: the writer thread may wait)
+  int depth = 1;          ///< KEEP_LAST depth
+  bool keep_all = false;  ///< KEEP_ALL history (reliable: the writer thread may wait)
   bool transient_local = false;
-  bool async = false;              ///< ASYNCHRONOUS_PUBLISH_MODE (fragmented large samples)
-  std::size_t queue = 4;           ///< bounded queue between taps and the writer thread
+  bool async = false;     ///< ASYNCHRONOUS_PUBLISH_MODE (fragmented large samples)
+  std::size_t queue = 4;  ///< bounded queue between taps and the writer thread
 };
 
 class TopicWriter {

@@ -24,14 +24,14 @@ namespace rgbdflow::dds {
 
 /// Publish options that shape the conversion (from the `publish:` entry).
 struct ConvertOptions {
-  std::string encoding = "raw";       ///< images: raw | jpeg | png
-  std::string depth_encoding;         ///< depth of RgbdFrame: 32FC1 | 16UC1 | png ("" = by encoding)
-  int jpeg_quality = 90;              ///< [0, 100]
+  std::string encoding = "raw";  ///< images: raw | jpeg | png
+  std::string depth_encoding;    ///< depth of RgbdFrame: 32FC1 | 16UC1 | png ("" = by encoding)
+  int jpeg_quality = 90;         ///< [0, 100]
 };
 
 struct IdlType {
-  std::string name;                   ///< e.g. "rgbdflow::msgs::Pose"
-  bool large = false;                 ///< images, clouds, meshes, maps: best_effort + async by default
+  std::string name;    ///< e.g. "rgbdflow::msgs::Pose"
+  bool large = false;  ///< images, clouds, meshes, maps: best_effort + async by default
   std::function<eprosima::fastdds::dds::TopicDataType*()> make_pubsub;
   std::function<std::shared_ptr<void>()> create;
   std::function<msgs::MessageHeader&(void*)> header;
@@ -39,9 +39,9 @@ struct IdlType {
 };
 
 struct Converter {
-  std::string payload;                ///< rgbdflow payload type name
+  std::string payload;  ///< rgbdflow payload type name
   const IdlType* idl = nullptr;
-  std::vector<std::string> encodings; ///< accepted `encoding` values (empty: option not accepted)
+  std::vector<std::string> encodings;  ///< accepted `encoding` values (empty: option not accepted)
   /// Packet (of `payload`) -> a new IDL sample; header filled by the caller.
   std::function<std::shared_ptr<void>(const Packet&, const ConvertOptions&)> to_idl;
   /// IDL sample -> packet with the original header; empty when not subscribable.

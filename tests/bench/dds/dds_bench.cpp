@@ -157,7 +157,8 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     fdds::SampleInfo info;
     while (running()) {
       reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000));
-      while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      while (reader->take_next_sample(&sample, &info) ==
+             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         if (sample.header().end_of_stream()) {
           eos = true;
@@ -196,7 +197,8 @@ double pace(int count, double rate_hz, Send send) {
   return count / std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-StepResult run_step(const std::string& mode, int domain, double rate_hz, double seconds, const RgbdFrame& frame) {
+StepResult run_step(const std::string& mode, int domain, double rate_hz, double seconds,
+                    const RgbdFrame& frame) {
   const std::string topic = "bench/" + mode + "_frame";
   int fd = -1;
   const pid_t child = spawn({self_path(), "--sub", mode, std::to_string(domain), topic}, &fd);
@@ -207,8 +209,10 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     rdds::DdsExtension ext;
     ExtensionContext ctx;
     ctx.graph_name = "dds_bench";
-    ctx.options = {{"domain", std::to_string(domain)}, {"telemetry", "off"},
-                   {"wait_for_subscribers", "1"}, {"wait_timeout_s", "20"}};
+    ctx.options = {{"domain", std::to_string(domain)},
+                   {"telemetry", "off"},
+                   {"wait_for_subscribers", "1"},
+                   {"wait_timeout_s", "20"}};
     PublishRequest rq;
     rq.node = "camera";
     rq.port = "frame";
@@ -330,8 +334,9 @@ void telemetry_cost(int domain) {
   waitpid(child, nullptr, 0);
   const double per_sample_ms = 1e3 * cpu_s / std::max<double>(1, static_cast<double>(samples));
   std::printf("\ntelemetry (16 nodes, 24 edges, 1 topic; reliable, one monitor in another process):\n");
-  std::printf("  %llu samples written, CPU (conversion on the executor thread + writer thread) %.3f ms/sample\n",
-              static_cast<unsigned long long>(samples), per_sample_ms);
+  std::printf(
+      "  %llu samples written, CPU (conversion on the executor thread + writer thread) %.3f ms/sample\n",
+      static_cast<unsigned long long>(samples), per_sample_ms);
   std::printf("  at the default 1 Hz: %.4f %% of one core (target < 1 %%)   monitor received: %s\n",
               per_sample_ms / 1000.0 * 100.0, out.empty() ? "?" : out.substr(0, out.find('\n')).c_str());
 }
@@ -353,7 +358,8 @@ int run_telemetry_sub(int domain) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 5 && std::strcmp(argv[1], "--sub") == 0) return run_subscriber(argv[2], std::atoi(argv[3]), argv[4]);
+  if (argc >= 5 && std::strcmp(argv[1], "--sub") == 0)
+    return run_subscriber(argv[2], std::atoi(argv[3]), argv[4]);
   if (argc >= 3 && std::strcmp(argv[1], "--telemetry-sub") == 0) return run_telemetry_sub(std::atoi(argv[2]));
   double seconds = 1.5;
   std::vector<double> rates = {15, 30, 45, 60, 90, 120, 240};
@@ -364,16 +370,18 @@ int main(int argc, char** argv) {
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
     if (k == "--rates") {
       rates.clear();
-      for (char* tok = std::strtok(argv[i + 1], ","); tok; tok = std::strtok(nullptr, ",")) rates.push_back(std::atof(tok));
+      for (char* tok = std::strtok(argv[i + 1], ","); tok; tok = std::strtok(nullptr, ","))
+        rates.push_back(std::atof(tok));
     }
   }
   const RgbdFrame frame = make_frame();
-  std::printf("dds_bench: 640x480 RGB-D (BGR8 + float depth, %.2f MB) to a subscriber process, %.1f s per step,\n"
-              "domain %d, loopback transport (shared memory + UDPv4 127.0.0.1), best_effort KEEP_LAST 2, async\n\n",
-              (kW * kH * 3 + kW * kH * 4) / 1e6, seconds, domain);
+  std::printf(
+      "dds_bench: 640x480 RGB-D (BGR8 + float depth, %.2f MB) to a subscriber process, %.1f s per step,\n"
+      "domain %d, loopback transport (shared memory + UDPv4 127.0.0.1), best_effort KEEP_LAST 2, async\n\n",
+      (kW * kH * 3 + kW * kH * 4) / 1e6, seconds, domain);
   std::printf("%8s | %-40s | %-40s\n", "rate", "raw Fast DDS", "rgbdflow (tap->queue->writer->RgbdFrame)");
-  std::printf("%8s | %7s %9s %9s %9s | %7s %9s %9s %9s %5s\n", "Hz", "recv", "achieved", "p50 ms", "p99 ms", "recv",
-              "achieved", "p50 ms", "p99 ms", "qdrop");
+  std::printf("%8s | %7s %9s %9s %9s | %7s %9s %9s %9s %5s\n", "Hz", "recv", "achieved", "p50 ms", "p99 ms",
+              "recv", "achieved", "p50 ms", "p99 ms", "qdrop");
   double best_raw = 0, best_rgbd = 0;
   double p50_raw = 0, p99_raw = 0, p50_rgbd = 0, p99_rgbd = 0;
   for (double rate : rates) {
@@ -396,10 +404,11 @@ int main(int argc, char** argv) {
       p99_rgbd = rgbd.p99_ms;
     }
   }
-  std::printf("\nhighest sustained rate without loss: raw %.0f Hz, rgbdflow %.0f Hz, ratio %.2fx (target >= 0.9x)\n",
-              best_raw, best_rgbd, best_raw > 0 ? best_rgbd / best_raw : 0.0);
-  std::printf("latency at that rate: raw p50 %.2f / p99 %.2f ms, rgbdflow p50 %.2f / p99 %.2f ms\n", p50_raw, p99_raw,
-              p50_rgbd, p99_rgbd);
+  std::printf(
+      "\nhighest sustained rate without loss: raw %.0f Hz, rgbdflow %.0f Hz, ratio %.2fx (target >= 0.9x)\n",
+      best_raw, best_rgbd, best_raw > 0 ? best_rgbd / best_raw : 0.0);
+  std::printf("latency at that rate: raw p50 %.2f / p99 %.2f ms, rgbdflow p50 %.2f / p99 %.2f ms\n", p50_raw,
+              p99_raw, p50_rgbd, p99_rgbd);
   telemetry_cost(domain);
   return 0;
 }

@@ -34,13 +34,17 @@ struct Loaded {
 std::string graph(const std::string& publish, int frames = 8) {
   return "graph: dds_graph_test\n"
          "extensions:\n"
-         "  dds: { domain: " + std::to_string(dds::test::unique_domain()) + ", intraprocess: off }\n"
+         "  dds: { domain: " +
+         std::to_string(dds::test::unique_domain()) +
+         ", intraprocess: off }\n"
          "nodes:\n"
          "  camera:\n"
          "    type: synthetic_rgbd\n"
-         "    params: { scene: room, frames: " + std::to_string(frames) +
+         "    params: { scene: room, frames: " +
+         std::to_string(frames) +
          ", width: 160, height: 120, color_width: 160, color_height: 120 }\n"
-         "    publish:\n" + publish +
+         "    publish:\n" +
+         publish +
          "  gt:\n"
          "    type: gt_pose\n"
          "    inputs: { frame: camera.frame }\n";
@@ -85,7 +89,8 @@ TEST(DdsGraph, KilledSubscriberDoesNotStallTheGraph) {
   Loaded l;
   // Reliable, KEEP_LAST 2: a dead reader that never acknowledges blocks a write for
   // up to max_blocking_time; the graph must not notice.
-  const GraphDef g = l.load(graph("      frame: { topic: rgbdflow/kill/frame, reliability: reliable, depth: 2 }\n", 150));
+  const GraphDef g =
+      l.load(graph("      frame: { topic: rgbdflow/kill/frame, reliability: reliable, depth: 2 }\n", 150));
   ExecutorOptions o;
   o.threads = 2;
   std::atomic<int> poses{0};

@@ -23,7 +23,8 @@ using namespace rgbdflow;
 namespace rdds = rgbdflow::dds;
 namespace fdds = eprosima::fastdds::dds;
 
-static int sub(int domain, const std::string& topic, const std::string& payload, double timeout_s, bool reliable) {
+static int sub(int domain, const std::string& topic, const std::string& payload, double timeout_s,
+               bool reliable) {
   rdds::DdsOptions o;
   o.domain = domain;
   rdds::ReaderSettings rs;
@@ -98,7 +99,8 @@ int main(int argc, char** argv) {
     return sub(std::atoi(argv[2]), argv[3], argv[4], std::atof(argv[5]),
                argc < 7 || std::string(argv[6]) != "best_effort");
   if (role == "raw-pub" && argc >= 5) return raw_pub(std::atoi(argv[2]), argv[3], std::atoi(argv[4]));
-  std::fprintf(stderr, "usage: dds_peer sub <domain> <topic> <payload> <timeout_s> [reliable|best_effort]\n"
-                       "       dds_peer raw-pub <domain> <topic> <count>\n");
+  std::fprintf(stderr,
+               "usage: dds_peer sub <domain> <topic> <payload> <timeout_s> [reliable|best_effort]\n"
+               "       dds_peer raw-pub <domain> <topic> <count>\n");
   return 1;
 }

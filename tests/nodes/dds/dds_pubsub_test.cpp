@@ -31,7 +31,8 @@ RgbdFrame make_frame(int w, int h, std::uint64_t index) {
   f.depth = cv::Mat(h, w, CV_32FC1);
   for (int r = 0; r < h; ++r)
     for (int c = 0; c < w; ++c) {
-      f.color.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>(c), static_cast<uchar>(r), static_cast<uchar>(index));
+      f.color.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(static_cast<uchar>(c), static_cast<uchar>(r), static_cast<uchar>(index));
       f.depth.at<float>(r, c) = 0.5f + 0.001f * static_cast<float>(c + r);  // mm-exact values
     }
   f.depth.at<float>(0, 0) = 0.0f;  // no measurement
@@ -121,7 +122,7 @@ TEST(DdsConvert, RgbdFrameCompressed) {
   png.encoding = "png";
   auto f = roundtrip(make_packet<RgbdFrame>(header(1), in), png).as<RgbdFrame>();
   ASSERT_TRUE(f);
-  EXPECT_EQ(cv::norm(f->color, in->color, cv::NORM_INF), 0.0);         // png is lossless
+  EXPECT_EQ(cv::norm(f->color, in->color, cv::NORM_INF), 0.0);            // png is lossless
   EXPECT_LE(cv::norm(f->depth, in->depth, cv::NORM_INF), 0.0005 + 1e-6);  // depth at mm resolution
   EXPECT_EQ(f->depth.at<float>(0, 0), 0.0f);
   dds::ConvertOptions jpeg;
@@ -134,15 +135,17 @@ TEST(DdsConvert, RgbdFrameCompressed) {
 }
 
 TEST(DdsConvert, PoseCloudMesh) {
-  auto pose = roundtrip(make_packet<PoseStamped>(header(2), std::make_shared<const PoseStamped>(make_pose(1.25))))
-                  .as<PoseStamped>();
+  auto pose =
+      roundtrip(make_packet<PoseStamped>(header(2), std::make_shared<const PoseStamped>(make_pose(1.25))))
+          .as<PoseStamped>();
   ASSERT_TRUE(pose);
   EXPECT_TRUE(pose->T_world_camera.isApprox(make_pose(1.25).T_world_camera, 1e-12));
   PointCloud cloud;
   cloud.points = {{1, 2, 3}, {4, 5, 6}};
   cloud.colors = {{{1, 2, 3}}, {{200, 100, 50}}};
   cloud.frame = "map";
-  auto c = roundtrip(make_packet<PointCloud>(header(3), std::make_shared<const PointCloud>(cloud))).as<PointCloud>();
+  auto c = roundtrip(make_packet<PointCloud>(header(3), std::make_shared<const PointCloud>(cloud)))
+               .as<PointCloud>();
   ASSERT_TRUE(c);
   ASSERT_EQ(c->points.size(), 2u);
   EXPECT_EQ(c->points[1], Eigen::Vector3f(4, 5, 6));
@@ -152,7 +155,8 @@ TEST(DdsConvert, PoseCloudMesh) {
   TriangleMesh mesh;
   mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   mesh.triangles = {{0, 1, 2}};
-  auto m = roundtrip(make_packet<TriangleMesh>(header(4), std::make_shared<const TriangleMesh>(mesh))).as<TriangleMesh>();
+  auto m = roundtrip(make_packet<TriangleMesh>(header(4), std::make_shared<const TriangleMesh>(mesh)))
+               .as<TriangleMesh>();
   ASSERT_TRUE(m);
   ASSERT_EQ(m->triangles.size(), 1u);
   EXPECT_EQ(m->triangles[0], Eigen::Vector3i(0, 1, 2));
@@ -163,9 +167,10 @@ TEST(DdsConvert, TypeTableNamesIdlTypes) {
   EXPECT_EQ(dds::idl_type_of("PoseStamped"), "rgbdflow::msgs::Pose");
   EXPECT_EQ(dds::idl_type_of("Keypoints"), "");
   const auto names = dds::idl_type_names();
-  for (const char* t : {"rgbdflow::msgs::Telemetry", "rgbdflow::msgs::MapUpdate", "rgbdflow::msgs::BoxMeasurement",
-                        "rgbdflow::msgs::FeatureStats", "rgbdflow::msgs::TrajectorySample", "rgbdflow::msgs::Mesh",
-                        "rgbdflow::msgs::RegistrationReport", "rgbdflow::msgs::Image"})
+  for (const char* t :
+       {"rgbdflow::msgs::Telemetry", "rgbdflow::msgs::MapUpdate", "rgbdflow::msgs::BoxMeasurement",
+        "rgbdflow::msgs::FeatureStats", "rgbdflow::msgs::TrajectorySample", "rgbdflow::msgs::Mesh",
+        "rgbdflow::msgs::RegistrationReport", "rgbdflow::msgs::Image"})
     EXPECT_NE(std::find(names.begin(), names.end(), t), names.end()) << t;
 }
 
@@ -211,7 +216,8 @@ TEST(DdsExtension, PortTypeWithoutIdlIsALoadErrorNamingThePort) {
     EXPECT_NE(e.diagnostics()[0].message.find("node 'sift' port 'keypoints'"), std::string::npos);
     EXPECT_NE(e.diagnostics()[0].message.find("'Keypoints' has no DDS IDL type"), std::string::npos)
         << e.diagnostics()[0].message;
-    EXPECT_NE(e.diagnostics()[1].message.find("option 'encoding'"), std::string::npos) << e.diagnostics()[1].message;
+    EXPECT_NE(e.diagnostics()[1].message.find("option 'encoding'"), std::string::npos)
+        << e.diagnostics()[1].message;
   }
 }
 
@@ -227,15 +233,18 @@ TEST(DdsPubSub, WithinOneProcessAcrossTheTransport) {
   ctx.graph_name = "pubsub_test";
   ctx.options = ext_options();
   const auto rq_pose = request("est", "pose", "PoseStamped", "test/pose");
-  const auto rq_frame = request("cam", "frame", "RgbdFrame", "test/frame", {{"reliability", "reliable"}, {"queue", "16"}, {"depth", "16"}});
+  const auto rq_frame = request("cam", "frame", "RgbdFrame", "test/frame",
+                                {{"reliability", "reliable"}, {"queue", "16"}, {"depth", "16"}});
   ext.configure(ctx, {rq_pose, rq_frame});
   ASSERT_TRUE(ext.wait_for_subscribers(1, 10.0)) << "readers did not match";
   ASSERT_TRUE(poses.wait_for_writers(1, 10.0) && frames.wait_for_writers(1, 10.0));  // both sides matched
   auto tap_pose = ext.tap(rq_pose);
   auto tap_frame = ext.tap(rq_frame);
   for (std::uint64_t i = 1; i <= 5; ++i) {
-    tap_pose->on_packet(make_packet<PoseStamped>(header(i), std::make_shared<const PoseStamped>(make_pose(0.1 * i))));
-    tap_frame->on_packet(make_packet<RgbdFrame>(header(i), std::make_shared<const RgbdFrame>(make_frame(160, 120, i))));
+    tap_pose->on_packet(
+        make_packet<PoseStamped>(header(i), std::make_shared<const PoseStamped>(make_pose(0.1 * i))));
+    tap_frame->on_packet(
+        make_packet<RgbdFrame>(header(i), std::make_shared<const RgbdFrame>(make_frame(160, 120, i))));
   }
   std::vector<std::uint64_t> pose_seqs, frame_seqs;
   const auto deadline = std::chrono::steady_clock::now() + 10s;
@@ -267,7 +276,8 @@ TEST(DdsPubSub, PlainFastDdsWriterInAnotherProcess) {
   dds::ReaderSettings rs;
   rs.depth = 64;
   dds::PacketReader poses(options(), "test/raw_pose", "PoseStamped", rs);
-  dds::test::Child peer({kPeer, "raw-pub", std::to_string(dds::test::unique_domain()), "test/raw_pose", "10"});
+  dds::test::Child peer(
+      {kPeer, "raw-pub", std::to_string(dds::test::unique_domain()), "test/raw_pose", "10"});
   ASSERT_TRUE(peer.started());
   std::vector<std::uint64_t> seqs;
   const auto deadline = std::chrono::steady_clock::now() + 15s;
@@ -290,12 +300,14 @@ TEST(DdsPubSub, SubscriberInAnotherProcess) {
   ExtensionContext ctx;
   ctx.options = ext_options();
   ctx.options["wait_for_subscribers"] = "1";
-  const auto rq = request("cam", "frame", "RgbdFrame", "test/xframe", {{"reliability", "reliable"}, {"queue", "32"}, {"depth", "32"}});
+  const auto rq = request("cam", "frame", "RgbdFrame", "test/xframe",
+                          {{"reliability", "reliable"}, {"queue", "32"}, {"depth", "32"}});
   ext.configure(ctx, {rq});  // waits for the peer's reader
   ASSERT_TRUE(peer.wait_for("matched", 15));
   auto tap = ext.tap(rq);
   for (std::uint64_t i = 1; i <= 20; ++i)
-    tap->on_packet(make_packet<RgbdFrame>(header(i), std::make_shared<const RgbdFrame>(make_frame(320, 240, i))));
+    tap->on_packet(
+        make_packet<RgbdFrame>(header(i), std::make_shared<const RgbdFrame>(make_frame(320, 240, i))));
   ext.on_stop();
   std::string line;
   int received = 0;
@@ -324,7 +336,8 @@ TEST(DdsPubSub, KilledSubscriberDoesNotStallThePublisher) {
   ExtensionContext ctx;
   ctx.options = ext_options();
   ctx.options["wait_for_subscribers"] = "1";
-  const auto rq = request("cam", "frame", "RgbdFrame", "test/kframe", {{"reliability", "reliable"}, {"depth", "4"}});
+  const auto rq =
+      request("cam", "frame", "RgbdFrame", "test/kframe", {{"reliability", "reliable"}, {"depth", "4"}});
   ext.configure(ctx, {rq});
   ASSERT_TRUE(peer.wait_for("matched", 15));
   auto tap = ext.tap(rq);
@@ -345,9 +358,10 @@ TEST(DdsPubSub, KilledSubscriberDoesNotStallThePublisher) {
   EXPECT_EQ(s.offered, 300u);
   std::sort(tap_ms.begin(), tap_ms.end());
   EXPECT_LT(tap_ms[tap_ms.size() / 2], 1.0);  // a tap only queues a shared pointer
-  EXPECT_LT(worst_tap_ms, 150.0);  // a write blocked on the dead reader would take >= 200 ms (loaded CI: slack)
+  EXPECT_LT(worst_tap_ms,
+            150.0);  // a write blocked on the dead reader would take >= 200 ms (loaded CI: slack)
   EXPECT_LT(total_s, 300 * 0.002 + 2.0);
-  EXPECT_GT(s.published, 50u);     // kept writing after the kill
+  EXPECT_GT(s.published, 50u);  // kept writing after the kill
   EXPECT_EQ(s.offered, s.published + s.dropped_queue_full + s.errors + 0u * s.subscribers);
 }
 
@@ -453,11 +467,13 @@ TEST(DdsEcho, DiscoversTheTypeFromTheWriter) {
   ExtensionContext ctx;
   ctx.options = ext_options();
   ctx.options["telemetry"] = "off";
-  const auto rq = request("est", "pose", "PoseStamped", "test/echo_pose", {{"durability", "transient_local"}, {"depth", "8"}});
+  const auto rq = request("est", "pose", "PoseStamped", "test/echo_pose",
+                          {{"durability", "transient_local"}, {"depth", "8"}});
   ext.configure(ctx, {rq});
   auto tap = ext.tap(rq);
   for (std::uint64_t i = 1; i <= 3; ++i)
-    tap->on_packet(make_packet<PoseStamped>(header(i), std::make_shared<const PoseStamped>(make_pose(1.0 * i))));
+    tap->on_packet(
+        make_packet<PoseStamped>(header(i), std::make_shared<const PoseStamped>(make_pose(1.0 * i))));
   for (int i = 0; i < 500; ++i) {
     {
       std::lock_guard<std::mutex> lock(m);
@@ -489,7 +505,8 @@ TEST(DdsProfile, XmlProfileSelectsTheTransport) {
   ext.configure(ctx, {rq});
   ASSERT_TRUE(ext.wait_for_subscribers(1, 10.0));
   ASSERT_TRUE(poses.wait_for_writers(1, 10.0));
-  ext.tap(rq)->on_packet(make_packet<PoseStamped>(header(9), std::make_shared<const PoseStamped>(make_pose(9))));
+  ext.tap(rq)->on_packet(
+      make_packet<PoseStamped>(header(9), std::make_shared<const PoseStamped>(make_pose(9))));
   std::optional<Packet> p;
   for (int i = 0; i < 100 && !p; ++i) p = poses.take(0.05);
   ASSERT_TRUE(p.has_value());

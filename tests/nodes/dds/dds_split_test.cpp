@@ -40,7 +40,8 @@ std::map<std::string, std::string> fields(const std::string& line) {
 TEST(DdsSplit, CaptureAndFusionInTwoProcessesWithMonitor) {
   const std::string domain = std::to_string(rgbdflow::dds::test::unique_domain());
   setenv("RGBDFLOW_DDS_DOMAIN", domain.c_str(), 1);  // inherited by every child
-  const fs::path out = fs::temp_directory_path() / ("rgbdflow_split_" + domain + "_" + std::to_string(getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("rgbdflow_split_" + domain + "_" + std::to_string(getpid()));
   fs::remove_all(out);
   fs::create_directories(out);
   const std::string examples = source_dir() + "/examples/";

@@ -55,7 +55,8 @@ class Child {
         buffer_.erase(0, nl + 1);
         return true;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) return false;
       pollfd p{fd_, POLLIN, 0};
       if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
@@ -69,7 +70,8 @@ class Child {
   bool wait_for(const std::string& prefix, double timeout_s, std::string* found = nullptr) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     std::string line;
-    while (read_line(line, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count())) {
+    while (
+        read_line(line, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count())) {
       if (line.rfind(prefix, 0) == 0) {
         if (found) *found = line;
         return true;

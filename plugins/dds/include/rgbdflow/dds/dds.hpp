@@ -22,14 +22,14 @@ inline constexpr std::string_view kTelemetryTopic = "rgbdflow/telemetry";
 /// Domain and transport of one DomainParticipant. The same keys are accepted by the
 /// `extensions: {dds: ...}` YAML section, the dds_subscribe params and the monitor.
 struct DdsOptions {
-  int domain = 0;                    ///< DDS domain id [0, 232]; from_map: $RGBDFLOW_DDS_DOMAIN or 0
+  int domain = 0;  ///< DDS domain id [0, 232]; from_map: $RGBDFLOW_DDS_DOMAIN or 0
   /// loopback: UDPv4 on 127.0.0.1 (initial peer 127.0.0.1) + shared memory (default);
   /// shm: shared memory only; udp: UDPv4 on 127.0.0.1 only; default: Fast DDS
   /// built-ins (UDPv4 on every interface with multicast discovery + shared memory);
   /// profile: exactly what the XML profile says.
   std::string transport = "loopback";
-  std::string profile;               ///< Fast DDS XML profile file ("" = none)
-  std::string profile_name;          ///< participant profile in it ("" = its default profile)
+  std::string profile;       ///< Fast DDS XML profile file ("" = none)
+  std::string profile_name;  ///< participant profile in it ("" = its default profile)
   /// Intra-process delivery (process-wide Fast DDS setting, applied when set):
   /// "" leaves the library default (full), "off" forces every sample through a transport.
   std::string intraprocess;
@@ -59,8 +59,8 @@ std::vector<std::string> idl_type_names();
 /// Reader QoS and behaviour.
 struct ReaderSettings {
   bool reliable = true;
-  int depth = 16;                    ///< KEEP_LAST history depth
-  bool transient_local = false;      ///< also receive what a transient_local writer kept
+  int depth = 16;                ///< KEEP_LAST history depth
+  bool transient_local = false;  ///< also receive what a transient_local writer kept
 };
 
 /// Takes samples of one topic and converts them back to rgbdflow packets (original

@@ -29,11 +29,11 @@ namespace rgbdflow::dds {
 struct TopicStats {
   std::string topic;
   std::string idl_type;
-  std::uint64_t offered = 0;        ///< packets handed to the tap
-  std::uint64_t published = 0;      ///< samples written
+  std::uint64_t offered = 0;    ///< packets handed to the tap
+  std::uint64_t published = 0;  ///< samples written
   std::uint64_t dropped_queue_full = 0;
-  std::uint64_t errors = 0;         ///< conversion or write failures
-  int subscribers = 0;              ///< matched readers now
+  std::uint64_t errors = 0;  ///< conversion or write failures
+  int subscribers = 0;       ///< matched readers now
 };
 
 class DdsExtension : public Extension {

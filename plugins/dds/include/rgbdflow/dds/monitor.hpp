@@ -36,7 +36,7 @@ struct TelemetryRecord {
   std::uint64_t seq = 0;
   std::uint64_t source_done = 0;
   std::int64_t source_total = -1;
-  bool end_of_stream = false;        ///< the graph stopped (last telemetry sample)
+  bool end_of_stream = false;  ///< the graph stopped (last telemetry sample)
   std::vector<TelemetryNode> nodes;
   std::vector<TelemetryEdge> edges;
   std::vector<TelemetryTopic> topics;
@@ -63,7 +63,8 @@ class TelemetrySubscriber {
 /// needs to be given; a type this build has no IDL for is reported once.
 class TopicEcho {
  public:
-  TopicEcho(const DdsOptions& options, std::string topic, std::function<void(const std::string& line)> on_line);
+  TopicEcho(const DdsOptions& options, std::string topic,
+            std::function<void(const std::string& line)> on_line);
   ~TopicEcho();
   TopicEcho(const TopicEcho&) = delete;
   TopicEcho& operator=(const TopicEcho&) = delete;
@@ -76,9 +77,9 @@ class TopicEcho {
 };
 
 /// Piped format: one line per node and per edge of a record, stable key=value fields:
-///   node graph=G host=H pid=P name=N type=T state=S rate_hz=R p50_ms=A p99_ms=B steps=K in=I out=O warnings=W
-///   edge graph=G ... from=F to=T depth=D capacity=C drops_full=X drops_unmatched=Y p50_ms=A p99_ms=B
-///   topic graph=G ... topic=T published=P dropped=D subscribers=S
+///   node graph=G host=H pid=P name=N type=T state=S rate_hz=R p50_ms=A p99_ms=B steps=K in=I out=O
+///   warnings=W edge graph=G ... from=F to=T depth=D capacity=C drops_full=X drops_unmatched=Y p50_ms=A
+///   p99_ms=B topic graph=G ... topic=T published=P dropped=D subscribers=S
 std::vector<std::string> format_lines(const TelemetryRecord& record);
 /// Terminal table of several graphs (latest record of each), no ANSI codes.
 std::string format_table(const std::vector<TelemetryRecord>& records);
