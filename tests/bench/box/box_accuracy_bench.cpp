@@ -61,8 +61,10 @@ void add_artefacts(cv::Mat& depth, cv::Mat& color, const rs::SensorOptions& so, 
   big.setTo(100.0f, depth <= 0);
   cv::Mat nearest;
   cv::erode(big, nearest, cv::getStructuringElement(cv::MORPH_RECT, {2 * fatten_px + 1, 2 * fatten_px + 1}));
+  // Fattening is the same in every frame (a property of the stereo matcher at that
+  // edge), so averaging still frames does not remove it.
   cv::Mat coin(depth.size(), CV_32F);
-  rng.fill(coin, cv::RNG::UNIFORM, 0, 1);
+  cv::RNG(0xFA77ull).fill(coin, cv::RNG::UNIFORM, 0, 1);
   for (int v = 0; v < depth.rows; ++v)
     for (int u = 0; u < depth.cols; ++u) {
       float& z = depth.at<float>(v, u);
