@@ -6,7 +6,10 @@
 // Inputs:  pose         PoseStamped   icp.pose (every frame; depth camera, depth world frame)
 //          tie_points   TiePoints     triangulation.tie_points, optional (keyframe SFM poses,
 //                                     SFM points without depth partner)
-//          registration Registration  besl.registration, optional (same seq as its tie points)
+//          registration Registration  besl.registration, optional (same seq as its tie points):
+//                                     scaled SFM -> the chain's metric frame (colour camera of
+//                                     its first keyframe), placed in the world by that
+//                                     keyframe's depth pose
 //          frame        RgbdFrame     optional: depth cloud and the colour-depth extrinsics
 // Outputs: pose         PoseStamped   T_world_camera (depth camera) of every frame, in seq order
 //          sfm_points   PointCloud    at end of stream: scaled, registered SFM points beyond the
@@ -71,6 +74,7 @@ class TrajectoryNode : public Node {
   void process(Context& ctx) override {
     if (const auto f = ctx.get(kFrame)) {
       traj_.set_camera_offset(f->T_color_depth);  // SFM tracks the colour camera
+      T_color_depth_ = f->T_color_depth;
       const std::uint64_t seq = ctx.header_of(kFrame).seq;
       if (const auto done = emitted_.find(seq); done != emitted_.end())
         add_depth(*f, done->second);  // its pose left already
@@ -85,8 +89,11 @@ class TrajectoryNode : public Node {
     if (const auto t = ctx.get(kTies)) {
       const std::uint64_t seq = ctx.header_of(kTies).seq;
       // The chain's origin keyframe is the colour camera of its first keyframe.
-      if (chains_.insert(t->sfm_frame).second && !traj_.has_keyframe(t->ref_seq))
-        traj_.add_keyframe(t->ref_seq, Eigen::Isometry3d::Identity(), t->sfm_frame);
+      if (chains_.insert(t->sfm_frame).second) {
+        origin_[t->sfm_frame] = t->ref_seq;
+        if (!traj_.has_keyframe(t->ref_seq))
+          traj_.add_keyframe(t->ref_seq, Eigen::Isometry3d::Identity(), t->sfm_frame);
+      }
       traj_.add_keyframe(t->cur_seq, t->T_sfm_cur, t->sfm_frame);
       chain_of_[seq] = t->sfm_frame;
       auto& far = far_points_[t->sfm_frame];
@@ -99,9 +106,16 @@ class TrajectoryNode : public Node {
         ++it;  // its tie points have not arrived yet
         continue;
       }
+      // besl registers into the chain's metric frame (colour camera of its first keyframe);
+      // the world pose of that keyframe comes from the depth trajectory.
+      const auto origin_pose = traj_.depth_pose(origin_.at(chain->second));
+      if (!origin_pose) {
+        ++it;  // the origin's depth pose has not arrived yet
+        continue;
+      }
       if (it->second->valid) {
         mapping::SfmToWorld s;
-        s.T_world_sfm = it->second->T_depth_sfm;
+        s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second->T_depth_sfm;
         s.scale_xyz = Eigen::Vector3d::Constant(it->second->scale);
         traj_.set_registration(it->first, chain->second, s);
       }
@@ -184,6 +198,8 @@ class TrajectoryNode : public Node {
   int stride_;
   double depth_max_m_;
   std::map<std::uint64_t, Eigen::Isometry3d> emitted_;
+  std::map<std::string, std::uint64_t> origin_;  ///< chain -> its first keyframe
+  Eigen::Isometry3d T_color_depth_ = Eigen::Isometry3d::Identity();
   std::map<std::uint64_t, std::shared_ptr<const RgbdFrame>> frames_;
   std::map<std::uint64_t, Header> headers_;
   std::map<std::uint64_t, std::string> chain_of_;

@@ -262,7 +262,20 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
         for (int s = p; s < 6; ++s) H(p, s) = H(s, p) = acc.h[m++];
         b[p] = acc.b[p];
       }
-      const Eigen::Matrix<double, 6, 1> xi = H.ldlt().solve(-b);
+      Eigen::Matrix<double, 6, 1> xi = H.ldlt().solve(-b);
+      if (o.weak_direction_ratio > 0) {
+        // Solve in the eigenbasis of H and leave out directions the geometry does not
+        // constrain (e.g. along a corridor): there the prediction is kept instead of noise.
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
+        const double lmax = std::max(eig.eigenvalues()[5], 1e-300);
+        xi.setZero();
+        for (int e = 0; e < 6; ++e) {
+          const double lambda = eig.eigenvalues()[e];
+          if (lambda < o.weak_direction_ratio * lmax) continue;
+          const auto vec = eig.eigenvectors().col(e);
+          xi -= vec * (vec.dot(b) / lambda);
+        }
+      }
       if (!xi.allFinite()) {
         last = acc;
         break;

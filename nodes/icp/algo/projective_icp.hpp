@@ -47,7 +47,11 @@ struct IcpOptions {
   double stop_rotation_rad = 3e-4;   ///< early exit when the update is below both (x2 per coarser level)
   double stop_translation_m = 3e-4;  ///< [m]
   double min_inlier_share = 0.15;    ///< of the valid source pixels at level 0, for a valid result
-  double min_condition = 1e-6;       ///< smallest / largest eigenvalue of the 6x6 system (degeneracy)
+  /// Update directions with eigenvalue below this share of the largest are left at the
+  /// prediction (degenerate geometry, e.g. along a corridor). 0 = off (default): with
+  /// constant-velocity prediction it fed back errors on kitchen-50 (measured, see bench).
+  double weak_direction_ratio = 0.0;
+  double min_condition = 1e-6;  ///< smallest / largest eigenvalue of the 6x6 system (degeneracy)
 };
 
 /// One pyramid level: vertices and normals in the camera frame, row-major; NaN = invalid.

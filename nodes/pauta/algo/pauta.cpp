@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <stdexcept>
 
@@ -30,11 +31,24 @@ double extent_of(const std::vector<Eigen::Vector3d>& p) {
   return (hi - lo).norm();
 }
 
-// Eq. 3 (and its per-axis form, eq. 5) on random pairs of the subset; all pairs when
-// there are fewer than num_ratios of them.
+// Buckets of subset positions by group (all in one bucket without groups).
+std::vector<std::vector<std::size_t>> buckets_of(const std::vector<std::size_t>& subset,
+                                                 const std::vector<int>* groups) {
+  std::map<int, std::vector<std::size_t>> by;
+  for (std::size_t k = 0; k < subset.size(); ++k) by[groups ? (*groups)[subset[k]] : 0].push_back(subset[k]);
+  std::vector<std::vector<std::size_t>> out;
+  for (auto& [g, v] : by)
+    if (v.size() >= 2) out.push_back(std::move(v));
+  return out;
+}
+
+// Eq. 3 (and its per-axis form, eq. 5) on random pairs of the subset, both points of a
+// pair from the same group (one keyframe pair: one camera frame); all pairs when there
+// are fewer than num_ratios of them.
 void draw_ratios(const std::vector<Eigen::Vector3d>& sfm, const std::vector<Eigen::Vector3d>& depth,
-                 const std::vector<std::size_t>& subset, const PautaOptions& o, double min_d,
-                 std::vector<double>& iso, std::vector<double> (&ax)[3]) {
+                 const std::vector<std::size_t>& subset, const std::vector<int>* groups,
+                 const PautaOptions& o, double min_d, std::vector<double>& iso,
+                 std::vector<double> (&ax)[3]) {
   iso.clear();
   for (auto& a : ax) a.clear();
   const auto add_pair = [&](std::size_t i, std::size_t j) {
@@ -49,51 +63,66 @@ void draw_ratios(const std::vector<Eigen::Vector3d>& sfm, const std::vector<Eige
       }
     }
   };
-  const std::size_t n = subset.size();
-  const std::size_t all_pairs = n * (n - 1) / 2;
+  const auto buckets = buckets_of(subset, groups);
+  std::size_t all_pairs = 0, points = 0;
+  for (const auto& b : buckets) {
+    all_pairs += b.size() * (b.size() - 1) / 2;
+    points += b.size();
+  }
   if (all_pairs <= static_cast<std::size_t>(o.num_ratios)) {
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) add_pair(subset[i], subset[j]);
+    for (const auto& b : buckets)
+      for (std::size_t i = 0; i < b.size(); ++i)
+        for (std::size_t j = i + 1; j < b.size(); ++j) add_pair(b[i], b[j]);
     return;
   }
+  // Pick a point uniformly (so a bucket by its size), then a partner in its bucket.
+  std::vector<std::size_t> owner;
+  owner.reserve(points);
+  for (std::size_t k = 0; k < buckets.size(); ++k) owner.insert(owner.end(), buckets[k].size(), k);
   std::mt19937_64 rng(o.seed);
-  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::uniform_int_distribution<std::size_t> pick(0, points - 1);
   const std::size_t want = static_cast<std::size_t>(o.num_ratios);
   for (std::size_t attempt = 0; iso.size() < want && attempt < 20 * want; ++attempt) {
-    const std::size_t i = pick(rng), j = pick(rng);
-    if (i != j) add_pair(subset[i], subset[j]);
+    const auto& b = buckets[owner[pick(rng)]];
+    std::uniform_int_distribution<std::size_t> in(0, b.size() - 1);
+    const std::size_t i = in(rng), j = in(rng);
+    if (i != j) add_pair(b[i], b[j]);
   }
 }
 
-// Points whose median relative ratio deviation from `scale` (over random partners)
-// passes the 3-sigma rule: an outlier point spoils every pair it is in.
+// Points whose median relative ratio deviation from `scale` (over random partners of
+// their group) passes the 3-sigma rule: an outlier point spoils every pair it is in.
 std::vector<std::size_t> consistent_points(const std::vector<Eigen::Vector3d>& sfm,
-                                           const std::vector<Eigen::Vector3d>& depth, double scale,
+                                           const std::vector<Eigen::Vector3d>& depth,
+                                           const std::vector<int>* groups, double scale,
                                            const PautaOptions& o, double min_d) {
   const std::size_t n = sfm.size();
+  std::vector<std::size_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = i;
   std::mt19937_64 rng(o.seed ^ 0x9E3779B97F4A7C15ull);
-  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
   std::vector<double> score(n, std::numeric_limits<double>::infinity());
   std::vector<double> dev;
-  for (std::size_t i = 0; i < n; ++i) {
-    dev.clear();
-    for (int k = 0; k < 4 * o.partners_per_point && static_cast<int>(dev.size()) < o.partners_per_point;
-         ++k) {
-      const std::size_t j = pick(rng);
-      if (j == i) continue;
-      const double ns = (sfm[i] - sfm[j]).norm();
-      if (!(ns > min_d)) continue;
-      const double ratio = (depth[i] - depth[j]).norm() / ns;
-      if (std::isfinite(ratio)) dev.push_back(std::abs(ratio / scale - 1.0));
+  for (const auto& b : buckets_of(all, groups)) {
+    std::uniform_int_distribution<std::size_t> pick(0, b.size() - 1);
+    for (std::size_t i : b) {
+      dev.clear();
+      for (int k = 0; k < 4 * o.partners_per_point && static_cast<int>(dev.size()) < o.partners_per_point;
+           ++k) {
+        const std::size_t j = b[pick(rng)];
+        if (j == i) continue;
+        const double ns = (sfm[i] - sfm[j]).norm();
+        if (!(ns > min_d)) continue;
+        const double ratio = (depth[i] - depth[j]).norm() / ns;
+        if (std::isfinite(ratio)) dev.push_back(std::abs(ratio / scale - 1.0));
+      }
+      if (dev.size() >= 3) score[i] = median_of(dev);
     }
-    if (dev.size() >= 3) score[i] = median_of(dev);
   }
-  std::vector<double> finite;
+  std::vector<double> kept;
   for (double s : score)
-    if (std::isfinite(s)) finite.push_back(s);
-  if (finite.size() < 3) return {};
+    if (std::isfinite(s)) kept.push_back(s);
+  if (kept.size() < 3) return {};
   // One-sided: the rule's median/sigma of the scores, iterated until stable.
-  std::vector<double> kept = finite;
   double limit = 0;
   for (int it = 0; it < o.max_iterations; ++it) {
     std::vector<double> tmp = kept;
@@ -144,8 +173,10 @@ PautaSet pauta_filter(std::vector<double> values, double sigma_factor, int max_i
 }
 
 PautaResult estimate_scale(const std::vector<Eigen::Vector3d>& sfm, const std::vector<Eigen::Vector3d>& depth,
-                           const PautaOptions& o) {
+                           const PautaOptions& o, const std::vector<int>* groups) {
   if (sfm.size() != depth.size()) throw std::invalid_argument("estimate_scale: sfm and depth differ in size");
+  if (groups && groups->size() != sfm.size())
+    throw std::invalid_argument("estimate_scale: groups differ in size");
   if (o.num_ratios < 1 || o.sigma_factor <= 0) throw std::invalid_argument("estimate_scale: bad options");
   PautaResult r;
   const std::size_t n = sfm.size();
@@ -165,7 +196,7 @@ PautaResult estimate_scale(const std::vector<Eigen::Vector3d>& sfm, const std::v
   r.points_in = static_cast<int>(n);
   std::vector<double> iso;
   std::vector<double> ax[3];
-  draw_ratios(sfm, depth, subset, o, min_d, iso, ax);
+  draw_ratios(sfm, depth, subset, groups, o, min_d, iso, ax);
   if (iso.size() < 3) {
     r.status = "only " + std::to_string(iso.size()) + " usable point pairs (SFM points too close together)";
     return r;
@@ -173,8 +204,8 @@ PautaResult estimate_scale(const std::vector<Eigen::Vector3d>& sfm, const std::v
   if (o.reject_points && n >= 8) {
     const double s0 = pauta_filter(iso, o.sigma_factor, o.max_iterations).scale;
     if (s0 > 0) {
-      subset = consistent_points(sfm, depth, s0, o, min_d);
-      if (subset.size() >= 3 && subset.size() < n) draw_ratios(sfm, depth, subset, o, min_d, iso, ax);
+      subset = consistent_points(sfm, depth, groups, s0, o, min_d);
+      if (subset.size() >= 3 && subset.size() < n) draw_ratios(sfm, depth, subset, groups, o, min_d, iso, ax);
     }
   }
   r.points_kept = static_cast<int>(subset.size());

@@ -56,8 +56,10 @@ struct PautaResult {
 PautaSet pauta_filter(std::vector<double> values, double sigma_factor, int max_iterations);
 
 /// Scale from point-pair distance ratios, eq. 3: ratio = |Di - Dj| / |Si - Sj|.
-/// `sfm[i]` and `depth[i]` are the same physical point.
+/// `sfm[i]` and `depth[i]` are the same physical point. With `groups`, both points of a
+/// pair come from the same group: ratios are rigid-invariant, so the depth points of
+/// each group (e.g. one keyframe pair, in its own camera frame) need no common frame.
 PautaResult estimate_scale(const std::vector<Eigen::Vector3d>& sfm, const std::vector<Eigen::Vector3d>& depth,
-                           const PautaOptions& options = {});
+                           const PautaOptions& options = {}, const std::vector<int>* groups = nullptr);
 
 }  // namespace rgbdflow::mapping

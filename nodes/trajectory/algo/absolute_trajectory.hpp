@@ -58,6 +58,12 @@ class AbsoluteTrajectory {
   void add_keyframe(std::uint64_t seq, const Eigen::Isometry3d& T_sfm_camera,
                     const std::string& chain = "sfm");
   [[nodiscard]] bool has_keyframe(std::uint64_t seq) const { return keyframes_.count(seq) != 0; }
+  /// The depth (ICP) pose of a frame, when it has arrived.
+  [[nodiscard]] std::optional<Eigen::Isometry3d> depth_pose(std::uint64_t seq) const {
+    const auto it = depth_.find(seq);
+    if (it == depth_.end()) return std::nullopt;
+    return it->second.second;
+  }
   /// The registration of `chain`, received for keyframe `seq`; it replaces earlier ones of
   /// that chain (with an accumulating window it is the best estimate so far). Frames up
   /// to `seq` become ready.

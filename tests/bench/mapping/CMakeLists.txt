@@ -10,3 +10,11 @@ if(TARGET rgbdflow_icp_pcl AND TARGET rgbdflow_eval)
   endif()
   rgbdflow_set_warnings(bench_mapping_icp)
 endif()
+
+# Whole-pipeline accuracy: runs examples/enhanced_rgbd_mapping.yaml with the real plugins.
+if(TARGET rgbdflow_eval)
+  add_executable(bench_mapping_accuracy accuracy_bench.cpp)
+  target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_graph rgbdflow::types rgbdflow_eval rgbdflow_io)
+  target_compile_definitions(bench_mapping_accuracy PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+  rgbdflow_set_warnings(bench_mapping_accuracy)
+endif()

@@ -131,6 +131,7 @@ double ate_rmse(const Sequence& s, const std::vector<Eigen::Isometry3d>& est) {
     es.push_back({s.stamps[i], est[i]});
   }
   const auto r = eval::evaluate_ate(gt, es);
+  if (!r.ok) std::printf("(ATE: %s)\n", r.error.c_str());
   return r.ok ? r.stats.rmse : -1;
 }
 
@@ -147,8 +148,14 @@ std::vector<Eigen::Isometry3d> chain(const Sequence& s, const IcpOptions& o, boo
     const Eigen::Isometry3d guess = T_world_ref.inverse() * out.back() * velocity;
     const IcpResult r = align_projective(cur, ref, guess, o);
     total += now_ms() - t0;
+    if (std::getenv("ICP_BENCH_TRACE"))
+      std::printf(
+          "frame %zu valid %d share %.2f iters %d status %s err %.1f mm\n", i, r.valid, r.inlier_share,
+          r.iterations, r.status.c_str(),
+          ((T_world_ref * (r.valid ? r.T_ref_cur : guess)).translation() - s.gt[i].translation()).norm() *
+              1e3);
     const Eigen::Isometry3d T = T_world_ref * (r.valid ? r.T_ref_cur : guess);
-    velocity = out.back().inverse() * T;
+    velocity = r.valid ? out.back().inverse() * T : Eigen::Isometry3d::Identity();  // as the icp node
     out.push_back(T);
     const Eigen::Isometry3d rel = T_world_ref.inverse() * T;
     if (!keyframes || rel.translation().norm() > 0.1 ||

@@ -63,20 +63,16 @@ TEST(IcpNode, TrajectoryFollowsKnownMotionAnchoredAtGroundTruth) {
 TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
   const Eigen::Isometry3d T = mapping::test::some_transform();
   const auto s = mapping::test::make_sets(400, 0.3, 1.8, T, 31);
-  // Depth points in the camera frame of keyframe 0 whose depth pose is P.
-  const Eigen::Isometry3d P = mapping::test::pose(0.1, 0.2, 0.0, 0.5, 0.0, 0.2);
+  // Keyframe pair (0, 5), the chain's first: depth in keyframe 0's camera = the chain's
+  // metric frame (no extrinsics: no frame input).
   TiePoints tp;
   tp.sfm = s.sfm;
-  for (const auto& d : s.depth) tp.depth.push_back(P.inverse() * d);
+  tp.depth = s.depth;
   tp.ref_seq = 0;
   tp.cur_seq = 5;
   tp.sfm_frame = "sfm/0";
 
   Harness pauta("pauta");
-  pauta.set_align(AlignBy::kAny);
-  PoseStamped p0;
-  p0.T_world_camera = P;
-  pauta.push("pose", p0, header(0));
   pauta.push("tie_points", tp, header(5));
   pauta.run();
   const auto scales = pauta.outputs<ScaleEstimate>("scale");
@@ -86,7 +82,7 @@ TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
   ASSERT_TRUE(scales[0]->valid) << scales[0]->status;
   EXPECT_LT(std::abs(scales[0]->scale - 1.8) / 1.8, 1e-6);
   EXPECT_EQ(pauta.packets("scale")[0].header().seq, 5u);
-  EXPECT_EQ(windows[0]->depth_frame, "world");
+  EXPECT_EQ(windows[0]->depth_frame, "sfm_metric");
 
   Harness besl("besl", {{"thresholds_m", std::vector<double>{0.2, 0.05}}});
   besl.push("tie_points", windows[0], header(5));
@@ -95,8 +91,7 @@ TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
   const auto regs = besl.outputs<Registration>("registration");
   ASSERT_EQ(regs.size(), 1u);
   ASSERT_TRUE(regs[0]->valid) << regs[0]->status;
-  // The registration maps scaled SFM points into the world (pose P applied to depth).
-  const Eigen::Isometry3d truth = T;  // make_sets' depth is already the world here
+  const Eigen::Isometry3d truth = T;
   EXPECT_LT((regs[0]->T_depth_sfm.translation() - truth.translation()).norm(), 1e-6);
   const auto reports = besl.outputs<Report>("report");
   ASSERT_EQ(reports.size(), 1u);
@@ -106,7 +101,7 @@ TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
 }
 
 TEST(PautaNode, DegenerateInputComesBackExplained) {
-  Harness pauta("pauta", {{"use_pose", false}, {"window", std::int64_t{1}}});
+  Harness pauta("pauta", {{"window", std::int64_t{1}}});
   TiePoints tp;
   tp.sfm = {{0, 0, 1}, {1, 0, 1}};
   tp.depth = tp.sfm;
@@ -162,18 +157,21 @@ namespace {
 
 // The synth helper's renderer through its own plugin: corridor frames, depth <= 3 m.
 TEST(IcpNode, FollowsTheSyntheticCorridor) {
-  Harness cam("synthetic_rgbd", {{"scene", std::string("corridor")}, {"depth_max_m", 3.0}, {"seed", std::int64_t{7}}});
+  Harness cam("synthetic_rgbd",
+              {{"scene", std::string("corridor")}, {"depth_max_m", 3.0}, {"seed", std::int64_t{7}}});
   cam.run(8);
   const auto frames = cam.outputs<RgbdFrame>("frame");
   ASSERT_GE(frames.size(), 6u);
   Harness icp("icp", {{"anchor", std::string("ground_truth")}});
-  for (std::size_t i = 0; i < frames.size(); ++i) icp.push("frame", frames[i], cam.packets("frame")[i].header());
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    icp.push("frame", frames[i], cam.packets("frame")[i].header());
   icp.run();
   const auto poses = icp.outputs<PoseStamped>("pose");
   ASSERT_EQ(poses.size(), frames.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
     EXPECT_TRUE(poses[i]->valid) << poses[i]->status;
-    EXPECT_LT((poses[i]->T_world_camera.translation() - frames[i]->T_world_camera_gt->translation()).norm(), 0.01)
+    EXPECT_LT((poses[i]->T_world_camera.translation() - frames[i]->T_world_camera_gt->translation()).norm(),
+              0.01)
         << "frame " << i;
   }
 }

@@ -113,3 +113,33 @@ TEST(PautaFilter, IteratesUntilNoOutlier) {
 
 }  // namespace
 }  // namespace rgbdflow::mapping
+
+namespace rgbdflow::mapping {
+namespace {
+
+TEST(Pauta, GroupsNeedNoCommonDepthFrame) {
+  // Three keyframe pairs, each with its depth points in its own camera frame.
+  std::vector<Eigen::Vector3d> sfm, depth;
+  std::vector<int> groups;
+  for (int g = 0; g < 3; ++g) {
+    const auto s = test::make_sets(200, 0.3, 1.6, test::some_transform(), 40 + static_cast<unsigned>(g));
+    Eigen::Isometry3d cam = Eigen::Isometry3d::Identity();
+    cam.linear() = Eigen::AngleAxisd(0.5 * g, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    cam.translation() = Eigen::Vector3d(2.0 * g, 0, 0);
+    for (std::size_t i = 0; i < s.sfm.size(); ++i) {
+      sfm.push_back(s.sfm[i]);
+      depth.push_back(cam * s.depth[i]);
+      groups.push_back(g);
+    }
+  }
+  const PautaResult grouped = estimate_scale(sfm, depth, {}, &groups);
+  ASSERT_TRUE(grouped.valid) << grouped.status;
+  EXPECT_LT(std::abs(grouped.scale - 1.6) / 1.6, 1e-6);
+  PautaOptions loose;
+  loose.max_relative_sigma = 10;
+  const PautaResult mixed = estimate_scale(sfm, depth, loose);  // pairs across frames: wrong
+  EXPECT_GT(std::abs(mixed.scale - 1.6) / 1.6, 1e-3);
+}
+
+}  // namespace
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,99 @@
+# The enhanced RGB-D mapping method as one graph: colour motion (SIFT -> FLANN
+# matching -> five-point RANSAC + LM, relative poses up to scale -> triangulation),
+# depth alignment (ICP), global scale by point-pair distance ratios and the Pauta
+# 3-sigma rule (eqs. 3-5), Besl-McKay registration with threshold rejection
+# (eqs. 6-7), the absolute trajectory of every frame (eq. 11).
+#
+#   rgbdflow run examples/enhanced_rgbd_mapping.yaml --out out/
+#   rgbdflow eval out/groundtruth.txt out/trajectory.txt
+#
+# Default input: the synthetic corridor (300 frames, ~26 m), depth limited to 3 m so
+# that colour sees beyond depth. Short run: --set camera.frames=40
+# Writes into --out: trajectory.txt (TUM), trajectory_icp.txt (the depth-only
+# trajectory), groundtruth.txt, registration.json + registration.md (Table 2),
+# sfm_points_beyond_depth.ply, depth_points.ply.
+#
+#   camera ─► sift ─► match ─► motion ─► tri ─► pauta ─► besl ─► report
+#     │                          ▲        │                 │
+#     ├─► icp ── relative ───────┘        └────────┐        │
+#     │    └──── pose ─────────────────────────► trajectory ◄┘ ─► trajectory.txt, PLYs
+#     └─────────────────────────────────────────────┘ (frames: depth cloud, extrinsics)
+graph: enhanced_rgbd_mapping
+nodes:
+  camera:
+    type: synthetic_rgbd
+    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }
+
+  # Depth: ICP trajectory, anchored at the first frame's ground truth so that the
+  # output is directly comparable with groundtruth.txt.
+  icp:
+    type: icp
+    inputs: { frame: camera.frame }
+    params: { method: projective, reference: keyframe, anchor: ground_truth }
+
+  # Colour: relative motion up to scale (section 3.3).
+  sift:
+    type: sift
+    parallel: 2
+    inputs: { frame: camera.frame }
+  match:
+    type: matcher
+    inputs:
+      features: { from: sift.features, queue: 8, policy: block }
+  motion:
+    type: five_point
+    inputs: { matches: match.matches, prior: icp.relative }
+  tri:
+    type: triangulation
+    inputs: { inliers: motion.inliers, pose: motion.pose }
+    params: { sfm_frame: chained }
+
+  # Scale (section 3.4.2), registration (3.4.3), absolute trajectory (3.4.4).
+  pauta:
+    type: pauta
+    align: any
+    inputs:
+      tie_points: tri.tie_points
+      frame: { from: camera.frame, queue: 16 }
+    params: { window: 0, num_ratios: 8000, seed: 1 }
+  besl:
+    type: besl
+    inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
+    params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
+  trajectory:
+    type: trajectory
+    align: any
+    inputs:
+      pose: { from: icp.pose, queue: 16 }
+      tie_points: tri.tie_points
+      registration: besl.registration
+      frame: { from: camera.frame, queue: 16 }
+    params: { mode: sfm, cloud_voxel_m: 0.02 }
+
+  # Outputs.
+  trajectory_out:
+    type: trajectory_writer
+    inputs: { pose: trajectory.pose }
+    params: { file: trajectory.txt }
+  icp_out:
+    type: trajectory_writer
+    inputs: { pose: icp.pose }
+    params: { file: trajectory_icp.txt }
+  gt:
+    type: gt_pose
+    inputs: { frame: camera.frame }
+  gt_out:
+    type: trajectory_writer
+    inputs: { pose: gt.pose }
+    params: { file: groundtruth.txt }
+  report:
+    type: report_writer
+    inputs: { report: besl.report }
+  sfm_ply:
+    type: ply_writer
+    inputs: { cloud: trajectory.sfm_points }
+    params: { file: sfm_points_beyond_depth.ply }
+  depth_ply:
+    type: ply_writer
+    inputs: { cloud: trajectory.depth_points }
+    params: { file: depth_points.ply }

@@ -1,0 +1,253 @@
+// Accuracy of the whole enhanced-mapping pipeline against ground truth: runs
+// examples/enhanced_rgbd_mapping.yaml in-process (loader + executor, the real
+// plugins) on the synthetic corridor and room and on ../shared/data/kitchen-50, taps
+// its ports, and prints per sequence:
+//   scale error      |s_pauta - s_true| / s_true, s_true = similarity (Umeyama/Horn)
+//                    between the SFM keyframe centres and the true colour-camera centres
+//                    of the registered SFM chain (target < 0.5 %)
+//   registration     final per-axis mean |error| of Besl's last iteration (Table 2; < 1 cm)
+//   ATE RMSE         absolute trajectory (eq. 11) vs ground truth, rigid Horn alignment
+//                    (TUM evaluate_ate definition; corridor target < 2 cm); the depth-only
+//                    (ICP) trajectory's ATE side by side
+//
+//   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
+//                          [--only corridor|room|kitchen-50] [--threads N]
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "rgbdflow/eval/trajectory_eval.hpp"
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/types/sfm.hpp"
+
+using namespace rgbdflow;
+
+namespace {
+
+struct Taps {
+  std::mutex m;
+  std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> gt;  // seq -> (stamp, T_world_depth)
+  Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
+  std::map<std::uint64_t, TiePoints> ties;  // header seq -> tie points (no points kept)
+  std::map<std::uint64_t, Registration> regs;
+  std::map<std::uint64_t, ScaleEstimate> scales;
+  std::vector<eval::TimedPose> est, icp;
+};
+
+struct Figures {
+  std::string name;
+  bool ran = false;
+  std::string error;
+  double scale = 0, scale_true = 0, scale_err = -1;
+  Eigen::Vector3d reg_err = Eigen::Vector3d::Constant(-1);
+  int reg_points = 0;
+  double ate = -1, ate_icp = -1;
+  int frames = 0, keyframes = 0, chains = 0;
+  double seconds = 0;
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+Figures run(const std::string& name, std::string yaml, const std::string& out_dir, int threads) {
+  Figures fig;
+  fig.name = name;
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  Taps taps;
+  GraphDef graph;
+  try {
+    graph = load_graph_string(yaml, registry, lo, name);
+  } catch (const std::exception& e) {
+    fig.error = e.what();
+    return fig;
+  }
+  ExecutorOptions eo;
+  eo.threads = threads;
+  eo.output_dir = out_dir;
+  eo.enable_extensions = false;
+  eo.taps.push_back({"camera.frame", [&](const Packet& p) {
+                       const auto f = p.as<RgbdFrame>();
+                       if (!f || !f->T_world_camera_gt) return;
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.gt[p.header().seq] = {f->stamp_s, *f->T_world_camera_gt};
+                       taps.T_color_depth = f->T_color_depth;
+                     }});
+  eo.taps.push_back({"tri.tie_points", [&](const Packet& p) {
+                       const auto t = p.as<TiePoints>();
+                       TiePoints light;
+                       light.sfm_frame = t->sfm_frame;
+                       light.ref_seq = t->ref_seq;
+                       light.cur_seq = t->cur_seq;
+                       light.T_sfm_cur = t->T_sfm_cur;
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.ties[p.header().seq] = light;
+                     }});
+  eo.taps.push_back({"besl.registration", [&](const Packet& p) {
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.regs[p.header().seq] = *p.as<Registration>();
+                     }});
+  eo.taps.push_back({"pauta.scale", [&](const Packet& p) {
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.scales[p.header().seq] = *p.as<ScaleEstimate>();
+                     }});
+  eo.taps.push_back({"trajectory.pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.est.push_back({q->stamp_s, q->T_world_camera});
+                     }});
+  eo.taps.push_back({"icp.pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       if (q->valid) taps.icp.push_back({q->stamp_s, q->T_world_camera});
+                     }});
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult rr;
+  try {
+    Executor ex(graph, registry, eo);
+    rr = ex.run();
+  } catch (const std::exception& e) {
+    fig.error = e.what();
+    return fig;
+  }
+  fig.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rr.status != RunStatus::kOk) {
+    fig.error = rr.error;
+    return fig;
+  }
+  fig.ran = true;
+  fig.frames = static_cast<int>(taps.gt.size());
+  fig.keyframes = static_cast<int>(taps.ties.size());
+  std::vector<eval::TimedPose> gt;
+  for (const auto& [seq, sp] : taps.gt) gt.push_back({sp.first, sp.second});
+  if (const auto a = eval::evaluate_ate(gt, taps.est); a.ok) fig.ate = a.stats.rmse;
+  if (const auto a = eval::evaluate_ate(gt, taps.icp); a.ok) fig.ate_icp = a.stats.rmse;
+
+  // The last valid registration and the SFM chain it belongs to.
+  const Registration* last = nullptr;
+  std::uint64_t last_seq = 0;
+  for (const auto& [seq, r] : taps.regs)
+    if (r.valid) {
+      last = &r;
+      last_seq = seq;
+    }
+  std::map<std::string, int> chains;
+  for (const auto& [seq, t] : taps.ties) ++chains[t.sfm_frame];
+  fig.chains = static_cast<int>(chains.size());
+  if (!last || !taps.ties.count(last_seq)) return fig;
+  fig.scale = last->scale;
+  if (!last->iterations.empty()) {
+    fig.reg_err = last->iterations.back().mean_abs_error_m;
+    fig.reg_points = last->iterations.back().check_points;
+  }
+  const std::string chain = taps.ties.at(last_seq).sfm_frame;
+  // True scale: SFM keyframe centres (colour camera) vs true colour-camera centres.
+  std::vector<Eigen::Vector3d> sfm, truth;
+  const Eigen::Isometry3d T_depth_color = taps.T_color_depth.inverse();
+  bool origin = false;
+  for (const auto& [seq, t] : taps.ties) {
+    if (t.sfm_frame != chain) continue;
+    if (!origin && taps.gt.count(t.ref_seq)) {  // the chain's first keyframe is its origin
+      sfm.push_back(Eigen::Vector3d::Zero());
+      truth.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
+      origin = true;
+    }
+    if (!taps.gt.count(t.cur_seq)) continue;
+    sfm.push_back(t.T_sfm_cur.translation());
+    truth.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
+  }
+  if (sfm.size() >= 3) {
+    fig.scale_true = eval::align_points(sfm, truth, true).scale;
+    fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
+  }
+  return fig;
+}
+
+std::string replace_camera(std::string yaml, const std::string& block) {
+  const std::string from =
+      "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n";
+  const auto at = yaml.find(from);
+  if (at == std::string::npos) return {};
+  return yaml.replace(at, from.size(), block);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  std::string graph_file =
+      std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
+  std::string data =
+      std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
+  std::string only;
+  int threads = 2;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--graph") graph_file = argv[i + 1];
+    if (a == "--data") data = argv[i + 1];
+    if (a == "--only") only = argv[i + 1];
+    if (a == "--threads") threads = std::atoi(argv[i + 1]);
+  }
+  const std::string yaml = read_file(graph_file);
+  if (yaml.empty()) {
+    std::fprintf(stderr, "cannot read %s\n", graph_file.c_str());
+    return 1;
+  }
+  struct Case {
+    std::string name, camera;
+  };
+  std::vector<Case> cases = {
+      {"corridor", "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n"},
+      {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n"},
+  };
+  if (std::filesystem::exists(data + "/kitchen-50"))
+    cases.push_back({"kitchen-50", "    type: tum_rgbd\n    params: { path: \"" + data +
+                                       "/kitchen-50\", depth_max_m: 3.0 }\n"});
+  else
+    std::printf("(kitchen-50 not found under %s: skipped)\n", data.c_str());
+  std::vector<Figures> figs;
+  for (const auto& c : cases) {
+    if (!only.empty() && c.name != only) continue;
+    const std::string g = replace_camera(yaml, c.camera);
+    if (g.empty()) {
+      std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
+      return 1;
+    }
+    const std::string out =
+        (std::filesystem::temp_directory_path() / ("rgbdflow_accuracy_" + c.name)).string();
+    std::fprintf(stderr, "running %s ...\n", c.name.c_str());
+    figs.push_back(run(c.name, g, out, threads));
+  }
+  std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
+  std::printf(
+      "| sequence | frames | keyframe pairs | SFM chains | scale | true scale | scale error %% (< 0.5) | "
+      "reg. mean abs err X / Y / Z mm (< 10) | check points | ATE RMSE mm (eq. 11) | ATE RMSE mm (ICP only) "
+      "| run s |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& f : figs) {
+    if (!f.ran) {
+      std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
+      continue;
+    }
+    std::printf("| %s | %d | %d | %d | %.5f | %.5f | %.3f | %.2f / %.2f / %.2f | %d | %.1f | %.1f | %.0f |\n",
+                f.name.c_str(), f.frames, f.keyframes, f.chains, f.scale, f.scale_true, f.scale_err * 100,
+                f.reg_err.x() * 1e3, f.reg_err.y() * 1e3, f.reg_err.z() * 1e3, f.reg_points, f.ate * 1e3,
+                f.ate_icp * 1e3, f.seconds);
+  }
+  return 0;
+}
