@@ -16,6 +16,9 @@
 //          max_translation_residual_m double 0.02  reject above [m]
 //          min_inliers                int    0     ignore smaller planes [px]
 //          constant_velocity          bool   true  prior for matching
+//          prior_weight               double 0.01  normals span 2-D only: unobserved translation from the
+//                                                  constant-velocity prior (0: reject)
+//          max_lost                   int    3     re-initialise after n rejected frames
 //          keyframe_every             int    5     reference replaced after n tracked frames (or < 4 matches)
 // Threading: stateful (reference frame), one instance; < 0.1 ms per frame.
 //
@@ -51,12 +54,18 @@ class PlaneOdometryNode : public Node {
     s.param("max_translation_residual_m", 0.02, "reject above this plane-offset residual").min(0).unit("m");
     s.param("min_inliers", 0, "ignore planes with fewer pixels").min(0).unit("px");
     s.param("constant_velocity", true, "use the previous motion as the matching prior");
+    s.param("prior_weight", 0.01,
+            "normals spanning only 2-D: unobserved translation from the constant-velocity prior "
+            "with this weight; 0: reject such frames")
+        .min(0);
+    s.param("max_lost", 3, "re-initialise on the current frame after this many rejected frames").min(1);
     s.param("keyframe_every", 5, "replace the reference after this many tracked frames (1: frame to frame)")
         .min(1);
   }
 
   explicit PlaneOdometryNode(const NodeConfig& c)
-      : odo_(options(c.params), c.params.get<bool>("constant_velocity"), c.params.get<int>("keyframe_every")),
+      : odo_(options(c.params), c.params.get<bool>("constant_velocity"), c.params.get<int>("keyframe_every"),
+             c.params.get<int>("max_lost")),
         min_inliers_(c.params.get<std::int64_t>("min_inliers")) {}
 
   void process(Context& ctx) override {
@@ -90,6 +99,7 @@ class PlaneOdometryNode : public Node {
     o.min_conditioning = p.get<double>("min_conditioning");
     o.max_rotation_residual_deg = p.get<double>("max_rotation_residual_deg");
     o.max_translation_residual_m = p.get<double>("max_translation_residual_m");
+    o.prior_weight = p.get<double>("prior_weight");
     return o;
   }
   planes::PlaneOdometry odo_;

@@ -47,10 +47,12 @@ std::vector<std::pair<int, int>> match_planes(const std::vector<PlaneObservation
 
 MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
                                 const std::vector<PlaneObservation>& cur,
-                                const std::vector<std::pair<int, int>>& matches, const MotionOptions& o) {
+                                const std::vector<std::pair<int, int>>& matches, const MotionOptions& o,
+                                const Eigen::Isometry3d* prior) {
   MotionResult r;
   r.matches = matches;
-  if (matches.size() < 3) {
+  const bool can_use_prior = prior && o.prior_weight > 0;
+  if (matches.size() < (can_use_prior ? 2u : 3u)) {
     r.status = "fewer than 3 matched planes (" + std::to_string(matches.size()) + ")";
     return r;
   }
@@ -67,8 +69,13 @@ MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
     wsum += w;
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> nsvd(N);
-  r.conditioning = nsvd.singularValues()(2) / std::sqrt(static_cast<double>(matches.size()));
-  if (r.conditioning < o.min_conditioning) {
+  const Eigen::VectorXd sv = nsvd.singularValues();
+  const double sq = std::sqrt(static_cast<double>(matches.size()));
+  r.conditioning = sv.size() >= 3 ? sv(2) / sq : 0.0;
+  if (r.conditioning < o.min_conditioning && can_use_prior && sv.size() >= 2 &&
+      sv(1) / sq >= o.min_conditioning) {
+    r.used_prior = true;  // rotation from two directions; the third translation axis from the prior
+  } else if (r.conditioning < o.min_conditioning) {
     r.status = "matched plane normals do not span 3-D (conditioning " + std::to_string(r.conditioning) + ")";
     return r;
   }
@@ -84,6 +91,10 @@ MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
     const Eigen::Vector3d n = ref[i].normal;
     A += w * n * n.transpose();
     rhs += w * n * (cur[j].d - ref[i].d);
+  }
+  if (r.used_prior) {
+    A += o.prior_weight * wsum * Eigen::Matrix3d::Identity();
+    rhs += o.prior_weight * wsum * prior->translation();
   }
   const Eigen::Vector3d t = A.ldlt().solve(rhs);
   double er = 0, et = 0;
@@ -114,7 +125,7 @@ MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
 MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
                                    const std::vector<PlaneObservation>& cur, const Eigen::Isometry3d& prior,
                                    const MotionOptions& o) {
-  return motion_from_planes(ref, cur, match_planes(ref, cur, prior, o), o);
+  return motion_from_planes(ref, cur, match_planes(ref, cur, prior, o), o, &prior);
 }
 
 PlaneOdometry::Step PlaneOdometry::track(const std::vector<PlaneObservation>& planes, bool skip) {
@@ -144,8 +155,17 @@ PlaneOdometry::Step PlaneOdometry::track(const std::vector<PlaneObservation>& pl
     st.status = st.motion.status;
     st.T_world_camera = T_world_ref_ * prior;
     T_ref_last_ = prior;
+    if (++lost_ >= max_lost_) {  // re-initialise on this frame at its predicted pose
+      T_world_ref_ = st.T_world_camera;
+      ref_ = planes;
+      frames_since_ref_ = 0;
+      T_ref_last_ = Eigen::Isometry3d::Identity();
+      lost_ = 0;
+      st.status += "; re-initialised";
+    }
     return st;
   }
+  lost_ = 0;
   velocity_ = T_ref_last_.inverse() * st.motion.T_ref_cur;
   T_ref_last_ = st.motion.T_ref_cur;
   st.valid = true;

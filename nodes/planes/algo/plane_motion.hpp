@@ -32,6 +32,10 @@ struct MotionOptions {
   double min_conditioning = 0.15;            ///< smallest singular value of the unit normals, / sqrt(count)
   double max_rotation_residual_deg = 1.5;    ///< weighted RMS normal misalignment [deg]
   double max_translation_residual_m = 0.02;  ///< weighted RMS plane offset residual [m]
+  /// > 0: when the matched normals span only a plane (2 independent directions), the
+  /// unobserved translation comes from the prior: minimise sum w (n.t - dd)^2 +
+  /// prior_weight * sum(w) |t - t_prior|^2. 0: such frames are rejected.
+  double prior_weight = 0;
 };
 
 struct MotionResult {
@@ -42,6 +46,7 @@ struct MotionResult {
   double rotation_residual_deg = 0;
   double translation_residual_m = 0;
   double conditioning = 0;
+  bool used_prior = false;  ///< translation partly from the prior (normals span only 2-D)
 };
 
 /// Mutual-best matches within the thresholds after applying the prior motion.
@@ -50,10 +55,11 @@ std::vector<std::pair<int, int>> match_planes(const std::vector<PlaneObservation
                                               const Eigen::Isometry3d& T_ref_cur_prior,
                                               const MotionOptions& o);
 
-/// Motion from given matches.
+/// Motion from given matches; `prior` is used only with MotionOptions::prior_weight > 0.
 MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
                                 const std::vector<PlaneObservation>& cur,
-                                const std::vector<std::pair<int, int>>& matches, const MotionOptions& o);
+                                const std::vector<std::pair<int, int>>& matches, const MotionOptions& o,
+                                const Eigen::Isometry3d* prior = nullptr);
 
 /// match_planes, then motion_from_planes.
 MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
@@ -74,9 +80,14 @@ class PlaneOdometry {
 
   /// keyframe_every: the reference is replaced after this many tracked frames (1: every
   /// frame, frame-to-frame), or earlier when fewer than 4 planes matched.
+  /// max_lost: after this many consecutive rejected frames the current frame becomes
+  /// the reference at its predicted pose (re-initialisation; its pose stays invalid).
   explicit PlaneOdometry(const MotionOptions& options = {}, bool constant_velocity = true,
-                         int keyframe_every = 1)
-      : o_(options), constant_velocity_(constant_velocity), keyframe_every_(keyframe_every) {}
+                         int keyframe_every = 1, int max_lost = 3)
+      : o_(options),
+        constant_velocity_(constant_velocity),
+        keyframe_every_(keyframe_every),
+        max_lost_(max_lost) {}
   /// Tracks one frame; `skip` (e.g. a gated frame) only predicts.
   Step track(const std::vector<PlaneObservation>& planes, bool skip = false);
   /// True when the last tracked frame became the new reference.
@@ -86,6 +97,8 @@ class PlaneOdometry {
   MotionOptions o_;
   bool constant_velocity_;
   int keyframe_every_;
+  int max_lost_;
+  int lost_ = 0;
   bool have_ref_ = false;
   Eigen::Isometry3d T_ref_last_ = Eigen::Isometry3d::Identity();  ///< last tracked frame, in the reference
   std::vector<PlaneObservation> ref_;

@@ -10,3 +10,12 @@ if(PCL_FOUND)
 else()
   message(STATUS "wta: PCL not found, wta_planes_bench not built")
 endif()
+
+if(TARGET rgbdflow_vdb_algo)
+  add_executable(wta_accuracy_bench wta_accuracy_bench.cpp)
+  target_link_libraries(wta_accuracy_bench PRIVATE rgbdflow_planes_algo rgbdflow_wta_algo rgbdflow_synthetic_algo
+    rgbdflow_vdb_algo)
+  rgbdflow_set_warnings(wta_accuracy_bench)
+else()
+  message(STATUS "wta: vdb_fusion not in the build, wta_accuracy_bench not built")
+endif()
