@@ -12,8 +12,8 @@
 //          mesh    TriangleMesh  zero level set at the end (openvdb::tools::volumeToMesh)
 // Params:  voxel_m 0.01 m; truncation_m 0.04 m; mode weighted|wta (weighted);
 //          max_weight 100; depth_min_m 0.1 m; depth_max_m 4.0 m; color true;
-//          weight_falloff true; wta_band 0.1; alloc_stride_px 1; points_weight 1;
-//          points_radius_m 0.02 m; map_every 0 (0: only at the end); update_every 1 (0: never);
+//          weight_falloff true; wta_band 0.1; alloc_stride_px 4; points_weight 1;
+//          points_radius_m 0.02 m; map_every 0 (0: only at the end); update_every 10 (0: never);
 //          vdb_file map.vdb, mesh_file mesh.ply, preview_file preview.png ("" = not written;
 //          relative to the output directory); mesh_adaptivity 0; preview_width 640 px,
 //          preview_height 480 px, preview_fov_deg 60, preview_pose [] (tx ty tz qx qy qz qw
@@ -69,11 +69,11 @@ class VdbFusionNode : public Node {
     s.param("color", true, "keep a colour grid");
     s.param("weight_falloff", true, "linear weight decay behind the surface (false: constant weight)");
     s.param("wta_band", 0.1, "wta: relative score band averaged instead of replaced").range(0, 10);
-    s.param("alloc_stride_px", 1, "allocate blocks from every n-th pixel").range(1, 16).unit("px");
+    s.param("alloc_stride_px", 4, "allocate blocks from every n-th pixel").range(1, 16).unit("px");
     s.param("points_weight", 1.0, "observation weight of a triangulated point").range(0, 1e3);
     s.param("points_radius_m", 0.02, "a point updates voxels this close to its ray").range(0, 1).unit("m");
     s.param("map_every", 0, "frames between TsdfMap snapshots (deep copies); 0 = only at the end").min(0);
-    s.param("update_every", 1, "frames between MapUpdate messages; 0 = never").min(0);
+    s.param("update_every", 10, "frames between MapUpdate messages (changes accumulate); 0 = never").min(0);
     s.param("vdb_file", "map.vdb", "OpenVDB file (\"\" = none; relative: output directory)");
     s.param("mesh_file", "mesh.ply", "binary PLY mesh (\"\" = none)");
     s.param("preview_file", "preview.png", "ray-cast preview picture (\"\" = none)");
@@ -247,7 +247,7 @@ class VdbFusionNode : public Node {
 
   NodeConfig config_;
   std::shared_ptr<vdb::TsdfVolume> volume_;
-  int map_every_ = 0, update_every_ = 1;
+  int map_every_ = 0, update_every_ = 10;
   std::int64_t steps_ = 0, gated_ = 0, no_pose_ = 0;
   std::uint64_t revision_ = 0;
   std::optional<Eigen::Isometry3d> last_pose_;

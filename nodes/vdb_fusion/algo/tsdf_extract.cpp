@@ -138,16 +138,18 @@ RenderResult TsdfVolume::render(const RenderOptions& options) const {
   if (options.T_world_camera) {
     T_wc = *options.T_world_camera;
   } else {
-    // Automatic: look at the box centre along the hint's optical axis, backed off so
-    // that the bounding sphere fits the narrower field of view.
-    const Eigen::Matrix3d R =
-        options.view_hint ? Eigen::Matrix3d(options.view_hint->linear()) : Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d centre = 0.5 * (lo + hi);
-    const double radius = 0.5 * (hi - lo).norm();
-    const double half_fov = std::atan(0.5 * std::min(options.width, options.height) / f);
-    const double dist = radius / std::sin(half_fov);
-    T_wc.linear() = R;
-    T_wc.translation() = centre - R.col(2) * dist;
+    if (options.view_hint) {
+      // Automatic with a hint (e.g. the middle frame's pose): that view, with the
+      // preview's (usually wider) field of view.
+      T_wc = *options.view_hint;
+    } else {
+      // Automatic: look along +z at the box centre, backed off so that the bounding
+      // sphere fits the narrower field of view.
+      const Eigen::Vector3d centre = 0.5 * (lo + hi);
+      const double radius = 0.5 * (hi - lo).norm();
+      const double half_fov = std::atan(0.5 * std::min(options.width, options.height) / f);
+      T_wc.translation() = centre - Eigen::Vector3d::UnitZ() * (radius / std::sin(half_fov));
+    }
   }
   out.T_world_camera = T_wc;
 

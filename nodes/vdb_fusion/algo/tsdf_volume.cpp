@@ -154,35 +154,48 @@ inline float range_score(float z) {
   return 1.0f / (s * s);
 }
 
+/// Raw buffers of one slot's leaves, fetched once per leaf: LeafBuffer::data()
+/// checks for out-of-core data on every call.
+struct LeafData {
+  explicit LeafData(const LeafSlot& s)
+      : slot(s),
+        D(s.tsdf->buffer().data()),
+        W(s.weight->buffer().data()),
+        S(s.score ? s.score->buffer().data() : nullptr),
+        C(s.color ? s.color->buffer().data() : nullptr) {}
+  const LeafSlot& slot;
+  float* D;
+  float* W;
+  float* S;
+  openvdb::Vec3s* C;
+};
+
 /// Applies one observation to voxel n of a slot. Returns true when it changed.
-inline bool fuse_voxel(const LeafSlot& s, openvdb::Index n, float tsdf, float w_obs, float score,
+inline bool fuse_voxel(const LeafData& l, openvdb::Index n, float tsdf, float w_obs, float score,
                        const FrameParams& fp, const float* rgb) {
-  float* D = s.tsdf->buffer().data();
-  float* W = s.weight->buffer().data();
-  const float w = W[n];
+  const float w = l.W[n];
   float w_old = w;
   if (fp.mode == FusionMode::kWta) {
-    float* S = s.score->buffer().data();
-    if (w <= 0.0f || score > S[n] * fp.band) {
+    if (w <= 0.0f || score > l.S[n] * fp.band) {
       w_old = 0.0f;  // replace: the better observation wins
-      S[n] = score;
-      s.score->setValueOn(n);
-    } else if (score * fp.band >= S[n]) {
-      S[n] = std::max(S[n], score);  // comparable quality: average
+      l.S[n] = score;
+      l.slot.score->setValueOn(n);
+    } else if (score * fp.band >= l.S[n]) {
+      l.S[n] = std::max(l.S[n], score);  // comparable quality: average
     } else {
       return false;  // a worse observation: discarded
     }
   }
   const float wn = w_old + w_obs;
-  D[n] = (w_old * (w_old > 0 ? D[n] : 0.0f) + w_obs * tsdf) / wn;
-  W[n] = std::min(wn, fp.max_weight);
-  s.tsdf->setValueOn(n);
-  s.weight->setValueOn(n);
-  if (rgb && s.color) {
-    openvdb::Vec3s* C = s.color->buffer().data();
+  l.D[n] = (w_old * (w_old > 0 ? l.D[n] : 0.0f) + w_obs * tsdf) / wn;
+  l.W[n] = std::min(wn, fp.max_weight);
+  l.slot.tsdf->setValueOn(n);
+  l.slot.weight->setValueOn(n);
+  if (rgb && l.C) {
+    openvdb::Vec3s& c = l.C[n];
     const float a = w_old / wn, b = w_obs / wn;
-    C[n] = openvdb::Vec3s(a * C[n][0] + b * rgb[0], a * C[n][1] + b * rgb[1], a * C[n][2] + b * rgb[2]);
-    s.color->setValueOn(n);
+    c = openvdb::Vec3s(a * c[0] + b * rgb[0], a * c[1] + b * rgb[1], a * c[2] + b * rgb[2]);
+    l.slot.color->setValueOn(n);
   }
   return true;
 }
@@ -199,6 +212,7 @@ std::int64_t update_leaf(const LeafSlot& s, const FrameParams& fp) {
   const Eigen::Vector3f dz = fp.R_cw.col(2) * fp.voxel;
   const float u_max = static_cast<float>(fp.width) - 0.5f;
   const float v_max = static_cast<float>(fp.height) - 0.5f;
+  const LeafData leaf(s);
   std::int64_t changed = 0;
   for (int x = 0; x < 8; ++x) {
     for (int y = 0; y < 8; ++y) {
@@ -248,7 +262,7 @@ std::int64_t update_leaf(const LeafSlot& s, const FrameParams& fp) {
           if (!(w_obs > 1e-3f)) continue;
         }
         const float score = fp.frame_score ? fp.score : range_score(d);
-        if (fuse_voxel(s, n, tsdf, w_obs, score, fp, rgb)) ++changed;
+        if (fuse_voxel(leaf, n, tsdf, w_obs, score, fp, rgb)) ++changed;
       }
     }
   }
@@ -313,6 +327,32 @@ void TsdfVolume::Impl::rebuild_slots() {
   std::vector<openvdb::Coord> origins;
   for (auto it = tsdf->tree().cbeginLeaf(); it; ++it) origins.push_back(it->origin());
   for (const auto& o : origins) slot_for(o);
+}
+
+std::vector<std::uint32_t> TsdfVolume::Impl::drop_new_slots(std::size_t first,
+                                                            const std::vector<std::uint8_t>& drop) {
+  std::vector<std::uint32_t> remap(drop.size(), 0);
+  std::size_t out = first;
+  for (std::size_t k = 0; k < drop.size(); ++k) {
+    LeafSlot s = slots[first + k];
+    const openvdb::Coord& o = s.origin;
+    const std::uint64_t key = leaf_key(floor_div8(o.x()), floor_div8(o.y()), floor_div8(o.z()));
+    if (drop[k]) {
+      delete tsdf->tree().root().stealNode<FloatLeaf>(o, tsdf->background(), false);
+      delete weight->tree().root().stealNode<FloatLeaf>(o, 0.0f, false);
+      if (score) delete score->tree().root().stealNode<FloatLeaf>(o, 0.0f, false);
+      if (color) delete color->tree().root().stealNode<ColorLeaf>(o, color->background(), false);
+      slot_of.erase(key);
+      continue;
+    }
+    remap[k] = static_cast<std::uint32_t>(out);
+    slots[out] = s;
+    slot_of[key] = static_cast<std::uint32_t>(out);
+    ++out;
+  }
+  slots.resize(out);
+  dirty_flag.resize(out);
+  return remap;
 }
 
 void TsdfVolume::Impl::mark_dirty(std::uint32_t slot) {
@@ -413,7 +453,6 @@ IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
   touched.reserve(keys.size());
   for (std::uint64_t k : keys) touched.push_back(m.slot_for(key_to_origin(k)));
   res.leaves_touched = static_cast<std::int64_t>(touched.size());
-  res.leaves_allocated = static_cast<std::int64_t>(m.slots.size() - slots_before);
   res.alloc_ms = ms_since(t0);
 
   // 2. Block-projective update of the touched leaves.
@@ -460,10 +499,18 @@ IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i)
                         changed[i] = update_leaf(m.slots[touched[i]], fp);
                     });
+  // Leaves allocated for this frame that no voxel update reached (ray segments
+  // clipped by the image border or the behind-surface cut) are removed again.
+  std::vector<std::uint8_t> unused(m.slots.size() - slots_before, 0);
+  for (std::size_t i = 0; i < touched.size(); ++i)
+    if (changed[i] == 0 && touched[i] >= slots_before) unused[touched[i] - slots_before] = 1;
+  const std::vector<std::uint32_t> remap = m.drop_new_slots(slots_before, unused);
   for (std::size_t i = 0; i < touched.size(); ++i) {
-    if (changed[i] > 0) m.mark_dirty(touched[i]);
     res.voxels_updated += changed[i];
+    if (changed[i] == 0) continue;
+    m.mark_dirty(touched[i] >= slots_before ? remap[touched[i] - slots_before] : touched[i]);
   }
+  res.leaves_allocated = static_cast<std::int64_t>(m.slots.size() - slots_before);
   res.update_ms = ms_since(t1);
   res.integrated = true;
   ++m.frames_integrated;
@@ -519,8 +566,8 @@ IntegrateResult TsdfVolume::integrate_points(const std::vector<Eigen::Vector3f>&
           if ((rel - along * dir).squaredNorm() > radius2) continue;
           const openvdb::Coord ijk(x, y, z);
           const std::uint32_t slot = m.slot_for(ijk & ~openvdb::Int32(7));
-          if (fuse_voxel(m.slots[slot], FloatLeaf::coordToOffset(ijk), sdf, opt.points_weight, s, fp,
-                         with_color ? rgb : nullptr)) {
+          if (fuse_voxel(LeafData(m.slots[slot]), FloatLeaf::coordToOffset(ijk), sdf, opt.points_weight, s,
+                         fp, with_color ? rgb : nullptr)) {
             ++res.voxels_updated;
             m.mark_dirty(slot);
           }

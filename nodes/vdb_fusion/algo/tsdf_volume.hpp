@@ -64,7 +64,9 @@ struct TsdfOptions {
   double depth_min_m = 0.1;   ///< depths outside [min, max] are missing [m]
   double depth_max_m = 4.0;
   bool color = true;        ///< keep a colour grid
-  int alloc_stride_px = 1;  ///< allocate from every n-th pixel (1 = all)
+  /// Allocate from every n-th pixel in u and v (Open3D's depth_sampling_stride is 4
+  /// too): at 1 cm voxels an 8^3 leaf spans 8 cm; 4 px are 0.7 cm at 1 m, 2 cm at 3 m.
+  int alloc_stride_px = 4;
   /// Observation weight decays linearly behind the surface, from 1 at -voxel_m to 0
   /// at -truncation_m (Bylow et al., RSS 2013): carving behind thin edges then loses
   /// against free-space observations. false: constant weight 1 (KinectFusion, Open3D).
@@ -122,8 +124,9 @@ struct RenderOptions {
   int width = 640;          ///< [px]
   int height = 480;         ///< [px]
   double fov_y_deg = 60.0;  ///< vertical field of view [deg]
-  /// Viewpoint; nullopt = automatic: looks at the map's centre along view_hint's
-  /// optical axis (or +z), backed off until the whole bounding box is in view.
+  /// Viewpoint; nullopt = automatic: view_hint when given (e.g. a middle frame's
+  /// pose, seen with this field of view), else looking along +z at the map's centre
+  /// from far enough for the whole bounding box to be in view.
   std::optional<Eigen::Isometry3d> T_world_camera;
   std::optional<Eigen::Isometry3d> view_hint;
   bool use_color = true;

@@ -49,6 +49,9 @@ struct TsdfVolume::Impl {
   /// Rebuilds slots from the tsdf tree (after load / clone), creating missing leaves.
   void rebuild_slots();
   void mark_dirty(std::uint32_t slot);
+  /// Removes the slots first + k with drop[k] (and their leaves in every grid);
+  /// returns the new index of every kept slot first + k.
+  std::vector<std::uint32_t> drop_new_slots(std::size_t first, const std::vector<std::uint8_t>& drop);
 };
 
 /// Packs a leaf origin (multiple of 8) into a 64-bit key, 21 bits per axis.

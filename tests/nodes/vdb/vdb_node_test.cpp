@@ -2,6 +2,7 @@
 // files written in flush, skipped / gated frames counted, map updates.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 
@@ -27,7 +28,9 @@ struct TempDir {
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(path);
   }
-  ~TempDir() { fs::remove_all(path); }
+  ~TempDir() {
+    if (!std::getenv("RGBDFLOW_KEEP_TEST_OUTPUT")) fs::remove_all(path);
+  }
 };
 
 RgbdFrame make_frame(const vdb::test::Scene& scene, const Eigen::Isometry3d& T, std::uint64_t index) {
@@ -62,6 +65,7 @@ TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
   Harness h("vdb_fusion",
             {{"voxel_m", 0.02},
              {"truncation_m", 0.06},
+             {"update_every", std::int64_t{1}},
              {"preview_width", std::int64_t{160}},
              {"preview_height", std::int64_t{120}}},
             dir.path.string());
@@ -108,7 +112,7 @@ TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
       blocks.insert(b.origin);
     }
   }
-  EXPECT_EQ(static_cast<std::int64_t>(blocks.size()), m.leaf_count);
+  EXPECT_EQ(static_cast<std::int64_t>(blocks.size()), m.leaf_count);  // no empty leaf is kept
 
   // files
   ASSERT_TRUE(fs::exists(dir.path / "map.vdb"));
