@@ -1,0 +1,5 @@
+# The README's main job, examples/enhanced_rgbd_mapping.yaml, end to end on a short
+# synthetic sequence through the real plugins.
+rgbdflow_add_gtest(NAME integration_enhanced_mapping_test SOURCES enhanced_mapping_test.cpp TIMEOUT 600
+  LABELS integration)
+target_compile_definitions(integration_enhanced_mapping_test PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
