@@ -224,7 +224,13 @@ TEST_F(CliTest, NodesListsTypesAndInspectDescribesOne) {
   // The default search path also holds the build tree's plugins, so only what this
   // test controls is asserted: its plugins, and exit code 2 exactly when some failed.
   Result r = rgbdflow("nodes", plugins.string());
-  EXPECT_NE(r.output.find("test_count  Emits the integers 0 .. n-1."), std::string::npos) << r.output;
+  {
+    // The name column is as wide as the longest type name on the search path.
+    const auto at = r.output.find("  test_count ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+    EXPECT_NE(line.find(" Emits the integers 0 .. n-1."), std::string::npos) << line;
+  }
   const bool others_failed = r.output.find("Plugins that failed to load") != std::string::npos;
   EXPECT_EQ(r.exit_code, others_failed ? 2 : 0) << r.output;
   EXPECT_EQ(r.output.find(plugins.string() + "/"), std::string::npos) << r.output;  // ours loaded
