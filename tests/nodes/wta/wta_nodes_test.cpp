@@ -182,3 +182,28 @@ TEST(PlaneOdometryNode, GatedFramesAreNotTracked) {
   EXPECT_FALSE(poses[1]->valid);
   EXPECT_NE(poses[1]->status.find("gated"), std::string::npos);
 }
+
+TEST(PlaneBoundaryNode, EmitsRefinedBoundariesOnThePlanes) {
+  const auto frames = room_frames(1);
+  Harness planes("planes");
+  planes.push("frame", frames[0], hdr(0));
+  planes.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  ASSERT_EQ(pl.size(), 1u);
+  Harness h("plane_boundary");
+  h.push("frame", frames[0], hdr(0));
+  h.push("planes", pl[0], hdr(0));
+  h.run();
+  const auto out = h.outputs<rgbdflow::PlaneBoundaries>("boundaries");
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_GE(out[0]->boundaries.size(), 3u);
+  int matched = 0;
+  for (const auto& b : out[0]->boundaries) {
+    ASSERT_EQ(b.points.size(), b.color_px.size());
+    ASSERT_EQ(b.edge_matched.size(), b.points.size());
+    const auto& p = pl[0]->planes[b.label - 1];
+    for (const auto& X : b.points) EXPECT_NEAR(p.normal.dot(X) + p.d, 0.0, 1e-6);  // lifted onto the plane
+    for (bool m : b.edge_matched) matched += m ? 1 : 0;
+  }
+  EXPECT_GT(matched, 5);
+}
