@@ -81,13 +81,17 @@ void add(TypeTable& table, const IdlType& idl, std::vector<std::string> encoding
   c.payload = std::string(PayloadName<P>::value);
   c.idl = &idl;
   c.encodings = std::move(encodings);
-  c.to_idl = [to](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
+  c.fill = [to](const Packet& packet, const ConvertOptions& o, void* out) {
     auto in = packet.as<P>();
     if (!in) throw std::invalid_argument("packet is not a " + std::string(PayloadName<P>::value));
+    to(*in, o, *static_cast<Idl*>(out));
+  };
+  c.to_idl = [fill = c.fill](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
     auto out = std::make_shared<Idl>();
-    to(*in, o, *out);
+    fill(packet, o, out.get());
     return out;
   };
+
   if (from != nullptr) {
     c.from_idl = [from](const void* sample) {
       const auto& in = *static_cast<const Idl*>(sample);
@@ -330,6 +334,7 @@ void register_all(TypeTable& t) {
         out.scale(in.scale);
         out.scale_xyz({in.scale, in.scale, in.scale});
         to_idl(in.T_depth_sfm, out.T_depth_sfm());
+        out.iterations().clear();  // the writer reuses its sample
         for (const auto& it : in.iterations) {
           msgs::RegistrationIteration r;
           r.threshold_m(it.threshold_m);
@@ -360,6 +365,7 @@ void register_all(TypeTable& t) {
         out.cur_seq(in.seq);
         out.keypoints(static_cast<std::uint32_t>(in.keypoints.size()));
         double response = 0;
+        out.keypoints_xy().clear();
         out.keypoints_xy().reserve(2 * in.keypoints.size());
         for (const auto& k : in.keypoints) {
           response += k.response;

@@ -101,7 +101,12 @@ void TopicWriter::write_item(Item& item) {
       last_frame_ = item.packet.header().frame_id;
     }
     settings_.idl->header(sample.get()).publish_ns(realtime_ns());
-    if (writer_->write(sample.get()))
+    bool ok = writer_->write(sample.get());
+    // KEEP_ALL + reliable: a full history times out after max_blocking_time; this thread
+    // (never the graph) waits for acknowledgements and tries again until close().
+    while (!ok && settings_.keep_all && settings_.reliable && !abort_writes_.load())
+      ok = writer_->write(sample.get());
+    if (ok)
       published_.fetch_add(1, std::memory_order_relaxed);
     else
       errors_.fetch_add(1, std::memory_order_relaxed);
@@ -150,6 +155,7 @@ void TopicWriter::close(bool eos, double drain_timeout_s) {
     if (!queue_.empty()) dropped_.fetch_add(queue_.size(), std::memory_order_relaxed);
     queue_.clear();
     stopping_ = true;
+    abort_writes_ = true;
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();

@@ -86,6 +86,7 @@ class TopicWriter {
   std::atomic<std::uint64_t> offered_{0}, published_{0}, dropped_{0}, errors_{0};
   std::atomic<std::int64_t> thread_cpu_ns_{0};
   std::atomic<bool> closed_{false};
+  std::atomic<bool> abort_writes_{false};  ///< close(): stop retrying a full KEEP_ALL history
 };
 
 }  // namespace rgbdflow::dds

@@ -112,12 +112,13 @@ double percentile(std::vector<double> v, double p) {
 // ---- subscriber process ----------------------------------------------------------------
 
 /// Reads until the end-of-stream marker or 2 s without data; prints one result line.
-int run_subscriber(const std::string& mode, int domain, const std::string& topic) {
+int run_subscriber(const std::string& mode, int domain, const std::string& topic, bool reliable) {
   rdds::DdsOptions o;
   o.domain = domain;
   std::vector<double> lat_ms;
   std::uint64_t received = 0;
   auto last = Clock::now();
+  auto first = last;
   bool eos = false;
   // Up to 30 s for the first frame (discovery on a loaded machine), then 2 s idle ends it.
   auto running = [&] {
@@ -126,8 +127,8 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
   };
   if (mode == "rgbdflow") {
     rdds::ReaderSettings rs;
-    rs.reliable = false;
-    rs.depth = 16;
+    rs.reliable = reliable;
+    rs.depth = reliable ? 256 : 16;  // reliable: never overwrite in the reader (lossless test)
     rdds::PacketReader reader(o, topic, "RgbdFrame", rs);
     std::printf("ready\n");
     std::fflush(stdout);
@@ -135,7 +136,7 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
       if (auto p = reader.take(0.05)) {
         // Latency: graph emission (stamp) -> RgbdFrame rebuilt in this process.
         lat_ms.push_back(static_cast<double>(rdds::realtime_ns() - p->header().stamp_ns) * 1e-6);
-        ++received;
+        if (received++ == 0) first = Clock::now();
         last = Clock::now();
       }
       eos = reader.end_of_stream();
@@ -147,8 +148,8 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     auto* t = participant->create_topic(topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     auto* sub = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
-    qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
-    qos.history().depth = 16;
+    qos.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.history().depth = reliable ? 256 : 16;
     qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     auto* reader = sub->create_datareader(t, qos);
     std::printf("ready\n");
@@ -165,7 +166,7 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
           break;
         }
         lat_ms.push_back(static_cast<double>(rdds::realtime_ns() - sample.header().stamp_ns()) * 1e-6);
-        ++received;
+        if (received++ == 0) first = Clock::now();
         last = Clock::now();
       }
     }
@@ -173,8 +174,9 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     participant->delete_subscriber(sub);
     participant->delete_topic(t);
   }
-  std::printf("result received=%llu p50_ms=%.3f p99_ms=%.3f\n", static_cast<unsigned long long>(received),
-              percentile(lat_ms, 0.5), percentile(lat_ms, 0.99));
+  std::printf("result received=%llu p50_ms=%.3f p99_ms=%.3f span_s=%.4f\n",
+              static_cast<unsigned long long>(received), percentile(lat_ms, 0.5), percentile(lat_ms, 0.99),
+              std::chrono::duration<double>(last - first).count());
   return 0;
 }
 
@@ -183,6 +185,7 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
 struct StepResult {
   std::uint64_t sent = 0, received = 0;
   double p50_ms = 0, p99_ms = 0, achieved_hz = 0;
+  double span_s = 0;  ///< first to last frame received
   std::uint64_t dropped_queue = 0;
 };
 
@@ -197,14 +200,19 @@ double pace(int count, double rate_hz, Send send) {
   return count / std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// One step: `rate_hz` (0 = as fast as possible) for `seconds` (or `count_override`
+/// frames). reliable: both paths RELIABLE + KEEP_ALL bounded at 8 samples (lossless by
+/// protocol; rgbdflow's queue holds every frame), else the plugin's frame defaults.
 StepResult run_step(const std::string& mode, int domain, double rate_hz, double seconds,
-                    const RgbdFrame& frame) {
+                    const RgbdFrame& frame, bool reliable = false, int count_override = 0) {
   const std::string topic = "bench/" + mode + "_frame";
   int fd = -1;
-  const pid_t child = spawn({self_path(), "--sub", mode, std::to_string(domain), topic}, &fd);
+  const pid_t child = spawn(
+      {self_path(), "--sub", mode, std::to_string(domain), topic, reliable ? "reliable" : "best_effort"},
+      &fd);
   wait_ready(fd);  // the subscriber exists before the publisher announces itself
   StepResult r;
-  const int count = std::max(10, static_cast<int>(rate_hz * seconds));
+  const int count = count_override > 0 ? count_override : std::max(10, static_cast<int>(rate_hz * seconds));
   if (mode == "rgbdflow") {
     rdds::DdsExtension ext;
     ExtensionContext ctx;
@@ -218,6 +226,11 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     rq.port = "frame";
     rq.type = "RgbdFrame";
     rq.topic = topic;  // plugin defaults for frames: best_effort, depth 2, queue 4, async
+    if (reliable)
+      rq.options = {{"reliability", "reliable"},
+                    {"history", "keep_all"},
+                    {"depth", "8"},
+                    {"queue", std::to_string(count)}};
     ext.configure(ctx, {rq});
     auto tap = ext.tap(rq);
     auto shared = std::make_shared<const RgbdFrame>(frame);
@@ -238,8 +251,14 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     auto* t = participant->create_topic(topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     auto* pub = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
-    qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
     qos.history().depth = 2;
+    if (reliable) {
+      qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+      qos.resource_limits().max_samples = 8;
+      qos.resource_limits().max_samples_per_instance = 8;
+      qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 200000000);
+    }
     qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     auto* w = pub->create_datawriter(t, qos);
@@ -253,7 +272,8 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     r.achieved_hz = pace(count, rate_hz, [&](int i) {
       sample.header().seq(static_cast<std::uint64_t>(i + 1));
       sample.header().stamp_ns(rdds::realtime_ns());
-      w->write(&sample);
+      while (!w->write(&sample) && reliable) {
+      }  // KEEP_ALL full: write again (a lossless raw publisher)
     });
     msgs::RgbdImage eos;
     eos.header().end_of_stream(true);
@@ -270,7 +290,8 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
   const auto pos = out.find("result ");
   if (pos != std::string::npos) {
     unsigned long long rec = 0;
-    std::sscanf(out.c_str() + pos, "result received=%llu p50_ms=%lf p99_ms=%lf", &rec, &r.p50_ms, &r.p99_ms);
+    std::sscanf(out.c_str() + pos, "result received=%llu p50_ms=%lf p99_ms=%lf span_s=%lf", &rec, &r.p50_ms,
+                &r.p99_ms, &r.span_s);
     r.received = rec;
   }
   return r;
@@ -359,7 +380,8 @@ int run_telemetry_sub(int domain) {
 
 int main(int argc, char** argv) {
   if (argc >= 5 && std::strcmp(argv[1], "--sub") == 0)
-    return run_subscriber(argv[2], std::atoi(argv[3]), argv[4]);
+    return run_subscriber(argv[2], std::atoi(argv[3]), argv[4],
+                          argc > 5 && std::strcmp(argv[5], "reliable") == 0);
   if (argc >= 3 && std::strcmp(argv[1], "--telemetry-sub") == 0) return run_telemetry_sub(std::atoi(argv[2]));
   double seconds = 1.5;
   std::vector<double> rates = {15, 30, 45, 60, 90, 120, 240};
@@ -383,6 +405,7 @@ int main(int argc, char** argv) {
   std::printf("%8s | %7s %9s %9s %9s | %7s %9s %9s %9s %5s\n", "Hz", "recv", "achieved", "p50 ms", "p99 ms",
               "recv", "achieved", "p50 ms", "p99 ms", "qdrop");
   double best_raw = 0, best_rgbd = 0;
+  double top_raw = 0, top_rgbd = 0;  // delivered frames per second, best step
   double p50_raw = 0, p99_raw = 0, p50_rgbd = 0, p99_rgbd = 0;
   for (double rate : rates) {
     const StepResult raw = run_step("raw", domain, rate, seconds, frame);
@@ -393,6 +416,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(rgbd.sent), rgbd.achieved_hz, rgbd.p50_ms, rgbd.p99_ms,
                 static_cast<unsigned long long>(rgbd.dropped_queue));
     std::fflush(stdout);
+    top_raw = std::max(top_raw, static_cast<double>(raw.received) / seconds);
+    top_rgbd = std::max(top_rgbd, static_cast<double>(rgbd.received) / seconds);
     if (raw.received == raw.sent && raw.achieved_hz > 0.95 * rate) {
       best_raw = rate;
       p50_raw = raw.p50_ms;
@@ -409,6 +434,24 @@ int main(int argc, char** argv) {
       best_raw, best_rgbd, best_raw > 0 ? best_rgbd / best_raw : 0.0);
   std::printf("latency at that rate: raw p50 %.2f / p99 %.2f ms, rgbdflow p50 %.2f / p99 %.2f ms\n", p50_raw,
               p99_raw, p50_rgbd, p99_rgbd);
+  std::printf(
+      "highest delivered rate (received frames / s, any loss): raw %.1f Hz, rgbdflow %.1f Hz, ratio %.2fx\n",
+      top_raw, top_rgbd, top_raw > 0 ? top_rgbd / top_raw : 0.0);
+
+  // Lossless throughput: reliable, KEEP_ALL (8 samples), 150 frames as fast as possible.
+  std::printf("\nreliable lossless throughput (150 frames as fast as possible, RELIABLE + KEEP_ALL 8):\n");
+  for (const char* mode : {"raw", "rgbdflow"}) {
+    const StepResult r = run_step(mode, domain, 0, 0, frame, true, 150);
+    const double hz = r.span_s > 0 ? static_cast<double>(r.received - 1) / r.span_s : 0.0;
+    std::printf("  %-9s received %llu/%llu, %.1f frames/s, latency p50 %.2f / p99 %.2f ms\n", mode,
+                static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.sent), hz,
+                r.p50_ms, r.p99_ms);
+    if (std::string(mode) == "raw")
+      top_raw = hz;
+    else
+      top_rgbd = hz;
+  }
+  std::printf("  ratio rgbdflow / raw: %.2fx (target >= 0.9x)\n", top_raw > 0 ? top_rgbd / top_raw : 0.0);
   telemetry_cost(domain);
   return 0;
 }
