@@ -26,6 +26,7 @@
 //          top_tilt_deg        double  5      max tilt of the top against the platform [deg]
 //          min_fill            double  0.85   top points / top rectangle (rectangularity)
 //          max_outside_share   double  0.1    object points outside the top's footprint
+//          depth_edge_sys_px   double  0.5    systematic depth edge uncertainty per side [px]
 //          refine_colour       bool    true   refine the edges in the colour image
 //          edge_search_px      double  0      colour search half-width (0: 2 depth px) [px]
 // Threading: stateful (one instance); about 30-60 ms per 1280x720 frame.
@@ -71,6 +72,9 @@ class BoxMeasureNode : public Node {
     s.param("min_fill", 0.85, "top points / top rectangle").range(0, 1);
     s.param("max_outside_share", 0.1, "share of object points outside the top's footprint (non-box)")
         .range(0, 1);
+    s.param("depth_edge_sys_px", 0.5, "systematic depth edge uncertainty per side (edge fattening)")
+        .min(0)
+        .unit("px");
     s.param("refine_colour", true, "refine the top edges in the colour image");
     s.param("edge_search_px", 0.0, "colour edge search half-width; 0: 2 depth pixels").min(0).unit("px");
   }
@@ -145,6 +149,7 @@ class BoxMeasureNode : public Node {
     o.top_tilt_deg = p.get<double>("top_tilt_deg");
     o.min_fill = p.get<double>("min_fill");
     o.max_outside_share = p.get<double>("max_outside_share");
+    o.depth_edge_sys_px = p.get<double>("depth_edge_sys_px");
     o.refine_colour = p.get<bool>("refine_colour");
     o.edge_search_px = p.get<double>("edge_search_px");
     return o;

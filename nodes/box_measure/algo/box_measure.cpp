@@ -470,14 +470,17 @@ Measurement measure_box(const cv::Mat& depth, const cv::Mat& color, const Camera
   const double sig_H =
       std::sqrt(sz * sz / n_top + platform.rms_m * platform.rms_m / std::max<double>(1, platform.inliers)) +
       0.0001;
-  auto dim_sigma = [&](const Line2& a, const Line2& b, double len) {
+  // Depth edges also carry a systematic part per side (stereo edge fattening, mixed
+  // pixels) that no residual shows: depth_edge_sys_px depth pixels.
+  const double sys_depth = o.depth_edge_sys_px * pitch;
+  auto dim_sigma = [&](const Line2& a, const Line2& b, double len, double sys) {
     const double sa = line_sigma(a), sb = line_sigma(b);
     const double scale = len * sig_H / z_top;
-    return std::sqrt(sa * sa + sb * sb + scale * scale);
+    return std::sqrt(sa * sa + sb * sb + 2 * sys * sys + scale * scale);
   };
   // Sides 0/2 run along 01, their offsets give the 12 size; sides 1/3 give the 01 size.
-  const double s01 = dim_sigma(depth_lines.side[1], depth_lines.side[3], a01);
-  const double s12 = dim_sigma(depth_lines.side[0], depth_lines.side[2], a12);
+  const double s01 = dim_sigma(depth_lines.side[1], depth_lines.side[3], a01, sys_depth);
+  const double s12 = dim_sigma(depth_lines.side[0], depth_lines.side[2], a12, sys_depth);
   const bool len_is_01 = a01 >= a12;
   m.depth_dims_m = {std::max(a01, a12), std::min(a01, a12), H};
   m.depth_sigma_m = {len_is_01 ? s01 : s12, len_is_01 ? s12 : s01, sig_H};
@@ -612,8 +615,8 @@ Measurement measure_box(const cv::Mat& depth, const cv::Mat& color, const Camera
     return m;
   }
   m.edge_rms_px = rms_sum / 4;
-  const double cs01 = dim_sigma(colour_lines.side[1], colour_lines.side[3], c01);
-  const double cs12 = dim_sigma(colour_lines.side[0], colour_lines.side[2], c12);
+  const double cs01 = dim_sigma(colour_lines.side[1], colour_lines.side[3], c01, 0.0);
+  const double cs12 = dim_sigma(colour_lines.side[0], colour_lines.side[2], c12, 0.0);
   const Eigen::Vector2d cdims(len_is_01 ? c01 : c12, len_is_01 ? c12 : c01);
   const Eigen::Vector2d csig(len_is_01 ? cs01 : cs12, len_is_01 ? cs12 : cs01);
   for (int i = 0; i < 2; ++i) {

@@ -67,6 +67,7 @@ struct Options {
   double min_fill = 0.85;             ///< top points / top rectangle area (rectangularity)
   double max_outside_share = 0.1;     ///< object points outside the top's footprint (+ margin)
   double max_top_rms_factor = 4;      ///< top RMS may be this many sigma(z) (planarity)
+  double depth_edge_sys_px = 0.5;     ///< systematic depth edge uncertainty per side [depth px]
   bool refine_colour = true;          ///< refine the top edges in the colour image
   double edge_search_px = 0;          ///< colour search half-width [px]; 0: from the depth pixel size
   double max_colour_shift_sigma = 5;  ///< colour-refined dims may differ from depth-only by this many sigma
