@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
     for (const auto& f : fs) {
       const auto st = odo.track(f.planes, use_gate && f.q.gated);
       if (!st.valid) {
-        ++reasons[st.status.substr(0, st.status.find_first_of("(0123456789"))];
+        ++reasons[st.status.substr(0, st.status.find(" ("))];
         continue;
       }
       est.push_back(st.T_world_camera.translation());
@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
     }
     const char* names[] = {"3 planes, all frames (no scorer)", "3 planes, skipping gated frames",
                            "+ prior axis, all frames (no scorer)", "+ prior axis, skipping gated"};
-    std::printf("%-36s %5zu/%-3d %9.1f\n", names[variant], est.size(), frames, 1e3 * ate_rmse(gt, est));
+    std::printf("%-36s %5zu/%-3d %9.2f\n", names[variant], est.size(), frames, 1e3 * ate_rmse(gt, est));
     for (const auto& [why, n] : reasons) std::printf("    rejected %3d: %s\n", n, why.c_str());
   }
   return 0;
