@@ -161,7 +161,10 @@ class IcpNode : public Node {
         rel.inliers = r.inliers;
         rel.residual = r.rms_m;
       }
-      const Eigen::Isometry3d T_world_cur = T_world_ref_ * T_ref_cur;
+      Eigen::Isometry3d T_world_cur = T_world_ref_ * T_ref_cur;
+      // Keep the chained pose on SO(3): Isometry3d::inverse() assumes it, so rounding
+      // errors would otherwise compound frame after frame.
+      T_world_cur.linear() = Eigen::Quaterniond(T_world_cur.linear()).normalized().toRotationMatrix();
       pose.T_world_camera = T_world_cur;
       pose.valid = ok;
       if (!ok) {

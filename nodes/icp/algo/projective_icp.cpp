@@ -281,6 +281,7 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
         break;
       }
       T = se3_exp(xi) * T;
+      T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();  // no drift off SO(3)
       last = acc;
       if (l == 0) {
         last_h = H;
