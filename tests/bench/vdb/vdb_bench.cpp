@@ -461,6 +461,8 @@ int main(int argc, char** argv) {
       c.data = v;
     else if (k == "--only")
       c.only = v;
+    else if (k == "--threads")
+      c.threads = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -480,8 +482,8 @@ int main(int argc, char** argv) {
     }
   }
   cv::setNumThreads(0);  // no OpenCV worker threads in the parent before fork()
-  std::printf("vdb_bench: %ld hardware threads; each method runs alone in a forked child\n",
-              sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf("vdb_bench: %ld hardware threads, using %s; each method runs alone in a forked child\n",
+              sysconf(_SC_NPROCESSORS_ONLN), c.threads > 0 ? std::to_string(c.threads).c_str() : "all");
   if (c.only.empty() || c.only == "room") {
     Dataset room;
     if (load_room(room, c))
