@@ -1,6 +1,5 @@
 # pauta: global scale by point-pair distance ratios + iterative 3-sigma rule (eqs. 3-5).
-# The algorithm library also holds the tie-point window shared with the mapping benchmark.
-add_library(rgbdflow_pauta_algo STATIC algo/pauta.cpp algo/tie_window.cpp)
+add_library(rgbdflow_pauta_algo STATIC algo/pauta.cpp)
 target_include_directories(rgbdflow_pauta_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rgbdflow_pauta_algo PUBLIC Eigen3::Eigen)
 rgbdflow_set_warnings(rgbdflow_pauta_algo)
