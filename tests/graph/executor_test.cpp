@@ -111,7 +111,9 @@ TEST_P(PolicyTest, ChainOfEightDeliversInOrderAndCountsDrops) {
     EXPECT_LE(e.high_water, e.capacity) << e.from << " -> " << e.to;
   }
   EXPECT_EQ(seqs.size() + dropped, 500u);
-  if (policy == QueuePolicy::kBlock) EXPECT_EQ(seqs.size(), 500u);
+  if (policy == QueuePolicy::kBlock) {
+    EXPECT_EQ(seqs.size(), 500u);
+  }
   EXPECT_EQ(seqs.back(), 499u) << "the last message must survive any policy";
   EXPECT_EQ(collected().flushes["sink"], 1);
 }
