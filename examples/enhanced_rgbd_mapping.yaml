@@ -11,7 +11,8 @@
 # that colour sees beyond depth. Short run: --set camera.frames=40
 # Writes into --out: trajectory.txt (TUM), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, registration.json + registration.md (Table 2),
-# sfm_points_beyond_depth.ply, depth_points.ply.
+# sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
+# preview.png.
 #
 #   camera ─► sift ─► match ─► motion ─► tri ─► pauta ─► besl ─► report
 #     │                          ▲        │                 │
@@ -97,3 +98,14 @@ nodes:
     type: ply_writer
     inputs: { cloud: trajectory.depth_points }
     params: { file: depth_points.ply }
+
+  # The map: depth frames at their absolute poses plus the registered colour
+  # points beyond the depth range, in a sparse OpenVDB TSDF. `trajectory` may hold
+  # poses back by up to 30 frames, hence the deep lossless frame queue.
+  fuse:
+    type: vdb_fusion
+    inputs:
+      frame: { from: camera.frame, queue: 40 }
+      pose: trajectory.pose
+      points: trajectory.sfm_points
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0 }
