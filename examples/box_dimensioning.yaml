@@ -9,8 +9,9 @@
 #
 #   rgbdflow run examples/box_dimensioning.yaml -o out/boxes
 #
-# DDS publishing of the measurements is not configured: the dds plugin has the
-# BoxMeasurement IDL type but no converter from the BoxMeasurement payload yet.
+# Every measurement (valid or with its bad-input status) is also published on the
+# DDS topic rgbdflow/boxes (type rgbdflow::msgs::BoxMeasurement, metres):
+#   rgbdflow monitor --topic rgbdflow/boxes
 graph: box_dimensioning
 nodes:
   camera:
@@ -20,6 +21,7 @@ nodes:
     type: box_measure
     inputs: { frame: camera.frame }
     params: { still_time_s: 0.5, height_threshold_m: 0.01, background_frames: 5 }
+    publish: { measurement: { topic: rgbdflow/boxes, reliability: reliable, depth: 50 } }
   log:
     type: box_log
     inputs: { measurement: measure.measurement }

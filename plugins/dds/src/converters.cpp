@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "image_codec.hpp"
+#include "rgbdflow/types/box.hpp"
 #include "rgbdflow/types/features.hpp"
 #include "rgbdflow/types/image.hpp"
 #include "rgbdflow/types/report.hpp"
@@ -161,9 +162,9 @@ std::string echo_map(const msgs::MapUpdate& s) {
 }
 std::string echo_box(const msgs::BoxMeasurement& s) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, " label=%s valid=%d l=%.4f w=%.4f h=%.4f m vol=%.6f m3 conf=%.3f",
-                s.label().c_str(), s.valid() ? 1 : 0, s.length_m(), s.width_m(), s.height_m(), s.volume_m3(),
-                s.confidence());
+  std::snprintf(buf, sizeof buf, " label=%s valid=%d status=%s l=%.4f w=%.4f h=%.4f m vol=%.6f m3 conf=%.3f",
+                s.label().c_str(), s.valid() ? 1 : 0, s.status().c_str(), s.length_m(), s.width_m(), s.height_m(),
+                s.volume_m3(), s.confidence());
   return echo_header(s.header()) + buf;
 }
 std::string echo_telemetry(const msgs::Telemetry& s) {
@@ -411,9 +412,37 @@ void register_all(TypeTable& t) {
       });
 #endif
 
+  // Box dimensioning: millimetres in the payload, metres on the wire (SI, as every
+  // other rgbdflow topic); the box pose is in the camera frame.
+  add<BoxMeasurement>(
+      t, t.idl<msgs::BoxMeasurement, msgs::BoxMeasurementPubSubType>(kSmall, echo_box), {},
+      +[](const BoxMeasurement& in, const ConvertOptions&, msgs::BoxMeasurement& out) {
+        out.label(std::to_string(in.object_index));
+        out.valid(in.valid());
+        out.status(in.status_name);
+        out.length_m(in.dims_mm.x() * 1e-3);
+        out.width_m(in.dims_mm.y() * 1e-3);
+        out.height_m(in.dims_mm.z() * 1e-3);
+        out.volume_m3(in.dims_mm.prod() * 1e-9);
+        to_idl(in.T_camera_box, out.T_world_box());
+        out.confidence(in.valid() ? (in.colour_refined ? 1.0 : 0.5) : 0.0);
+        out.residual_m(in.top_rms_mm * 1e-3);
+      },
+      +[](const msgs::BoxMeasurement& in, BoxMeasurement& out) {
+        out.object_index = std::stoi(in.label().empty() ? std::string("0") : in.label());
+        out.status_name = in.status();
+        out.status = in.valid() ? BoxStatus::kOk : BoxStatus::kNotABox;
+        for (BoxStatus st : {BoxStatus::kOk, BoxStatus::kNoPlatform, BoxStatus::kTouchingBorder,
+                             BoxStatus::kMultipleObjects, BoxStatus::kNotABox, BoxStatus::kNotStationary})
+          if (in.status() == box_status_name(st)) out.status = st;
+        out.dims_mm = Eigen::Vector3d(in.length_m(), in.width_m(), in.height_m()) * 1e3;
+        out.T_camera_box = from_idl(in.T_world_box());
+        out.colour_refined = in.confidence() > 0.75;
+        out.top_rms_mm = in.residual_m() * 1e3;
+      });
+
   // IDL types without a payload converter yet (other areas add theirs here).
   t.idl<msgs::TrajectorySample, msgs::TrajectorySamplePubSubType>(kSmall, echo_trajectory);
-  t.idl<msgs::BoxMeasurement, msgs::BoxMeasurementPubSubType>(kSmall, echo_box);
   t.idl<msgs::Telemetry, msgs::TelemetryPubSubType>(kSmall, echo_telemetry);
 }
 

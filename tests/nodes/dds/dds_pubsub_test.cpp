@@ -14,6 +14,7 @@
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow/dds/extension.hpp"
 #include "rgbdflow/dds/monitor.hpp"
+#include "rgbdflow/types/box.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow_msgs/Image.h"
 #include "types.hpp"
@@ -160,6 +161,31 @@ TEST(DdsConvert, PoseCloudMesh) {
   ASSERT_TRUE(m);
   ASSERT_EQ(m->triangles.size(), 1u);
   EXPECT_EQ(m->triangles[0], Eigen::Vector3i(0, 1, 2));
+}
+
+TEST(DdsConvert, BoxMeasurementInMetresOnTheWire) {
+  BoxMeasurement box;
+  box.object_index = 7;
+  box.dims_mm = {210.5, 148.25, 99.0};
+  box.colour_refined = true;
+  box.top_rms_mm = 0.4;
+  box.T_camera_box.translation() = Eigen::Vector3d(0.01, -0.02, 0.2);
+  auto out = roundtrip(make_packet<BoxMeasurement>(header(5), std::make_shared<const BoxMeasurement>(box)))
+                 .as<BoxMeasurement>();
+  ASSERT_TRUE(out);
+  EXPECT_TRUE(out->valid());
+  EXPECT_EQ(out->object_index, 7);
+  EXPECT_NEAR((out->dims_mm - box.dims_mm).norm(), 0.0, 1e-9);
+  EXPECT_TRUE(out->T_camera_box.isApprox(box.T_camera_box, 1e-12));
+  EXPECT_TRUE(out->colour_refined);
+  box.status = BoxStatus::kTouchingBorder;
+  box.status_name = box_status_name(box.status);
+  box.dims_mm.setZero();
+  out = roundtrip(make_packet<BoxMeasurement>(header(6), std::make_shared<const BoxMeasurement>(box)))
+            .as<BoxMeasurement>();
+  ASSERT_TRUE(out);
+  EXPECT_FALSE(out->valid());
+  EXPECT_EQ(out->status, BoxStatus::kTouchingBorder);
 }
 
 TEST(DdsConvert, TypeTableNamesIdlTypes) {
