@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <pthread.h>
+
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +29,29 @@ using detail::Clock;
 using detail::QueuedPacket;
 
 namespace {
+
+/// glibc's adaptive mutex: spins briefly before sleeping in the kernel. The
+/// scheduler's critical sections are a few hundred nanoseconds, so under contention
+/// spinning wins over a futex sleep/wake per lock.
+class AdaptiveMutex {
+ public:
+  AdaptiveMutex() {
+    pthread_mutexattr_t attr;
+    pthread_mutexattr_init(&attr);
+    pthread_mutexattr_settype(&attr, PTHREAD_MUTEX_ADAPTIVE_NP);
+    pthread_mutex_init(&m_, &attr);
+    pthread_mutexattr_destroy(&attr);
+  }
+  ~AdaptiveMutex() { pthread_mutex_destroy(&m_); }
+  AdaptiveMutex(const AdaptiveMutex&) = delete;
+  AdaptiveMutex& operator=(const AdaptiveMutex&) = delete;
+  void lock() { pthread_mutex_lock(&m_); }
+  void unlock() { pthread_mutex_unlock(&m_); }
+  bool try_lock() { return pthread_mutex_trylock(&m_) == 0; }
+
+ private:
+  pthread_mutex_t m_;
+};
 
 std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -171,9 +196,9 @@ struct Executor::Impl final : WarningSink {
   std::vector<std::unique_ptr<EdgeRt>> edges;
   std::vector<std::unique_ptr<Extension>> extensions;
 
-  mutable std::mutex mu;
-  std::condition_variable cv;       // workers
-  std::condition_variable done_cv;  // the supervisor in run()
+  mutable AdaptiveMutex mu;
+  std::condition_variable_any cv;       // workers
+  std::condition_variable_any done_cv;  // the supervisor in run()
   std::deque<NodeRt*> ready;
   std::size_t flushed_count = 0;
   int idle_workers = 0;
@@ -386,7 +411,7 @@ struct Executor::Impl final : WarningSink {
     }
   }
 
-  void run_flush(NodeRt* n, std::unique_lock<std::mutex>& lk) {
+  void run_flush(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk) {
     kick();
     lk.unlock();
     std::vector<PendingStep> flushes(n->instances.size());
@@ -431,7 +456,7 @@ struct Executor::Impl final : WarningSink {
     call_taps(tap_calls, lk);
   }
 
-  void call_taps(std::vector<TapCall>& calls, std::unique_lock<std::mutex>& lk) {
+  void call_taps(std::vector<TapCall>& calls, std::unique_lock<AdaptiveMutex>& lk) {
     if (calls.empty()) return;
     kick();
     lk.unlock();
@@ -519,7 +544,7 @@ struct Executor::Impl final : WarningSink {
   /// Runs steps of one node: form a step, run it unlocked, release it and form the
   /// next in the same critical section (one lock round trip per step), up to
   /// `options.batch` steps so that other nodes get their turn.
-  void run_node(NodeRt* n, std::unique_lock<std::mutex>& lk, StepWork& w) {
+  void run_node(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, StepWork& w) {
     if (!startable(*n)) {
       maybe_finish(n);
       return;
