@@ -14,7 +14,9 @@ void drop_front(InputView& in) {
   if (in.dropped_unmatched) ++*in.dropped_unmatched;
 }
 
-std::int64_t head_seq(const InputView& in) { return static_cast<std::int64_t>(in.queue->front().packet.header().seq); }
+std::int64_t head_seq(const InputView& in) {
+  return static_cast<std::int64_t>(in.queue->front().packet.header().seq);
+}
 
 /// Smallest sequence number this input may still deliver; kInf when it never will.
 std::int64_t lower_seq(const InputView& in) {
@@ -23,7 +25,8 @@ std::int64_t lower_seq(const InputView& in) {
   return in.bound_seq + 1;
 }
 
-void take(InputView& in, std::size_t index, std::vector<Packet>& taken, std::vector<Clock::time_point>& enqueued) {
+void take(InputView& in, std::size_t index, std::vector<Packet>& taken,
+          std::vector<Clock::time_point>& enqueued) {
   taken[index] = std::move(in.queue->front().packet);
   enqueued[index] = in.queue->front().enqueued;
   in.queue->pop_front();
@@ -38,7 +41,8 @@ AlignOutcome align_any(std::vector<InputView>& inputs, std::vector<Packet>& take
     auto& in = inputs[i];
     if (in.queue == nullptr) continue;
     if (!in.queue->empty()) {
-      if (best == inputs.size() || in.queue->front().enqueued < inputs[best].queue->front().enqueued) best = i;
+      if (best == inputs.size() || in.queue->front().enqueued < inputs[best].queue->front().enqueued)
+        best = i;
     } else if (!in.ended) {
       any_open = true;
     }
@@ -124,9 +128,8 @@ AlignOutcome align_stamp(std::vector<InputView>& inputs, double tolerance_s, std
       if (i == primary || in.queue == nullptr) continue;
       // Drop partners older than the window, and those farther than their successor.
       while (!in.queue->empty() && in.queue->front().packet.header().stamp_ns < tp - tol) drop_front(in);
-      while (in.queue->size() >= 2 &&
-             std::llabs((*in.queue)[1].packet.header().stamp_ns - tp) <=
-                 std::llabs(in.queue->front().packet.header().stamp_ns - tp))
+      while (in.queue->size() >= 2 && std::llabs((*in.queue)[1].packet.header().stamp_ns - tp) <=
+                                          std::llabs(in.queue->front().packet.header().stamp_ns - tp))
         drop_front(in);
       const bool decided = in.ended || in.bound_stamp_ns >= tp + tol ||
                            (!in.queue->empty() && in.queue->back().packet.header().stamp_ns >= tp);
@@ -153,14 +156,17 @@ AlignOutcome align_stamp(std::vector<InputView>& inputs, double tolerance_s, std
 
 }  // namespace
 
-AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double tolerance_s, std::vector<Packet>& taken,
-                        std::vector<Clock::time_point>& enqueued) {
+AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double tolerance_s,
+                        std::vector<Packet>& taken, std::vector<Clock::time_point>& enqueued) {
   taken.assign(inputs.size(), Packet{});
   enqueued.assign(inputs.size(), Clock::time_point{});
   switch (by) {
-    case AlignBy::kAny: return align_any(inputs, taken, enqueued);
-    case AlignBy::kStamp: return align_stamp(inputs, tolerance_s, taken, enqueued);
-    case AlignBy::kSeq: break;
+    case AlignBy::kAny:
+      return align_any(inputs, taken, enqueued);
+    case AlignBy::kStamp:
+      return align_stamp(inputs, tolerance_s, taken, enqueued);
+    case AlignBy::kSeq:
+      break;
   }
   return align_seq(inputs, taken, enqueued);
 }

@@ -26,7 +26,7 @@ struct QueuedPacket {
 struct InputView {
   std::deque<QueuedPacket>* queue = nullptr;  ///< nullptr: port not connected
   bool optional = false;
-  bool ended = false;                         ///< producer finished: nothing more will arrive
+  bool ended = false;  ///< producer finished: nothing more will arrive
   /// Producer's progress: it will never emit a message with seq <= bound_seq or
   /// stamp <= bound_stamp_ns again (a skipped or gated message releases partners).
   std::int64_t bound_seq = -1;

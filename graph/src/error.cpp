@@ -27,8 +27,8 @@ std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics) {
   return out.empty() ? "invalid graph" : out;
 }
 
-std::string node_error_text(const std::string& node, const std::string& type, std::uint64_t seq,
-                            bool has_seq, const std::string& what) {
+std::string node_error_text(const std::string& node, const std::string& type, std::uint64_t seq, bool has_seq,
+                            const std::string& what) {
   std::ostringstream s;
   s << "node '" << node << "' (type " << type << ") failed";
   if (has_seq) s << " at message seq " << seq;

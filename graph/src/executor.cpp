@@ -54,7 +54,8 @@ class AdaptiveMutex {
 };
 
 std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -98,9 +99,9 @@ struct NodeRt {
   const NodeSpec* spec = nullptr;
   std::vector<std::unique_ptr<Node>> instances;
   std::vector<int> free_instances;
-  std::vector<EdgeRt*> in_edges;                 // per input port; nullptr = unconnected
-  std::vector<std::vector<EdgeRt*>> out_edges;   // per output port
-  std::vector<detail::InputView> views;          // per input port
+  std::vector<EdgeRt*> in_edges;                                      // per input port; nullptr = unconnected
+  std::vector<std::vector<EdgeRt*>> out_edges;                        // per output port
+  std::vector<detail::InputView> views;                               // per input port
   std::vector<std::vector<std::function<void(const Packet&)>>> taps;  // per output port
   bool source = false;
   FrameId frame;          // the node name, for headers of source steps
@@ -114,7 +115,7 @@ struct NodeRt {
   bool flushed = false;
   int in_flight = 0;
   std::uint64_t next_ticket = 0;
-  std::deque<PendingStep*> pending;  // in ticket order; front is released next
+  std::deque<PendingStep*> pending;                     // in ticket order; front is released next
   std::vector<std::unique_ptr<PendingStep>> step_pool;  // reused: keeps output capacity
 
   PendingStep* new_step() {
@@ -212,8 +213,8 @@ struct Executor::Impl final : WarningSink {
   }
   bool all_done = false;
   bool stopping = false;
-  std::atomic<bool> stop_flag{false};      // set by request_stop() / signals
-  std::atomic<bool> stop_visible{false};   // what nodes see via ctx.stop_requested()
+  std::atomic<bool> stop_flag{false};     // set by request_stop() / signals
+  std::atomic<bool> stop_visible{false};  // what nodes see via ctx.stop_requested()
   std::string error;
   bool interrupted = false;
   Clock::time_point start;
@@ -225,7 +226,9 @@ struct Executor::Impl final : WarningSink {
 
   // --- scheduling (mu held) ---------------------------------------------------
 
-  static bool consumer_alive(const EdgeRt* e) { return !e->to->failed && !e->to->flushed && !e->to->flushing; }
+  static bool consumer_alive(const EdgeRt* e) {
+    return !e->to->failed && !e->to->flushed && !e->to->flushing;
+  }
 
   /// Steps the node may start now, limited by lossless downstream credits.
   [[nodiscard]] std::size_t credits(const NodeRt& n) const {
@@ -324,7 +327,8 @@ struct Executor::Impl final : WarningSink {
   void deliver(EdgeRt& e, Packet p, Clock::time_point now) {
     if (!consumer_alive(&e)) return;
     switch (e.policy) {
-      case QueuePolicy::kBlock: break;
+      case QueuePolicy::kBlock:
+        break;
       case QueuePolicy::kDropOldest:
         while (e.queue.size() >= e.capacity) {
           e.queue.pop_front();
@@ -425,7 +429,8 @@ struct Executor::Impl final : WarningSink {
         n->instances[i]->flush(ctx);
       } catch (const std::exception& e) {
         if (failure.empty())
-          failure = NodeError(n->def->name, n->def->type, 0, false, std::string("in flush: ") + e.what()).what();
+          failure =
+              NodeError(n->def->name, n->def->type, 0, false, std::string("in flush: ") + e.what()).what();
       }
     }
     lk.lock();
@@ -512,7 +517,8 @@ struct Executor::Impl final : WarningSink {
           outcome = e->ended ? detail::AlignOutcome::kExhausted : detail::AlignOutcome::kWait;
         }
       } else {
-        outcome = detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
+        outcome =
+            detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
       }
       // Consumed or dropped inputs free credits upstream.
       for (EdgeRt* e : n->in_edges)
@@ -526,7 +532,8 @@ struct Executor::Impl final : WarningSink {
         if (w.inputs[i].empty()) continue;
         if (!first) first = &w.inputs[i];
         ++n->messages_in;
-        n->in_edges[i]->latency.add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
+        n->in_edges[i]->latency.add(
+            std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
       }
       if (first) header = first->header();
     }
@@ -587,7 +594,8 @@ struct Executor::Impl final : WarningSink {
       // crosses the graph on one thread while the next one is produced.
       const bool woke = wake_downstream(*n);
       ++ran;
-      formed = !n->failed && !parallel && !woke && ran < options.batch && tap_calls.empty() && form_step(n, w);
+      formed =
+          !n->failed && !parallel && !woke && ran < options.batch && tap_calls.empty() && form_step(n, w);
     }
     n->free_instances.push_back(instance);
     --n->in_flight;
@@ -662,10 +670,10 @@ struct Executor::Impl final : WarningSink {
         m.rate_hz = dt > 0 ? static_cast<double>(n.steps - last_steps[i]) / dt : 0;
         last_steps[i] = n.steps;
       }
-      m.state = n.failed ? NodeState::kFailed
-                : n.flushed ? NodeState::kFinished
+      m.state = n.failed          ? NodeState::kFailed
+                : n.flushed       ? NodeState::kFinished
                 : n.in_flight > 0 ? NodeState::kRunning
-                : NodeState::kIdle;
+                                  : NodeState::kIdle;
       if (n.source) {
         s.source_done += n.productive_steps;
         if (n.total < 0) totals_known = false;
@@ -783,7 +791,8 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
     if (dot == std::string::npos || it == by_name.end())
       throw std::invalid_argument("tap '" + where + "': expected node.port of this graph");
     const PortSpec* port = it->second->spec->find_output(where.substr(dot + 1));
-    if (!port) throw std::invalid_argument("tap '" + where + "': node has no output '" + where.substr(dot + 1) + "'");
+    if (!port)
+      throw std::invalid_argument("tap '" + where + "': node has no output '" + where.substr(dot + 1) + "'");
     it->second->taps[static_cast<std::size_t>(port - it->second->spec->outputs().data())].push_back(fn);
   }
   // Extensions are configured before any node is constructed.
@@ -800,7 +809,8 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
         if (!tap) continue;
         NodeRt* n = by_name.at(r.node);
         const PortSpec* port = n->spec->find_output(r.port);
-        if (!port) throw GraphError({{r.loc, "node '" + r.node + "' has no output '" + r.port + "' to publish"}});
+        if (!port)
+          throw GraphError({{r.loc, "node '" + r.node + "' has no output '" + r.port + "' to publish"}});
         n->taps[static_cast<std::size_t>(port - n->spec->outputs().data())].push_back(
             [tap](const Packet& p) { tap->on_packet(p); });
       }
@@ -820,7 +830,8 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
       try {
         n->instances.push_back(n->type->create(cfg));
       } catch (const std::exception& e) {
-        throw NodeError(n->def->name, n->def->type, 0, false, std::string("construction failed: ") + e.what());
+        throw NodeError(n->def->name, n->def->type, 0, false,
+                        std::string("construction failed: ") + e.what());
       }
       n->free_instances.push_back(count - 1 - i);
     }
@@ -848,8 +859,9 @@ RunResult Executor::run() {
     if (im.nodes.empty()) im.all_done = true;
     for (auto& n : im.nodes) im.enqueue(n.get(), false);
   }
-  const int threads = im.options.threads > 0 ? im.options.threads
-                                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = im.options.threads > 0
+                          ? im.options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::thread> workers;
   workers.reserve(static_cast<std::size_t>(threads));
   for (int i = 0; i < threads; ++i) workers.emplace_back([&im] { im.worker(); });

@@ -5,18 +5,24 @@ namespace rgbdflow {
 
 const char* queue_policy_name(QueuePolicy p) {
   switch (p) {
-    case QueuePolicy::kBlock: return "block";
-    case QueuePolicy::kDropOldest: return "drop_oldest";
-    case QueuePolicy::kLatest: return "latest";
+    case QueuePolicy::kBlock:
+      return "block";
+    case QueuePolicy::kDropOldest:
+      return "drop_oldest";
+    case QueuePolicy::kLatest:
+      return "latest";
   }
   return "?";
 }
 
 const char* align_by_name(AlignBy a) {
   switch (a) {
-    case AlignBy::kSeq: return "seq";
-    case AlignBy::kStamp: return "stamp";
-    case AlignBy::kAny: return "any";
+    case AlignBy::kSeq:
+      return "seq";
+    case AlignBy::kStamp:
+      return "stamp";
+    case AlignBy::kAny:
+      return "any";
   }
   return "?";
 }

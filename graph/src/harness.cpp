@@ -66,7 +66,8 @@ struct Harness::Impl {
     if (!p) {
       std::string valid;
       for (const auto& in : type->spec.inputs()) valid += (valid.empty() ? "" : ", ") + in.name;
-      throw std::invalid_argument("node type '" + type->name + "' has no input '" + name + "' (inputs: " + valid + ")");
+      throw std::invalid_argument("node type '" + type->name + "' has no input '" + name +
+                                  "' (inputs: " + valid + ")");
     }
     return static_cast<int>(p - type->spec.inputs().data());
   }
@@ -79,8 +80,8 @@ Harness::Harness(const std::string& type, const std::map<std::string, ParamValue
   if (!im.loader.load_node_type(type, im.registry)) {
     std::string path;
     for (const auto& p : im.loader.search_path()) path += (path.empty() ? "" : ":") + p;
-    throw PluginError("no plugin for node type '" + type + "' (rgbdflow_node_" + type + ".so) on the search path " +
-                      path);
+    throw PluginError("no plugin for node type '" + type + "' (rgbdflow_node_" + type +
+                      ".so) on the search path " + path);
   }
   im.type = im.registry.find(type);
   const NodeSpec& spec = im.type->spec;
@@ -133,8 +134,8 @@ Harness::~Harness() = default;
 void Harness::push_packet(const std::string& input, Packet packet) {
   const int i = impl_->input_index(input);
   if (packet.type() != impl_->type->spec.inputs()[i].type)
-    throw std::invalid_argument("input '" + input + "' expects " + impl_->type->spec.inputs()[i].type + ", got " +
-                                std::string(packet.type()));
+    throw std::invalid_argument("input '" + input + "' expects " + impl_->type->spec.inputs()[i].type +
+                                ", got " + std::string(packet.type()));
   impl_->used[i] = true;
   impl_->views[i].queue = &impl_->queues[i];
   impl_->queues[i].push_back({std::move(packet), detail::Clock::now()});
@@ -160,7 +161,8 @@ bool Harness::step() {
     header.frame_id = im.type->name;
   } else {
     std::vector<detail::Clock::time_point> enqueued;
-    if (detail::align_step(im.views, im.align, im.tolerance_s, inputs, enqueued) != detail::AlignOutcome::kStep)
+    if (detail::align_step(im.views, im.align, im.tolerance_s, inputs, enqueued) !=
+        detail::AlignOutcome::kStep)
       return false;
     for (const auto& p : inputs)
       if (!p.empty()) {

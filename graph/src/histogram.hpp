@@ -19,7 +19,8 @@ class DurationHistogram {
   /// Centre of the bucket holding quantile q, in milliseconds.
   [[nodiscard]] double quantile_ms(double q) const {
     if (count_ == 0) return 0;
-    const auto target = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))));
+    const auto target =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))));
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i < kBuckets; ++i) {
       seen += buckets_[i];

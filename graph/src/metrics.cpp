@@ -7,22 +7,26 @@ namespace rgbdflow {
 
 const char* node_state_name(NodeState s) {
   switch (s) {
-    case NodeState::kIdle: return "idle";
-    case NodeState::kRunning: return "running";
-    case NodeState::kFinished: return "finished";
-    case NodeState::kFailed: return "FAILED";
+    case NodeState::kIdle:
+      return "idle";
+    case NodeState::kRunning:
+      return "running";
+    case NodeState::kFinished:
+      return "finished";
+    case NodeState::kFailed:
+      return "FAILED";
   }
   return "?";
 }
 
 std::string MetricsSnapshot::table() const {
   std::string out = fmt::format("graph '{}' ran {:.2f} s\n", graph, elapsed_s);
-  out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>6} {:<8}\n", "node", "type", "steps",
-                     "in", "out", "rate/s", "p50 ms", "p99 ms", "warn", "state");
+  out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>6} {:<8}\n", "node", "type",
+                     "steps", "in", "out", "rate/s", "p50 ms", "p99 ms", "warn", "state");
   for (const auto& n : nodes) {
-    out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9.1f} {:>9.3f} {:>9.3f} {:>6} {:<8}\n", n.name, n.type,
-                       n.steps, n.messages_in, n.messages_out, n.rate_hz, n.proc_p50_ms, n.proc_p99_ms, n.warnings,
-                       node_state_name(n.state));
+    out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9.1f} {:>9.3f} {:>9.3f} {:>6} {:<8}\n", n.name,
+                       n.type, n.steps, n.messages_in, n.messages_out, n.rate_hz, n.proc_p50_ms,
+                       n.proc_p99_ms, n.warnings, node_state_name(n.state));
   }
   if (!edges.empty()) {
     out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>7} {:>10} {:>10}\n", "edge", "delivered", "dropped",

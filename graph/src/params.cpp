@@ -9,22 +9,32 @@ namespace rgbdflow {
 
 const char* param_type_name(ParamType type) {
   switch (type) {
-    case ParamType::kBool: return "bool";
-    case ParamType::kInt: return "int";
-    case ParamType::kDouble: return "double";
-    case ParamType::kString: return "string";
-    case ParamType::kDoubleList: return "list<double>";
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "int";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kDoubleList:
+      return "list<double>";
   }
   return "?";
 }
 
 ParamType param_value_type(const ParamValue& value) {
   switch (value.index()) {
-    case 0: return ParamType::kBool;
-    case 1: return ParamType::kInt;
-    case 2: return ParamType::kDouble;
-    case 3: return ParamType::kString;
-    default: return ParamType::kDoubleList;
+    case 0:
+      return ParamType::kBool;
+    case 1:
+      return ParamType::kInt;
+    case 2:
+      return ParamType::kDouble;
+    case 3:
+      return ParamType::kString;
+    default:
+      return ParamType::kDoubleList;
   }
 }
 

@@ -46,8 +46,8 @@ std::string own_library_dir() {
 
 void Registry::add(NodeType type) {
   if (types_.count(type.name) != 0) {
-    throw PluginError("node type '" + type.name + "' is registered twice (" + types_.at(type.name).plugin_path +
-                      " and " + current_plugin_ + ")");
+    throw PluginError("node type '" + type.name + "' is registered twice (" +
+                      types_.at(type.name).plugin_path + " and " + current_plugin_ + ")");
   }
   type.plugin_path = current_plugin_;
   std::string name = type.name;
@@ -135,7 +135,8 @@ void PluginLoader::load_file(const std::string& path, Registry& registry) {
   if (version != kAbiVersion) {
     dlclose(handle);
     throw PluginError("plugin " + path + " was built for rgbdflow ABI version " + std::to_string(version) +
-                      ", this runtime has ABI version " + std::to_string(kAbiVersion) + ": rebuild the plugin");
+                      ", this runtime has ABI version " + std::to_string(kAbiVersion) +
+                      ": rebuild the plugin");
   }
   registry.set_current_plugin(path);
   try {
@@ -174,13 +175,15 @@ std::vector<std::string> PluginLoader::load_all(Registry& registry) {
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
-      if (entry.path().extension() == ".so" && (name.rfind(kNodePrefix, 0) == 0 || name.rfind(kExtPrefix, 0) == 0))
+      if (entry.path().extension() == ".so" &&
+          (name.rfind(kNodePrefix, 0) == 0 || name.rfind(kExtPrefix, 0) == 0))
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       const std::string stem = f.stem().string();
-      if (stem.rfind(kNodePrefix, 0) == 0 && registry.find(stem.substr(std::string(kNodePrefix).size()))) continue;
+      if (stem.rfind(kNodePrefix, 0) == 0 && registry.find(stem.substr(std::string(kNodePrefix).size())))
+        continue;
       try {
         load_file(f.string(), registry);
       } catch (const std::exception& e) {

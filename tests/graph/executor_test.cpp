@@ -18,8 +18,9 @@ using test::collected;
 class GraphBuilder {
  public:
   GraphBuilder() { test::register_test_nodes(registry_); }
-  GraphBuilder& node(const std::string& name, const std::string& type, std::map<std::string, ParamValue> params = {},
-                     int parallel = 1, AlignBy align = AlignBy::kSeq, double tol_s = 0) {
+  GraphBuilder& node(const std::string& name, const std::string& type,
+                     std::map<std::string, ParamValue> params = {}, int parallel = 1,
+                     AlignBy align = AlignBy::kSeq, double tol_s = 0) {
     NodeDef d;
     d.name = name;
     d.type = type;
@@ -66,7 +67,8 @@ class GraphBuilder {
 };
 
 /// Runs with a watchdog: a deadlock fails the test instead of hanging the suite.
-RunResult run_with_timeout(GraphBuilder& b, int threads = 2, std::chrono::seconds limit = std::chrono::seconds(30)) {
+RunResult run_with_timeout(GraphBuilder& b, int threads = 2,
+                           std::chrono::seconds limit = std::chrono::seconds(30)) {
   auto fut = std::async(std::launch::async, [&b, threads] { return b.run(threads); });
   if (fut.wait_for(limit) != std::future_status::ready) {
     ADD_FAILURE() << "graph did not finish within " << limit.count() << " s (deadlock?)";
@@ -123,7 +125,8 @@ TEST_P(PolicyTest, DiamondWithGatedBranchJoinsWithoutDeadlock) {
   GraphBuilder b;
   b.node("src", "counter", {{"count", std::int64_t{400}}});
   b.node("fast", "relay");
-  b.node("gate", "relay", {{"keep_every", std::int64_t{3}}, {"sleep_us", std::int64_t{20}}, {"jitter", true}});
+  b.node("gate", "relay",
+         {{"keep_every", std::int64_t{3}}, {"sleep_us", std::int64_t{20}}, {"jitter", true}});
   b.node("join", "join");
   b.node("sink", "collect");
   b.edge("src.out", "fast.in", 2, policy).edge("src.out", "gate.in", 2, policy);
@@ -142,7 +145,8 @@ TEST_P(PolicyTest, DiamondWithGatedBranchJoinsWithoutDeadlock) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPolicies, PolicyTest,
-                         ::testing::Values(QueuePolicy::kBlock, QueuePolicy::kDropOldest, QueuePolicy::kLatest),
+                         ::testing::Values(QueuePolicy::kBlock, QueuePolicy::kDropOldest,
+                                           QueuePolicy::kLatest),
                          [](const auto& info) { return std::string(queue_policy_name(info.param)); });
 
 TEST(Executor, SingleWorkerCannotDeadlockOnJoin) {
@@ -151,7 +155,10 @@ TEST(Executor, SingleWorkerCannotDeadlockOnJoin) {
   b.node("src", "counter", {{"count", std::int64_t{300}}});
   b.node("x", "relay").node("y", "relay", {{"keep_every", std::int64_t{10}}});
   b.node("join", "join").node("sink", "collect");
-  b.edge("src.out", "x.in", 1).edge("src.out", "y.in", 1).edge("x.out", "join.a", 1).edge("y.out", "join.b", 1);
+  b.edge("src.out", "x.in", 1)
+      .edge("src.out", "y.in", 1)
+      .edge("x.out", "join.a", 1)
+      .edge("y.out", "join.b", 1);
   b.edge("join.out", "sink.in", 1);
   const RunResult r = run_with_timeout(b, 1);
   ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
@@ -257,7 +264,8 @@ TEST(Executor, StopRequestDrainsAndFlushes) {
 TEST(Executor, SigintStopsGracefully) {
   collected().clear();
   GraphBuilder b;
-  b.node("src", "counter", {{"count", std::int64_t{-1}}, {"period_us", std::int64_t{100}}}).node("sink", "collect");
+  b.node("src", "counter", {{"count", std::int64_t{-1}}, {"period_us", std::int64_t{100}}})
+      .node("sink", "collect");
   b.edge("src.out", "sink.in");
   b.graph().name = "sig";
   ExecutorOptions o;
@@ -304,7 +312,7 @@ nodes:
   join: { type: join, inputs: { a: all.out, b: { from: even.out, queue: 2, policy: block } } }
   sink: { type: collect, inputs: { in: join.out } }
 )",
-                                        registry);
+                                       registry);
   ExecutorOptions o;
   o.threads = 2;
   Executor ex(g, registry, o);

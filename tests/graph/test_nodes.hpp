@@ -85,7 +85,8 @@ class Relay : public Node {
     const auto seq = ctx.header().seq;
     if (static_cast<std::int64_t>(seq) == throw_at_) throw DataError("injected failure");
     if (sleep_us_ > 0) {
-      const int us = jitter_ ? static_cast<int>((seq * 2654435761u) % static_cast<unsigned>(sleep_us_ + 1)) : sleep_us_;
+      const int us =
+          jitter_ ? static_cast<int>((seq * 2654435761u) % static_cast<unsigned>(sleep_us_ + 1)) : sleep_us_;
       std::this_thread::sleep_for(std::chrono::microseconds(us));
     }
     if (seq % static_cast<std::uint64_t>(keep_every_) != 0) return;

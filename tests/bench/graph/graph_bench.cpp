@@ -119,10 +119,12 @@ class Sink : public rgbdflow::Node {
   }
 };
 
-rgbdflow::GraphDef make_graph(const rgbdflow::Registry& reg, bool diamond, std::int64_t count, double period_us) {
+rgbdflow::GraphDef make_graph(const rgbdflow::Registry& reg, bool diamond, std::int64_t count,
+                              double period_us) {
   rgbdflow::GraphDef g;
   g.name = diamond ? "diamond" : "chain8";
-  auto add = [&](const std::string& name, const std::string& type, std::map<std::string, rgbdflow::ParamValue> p = {}) {
+  auto add = [&](const std::string& name, const std::string& type,
+                 std::map<std::string, rgbdflow::ParamValue> p = {}) {
     rgbdflow::NodeDef d;
     d.name = name;
     d.type = type;
@@ -165,7 +167,8 @@ rgbdflow::GraphDef make_graph(const rgbdflow::Registry& reg, bool diamond, std::
   return g;
 }
 
-double run_rgbdflow(const rgbdflow::Registry& reg, bool diamond, std::int64_t count, double period_us, int threads) {
+double run_rgbdflow(const rgbdflow::Registry& reg, bool diamond, std::int64_t count, double period_us,
+                    int threads) {
   const auto g = make_graph(reg, diamond, count, period_us);
   rgbdflow::ExecutorOptions o;
   o.threads = threads;
@@ -220,15 +223,17 @@ double run_tbb(bool diamond, std::int64_t count, double period_us, int threads) 
     std::unique_ptr<flow::join_node<Tuple, flow::key_matching<std::uint64_t>>> join;
     std::unique_ptr<flow::function_node<Tuple, Packet>> join_body;
     if (!diamond) {
-      for (int i = 0; i < 6; ++i) relays.push_back(std::make_unique<flow::function_node<Packet, Packet>>(g, flow::serial, relay_body));
+      for (int i = 0; i < 6; ++i)
+        relays.push_back(std::make_unique<flow::function_node<Packet, Packet>>(g, flow::serial, relay_body));
       flow::make_edge(src, *relays[0]);
       for (int i = 0; i + 1 < 6; ++i) flow::make_edge(*relays[i], *relays[i + 1]);
       flow::make_edge(*relays[5], sink);
     } else {
-      for (int i = 0; i < 2; ++i) relays.push_back(std::make_unique<flow::function_node<Packet, Packet>>(g, flow::serial, relay_body));
+      for (int i = 0; i < 2; ++i)
+        relays.push_back(std::make_unique<flow::function_node<Packet, Packet>>(g, flow::serial, relay_body));
       join = std::make_unique<flow::join_node<Tuple, flow::key_matching<std::uint64_t>>>(g, key, key);
-      join_body = std::make_unique<flow::function_node<Tuple, Packet>>(g, flow::serial,
-                                                                       [](const Tuple& t) { return std::get<0>(t); });
+      join_body = std::make_unique<flow::function_node<Tuple, Packet>>(
+          g, flow::serial, [](const Tuple& t) { return std::get<0>(t); });
       flow::make_edge(src, *relays[0]);
       flow::make_edge(src, *relays[1]);
       flow::make_edge(*relays[0], flow::input_port<0>(*join));
@@ -268,12 +273,17 @@ int main(int argc, char** argv) {
       only = argv[i + 1];
       continue;
     }
-    if (a == "--messages") messages = std::stoll(argv[i + 1]);
-    else if (a == "--latency-messages") latency_messages = std::stoll(argv[i + 1]);
-    else if (a == "--period-us") period_us = std::stod(argv[i + 1]);
-    else if (a == "--threads") threads = std::stoi(argv[i + 1]);
+    if (a == "--messages")
+      messages = std::stoll(argv[i + 1]);
+    else if (a == "--latency-messages")
+      latency_messages = std::stoll(argv[i + 1]);
+    else if (a == "--period-us")
+      period_us = std::stod(argv[i + 1]);
+    else if (a == "--threads")
+      threads = std::stoi(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: %s [--messages N] [--latency-messages M] [--period-us P] [--threads T]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--messages N] [--latency-messages M] [--period-us P] [--threads T]\n",
+                   argv[0]);
       return 1;
     }
   }
@@ -285,20 +295,25 @@ int main(int argc, char** argv) {
 
   if (!only.empty()) {
     g_samples.reset(0);
-    const double t = only == "tbb" ? run_tbb(false, messages, 0, threads) : run_rgbdflow(reg, false, messages, 0, threads);
+    const double t =
+        only == "tbb" ? run_tbb(false, messages, 0, threads) : run_rgbdflow(reg, false, messages, 0, threads);
     std::printf("%s chain8: %.0f messages/s\n", only.c_str(), static_cast<double>(messages) / t);
     return 0;
   }
-  std::printf("rgbdflow vs oneTBB flow_graph: %lld messages (throughput), %lld at one per %.0f us (latency), %d threads\n",
-              static_cast<long long>(messages), static_cast<long long>(latency_messages), period_us, threads);
-  std::printf("%-8s %-10s %14s %12s %12s\n", "topology", "framework", "messages/s", "hop p50 us", "hop p99 us");
+  std::printf(
+      "rgbdflow vs oneTBB flow_graph: %lld messages (throughput), %lld at one per %.0f us (latency), %d "
+      "threads\n",
+      static_cast<long long>(messages), static_cast<long long>(latency_messages), period_us, threads);
+  std::printf("%-8s %-10s %14s %12s %12s\n", "topology", "framework", "messages/s", "hop p50 us",
+              "hop p99 us");
   for (bool diamond : {false, true}) {
     // Hops a message crosses source -> sink: chain 7 edges; diamond 3 (src->relay->join->sink).
     const double hops = diamond ? 3.0 : 7.0;
     Figures ours, tbb;
     for (int rep = 0; rep < 2; ++rep) {  // best of two, alternating, to even out noise
       g_samples.reset(0);
-      ours.rate = std::max(ours.rate, static_cast<double>(messages) / run_rgbdflow(reg, diamond, messages, 0, threads));
+      ours.rate = std::max(ours.rate,
+                           static_cast<double>(messages) / run_rgbdflow(reg, diamond, messages, 0, threads));
       g_samples.reset(0);
       tbb.rate = std::max(tbb.rate, static_cast<double>(messages) / run_tbb(diamond, messages, 0, threads));
     }
@@ -311,10 +326,12 @@ int main(int argc, char** argv) {
     tbb.hop_p50_us = g_samples.quantile_us(0.5) / hops;
     tbb.hop_p99_us = g_samples.quantile_us(0.99) / hops;
     const char* name = diamond ? "diamond" : "chain8";
-    std::printf("%-8s %-10s %14.0f %12.2f %12.2f\n", name, "rgbdflow", ours.rate, ours.hop_p50_us, ours.hop_p99_us);
+    std::printf("%-8s %-10s %14.0f %12.2f %12.2f\n", name, "rgbdflow", ours.rate, ours.hop_p50_us,
+                ours.hop_p99_us);
     std::printf("%-8s %-10s %14.0f %12.2f %12.2f\n", name, "tbb", tbb.rate, tbb.hop_p50_us, tbb.hop_p99_us);
-    std::printf("%-8s %-10s %13.2fx %11.2fx %11.2fx   (rgbdflow / tbb; throughput target >= 1.0x)\n", name, "ratio",
-                ours.rate / tbb.rate, ours.hop_p50_us / tbb.hop_p50_us, ours.hop_p99_us / tbb.hop_p99_us);
+    std::printf("%-8s %-10s %13.2fx %11.2fx %11.2fx   (rgbdflow / tbb; throughput target >= 1.0x)\n", name,
+                "ratio", ours.rate / tbb.rate, ours.hop_p50_us / tbb.hop_p50_us,
+                ours.hop_p99_us / tbb.hop_p99_us);
   }
   return 0;
 }

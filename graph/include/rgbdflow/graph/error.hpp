@@ -44,8 +44,7 @@ class PluginError : public std::runtime_error {
 /// A node failed while the graph ran. Names the node, its type and the message.
 class NodeError : public std::runtime_error {
  public:
-  NodeError(std::string node, std::string type, std::uint64_t seq, bool has_seq,
-            const std::string& what);
+  NodeError(std::string node, std::string type, std::uint64_t seq, bool has_seq, const std::string& what);
   [[nodiscard]] const std::string& node() const { return node_; }
   [[nodiscard]] const std::string& type() const { return type_; }
   [[nodiscard]] std::uint64_t seq() const { return seq_; }

@@ -16,22 +16,22 @@
 namespace rgbdflow {
 
 struct ExecutorOptions {
-  int threads = 0;                   ///< worker threads; 0 = hardware threads
-  std::string output_dir = ".";      ///< base for relative output paths of sinks
-  double metrics_period_s = 1.0;     ///< period of on_metrics callbacks
+  int threads = 0;                                         ///< worker threads; 0 = hardware threads
+  std::string output_dir = ".";                            ///< base for relative output paths of sinks
+  double metrics_period_s = 1.0;                           ///< period of on_metrics callbacks
   std::function<void(const MetricsSnapshot&)> on_metrics;  ///< e.g. the progress line
   /// Output taps by "node.port" (tests, harness). Called on a worker thread.
   std::vector<std::pair<std::string, std::function<void(const Packet&)>>> taps;
   /// Extensions to run (created from the registry by name, configured by the graph).
   bool enable_extensions = true;
-  std::size_t batch = 16;            ///< max steps a worker runs on one node at once
+  std::size_t batch = 16;  ///< max steps a worker runs on one node at once
 };
 
 enum class RunStatus { kOk, kFailed, kInterrupted };
 
 struct RunResult {
   RunStatus status = RunStatus::kOk;
-  std::string error;                 ///< first failure: "node 'x' (type t) failed at seq N: ..."
+  std::string error;  ///< first failure: "node 'x' (type t) failed at seq N: ..."
   MetricsSnapshot metrics;
 };
 

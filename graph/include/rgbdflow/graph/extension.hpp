@@ -19,16 +19,16 @@ namespace rgbdflow {
 struct PublishRequest {
   std::string node;
   std::string port;
-  std::string type;                              ///< payload type name of the port
+  std::string type;  ///< payload type name of the port
   std::string topic;
-  std::map<std::string, std::string> options;    ///< e.g. reliability, depth, encoding
+  std::map<std::string, std::string> options;  ///< e.g. reliability, depth, encoding
   SourceLoc loc;
 };
 
 struct ExtensionContext {
   std::string graph_name;
   std::string graph_file;
-  std::map<std::string, std::string> options;    ///< the extension's own YAML section
+  std::map<std::string, std::string> options;  ///< the extension's own YAML section
   SourceLoc loc;
 };
 
@@ -55,7 +55,7 @@ using ExtensionFactory = std::function<std::unique_ptr<Extension>()>;
 }  // namespace rgbdflow
 
 /// Registers an extension class; place at the end of its .cpp.
-#define RGBDFLOW_EXTENSION(ExtClass, ext_name)                                      \
-  RGBDFLOW_PLUGIN(rgbdflow_registry_) {                                             \
+#define RGBDFLOW_EXTENSION(ExtClass, ext_name)                                               \
+  RGBDFLOW_PLUGIN(rgbdflow_registry_) {                                                      \
     rgbdflow_registry_.add_extension(ext_name, [] { return std::make_unique<ExtClass>(); }); \
   }

@@ -32,7 +32,7 @@ struct EdgeDef {
   std::string from_port;
   std::string to_node;
   std::string to_port;
-  std::size_t queue = 4;              ///< capacity [messages]
+  std::size_t queue = 4;  ///< capacity [messages]
   QueuePolicy policy = QueuePolicy::kBlock;
   SourceLoc loc;
 };
@@ -40,17 +40,17 @@ struct EdgeDef {
 struct NodeDef {
   std::string name;
   std::string type;
-  Params params;                     ///< validated, defaults filled in
-  int parallel = 1;                  ///< instances of a stateless node
+  Params params;     ///< validated, defaults filled in
+  int parallel = 1;  ///< instances of a stateless node
   AlignBy align = AlignBy::kSeq;
-  double align_tolerance_s = 0.0;    ///< kStamp: max |Δt| of partners [s]
+  double align_tolerance_s = 0.0;  ///< kStamp: max |Δt| of partners [s]
   SourceLoc loc;
 };
 
 struct GraphDef {
   std::string name;
-  std::string file;                  ///< the YAML file, "" for inline text
-  std::vector<NodeDef> nodes;        ///< in file order
+  std::string file;            ///< the YAML file, "" for inline text
+  std::vector<NodeDef> nodes;  ///< in file order
   std::vector<EdgeDef> edges;
   std::vector<PublishRequest> publish;
   std::map<std::string, ExtensionContext> extensions;  ///< extension name -> its section

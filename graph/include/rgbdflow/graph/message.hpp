@@ -16,9 +16,9 @@ namespace rgbdflow {
 class FrameId {
  public:
   FrameId() = default;
-  FrameId(std::string_view name);              // NOLINT(google-explicit-constructor)
+  FrameId(std::string_view name);  // NOLINT(google-explicit-constructor)
   FrameId(const std::string& name) : FrameId(std::string_view(name)) {}  // NOLINT
-  FrameId(const char* name) : FrameId(std::string_view(name)) {}  // NOLINT
+  FrameId(const char* name) : FrameId(std::string_view(name)) {}         // NOLINT
 
   [[nodiscard]] const std::string& str() const { return name_ ? *name_ : empty_name(); }
   operator const std::string&() const { return str(); }  // NOLINT(google-explicit-constructor)
@@ -42,9 +42,9 @@ template <class T>
 struct PayloadName;
 
 struct Header {
-  std::uint64_t seq = 0;       ///< sequence number assigned by the source, strictly increasing
-  std::int64_t stamp_ns = 0;   ///< acquisition time [ns], sensor or dataset clock
-  FrameId frame_id;            ///< coordinate frame / source id, e.g. "camera"
+  std::uint64_t seq = 0;      ///< sequence number assigned by the source, strictly increasing
+  std::int64_t stamp_ns = 0;  ///< acquisition time [ns], sensor or dataset clock
+  FrameId frame_id;           ///< coordinate frame / source id, e.g. "camera"
 
   [[nodiscard]] double stamp_s() const { return static_cast<double>(stamp_ns) * 1e-9; }
 };
@@ -82,10 +82,10 @@ Packet make_packet(Header header, std::shared_ptr<const T> value) {
 }  // namespace rgbdflow
 
 /// Declares the stable name of a payload type. Use at global namespace scope.
-#define RGBDFLOW_PAYLOAD(Type, NameLiteral)                 \
-  template <>                                               \
-  struct rgbdflow::PayloadName<Type> {                      \
-    static constexpr std::string_view value = NameLiteral;  \
+#define RGBDFLOW_PAYLOAD(Type, NameLiteral)                \
+  template <>                                              \
+  struct rgbdflow::PayloadName<Type> {                     \
+    static constexpr std::string_view value = NameLiteral; \
   }
 
 // Built-in scalar payloads, handy for tests, counters and benchmarks.

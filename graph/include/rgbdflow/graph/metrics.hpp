@@ -14,27 +14,27 @@ const char* node_state_name(NodeState s);
 struct NodeMetrics {
   std::string name;
   std::string type;
-  std::uint64_t steps = 0;          ///< process() calls
+  std::uint64_t steps = 0;  ///< process() calls
   std::uint64_t messages_in = 0;
   std::uint64_t messages_out = 0;
   std::uint64_t warnings = 0;
   double proc_p50_ms = 0;
   double proc_p99_ms = 0;
-  double busy_s = 0;                ///< total time inside process()
-  double rate_hz = 0;               ///< steps per second over the last interval
+  double busy_s = 0;   ///< total time inside process()
+  double rate_hz = 0;  ///< steps per second over the last interval
   NodeState state = NodeState::kIdle;
 };
 
 struct EdgeMetrics {
-  std::string from;                 ///< "node.port"
-  std::string to;                   ///< "node.port"
+  std::string from;  ///< "node.port"
+  std::string to;    ///< "node.port"
   std::uint64_t delivered = 0;
-  std::uint64_t dropped_full = 0;   ///< drop_oldest / latest evictions
+  std::uint64_t dropped_full = 0;       ///< drop_oldest / latest evictions
   std::uint64_t dropped_unmatched = 0;  ///< released by the join: no partner
   std::size_t depth = 0;
   std::size_t capacity = 0;
   std::size_t high_water = 0;
-  double latency_p50_ms = 0;        ///< emission -> consumption
+  double latency_p50_ms = 0;  ///< emission -> consumption
   double latency_p99_ms = 0;
 };
 
@@ -43,8 +43,8 @@ struct MetricsSnapshot {
   double elapsed_s = 0;
   std::vector<NodeMetrics> nodes;
   std::vector<EdgeMetrics> edges;
-  std::uint64_t source_done = 0;    ///< messages emitted by sources so far
-  std::int64_t source_total = -1;   ///< known total (e.g. dataset length), -1 if unknown
+  std::uint64_t source_done = 0;   ///< messages emitted by sources so far
+  std::int64_t source_total = -1;  ///< known total (e.g. dataset length), -1 if unknown
 
   /// Fixed-width table for the end of a run.
   [[nodiscard]] std::string table() const;

@@ -65,9 +65,9 @@ struct Output : PortDecl {
 };
 
 struct PortSpec {
-  const PortDecl* decl;   ///< identity of the port constant in the plugin
+  const PortDecl* decl;  ///< identity of the port constant in the plugin
   std::string name;
-  std::string type;       ///< payload type name
+  std::string type;  ///< payload type name
   std::string doc;
   bool optional = false;
 };
@@ -93,8 +93,14 @@ class ParamBuilder {
 /// Everything the runtime, the loader, `inspect` and the harness know about a node type.
 class NodeSpec {
  public:
-  NodeSpec& doc(std::string text) { doc_ = std::move(text); return *this; }
-  NodeSpec& traits(unsigned t) { traits_ = t; return *this; }
+  NodeSpec& doc(std::string text) {
+    doc_ = std::move(text);
+    return *this;
+  }
+  NodeSpec& traits(unsigned t) {
+    traits_ = t;
+    return *this;
+  }
 
   template <class T>
   NodeSpec& input(const Input<T>& port) {

@@ -80,12 +80,12 @@ std::string closest_match(std::string_view word, const std::vector<std::string>&
 
 /// Custom registration body for a plugin with several types:
 ///   RGBDFLOW_PLUGIN(registry) { registry.add_node<A>("a"); registry.add_node<B>("b"); }
-#define RGBDFLOW_PLUGIN(registry_var)                                                   \
+#define RGBDFLOW_PLUGIN(registry_var)                                                          \
   RGBDFLOW_PLUGIN_EXPORT int rgbdflow_plugin_abi_version() { return ::rgbdflow::kAbiVersion; } \
-  static void rgbdflow_plugin_register_impl(::rgbdflow::Registry& registry_var);        \
-  RGBDFLOW_PLUGIN_EXPORT void rgbdflow_plugin_register(::rgbdflow::Registry* r) {       \
-    rgbdflow_plugin_register_impl(*r);                                                  \
-  }                                                                                     \
+  static void rgbdflow_plugin_register_impl(::rgbdflow::Registry& registry_var);               \
+  RGBDFLOW_PLUGIN_EXPORT void rgbdflow_plugin_register(::rgbdflow::Registry* r) {              \
+    rgbdflow_plugin_register_impl(*r);                                                         \
+  }                                                                                            \
   static void rgbdflow_plugin_register_impl(::rgbdflow::Registry& registry_var)
 
 /// Registers one node class under a type name; place at the end of the node's .cpp.
