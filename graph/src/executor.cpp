@@ -2,9 +2,9 @@
 // to form steps and to release their outputs, never while node code runs. A node
 // is started only when its inputs align and every lossless downstream queue has a
 // free credit for each step, so no worker ever waits on a full queue and any DAG
-// (diamonds, joins) progresses with any policy. Steps of one node are numbered
-// (tickets) and released in ticket order, which keeps `parallel: N` outputs in
-// sequence order. After each step the producer's progress bound (seq, stamp) moves
+// (diamonds, joins) progresses with any policy. Steps of one node wait in a queue
+// and are released in the order they were formed, which keeps `parallel: N`
+// outputs in sequence order. After each step the producer's progress bound (seq, stamp) moves
 // forward on its output edges, so a skipped or gated message releases its partners.
 #include "rgbdflow/graph/executor.hpp"
 
@@ -86,7 +86,6 @@ struct EdgeRt {
 };
 
 struct PendingStep {
-  std::uint64_t ticket = 0;
   bool done = false;
   bool finish = false;  // a source said it has no more data
   Header header;        // the step header: progress bound for the outputs
@@ -114,8 +113,7 @@ struct NodeRt {
   bool flushing = false;
   bool flushed = false;
   int in_flight = 0;
-  std::uint64_t next_ticket = 0;
-  std::deque<PendingStep*> pending;                     // in ticket order; front is released next
+  std::deque<PendingStep*> pending;                     // in formation order; front is released next
   std::vector<std::unique_ptr<PendingStep>> step_pool;  // reused: keeps output capacity
 
   PendingStep* new_step() {
@@ -133,7 +131,6 @@ struct NodeRt {
   ~NodeRt() {
     for (PendingStep* s : pending) delete s;
   }
-  std::uint64_t released = 0;
   std::uint64_t source_seq = 0;
   std::int64_t total = -1;
   // metrics
@@ -347,7 +344,7 @@ struct Executor::Impl final : WarningSink {
 
   using TapCall = std::pair<const std::function<void(const Packet&)>*, Packet>;
 
-  /// Releases finished steps of `n` in ticket order (mu held).
+  /// Releases finished steps of `n` in the order they were formed (mu held).
   void release(NodeRt& n, std::vector<TapCall>& tap_calls) {
     const auto now = Clock::now();
     while (!n.pending.empty() && n.pending.front()->done) {
@@ -391,7 +388,6 @@ struct Executor::Impl final : WarningSink {
       if (!s.outputs.empty()) ++n.productive_steps;
       n.recycle(n.pending.front());
       n.pending.pop_front();
-      ++n.released;
     }
   }
 
@@ -541,7 +537,6 @@ struct Executor::Impl final : WarningSink {
       for (EdgeRt* e : port)
         if (e->policy == QueuePolicy::kBlock && consumer_alive(e)) ++e->reserved;
     PendingStep* step = n->new_step();
-    step->ticket = n->next_ticket++;
     step->header = std::move(header);
     n->pending.push_back(step);
     w.step = step;
