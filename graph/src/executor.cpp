@@ -292,7 +292,7 @@ struct Executor::Impl final : WarningSink {
   }
 
   /// Starts the flush of a node that will not run again (mu held; flush runs unlocked
-  /// on the calling worker via pending_flush).
+  /// by the next free worker, from flush_queue).
   void maybe_finish(NodeRt* n) {
     if (!finished_producing(*n)) return;
     if (n->source && !n->source_finished) n->source_finished = true;
