@@ -63,7 +63,7 @@ struct TsdfOptions {
   float max_weight = 100.0f;  ///< weight cap W_max (both modes)
   double depth_min_m = 0.1;   ///< depths outside [min, max] are missing [m]
   double depth_max_m = 4.0;
-  bool color = true;        ///< keep a colour grid
+  bool color = true;  ///< keep a colour grid
   /// Allocate from every n-th pixel in u and v (Open3D's depth_sampling_stride is 4
   /// too): at 1 cm voxels an 8^3 leaf spans 8 cm; 4 px are 0.7 cm at 1 m, 2 cm at 3 m.
   int alloc_stride_px = 4;

@@ -163,8 +163,8 @@ std::string echo_map(const msgs::MapUpdate& s) {
 std::string echo_box(const msgs::BoxMeasurement& s) {
   char buf[200];
   std::snprintf(buf, sizeof buf, " label=%s valid=%d status=%s l=%.4f w=%.4f h=%.4f m vol=%.6f m3 conf=%.3f",
-                s.label().c_str(), s.valid() ? 1 : 0, s.status().c_str(), s.length_m(), s.width_m(), s.height_m(),
-                s.volume_m3(), s.confidence());
+                s.label().c_str(), s.valid() ? 1 : 0, s.status().c_str(), s.length_m(), s.width_m(),
+                s.height_m(), s.volume_m3(), s.confidence());
   return echo_header(s.header()) + buf;
 }
 std::string echo_telemetry(const msgs::Telemetry& s) {

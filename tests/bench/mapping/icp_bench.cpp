@@ -155,7 +155,7 @@ std::vector<Eigen::Isometry3d> chain(const Sequence& s, const IcpOptions& o, boo
           ((T_world_ref * (r.valid ? r.T_ref_cur : guess)).translation() - s.gt[i].translation()).norm() *
               1e3);
     Eigen::Isometry3d T = T_world_ref * (r.valid ? r.T_ref_cur : guess);
-    T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();  // as the icp node
+    T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();    // as the icp node
     velocity = r.valid ? out.back().inverse() * T : Eigen::Isometry3d::Identity();  // as the icp node
     out.push_back(T);
     const Eigen::Isometry3d rel = T_world_ref.inverse() * T;

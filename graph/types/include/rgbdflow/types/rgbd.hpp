@@ -19,12 +19,12 @@ namespace rgbdflow {
 /// Pinhole camera (no distortion after rectification). Pixel centres at integer
 /// coordinates: u = fx * x / z + cx.
 struct PinholeCamera {
-  int width = 0;    ///< [px]
-  int height = 0;   ///< [px]
-  double fx = 0;    ///< [px]
-  double fy = 0;    ///< [px]
-  double cx = 0;    ///< [px]
-  double cy = 0;    ///< [px]
+  int width = 0;   ///< [px]
+  int height = 0;  ///< [px]
+  double fx = 0;   ///< [px]
+  double fy = 0;   ///< [px]
+  double cx = 0;   ///< [px]
+  double cy = 0;   ///< [px]
 
   [[nodiscard]] Eigen::Matrix3d K() const {
     Eigen::Matrix3d k;
@@ -51,23 +51,23 @@ inline PinholeCamera PinholeCamera::scaled(int new_width, int new_height) const 
 /// One RGB-D observation. Colour and depth may have different resolutions; the
 /// depth camera's frame is the frame's reference ("camera") frame.
 struct RgbdFrame {
-  cv::Mat color;                    ///< CV_8UC3, BGR
-  cv::Mat depth;                    ///< CV_32FC1 [m], 0 = no measurement
+  cv::Mat color;  ///< CV_8UC3, BGR
+  cv::Mat depth;  ///< CV_32FC1 [m], 0 = no measurement
   PinholeCamera color_camera;
   PinholeCamera depth_camera;
   Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();  ///< depth -> colour extrinsics
-  double stamp_s = 0;               ///< acquisition time [s]
-  std::optional<Eigen::Isometry3d> T_world_camera_gt;  ///< ground truth (depth camera -> world)
-  std::string source;               ///< e.g. "synthetic:corridor", "tum:/path"
-  std::uint64_t index = 0;          ///< frame index within the sequence
+  double stamp_s = 0;                                               ///< acquisition time [s]
+  std::optional<Eigen::Isometry3d> T_world_camera_gt;               ///< ground truth (depth camera -> world)
+  std::string source;       ///< e.g. "synthetic:corridor", "tum:/path"
+  std::uint64_t index = 0;  ///< frame index within the sequence
 };
 
 /// A camera pose with its timestamp, e.g. one trajectory sample.
 struct PoseStamped {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   double stamp_s = 0;
-  bool valid = true;                ///< false: the estimator failed for this frame
-  std::string status;               ///< why, when not valid
+  bool valid = true;   ///< false: the estimator failed for this frame
+  std::string status;  ///< why, when not valid
 };
 
 /// Relative motion between two frames: T_ref_cur maps points of `cur` into `ref`.
@@ -75,17 +75,17 @@ struct RelativePose {
   Eigen::Isometry3d T_ref_cur = Eigen::Isometry3d::Identity();
   std::uint64_t ref_seq = 0;
   std::uint64_t cur_seq = 0;
-  bool up_to_scale = false;         ///< translation is a unit direction (SFM)
+  bool up_to_scale = false;  ///< translation is a unit direction (SFM)
   bool valid = true;
   std::string status;
   int inliers = 0;
-  double residual = 0;              ///< method-specific RMS residual
+  double residual = 0;  ///< method-specific RMS residual
 };
 
 /// A point cloud in a named frame, optionally coloured and with normals.
 struct PointCloud {
   std::vector<Eigen::Vector3f> points;
-  std::vector<Eigen::Vector3f> normals;   ///< empty or same size as points
+  std::vector<Eigen::Vector3f> normals;             ///< empty or same size as points
   std::vector<std::array<std::uint8_t, 3>> colors;  ///< RGB; empty or same size
   std::string frame = "world";
 };

@@ -22,7 +22,7 @@ struct TiePoints {
   std::vector<Eigen::Vector3d> depth;  ///< depth frame named by depth_frame [m]
   std::string sfm_frame = "sfm";
   std::string depth_frame = "camera";
-  std::uint64_t ref_seq = 0;           ///< keyframe pair (ref, cur)
+  std::uint64_t ref_seq = 0;  ///< keyframe pair (ref, cur)
   std::uint64_t cur_seq = 0;
   /// Pose of the current keyframe in the SFM frame (up to scale), for eq. 11.
   Eigen::Isometry3d T_sfm_cur = Eigen::Isometry3d::Identity();
@@ -32,7 +32,7 @@ struct TiePoints {
 
 /// Global scale between two point sets (Pauta / 3-sigma rule), eqs. 3-5.
 struct ScaleEstimate {
-  double scale = 1.0;                  ///< isotropic: depth ≈ scale * sfm distance
+  double scale = 1.0;                                   ///< isotropic: depth ≈ scale * sfm distance
   Eigen::Vector3d scale_xyz = Eigen::Vector3d::Ones();  ///< per-axis (eq. 5), when enabled
   bool per_axis = false;
   bool valid = false;
@@ -46,7 +46,7 @@ struct ScaleEstimate {
 /// Rigid transform between scaled SFM points and depth points (Besl-McKay), eqs. 6-7.
 struct Registration {
   Eigen::Isometry3d T_depth_sfm = Eigen::Isometry3d::Identity();
-  double scale = 1.0;                  ///< applied to SFM points before T_depth_sfm
+  double scale = 1.0;  ///< applied to SFM points before T_depth_sfm
   bool valid = false;
   std::string status;
   struct Iteration {
@@ -55,7 +55,7 @@ struct Registration {
     int check_points = 0;
     Eigen::Vector3d mean_abs_error_m = Eigen::Vector3d::Zero();  ///< X, Y, Z
   };
-  std::vector<Iteration> iterations;   ///< the paper's Table 2
+  std::vector<Iteration> iterations;  ///< the paper's Table 2
 };
 
 }  // namespace rgbdflow
