@@ -61,6 +61,16 @@ std::int64_t wall_ns() {
 
 constexpr std::size_t kMaxWarningsPrinted = 10;
 
+/// A batch of steps releases what it has done once this much time has passed, so
+/// that slow steps (a camera, a paced source) are never held back by batching.
+constexpr auto kReleaseAfter = std::chrono::microseconds(5);
+/// Nodes whose steps take less than this on average run in batches.
+constexpr std::chrono::nanoseconds kBatchBelow = std::chrono::microseconds(2);
+/// Queued work is handed to an idle worker when it would otherwise wait this long.
+constexpr std::chrono::nanoseconds kWakeAbove = std::chrono::microseconds(10);
+/// A worker that left cheap work to a busy peer looks again after this long.
+constexpr auto kDeclineRecheck = std::chrono::milliseconds(1);
+
 }  // namespace
 
 struct NodeRt;
@@ -133,6 +143,10 @@ struct NodeRt {
   }
   std::uint64_t source_seq = 0;
   std::int64_t total = -1;
+  /// Moving average of the processing time of a step [ns]; starts high, so a node
+  /// runs one step at a time until it has proved cheap (see run_node).
+  std::int64_t step_ns_avg = std::numeric_limits<std::int32_t>::max();
+  std::int64_t queued_cost_ns = 0;  // what it added to the ready queue's cost
   // metrics
   std::uint64_t steps = 0;
   std::uint64_t productive_steps = 0;  // steps that emitted something
@@ -201,12 +215,52 @@ struct Executor::Impl final : WarningSink {
   std::size_t flushed_count = 0;
   int idle_workers = 0;
 
-  /// Wakes an idle worker when work is queued that this thread will not take now.
+  /// What each worker is doing, for the decision to leave cheap work to a peer.
+  struct WorkerState {
+    bool idle = false;
+    bool running = false;      // in node code, for about cost_ns since `since`
+    std::int64_t cost_ns = 0;  // estimated duration of the batch it runs
+    Clock::time_point since;
+    void begin_unknown() {  // taps, flush: code of unknown duration
+      running = true;
+      cost_ns = std::numeric_limits<std::int32_t>::max();
+      since = Clock::now();
+    }
+  };
+  std::vector<WorkerState> worker_states;
+
+  /// True when another worker will be back in the scheduler within kWakeAbove and
+  /// the queued work is cheaper than that (mu held): handing it to this worker
+  /// would cost more than waiting for the peer. A peer overdue on its estimate
+  /// counts as busy, so a misestimated step delays queued work by at most
+  /// kDeclineRecheck.
+  [[nodiscard]] bool peer_will_take(const WorkerState& self) const {
+    if (ready_cost_ns >= kWakeAbove.count()) return false;
+    const auto now = Clock::now();
+    for (const WorkerState& w : worker_states) {
+      if (&w == &self || w.idle) continue;
+      if (!w.running) return true;  // in the scheduler: back at the queue at once
+      const auto elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.since).count();
+      if (std::max(w.cost_ns, elapsed) + ready_cost_ns < kWakeAbove.count()) return true;
+    }
+    return false;
+  }
+
+  /// Estimated time [ns] the ready queue holds: the sum of its nodes' average step.
+  std::int64_t ready_cost_ns = 0;
+
+  /// Wakes an idle worker when queued work would otherwise wait for this thread.
   /// Workers do not notify on every enqueue: the enqueuing worker itself picks the
-  /// front of the queue next, so a notification is needed only before it goes off
-  /// to run node code (or when the queue holds more than it will take).
-  void kick() {
-    if (idle_workers > 0 && (!ready.empty() || !flush_queue.empty())) cv.notify_one();
+  /// front of the queue next. Before it goes off to run node code for about
+  /// `busy_ns`, it wakes a helper when the work queued behind it is worth one: the
+  /// queued work plus its own exceeds kWakeAbove. Work finer than that is cheaper to
+  /// run on one thread than to hand over (a wake-up and cache traffic cost more than
+  /// the steps themselves), so a chain of cheap nodes stays on one core while any
+  /// node of real cost gets the other workers at once.
+  void kick(std::int64_t busy_ns = std::numeric_limits<std::int64_t>::max() / 4) {
+    if (idle_workers == 0) return;
+    if (!flush_queue.empty() || (!ready.empty() && busy_ns + ready_cost_ns >= kWakeAbove.count()))
+      cv.notify_one();
   }
   bool all_done = false;
   bool stopping = false;
@@ -274,6 +328,8 @@ struct Executor::Impl final : WarningSink {
     if (n->queued) return;
     if (startable(*n)) {
       n->queued = true;
+      n->queued_cost_ns = n->step_ns_avg;
+      ready_cost_ns += n->queued_cost_ns;
       if (front) {
         ready.push_front(n);
       } else {
@@ -411,8 +467,9 @@ struct Executor::Impl final : WarningSink {
     }
   }
 
-  void run_flush(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk) {
+  void run_flush(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, WorkerState& self) {
     kick();
+    self.begin_unknown();
     lk.unlock();
     std::vector<PendingStep> flushes(n->instances.size());
     std::vector<Packet> no_inputs(n->spec->inputs().size());
@@ -430,6 +487,7 @@ struct Executor::Impl final : WarningSink {
       }
     }
     lk.lock();
+    self.running = false;
     std::vector<TapCall> tap_calls;
     const auto now = Clock::now();
     for (auto& f : flushes)
@@ -454,12 +512,13 @@ struct Executor::Impl final : WarningSink {
     for (auto& port : n->out_edges)
       for (EdgeRt* e : port) enqueue(e->to, true);
     check_all_done();
-    call_taps(tap_calls, lk);
+    call_taps(tap_calls, lk, self);
   }
 
-  void call_taps(std::vector<TapCall>& calls, std::unique_lock<AdaptiveMutex>& lk) {
+  void call_taps(std::vector<TapCall>& calls, std::unique_lock<AdaptiveMutex>& lk, WorkerState& self) {
     if (calls.empty()) return;
     kick();
+    self.begin_unknown();
     lk.unlock();
     for (auto& [fn, packet] : calls) {
       try {
@@ -470,17 +529,28 @@ struct Executor::Impl final : WarningSink {
     }
     calls.clear();
     lk.lock();
+    self.running = false;
   }
 
-  struct StepWork {
+  /// One formed step: its inputs (taken from the queues) and its pending entry.
+  struct StepSlot {
     std::vector<Packet> inputs;
     std::vector<Clock::time_point> enqueued;
     PendingStep* step = nullptr;
+    std::int64_t ns = 0;      // processing time
+    std::int64_t total = -1;  // what the node reported through set_total
+    std::string failure;
+    bool ran = false;
+  };
+  /// The steps a worker runs on one node between two critical sections.
+  struct StepWork {
+    std::vector<StepSlot> slots;
+    std::size_t count = 0;
   };
 
   /// Forms the next step of `n` (mu held): aligns inputs, takes credits, appends a
-  /// pending step. False when no step can start now.
-  bool form_step(NodeRt* n, StepWork& w) {
+  /// pending step. False when no step can start now. `now` is the dequeue time.
+  bool form_step(NodeRt* n, StepSlot& w, Clock::time_point now) {
     if (credits(*n) == 0) return false;
     Header header;
     if (n->source) {
@@ -491,13 +561,6 @@ struct Executor::Impl final : WarningSink {
       w.inputs.clear();
     } else {
       if (n->inputs_exhausted) return false;
-      for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
-        if (const EdgeRt* e = n->in_edges[i]) {
-          n->views[i].ended = e->ended;
-          n->views[i].bound_seq = e->bound_seq;
-          n->views[i].bound_stamp_ns = e->bound_stamp_ns;
-        }
-      }
       detail::AlignOutcome outcome;
       if (n->single_input >= 0 && n->def->align != AlignBy::kStamp) {
         // One connected input: no alignment, take the head.
@@ -513,16 +576,21 @@ struct Executor::Impl final : WarningSink {
           outcome = e->ended ? detail::AlignOutcome::kExhausted : detail::AlignOutcome::kWait;
         }
       } else {
+        for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+          if (const EdgeRt* e = n->in_edges[i]) {
+            n->views[i].ended = e->ended;
+            n->views[i].bound_seq = e->bound_seq;
+            n->views[i].bound_stamp_ns = e->bound_stamp_ns;
+          }
+        }
         outcome =
             detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
       }
-      // Consumed or dropped inputs free credits upstream.
-      for (EdgeRt* e : n->in_edges)
-        if (e && !busy(e->from)) enqueue(e->from, false);
+      // Consumed or dropped inputs free credits upstream: the caller (form_batch)
+      // gives the producers another look.
       if (outcome == detail::AlignOutcome::kExhausted) n->inputs_exhausted = true;
       if (outcome == detail::AlignOutcome::kWait) n->waiting = true;
       if (outcome != detail::AlignOutcome::kStep) return false;
-      const auto now = Clock::now();
       const Packet* first = nullptr;
       for (std::size_t i = 0; i < w.inputs.size(); ++i) {
         if (w.inputs[i].empty()) continue;
@@ -543,10 +611,53 @@ struct Executor::Impl final : WarningSink {
     return true;
   }
 
-  /// Runs steps of one node: form a step, run it unlocked, release it and form the
-  /// next in the same critical section (one lock round trip per step), up to
-  /// `options.batch` steps so that other nodes get their turn.
-  void run_node(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, StepWork& w) {
+  /// Forms up to `limit` steps of `n` into `w` (mu held); returns how many.
+  std::size_t form_batch(NodeRt* n, StepWork& w, std::size_t limit) {
+    w.count = 0;
+    const auto now = Clock::now();
+    while (w.count < limit) {
+      if (w.slots.size() == w.count) w.slots.emplace_back();
+      if (!form_step(n, w.slots[w.count], now)) break;
+      ++w.count;
+    }
+    // Consumed or dropped inputs freed credits upstream: producers get another look
+    // (also after a step that dropped inputs without forming).
+    for (EdgeRt* e : n->in_edges)
+      if (e && !busy(e->from)) enqueue(e->from, false);
+    return w.count;
+  }
+
+  /// Accounts for the steps [from, to) of a batch that ran (mu held) and releases
+  /// what is in order. True when a consumer became ready (queued at the front).
+  bool complete_steps(NodeRt* n, StepWork& w, std::size_t from, std::size_t to,
+                      std::vector<TapCall>& tap_calls) {
+    for (std::size_t i = from; i < to; ++i) {
+      StepSlot& slot = w.slots[i];
+      if (slot.ran) {
+        n->step_ns_avg = n->step_ns_avg == std::numeric_limits<std::int32_t>::max()
+                             ? slot.ns
+                             : n->step_ns_avg + (slot.ns - n->step_ns_avg) / 8;
+        n->proc.add(slot.ns);
+        n->busy_s += static_cast<double>(slot.ns) * 1e-9;
+        ++n->steps;
+        if (slot.total >= 0) n->total = slot.total;
+      }
+      slot.step->done = true;
+      if (!slot.failure.empty()) record_failure(*n, slot.failure);
+    }
+    release(*n, tap_calls);
+    return wake_downstream(*n);
+  }
+
+  /// Runs steps of one node. For a node whose steps are cheap (kBatchBelow), a
+  /// worker forms a batch of steps in one critical section (as many as inputs and
+  /// downstream credits allow, at most `options.batch`), runs them unlocked, and
+  /// releases them and forms the next batch in the next critical section: one lock
+  /// round trip per batch, not per step. Other nodes run one step at a time, where
+  /// the lock costs nothing against the step, and a batch releases what it has done
+  /// once kReleaseAfter has passed, so batching never holds a result back. Instances
+  /// of a `parallel` node take one step each, so they spread over workers.
+  void run_node(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, StepWork& w, WorkerState& self) {
     if (!startable(*n)) {
       maybe_finish(n);
       return;
@@ -555,49 +666,75 @@ struct Executor::Impl final : WarningSink {
     n->free_instances.pop_back();
     ++n->in_flight;
     const bool parallel = n->instances.size() > 1;
+    const bool cheap = n->step_ns_avg < kBatchBelow.count();
+    const std::size_t limit = parallel || !cheap ? 1 : std::max<std::size_t>(1, options.batch);
     std::vector<TapCall> tap_calls;
-    bool formed = form_step(n, w);
-    if (formed && parallel) enqueue(n, false);  // another instance may start
+    form_batch(n, w, limit);
+    if (w.count > 0 && parallel) enqueue(n, false);  // another instance may start
     Node& node = *n->instances[instance];
     std::size_t ran = 0;
-    while (formed) {
-      kick();
+    while (w.count > 0) {
+      self.running = true;
+      self.cost_ns = n->step_ns_avg * static_cast<std::int64_t>(w.count);
+      self.since = Clock::now();
+      kick(self.cost_ns);
       lk.unlock();
-      std::string failure;
-      StepContext ctx(*n, w.inputs, *w.step, stop_visible, *this);
-      const auto t0 = Clock::now();
-      try {
-        node.process(ctx);
-      } catch (const std::exception& e) {
-        failure = NodeError(n->def->name, n->def->type, w.step->header.seq, true, e.what()).what();
-      } catch (...) {
-        failure = NodeError(n->def->name, n->def->type, w.step->header.seq, true, "unknown exception").what();
+      std::size_t completed = 0;  // steps [0, completed) are accounted for
+      bool skip = false;          // a step failed or a source finished: run no more
+      auto t0 = Clock::now();
+      auto last_release = t0;
+      bool woke = false;
+      for (std::size_t i = 0; i < w.count; ++i) {
+        StepSlot& slot = w.slots[i];
+        slot.ran = false;
+        slot.total = -1;
+        slot.failure.clear();
+        if (skip || (n->source && stop_visible.load(std::memory_order_relaxed) && i > 0)) {
+          skip = true;
+          continue;
+        }
+        if (n->source) slot.step->header.stamp_ns = wall_ns();
+        StepContext ctx(*n, slot.inputs, *slot.step, stop_visible, *this);
+        try {
+          node.process(ctx);
+        } catch (const std::exception& e) {
+          slot.failure = NodeError(n->def->name, n->def->type, slot.step->header.seq, true, e.what()).what();
+        } catch (...) {
+          slot.failure =
+              NodeError(n->def->name, n->def->type, slot.step->header.seq, true, "unknown exception").what();
+        }
+        const auto t1 = Clock::now();
+        slot.ran = true;
+        slot.ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+        slot.total = ctx.total();
+        t0 = t1;
+        for (auto& p : slot.inputs) p = Packet{};  // drop references outside the lock
+        if (!slot.failure.empty() || slot.step->finish) skip = true;
+        if (i + 1 < w.count && !skip && t1 - last_release >= kReleaseAfter) {
+          lk.lock();
+          woke = complete_steps(n, w, completed, i + 1, tap_calls) || woke;
+          kick(n->step_ns_avg * static_cast<std::int64_t>(w.count - i - 1));
+          lk.unlock();
+          completed = i + 1;
+          last_release = t1;
+        }
       }
-      const auto t1 = Clock::now();
-      for (auto& p : w.inputs) p = Packet{};  // drop references outside the lock
       lk.lock();
-      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
-      n->proc.add(ns);
-      n->busy_s += static_cast<double>(ns) * 1e-9;
-      ++n->steps;
-      if (ctx.total() >= 0) n->total = ctx.total();
-      w.step->done = true;
-      if (!failure.empty()) record_failure(*n, failure);
-      release(*n, tap_calls);
+      self.running = false;
+      woke = complete_steps(n, w, completed, w.count, tap_calls) || woke;
+      ran += w.count;
+      w.count = 0;
       // Depth first: when a consumer became ready, this worker goes on with it
-      // (front of the queue) and another worker may take this node, so a message
-      // crosses the graph on one thread while the next one is produced.
-      const bool woke = wake_downstream(*n);
-      ++ran;
-      formed =
-          !n->failed && !parallel && !woke && ran < options.batch && tap_calls.empty() && form_step(n, w);
+      // (front of the queue) and another worker may take this node, so messages
+      // cross the graph on one thread while the next ones are produced.
+      if (!n->failed && !parallel && !woke && ran < limit && tap_calls.empty()) form_batch(n, w, limit - ran);
     }
     n->free_instances.push_back(instance);
     --n->in_flight;
     // Consumers were woken after each step and producers when inputs were taken;
     // only this node itself needs another look.
     enqueue(n, false);
-    call_taps(tap_calls, lk);
+    call_taps(tap_calls, lk, self);
   }
 
   /// Makes consumers of `n` ready; true when one was queued (at the front).
@@ -612,27 +749,36 @@ struct Executor::Impl final : WarningSink {
     return woke;
   }
 
-  void worker() {
+  void worker(WorkerState& self) {
     StepWork work;
     std::unique_lock lk(mu);
     for (;;) {
-      while (!all_done && ready.empty() && flush_queue.empty()) {
+      for (;;) {
+        if (all_done || !flush_queue.empty()) break;
+        const bool declined = !ready.empty() && peer_will_take(self);
+        if (!ready.empty() && !declined) break;
+        self.idle = true;
         ++idle_workers;
-        cv.wait(lk);
+        if (declined) {
+          cv.wait_for(lk, kDeclineRecheck);
+        } else {
+          cv.wait(lk);
+        }
         --idle_workers;
+        self.idle = false;
       }
       if (!flush_queue.empty()) {
         NodeRt* n = flush_queue.front();
         flush_queue.pop_front();
-        run_flush(n, lk);
+        run_flush(n, lk, self);
         continue;
       }
       if (all_done) return;
       NodeRt* n = ready.front();
       ready.pop_front();
       n->queued = false;
-      if (!ready.empty()) kick();
-      run_node(n, lk, work);
+      ready_cost_ns -= n->queued_cost_ns;
+      run_node(n, lk, work, self);
     }
   }
 
@@ -859,7 +1005,9 @@ RunResult Executor::run() {
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::thread> workers;
   workers.reserve(static_cast<std::size_t>(threads));
-  for (int i = 0; i < threads; ++i) workers.emplace_back([&im] { im.worker(); });
+  im.worker_states.resize(static_cast<std::size_t>(threads));
+  for (int i = 0; i < threads; ++i)
+    workers.emplace_back([&im, i] { im.worker(im.worker_states[static_cast<std::size_t>(i)]); });
 
   // The supervisor: turns asynchronous stop requests into a graceful stop and
   // publishes metrics once per period.

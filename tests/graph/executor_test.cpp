@@ -165,6 +165,31 @@ TEST(Executor, SingleWorkerCannotDeadlockOnJoin) {
   EXPECT_EQ(collected().seqs["sink"].size(), 30u);
 }
 
+TEST(Executor, BranchesOfRealCostRunOnTwoWorkersAtOnce) {
+  // Cheap steps stay on one worker; steps that take time must not. Each step of
+  // `left` meets the step of `right` with the same seq, so both run at the same time
+  // on the two workers, or the rendezvous times out and counts a miss.
+  collected().clear();
+  auto& st = test::Rendezvous::state();
+  {
+    std::lock_guard lk(st.mu);
+    st.arrived.clear();
+    st.met = st.missed = 0;
+  }
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{40}}});
+  b.node("left", "rendezvous").node("right", "rendezvous");
+  b.node("join", "join").node("sink", "collect");
+  b.edge("src.out", "left.in").edge("src.out", "right.in");
+  b.edge("left.out", "join.a").edge("right.out", "join.b").edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b, 2);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  EXPECT_EQ(collected().seqs["sink"].size(), 40u);
+  std::lock_guard lk(st.mu);
+  EXPECT_EQ(st.met, 80);
+  EXPECT_EQ(st.missed, 0);
+}
+
 TEST(Executor, SlowSinkKeepsMemoryBounded) {
   collected().clear();
   GraphBuilder b;

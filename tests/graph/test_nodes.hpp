@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <map>
 #include <mutex>
 #include <string>
@@ -149,7 +150,51 @@ class Collect : public Node {
   int sleep_us_;
 };
 
+/// Meets its peers: each step waits (up to `timeout_ms`) until `parties` steps of
+/// rendezvous nodes with the same sequence number are running at the same time,
+/// and counts whether they met. Proves that work runs on several workers at once.
+class Rendezvous : public Node {
+ public:
+  static constexpr Input<std::int64_t> kIn{"in", "input"};
+  static constexpr Output<std::int64_t> kOut{"out", "the input"};
+  static void describe(NodeSpec& s) {
+    s.doc("Waits for its peers.").input(kIn).output(kOut);
+    s.param("parties", 2, "steps that must run together").min(1);
+    s.param("timeout_ms", 5000, "give up waiting after this").min(1).unit("ms");
+  }
+  explicit Rendezvous(const NodeConfig& c)
+      : parties_(c.params.get<int>("parties")), timeout_ms_(c.params.get<int>("timeout_ms")) {}
+  void process(Context& ctx) override {
+    State& st = state();
+    std::unique_lock lk(st.mu);
+    const auto seq = ctx.header().seq;
+    ++st.arrived[seq];
+    st.cv.notify_all();
+    const bool met = st.cv.wait_for(lk, std::chrono::milliseconds(timeout_ms_),
+                                    [&] { return st.arrived[seq] >= parties_; });
+    ++(met ? st.met : st.missed);
+    lk.unlock();
+    ctx.emit(kOut, *ctx.get(kIn));
+  }
+  struct State {
+    std::mutex mu;
+    std::condition_variable cv;
+    std::map<std::uint64_t, int> arrived;
+    int met = 0;
+    int missed = 0;
+  };
+  static State& state() {
+    static State s;
+    return s;
+  }
+
+ private:
+  int parties_;
+  int timeout_ms_;
+};
+
 inline void register_test_nodes(Registry& r) {
+  r.add_node<Rendezvous>("rendezvous");
   r.add_node<CounterSource>("counter");
   r.add_node<Relay>("relay");
   r.add_node<Join>("join");
