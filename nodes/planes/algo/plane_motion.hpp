@@ -1,15 +1,29 @@
-// Plane-to-plane odometry: the rigid motion between two frames from matched planes.
+// Plane-to-plane odometry: the rigid motion between two frames from matched planes,
+// with a fallback on 3-D point matches (e.g. SIFT keypoints lifted onto the planes)
+// when the planes do not constrain all six degrees of freedom.
 // A plane n . p + d = 0 of the current frame maps into the reference frame under
 // p_ref = R p_cur + t as
 //   n_ref = R n_cur,   d_ref = d_cur - n_ref . t.
 // Rotation: maximise sum_i w_i n_ref_i . (R n_cur_i) (Kabsch / SVD of
 // H = sum_i w_i n_cur_i n_ref_i^T; two non-parallel normals suffice).
-// Translation: the intersection of the plane constraints n_ref_i . t = d_cur_i - d_ref_i,
-// weighted least squares; three planes with independent normals make it exact.
-// The pose is rejected when the normals do not span 3-D (smallest singular value of
-// the stacked normals below min_conditioning) or a residual exceeds its threshold.
+// Translation: each match says that the centroid of either plane lies on the other
+// (n_ref . (R c_cur + t) + d_ref = 0 and (R n_cur) . (c_ref - t) + d_cur = 0), weighted
+// least squares; three planes with independent normals make it exact. Written at the
+// centroids rather than at the camera origin, a small normal error of a far plane
+// costs (error x centroid shift) instead of (error x distance to the camera).
+// Matches whose own angle or offset residual exceeds the thresholds are dropped one
+// at a time (worst first) and the motion re-solved.
+// Fewer than three independent normals (conditioning below min_conditioning):
+//   - 2 directions + point matches: R from the normals, the translation within the
+//     span of the normals from the planes, the remaining component along
+//     u = n_1 x n_2 from the points (1-point RANSAC on u . (p_ref - R p_cur), mean of
+//     the inliers);
+//   - fewer than 2 directions + point matches: R, t from the points alone (3-point
+//     RANSAC, Umeyama / SVD least squares on the inliers);
+//   - no points: the constant-velocity prior (prior_weight > 0) or rejection.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +40,12 @@ struct PlaneObservation {
   double weight = 1;  ///< e.g. flatness
 };
 
+/// One 3-D point correspondence, each point in its own frame's depth-camera frame [m].
+struct PointMatch {
+  Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cur = Eigen::Vector3d::Zero();
+};
+
 struct MotionOptions {
   double match_angle_deg = 8.0;              ///< normal angle of a match after the prior motion [deg]
   double match_offset_m = 0.08;              ///< |d| difference of a match after the prior motion [m]
@@ -36,6 +56,12 @@ struct MotionOptions {
   /// unobserved translation comes from the prior: minimise sum w (n.t - dd)^2 +
   /// prior_weight * sum(w) |t - t_prior|^2. 0: such frames are rejected.
   double prior_weight = 0;
+  bool prune_matches = true;      ///< drop matches with residuals above the thresholds, worst first
+  double point_inlier_m = 0.015;  ///< point fallback: RANSAC inlier distance |p_ref - (R p_cur + t)| [m]
+  int min_point_inliers = 8;      ///< point fallback: fewer inliers reject the frame
+  double min_point_inlier_share = 0.3;  ///< ... or a smaller share of the point matches
+  int point_ransac_iterations = 200;  ///< 3-point hypotheses (points only); the 1-D search tries every point
+  std::uint64_t seed = 1;             ///< RANSAC sampling
 };
 
 struct MotionResult {
@@ -47,6 +73,9 @@ struct MotionResult {
   double translation_residual_m = 0;
   double conditioning = 0;
   bool used_prior = false;  ///< translation partly from the prior (normals span only 2-D)
+  /// Point fallback: 0 none, 1 one translation axis from the points, 6 full motion from the points.
+  int point_dof = 0;
+  int point_inliers = 0;  ///< point matches consistent with the motion (fallback only)
 };
 
 /// Mutual-best matches within the thresholds after applying the prior motion.
@@ -55,16 +84,19 @@ std::vector<std::pair<int, int>> match_planes(const std::vector<PlaneObservation
                                               const Eigen::Isometry3d& T_ref_cur_prior,
                                               const MotionOptions& o);
 
-/// Motion from given matches; `prior` is used only with MotionOptions::prior_weight > 0.
+/// Motion from given matches; `prior` is used only with MotionOptions::prior_weight > 0
+/// and no usable `points`; `points` only when the normals do not span 3-D.
 MotionResult motion_from_planes(const std::vector<PlaneObservation>& ref,
                                 const std::vector<PlaneObservation>& cur,
                                 const std::vector<std::pair<int, int>>& matches, const MotionOptions& o,
-                                const Eigen::Isometry3d* prior = nullptr);
+                                const Eigen::Isometry3d* prior = nullptr,
+                                const std::vector<PointMatch>* points = nullptr);
 
 /// match_planes, then motion_from_planes.
 MotionResult estimate_plane_motion(const std::vector<PlaneObservation>& ref,
                                    const std::vector<PlaneObservation>& cur,
-                                   const Eigen::Isometry3d& T_ref_cur_prior, const MotionOptions& o);
+                                   const Eigen::Isometry3d& T_ref_cur_prior, const MotionOptions& o,
+                                   const std::vector<PointMatch>* points = nullptr);
 
 /// Frame-to-reference plane odometry. The reference is the last accepted frame; a
 /// rejected or skipped frame keeps it, and its pose is the constant-velocity
@@ -88,8 +120,10 @@ class PlaneOdometry {
         constant_velocity_(constant_velocity),
         keyframe_every_(keyframe_every),
         max_lost_(max_lost) {}
-  /// Tracks one frame; `skip` (e.g. a gated frame) only predicts.
-  Step track(const std::vector<PlaneObservation>& planes, bool skip = false);
+  /// Tracks one frame; `skip` (e.g. a gated frame) only predicts. `points`: optional
+  /// point matches between the current reference frame and this frame (fallback).
+  Step track(const std::vector<PlaneObservation>& planes, bool skip = false,
+             const std::vector<PointMatch>* points = nullptr);
   /// True when the last tracked frame became the new reference.
   [[nodiscard]] bool reference_changed() const { return have_ref_ && frames_since_ref_ == 0; }
 

@@ -6,7 +6,8 @@
 //   TSDF fusion (vdb_fusion's TsdfVolume) weighted / weighted + gate / wta / wta + gate,
 //   mesh -> Chamfer distance to the true surfaces (accuracy: mesh vertices to the
 //   analytic faces; completeness: visible surface samples to the nearest vertex);
-// and plane odometry ATE (rigid alignment) with and without skipping gated frames.
+// and plane odometry ATE (rigid alignment) with and without skipping gated frames, on
+// planes alone and with the SIFT-point fallback (keypoints lifted onto the planes).
 //   usage: wta_accuracy_bench [frames=120] [blur_share=0.3] [noise_factor=4] [voxel_m=0.01] [odometry]
 #include <chrono>
 #include <cmath>
@@ -19,9 +20,11 @@
 
 #include <Eigen/Geometry>
 
+#include "plane_odometry/algo/plane_points.hpp"
 #include "planes/algo/plane_extraction.hpp"
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/plane_motion.hpp"
+#include "sift_features.hpp"
 #include "synthetic_render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
@@ -40,6 +43,7 @@ struct FrameData {
   Eigen::Isometry3d T_world_camera;
   rw::FrameQuality q;
   std::vector<rp::PlaneObservation> planes;
+  rp::LiftedFeatures lifted;  ///< SIFT keypoints on the planes
 };
 
 struct Chamfer {
@@ -137,6 +141,8 @@ int main(int argc, char** argv) {
   rs::Renderer clean_r(so), noisy_r(noisy);
   const rs::Camera& cam = so.depth_camera;
 
+  const rs::Camera& ccam = so.color_camera;
+  rgbdflow::colour::SiftDetector sift({});
   rw::GateOptions go;
   go.min_sharpness_ratio = 0.85;
   rw::QualityGate gate(go);
@@ -152,10 +158,15 @@ int main(int argc, char** argv) {
     f.color = rf.color;
     const rp::ExtractResult e = rp::extract_planes(f.depth, {cam.fx, cam.fy, cam.cx, cam.cy}, {});
     std::vector<rw::PlaneArea> areas;
+    std::vector<rp::PlaneGeometry> geo;
     for (const auto& p : e.planes) {
       areas.push_back({p.area_m2, p.rms_m});
       f.planes.push_back({p.normal, p.d, p.centroid, rp::flatness(p.area_m2, p.rms_m)});
+      geo.push_back({p.normal, p.d, static_cast<int>(geo.size() + 1)});
     }
+    const auto kp = sift.detect(f.color);
+    f.lifted = rp::lift_features(kp.keypoints, kp.descriptors, {ccam.fx, ccam.fy, ccam.cx, ccam.cy},
+                                 so.T_color_depth, geo, e.labels, {cam.fx, cam.fy, cam.cx, cam.cy}, f.depth);
     f.q = gate.evaluate(rw::spectral_sharpness(f.color), areas);
     blurred += f.blurred, gated += f.q.gated, gated_blurred += f.blurred && f.q.gated;
     fs.push_back(std::move(f));
@@ -223,27 +234,55 @@ int main(int argc, char** argv) {
   }
   std::printf("Chamfer ratio wta+gate / weighted: %.3f\n\n", chamfer_wta / chamfer_weighted);
 
-  std::printf("%-36s %8s %9s\n", "plane odometry", "valid", "ATE mm");
-  for (int variant = 0; variant < 4; ++variant) {
-    const bool use_gate = variant % 2 == 1;
+  std::printf("%-40s %8s %9s %9s\n", "plane odometry (keyframe every 5)", "valid", "ATE mm", "ms/frame");
+  struct OdoVariant {
+    const char* name;
+    bool use_gate, use_prior, use_points;
+  };
+  const OdoVariant odo_variants[] = {{"3 planes, all frames (no scorer)", false, false, false},
+                                     {"3 planes, skipping gated frames", true, false, false},
+                                     {"+ prior axis, skipping gated", true, true, false},
+                                     {"+ SIFT points, all frames", false, false, true},
+                                     {"+ SIFT points, skipping gated", true, false, true}};
+  rgbdflow::colour::MatchOptions pm;
+  pm.algorithm = rgbdflow::colour::MatchAlgorithm::kBruteForce;
+  for (const OdoVariant& v : odo_variants) {
     rp::MotionOptions mo;
-    mo.prior_weight = variant >= 2 ? 0.01 : 0.0;
+    mo.prior_weight = v.use_prior ? 0.01 : 0.0;
     rp::PlaneOdometry odo(mo, true, 5, 3);
     std::vector<Eigen::Vector3d> gt, est;
     std::map<std::string, int> reasons;
     const Eigen::Isometry3d T0 = fs[0].T_world_camera;
+    const rp::LiftedFeatures* ref_pts = nullptr;
+    int point_frames = 0;
+    std::size_t point_matches = 0;
+    const auto t0 = std::chrono::steady_clock::now();
     for (const auto& f : fs) {
-      const auto st = odo.track(f.planes, use_gate && f.q.gated);
+      const bool skip = v.use_gate && f.q.gated;
+      std::vector<rp::PointMatch> pts;
+      if (v.use_points && ref_pts && !skip) pts = rp::match_lifted(*ref_pts, f.lifted, pm);
+      point_matches += pts.size();
+      const auto st = odo.track(f.planes, skip, pts.empty() ? nullptr : &pts);
+      if (v.use_points && odo.reference_changed() && !skip) ref_pts = &f.lifted;
       if (!st.valid) {
         ++reasons[st.status.substr(0, st.status.find(" ("))];
         continue;
       }
+      point_frames += st.motion.point_dof > 0 ? 1 : 0;
       est.push_back(st.T_world_camera.translation());
       gt.push_back((T0.inverse() * f.T_world_camera).translation());
     }
-    const char* names[] = {"3 planes, all frames (no scorer)", "3 planes, skipping gated frames",
-                           "+ prior axis, all frames (no scorer)", "+ prior axis, skipping gated"};
-    std::printf("%-36s %5zu/%-3d %9.2f\n", names[variant], est.size(), frames, 1e3 * ate_rmse(gt, est));
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / frames;
+    std::printf("%-40s %5zu/%-3d %9.2f %9.2f\n", v.name, est.size(), frames, 1e3 * ate_rmse(gt, est), ms);
+    if (v.use_points) {
+      std::size_t lifted = 0;
+      for (const auto& f : fs) lifted += f.lifted.size();
+      std::printf(
+          "    %d frames tracked through the point fallback; per frame %zu keypoints on planes, %zu "
+          "matched\n",
+          point_frames, lifted / fs.size(), point_matches / fs.size());
+    }
     for (const auto& [why, n] : reasons) std::printf("    rejected %3d: %s\n", n, why.c_str());
   }
   return 0;

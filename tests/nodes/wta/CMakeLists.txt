@@ -10,5 +10,9 @@ rgbdflow_add_gtest(NAME wta_nodes_test SOURCES wta_nodes_test.cpp
   LIBS rgbdflow::types rgbdflow_synthetic_algo opencv_imgproc)
 add_dependencies(wta_nodes_test rgbdflow_node_planes rgbdflow_node_wta_scorer rgbdflow_node_plane_odometry
   rgbdflow_node_plane_boundary)
+# The point fallback of plane_odometry is fed by the sift node.
+if(TARGET rgbdflow_node_sift)
+  add_dependencies(wta_nodes_test rgbdflow_node_sift)
+endif()
 rgbdflow_add_gtest(NAME wta_boundary_test SOURCES boundary_algo_test.cpp
   LIBS rgbdflow_boundary_algo rgbdflow_planes_algo rgbdflow_synthetic_algo)

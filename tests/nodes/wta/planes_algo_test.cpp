@@ -151,11 +151,89 @@ TEST(PlaneMotion, RecoversKnownMotionFromThreePlanesExactly) {
   ref.push_back(r4);
   const std::vector<std::pair<int, int>> all = {{0, 0}, {1, 1}, {2, 2}, {3, 3}};
   EXPECT_TRUE(rp::motion_from_planes(ref, cur, all, {}).valid);
+  // A wrong offset on one of four planes is over-determined: pruned, the motion stays exact.
   std::vector<rp::PlaneObservation> bad = ref;
   bad[3].d += 0.1;
   const auto rb = rp::motion_from_planes(bad, cur, all, {});
-  EXPECT_FALSE(rb.valid);
-  EXPECT_GT(rb.translation_residual_m, 0.02);
+  ASSERT_TRUE(rb.valid) << rb.status;
+  EXPECT_EQ(rb.matches.size(), 3u);
+  EXPECT_LT((rb.T_ref_cur.matrix() - T.matrix()).norm(), 1e-9);
+  // Without pruning the residual rejects it.
+  rp::MotionOptions np;
+  np.prune_matches = false;
+  const auto rn = rp::motion_from_planes(bad, cur, all, np);
+  EXPECT_FALSE(rn.valid);
+  EXPECT_GT(rn.translation_residual_m, 0.02);
+}
+
+namespace {
+
+// Points on the current planes (and off them), mapped into the reference by T, with
+// `outliers` of them displaced by 0.2-0.5 m.
+std::vector<rp::PointMatch> points_on(const std::vector<rp::PlaneObservation>& cur,
+                                      const Eigen::Isometry3d& T, int per_plane, int outliers) {
+  std::vector<rp::PointMatch> pts;
+  std::uint64_t s = 11;
+  for (std::size_t k = 0; k < cur.size(); ++k) {
+    const Eigen::Vector3d n = cur[k].normal;
+    const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+    for (int i = 0; i < per_plane; ++i) {
+      const Eigen::Vector3d p = -cur[k].d * n + (rs::hash_uniform(s, k, i) - 0.5) * 1.5 * a +
+                                (rs::hash_uniform(s + 1, k, i) - 0.5) * 1.5 * b;
+      pts.push_back({T * p, p});
+    }
+  }
+  for (int i = 0; i < outliers; ++i)
+    pts[static_cast<std::size_t>(i) * 3].ref +=
+        Eigen::Vector3d(0.2 + 0.3 * rs::hash_uniform(s + 2, i, 0), 0.1, -0.2);
+  return pts;
+}
+
+std::vector<rp::PlaneObservation> moved(const std::vector<rp::PlaneObservation>& cur,
+                                        const Eigen::Isometry3d& T) {
+  std::vector<rp::PlaneObservation> ref;
+  for (const auto& c : cur) {
+    rp::PlaneObservation o = c;
+    o.normal = T.linear() * c.normal;
+    o.d = c.d - o.normal.dot(T.translation());
+    o.centroid = T * c.centroid;
+    ref.push_back(o);
+  }
+  return ref;
+}
+
+}  // namespace
+
+TEST(PlaneMotion, PointFallbackRecoversMotionWithOnlyTwoOrOnePlane) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.04, Eigen::Vector3d(-0.2, 1, 0.4).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-0.03, 0.015, 0.05);
+  // Floor and one wall: the translation along their intersection line is unobserved.
+  const std::vector<rp::PlaneObservation> cur = {
+      {Eigen::Vector3d(0, -0.9, -0.3).normalized(), 1.2, Eigen::Vector3d(0.2, 1.0, 2.5), 1},
+      {Eigen::Vector3d(-1, 0.05, -0.2).normalized(), 1.4, Eigen::Vector3d(1.3, 0.1, 2.0), 1}};
+  const auto ref = moved(cur, T);
+  const std::vector<std::pair<int, int>> m2 = {{0, 0}, {1, 1}};
+  EXPECT_FALSE(rp::motion_from_planes(ref, cur, m2, {}).valid);  // planes alone cannot
+  const auto pts = points_on(cur, T, 20, 8);                     // 40 points, 8 of them wrong
+  const auto r2 = rp::motion_from_planes(ref, cur, m2, {}, nullptr, &pts);
+  ASSERT_TRUE(r2.valid) << r2.status;
+  EXPECT_EQ(r2.point_dof, 1);
+  EXPECT_EQ(r2.point_inliers, 32);
+  EXPECT_LT((r2.T_ref_cur.matrix() - T.matrix()).norm(), 1e-9);
+  // One plane: everything from the points (coplanar points still fix the motion).
+  const std::vector<rp::PlaneObservation> cur1 = {cur[0]}, ref1 = {ref[0]};
+  const auto pts1 = points_on(cur1, T, 30, 6);
+  const auto r1 = rp::motion_from_planes(ref1, cur1, {{0, 0}}, {}, nullptr, &pts1);
+  ASSERT_TRUE(r1.valid) << r1.status;
+  EXPECT_EQ(r1.point_dof, 6);
+  EXPECT_EQ(r1.point_inliers, 24);
+  EXPECT_LT((r1.T_ref_cur.matrix() - T.matrix()).norm(), 1e-9);
+  // Mostly wrong points are rejected, not believed.
+  auto junk = pts1;
+  for (std::size_t i = 0; i < junk.size(); ++i)
+    junk[i].ref += Eigen::Vector3d(0.05 * static_cast<double>(i % 7), 0.04 * static_cast<double>(i % 5), 0);
+  EXPECT_FALSE(rp::motion_from_planes(ref1, cur1, {{0, 0}}, {}, nullptr, &junk).valid);
 }
 
 TEST(WtaPlaneMap, FlattestObservationWinsAndOthersAreNotAveraged) {

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/types/features.hpp"
 #include "rgbdflow/types/planes.hpp"
 #include "rgbdflow/types/quality.hpp"
 #include "rgbdflow/types/rgbd.hpp"
@@ -181,6 +182,71 @@ TEST(PlaneOdometryNode, GatedFramesAreNotTracked) {
   EXPECT_TRUE(poses[0]->valid);
   EXPECT_FALSE(poses[1]->valid);
   EXPECT_NE(poses[1]->status.find("gated"), std::string::npos);
+}
+
+namespace {
+
+// Keeps only `keep` planes of a frame (the largest, then the largest whose normal is
+// more than 30 deg from those kept): the other pixels become unlabelled.
+rgbdflow::Planes only_planes(const rgbdflow::Planes& in, std::size_t keep) {
+  rgbdflow::Planes out = in;
+  out.planes.clear();
+  out.labels = cv::Mat(in.labels.size(), CV_16UC1, cv::Scalar(0));  // new buffer: in.labels is shared
+  for (const auto& p : in.planes) {
+    if (out.planes.size() >= keep) break;
+    bool independent = true;
+    for (const auto& q : out.planes) independent = independent && std::abs(p.normal.dot(q.normal)) < 0.866;
+    if (!independent) continue;
+    rgbdflow::Plane q = p;
+    q.label = static_cast<int>(out.planes.size() + 1);
+    out.labels.setTo(q.label, in.labels == p.label);
+    out.planes.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(PlaneOdometryNode, SiftPointsOnThePlanesRecoverMotionWithOnlyOneOrTwoPlanes) {
+  const auto frames = room_frames(4, 2);
+  Harness planes("planes"), sift("sift");
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    planes.push("frame", frames[i], hdr(i));
+    sift.push("frame", frames[i], hdr(i));
+  }
+  planes.run();
+  sift.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  const auto ft = sift.outputs<rgbdflow::Features>("features");
+  ASSERT_EQ(pl.size(), frames.size());
+  ASSERT_EQ(ft.size(), frames.size());
+  const Eigen::Isometry3d T0 = *frames[0].T_world_camera_gt;
+  for (std::size_t keep : {2u, 1u}) {
+    for (bool with_points : {false, true}) {
+      Harness h("plane_odometry", {{"prior_weight", 0.0}});  // no constant-velocity axis: points or nothing
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const rgbdflow::Planes few = only_planes(*pl[i], keep);
+        ASSERT_EQ(few.planes.size(), keep);
+        h.push("planes", few, hdr(i));
+        if (with_points) h.push("features", ft[i], hdr(i));
+      }
+      h.run();
+      const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
+      ASSERT_EQ(poses.size(), frames.size());
+      for (std::size_t i = 1; i < poses.size(); ++i) {
+        if (!with_points) {  // 1-2 planes alone cannot fix the motion
+          EXPECT_FALSE(poses[i]->valid) << keep << " planes, frame " << i;
+          continue;
+        }
+        ASSERT_TRUE(poses[i]->valid) << keep << " planes, frame " << i << ": " << poses[i]->status;
+        const Eigen::Isometry3d gt = T0.inverse() * *frames[i].T_world_camera_gt;
+        const Eigen::Isometry3d err = gt.inverse() * poses[i]->T_world_camera;
+        EXPECT_LT(err.translation().norm(), 0.002) << keep << " planes, frame " << i;  // 46 mm per step
+        EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle() * 180 / M_PI, 0.1)
+            << keep << " planes, frame " << i;
+      }
+    }
+  }
 }
 
 TEST(PlaneBoundaryNode, EmitsRefinedBoundariesOnThePlanes) {
