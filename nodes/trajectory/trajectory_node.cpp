@@ -1,7 +1,8 @@
 // trajectory: the absolute camera trajectory for every frame by eq. 11 of the
 // enhanced-mapping method (section 3.4.4): each keyframe's SFM pose, scaled (pauta,
 // eqs. 3-5) and registered into the depth world frame (besl, eqs. 6-7), then the ICP
-// motion from that keyframe to each following frame. Also assembles the output clouds.
+// motion from that keyframe to each following frame, corrected towards the next
+// keyframe's SFM pose (between_keyframes: bracket). Also assembles the output clouds.
 //
 // Inputs:  pose         PoseStamped   icp.pose (every frame; depth camera, depth world frame)
 //          tie_points   TiePoints     triangulation.tie_points, optional (keyframe SFM poses,
@@ -17,6 +18,10 @@
 //          depth_points PointCloud    at end of stream: depth points of all frames placed with
 //                                     the absolute poses, voxel-averaged, coloured
 // Params:  mode           string sfm   sfm (eq. 11) | icp (the depth trajectory unchanged)
+//          between_keyframes string bracket  bracket: the ICP motion from keyframe k, corrected
+//                                     in proportion to time by the discrepancy between the ICP
+//                                     and SFM motions k -> k' (the next registered keyframe);
+//                                     forward: eq. 11 as written (ICP drift since k remains)
 //          max_lag_frames int    30    a frame waits at most this long for a registered keyframe
 //          cloud_voxel_m  double 0.02  [m] voxel of the output clouds
 //          depth_stride   int    4     pixel stride of the depth cloud
@@ -58,6 +63,10 @@ class TrajectoryNode : public Node {
     s.input(kDepthPose).input(kTies).input(kRegistration).input(kFrame);
     s.output(kPose).output(kSfmPoints).output(kDepthPoints);
     s.param("mode", "sfm", "sfm: eq. 11; icp: the depth trajectory unchanged").choices({"sfm", "icp"});
+    s.param("between_keyframes", "bracket",
+            "frames between keyframes: bracket (ICP motion corrected towards the next keyframe) | forward "
+            "(eq. 11 as written: ICP motion from the preceding keyframe)")
+        .choices({"bracket", "forward"});
     s.param("max_lag_frames", 30, "a frame waits at most this many frames for a registered keyframe").min(0);
     s.param("cloud_voxel_m", 0.02, "voxel of the output clouds").range(1e-4, 10).unit("m");
     s.param("depth_stride", 4, "pixel stride of the depth cloud").range(1, 64);
@@ -146,6 +155,9 @@ class TrajectoryNode : public Node {
     o.mode = c.params.get<std::string>("mode") == "icp" ? mapping::TrajectoryOptions::Mode::kIcp
                                                         : mapping::TrajectoryOptions::Mode::kSfm;
     o.max_lag_frames = c.params.get<int>("max_lag_frames");
+    o.between = c.params.get<std::string>("between_keyframes") == "forward"
+                    ? mapping::TrajectoryOptions::Between::kForward
+                    : mapping::TrajectoryOptions::Between::kBracket;
     return o;
   }
 

@@ -21,34 +21,64 @@ void AbsoluteTrajectory::set_registration(std::uint64_t seq, const std::string& 
   if (!registered_upto_ || seq > *registered_upto_) registered_upto_ = seq;
 }
 
+bool AbsoluteTrajectory::usable(std::uint64_t k) const {
+  const auto it = keyframes_.find(k);
+  return it != keyframes_.end() && depth_.count(k) != 0 && registrations_.count(it->second.chain) != 0;
+}
+
+Eigen::Isometry3d AbsoluteTrajectory::world_pose_of_keyframe(std::uint64_t k) const {
+  const Keyframe& kf = keyframes_.at(k);
+  return registrations_.at(kf.chain).pose(kf.T_sfm_camera) * T_sfmcam_camera_;
+}
+
 TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
   const auto& [stamp, T_icp_i] = depth_.at(seq);
   TrajectorySample s{seq, stamp, T_icp_i, "icp"};
   if (options_.mode == TrajectoryOptions::Mode::kIcp || registrations_.empty() || keyframes_.empty())
     return s;
   // Anchor: the latest registered keyframe at or before this frame, else the first after it.
-  const auto usable = [&](const auto& kv) {
-    return depth_.count(kv.first) != 0 && registrations_.count(kv.second.chain) != 0;
-  };
-  auto it = keyframes_.upper_bound(seq);
-  std::optional<std::uint64_t> anchor;
-  for (auto b = std::make_reverse_iterator(it); b != keyframes_.rend(); ++b) {
-    if (usable(*b)) {
+  std::optional<std::uint64_t> anchor, next;
+  const auto after = keyframes_.upper_bound(seq);
+  for (auto b = std::make_reverse_iterator(after); b != keyframes_.rend(); ++b) {
+    if (usable(b->first)) {
       anchor = b->first;
       break;
     }
   }
-  for (; !anchor && it != keyframes_.end(); ++it) {
-    if (usable(*it)) anchor = it->first;
+  for (auto it = after; it != keyframes_.end(); ++it) {
+    if (usable(it->first)) {
+      next = it->first;
+      break;
+    }
   }
-  if (!anchor) return s;
+  if (!anchor) {
+    if (!next) return s;
+    anchor = next;
+    next.reset();
+  }
   // Eq. 11: the keyframe's scaled, registered SFM pose, then the depth motion from
   // the keyframe to this frame (T_icp_k^-1 * T_icp_i).
-  const Keyframe& kf = keyframes_.at(*anchor);
-  const Eigen::Isometry3d T_world_k = registrations_.at(kf.chain).pose(kf.T_sfm_camera) * T_sfmcam_camera_;
-  const Eigen::Isometry3d& T_icp_k = depth_.at(*anchor).second;
-  s.T_world_camera = T_world_k * (T_icp_k.inverse() * T_icp_i);
+  const Eigen::Isometry3d T_world_k = world_pose_of_keyframe(*anchor);
+  const auto& [stamp_k, T_icp_k] = depth_.at(*anchor);
+  const Eigen::Isometry3d T_k_i = T_icp_k.inverse() * T_icp_i;
+  s.T_world_camera = T_world_k * T_k_i;
   s.source = "sfm:" + std::to_string(*anchor);
+  if (options_.between != TrajectoryOptions::Between::kBracket || !next || seq == *anchor) return s;
+  // Bracketed: G (in keyframe k's frame) takes the ICP motion k -> k' onto the SFM one;
+  // frame i gets the share a = (t_i - t_k) / (t_k' - t_k) of it, G^a * T_k_i.
+  const auto& [stamp_n, T_icp_n] = depth_.at(*next);
+  const Eigen::Isometry3d S = T_world_k.inverse() * world_pose_of_keyframe(*next);  // SFM k -> k'
+  const Eigen::Isometry3d B = T_icp_k.inverse() * T_icp_n;                          // ICP k -> k'
+  const Eigen::Isometry3d G = S * B.inverse();
+  const double a = stamp_n > stamp_k
+                       ? (stamp - stamp_k) / (stamp_n - stamp_k)
+                       : static_cast<double>(seq - *anchor) / static_cast<double>(*next - *anchor);
+  Eigen::Isometry3d Ga = Eigen::Isometry3d::Identity();
+  Ga.linear() = Eigen::Quaterniond::Identity().slerp(a, Eigen::Quaterniond(G.linear())).toRotationMatrix();
+  Ga.translation() = a * G.translation();
+  s.T_world_camera = T_world_k * (Ga * T_k_i);
+  s.T_world_camera.linear() = Eigen::Quaterniond(s.T_world_camera.linear()).normalized().toRotationMatrix();
+  s.source.append(1, '-').append(std::to_string(*next));
   return s;
 }
 

@@ -36,7 +36,19 @@ struct SfmToWorld {
 
 struct TrajectoryOptions {
   enum class Mode { kSfm, kIcp };
-  Mode mode = Mode::kSfm;   ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
+  /// How frames between two registered keyframes are placed.
+  ///  kForward: eq. 11 as written, the ICP motion from the preceding keyframe only; the
+  ///    ICP drift since that keyframe stays (along a corridor, where point-to-plane ICP
+  ///    is degenerate, up to 0.2 m after 7 frames: measured).
+  ///  kBracket: the same, plus the discrepancy between the ICP motion and the SFM motion
+  ///    from keyframe k to the next keyframe k' spread over the frames in between in
+  ///    proportion to time: the least-squares solution of the pose chain k..k' with
+  ///    both keyframes fixed by SFM and equally weighted ICP steps (first order). At k'
+  ///    it equals k's SFM pose; a frame after the last registered keyframe is placed
+  ///    forward.
+  enum class Between { kForward, kBracket };
+  Mode mode = Mode::kSfm;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
+  Between between = Between::kBracket;
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
 };
 
@@ -44,7 +56,7 @@ struct TrajectorySample {
   std::uint64_t seq = 0;
   double stamp_s = 0;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
-  std::string source;  ///< "sfm:<keyframe seq>" or "icp" (no registered keyframe yet)
+  std::string source;  ///< "sfm:<keyframe seq>", "sfm:<k>-<k'>" (bracketed) or "icp" (no registered keyframe)
 };
 
 /// Streaming composition: feed depth poses, SFM keyframe poses and registrations in any
@@ -81,6 +93,8 @@ class AbsoluteTrajectory {
 
  private:
   TrajectorySample compose(std::uint64_t seq) const;
+  [[nodiscard]] bool usable(std::uint64_t keyframe_seq) const;
+  [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq) const;
   TrajectoryOptions options_;
   std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> depth_;  ///< seq -> (stamp, ICP pose)
   struct Keyframe {

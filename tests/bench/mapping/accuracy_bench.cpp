@@ -11,13 +11,17 @@
 //                    (ICP) trajectory's ATE side by side
 //
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
-//                          [--only corridor|room|kitchen-50] [--threads N]
+//                          [--only corridor|room|kitchen-50] [--threads N] [--set node.param=value]...
+// Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
+// source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -41,6 +45,8 @@ struct Taps {
   std::map<std::uint64_t, Registration> regs;
   std::map<std::uint64_t, ScaleEstimate> scales;
   std::vector<eval::TimedPose> est, icp;
+  std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
+  std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
 };
 
 struct Figures {
@@ -62,13 +68,41 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-Figures run(const std::string& name, std::string yaml, const std::string& out_dir, int threads) {
+// Per-frame diagnosis, unaligned (both trajectories start at the first frame's ground
+// truth): position error of eq. 11 and of ICP, rotation error, keyframe flag, source.
+void write_per_frame(const Taps& taps, const std::string& file) {
+  std::set<std::uint64_t> keyframes;
+  for (const auto& [seq, t] : taps.ties) {
+    keyframes.insert(t.ref_seq);
+    keyframes.insert(t.cur_seq);
+  }
+  std::ofstream f(file);
+  f << "seq,keyframe,source,gt_x,gt_y,gt_z,err_x,err_y,err_z,err_mm,rot_err_deg,icp_err_x,icp_err_y,icp_err_"
+       "z\n";
+  for (const auto& [seq, sp] : taps.gt) {
+    const auto e = taps.est_by_seq.find(seq);
+    const auto i = taps.icp_by_seq.find(seq);
+    if (e == taps.est_by_seq.end() || i == taps.icp_by_seq.end()) continue;
+    const Eigen::Isometry3d& T = sp.second;
+    const Eigen::Vector3d d = e->second.first.translation() - T.translation();
+    const Eigen::Vector3d di = i->second.translation() - T.translation();
+    const double rot =
+        Eigen::AngleAxisd(T.linear().transpose() * e->second.first.linear()).angle() * 180 / M_PI;
+    f << seq << ',' << keyframes.count(seq) << ',' << e->second.second << ',' << T.translation().x() << ','
+      << T.translation().y() << ',' << T.translation().z() << ',' << d.x() << ',' << d.y() << ',' << d.z()
+      << ',' << d.norm() * 1e3 << ',' << rot << ',' << di.x() << ',' << di.y() << ',' << di.z() << '\n';
+  }
+}
+
+Figures run(const std::string& name, std::string yaml, const std::vector<std::string>& overrides,
+            const std::string& out_dir, int threads) {
   Figures fig;
   fig.name = name;
   Registry registry;
   PluginLoader plugins;
   LoadOptions lo;
   lo.loader = &plugins;
+  lo.overrides = overrides;
   Taps taps;
   GraphDef graph;
   try {
@@ -110,11 +144,13 @@ Figures run(const std::string& name, std::string yaml, const std::string& out_di
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
                        taps.est.push_back({q->stamp_s, q->T_world_camera});
+                       taps.est_by_seq[p.header().seq] = {q->T_world_camera, q->status};
                      }});
   eo.taps.push_back({"icp.pose", [&](const Packet& p) {
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
                        if (q->valid) taps.icp.push_back({q->stamp_s, q->T_world_camera});
+                       taps.icp_by_seq[p.header().seq] = q->T_world_camera;
                      }});
   const auto t0 = std::chrono::steady_clock::now();
   RunResult rr;
@@ -137,7 +173,12 @@ Figures run(const std::string& name, std::string yaml, const std::string& out_di
   for (const auto& [seq, sp] : taps.gt) gt.push_back({sp.first, sp.second});
   if (const auto a = eval::evaluate_ate(gt, taps.est); a.ok) fig.ate = a.stats.rmse;
   if (const auto a = eval::evaluate_ate(gt, taps.icp); a.ok) fig.ate_icp = a.stats.rmse;
+  write_per_frame(taps, out_dir + "/per_frame.csv");
 
+  for (const auto& [seq, r] : taps.regs) {
+    std::fprintf(stderr, "  registration at keyframe %llu: %s; %s\n", static_cast<unsigned long long>(seq),
+                 r.valid ? "valid" : "invalid", r.status.c_str());
+  }
   // The last valid registration and the SFM chain it belongs to.
   const Registration* last = nullptr;
   std::uint64_t last_seq = 0;
@@ -196,12 +237,14 @@ int main(int argc, char** argv) {
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   std::string only;
   int threads = 2;
+  std::vector<std::string> extra;  // --set node.param=value, every sequence
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--graph") graph_file = argv[i + 1];
     if (a == "--data") data = argv[i + 1];
     if (a == "--only") only = argv[i + 1];
     if (a == "--threads") threads = std::atoi(argv[i + 1]);
+    if (a == "--set") extra.push_back(argv[i + 1]);
   }
   const std::string yaml = read_file(graph_file);
   if (yaml.empty()) {
@@ -210,14 +253,19 @@ int main(int argc, char** argv) {
   }
   struct Case {
     std::string name, camera;
+    std::vector<std::string> overrides;  ///< per-sequence parameters (node.param=value)
   };
   std::vector<Case> cases = {
-      {"corridor", "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n"},
-      {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n"},
+      {"corridor",
+       "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n",
+       {}},
+      {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n", {}},
   };
   if (std::filesystem::exists(data + "/kitchen-50"))
-    cases.push_back({"kitchen-50", "    type: tum_rgbd\n    params: { path: \"" + data +
-                                       "/kitchen-50\", depth_max_m: 3.0 }\n"});
+    cases.push_back(
+        {"kitchen-50",
+         "    type: tum_rgbd\n    params: { path: \"" + data + "/kitchen-50\", depth_max_m: 3.0 }\n",
+         {}});
   else
     std::printf("(kitchen-50 not found under %s: skipped)\n", data.c_str());
   std::vector<Figures> figs;
@@ -231,7 +279,9 @@ int main(int argc, char** argv) {
     const std::string out =
         (std::filesystem::temp_directory_path() / ("rgbdflow_accuracy_" + c.name)).string();
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
-    figs.push_back(run(c.name, g, out, threads));
+    std::vector<std::string> overrides = c.overrides;
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    figs.push_back(run(c.name, g, overrides, out, threads));
   }
   std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
   std::printf(

@@ -70,6 +70,42 @@ TEST(Trajectory, KeyframesRemoveDepthDrift) {
   EXPECT_LT((out[9].T_world_camera.translation() - gt_pose(9).translation()).norm(), 0.025);
 }
 
+// The ICP slips along x (a corridor's degenerate direction) by 'slip' per frame; the
+// keyframes 0, 10, 20 come from SFM. Forward composition keeps the slip since the last
+// keyframe, bracketing removes it (it is uniform in time here, so exactly).
+TEST(Trajectory, BracketingSpreadsTheKeyframeDiscrepancy) {
+  const World w;
+  const auto run = [&](TrajectoryOptions::Between between) {
+    TrajectoryOptions o;
+    o.between = between;
+    AbsoluteTrajectory traj(o);
+    Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+    for (int i = 0; i <= 20; ++i) {
+      slip.translation() = Eigen::Vector3d(-0.03 * i, 0, 0);
+      traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, slip * gt_pose(i));
+      if (i % 10 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+    }
+    traj.set_registration(20, "sfm/0", w.s);
+    return traj.take_ready();
+  };
+  const auto fwd = run(TrajectoryOptions::Between::kForward);
+  const auto br = run(TrajectoryOptions::Between::kBracket);
+  ASSERT_EQ(fwd.size(), 21u);
+  ASSERT_EQ(br.size(), 21u);
+  const auto err = [](const TrajectorySample& s) {
+    return (s.T_world_camera.translation() - gt_pose(static_cast<int>(s.seq)).translation()).norm();
+  };
+  EXPECT_GT(err(fwd[9]), 0.2);  // 9 frames of slip: 0.27 m, rotated by the motion
+  for (const auto& s : br) {
+    EXPECT_LT(err(s), 1e-9) << s.seq;
+    EXPECT_LT((s.T_world_camera.linear() - gt_pose(static_cast<int>(s.seq)).linear()).norm(), 1e-9) << s.seq;
+  }
+  EXPECT_EQ(br[5].source, "sfm:0-10");
+  EXPECT_EQ(br[10].source, "sfm:10");  // a keyframe is its own SFM pose
+  EXPECT_EQ(br[15].source, "sfm:10-20");
+  EXPECT_EQ(fwd[5].source, "sfm:0");
+}
+
 TEST(Trajectory, FramesWaitForRegistrationThenLeaveInOrder) {
   const World w;
   TrajectoryOptions o;
