@@ -12,7 +12,12 @@
 //                                 the true box sizes / poses / stationarity and the platform plane
 // Params (0 or -1 = the scene's default):
 //          scene            string  room     room | corridor | boxes
-//          frames           int     -1       frames to emit (-1: 240 / 300 / 600)
+//          frames           int     -1       frames to emit (-1: 240 / 300 / 600); with path_frames
+//                                            -1 the whole path is resampled to this many frames
+//          path_frames      int     -1       frames the scene's path is sampled into: -1 = frames
+//                                            (the default: a short run covers the whole path, fast),
+//                                            0 = the scene default (a short run is the first `frames`
+//                                            frames of the standard sequence, at its speed), N > 0
 //          start            int     0        first frame index
 //          width, height    int     0        depth image [px] (0: 640x480; boxes 1280x720), same FOV
 //          color_width, color_height int 0   colour image [px] (0: 640x480; boxes 1920x1080)
@@ -91,6 +96,10 @@ class SyntheticRgbdNode : public Node {
     s.output(kFrame).output(kTruth);
     s.param("scene", "room", "scene to render").choices({"room", "corridor", "boxes"});
     s.param("frames", -1, "frames to emit; -1: scene default (240, 300, 600)").min(-1);
+    s.param("path_frames", -1,
+            "frames the path is sampled into; -1: = frames (the whole path, resampled), 0: scene default "
+            "(frames = the first N of the standard sequence)")
+        .min(-1);
     s.param("start", 0, "first frame index").min(0);
     s.param("width", 0, "depth width, 0: scene default (640; boxes 1280)").range(0, 8192).unit("px");
     s.param("height", 0, "depth height, 0: scene default (480; boxes 720)").range(0, 8192).unit("px");
@@ -141,7 +150,8 @@ class SyntheticRgbdNode : public Node {
     const Params& p = c.params;
     synth::SequenceOptions so;
     so.kind = synth::parse_scene_kind(p.get<std::string>("scene"));
-    so.frames = p.get<int>("frames");
+    const int frames = p.get<int>("frames"), path_frames = p.get<int>("path_frames");
+    so.frames = path_frames == -1 ? frames : path_frames == 0 ? -1 : path_frames;
     so.seed = static_cast<std::uint64_t>(p.get<std::int64_t>("seed"));
     so.camera_height_m = p.get<double>("camera_height_m");
     so.box_empty_frames = p.get<int>("box_empty_frames");
@@ -149,6 +159,7 @@ class SyntheticRgbdNode : public Node {
     so.box_still_frames = p.get<int>("box_still_frames");
     so.box_mixed = p.get<std::string>("box_mode") == "mixed";
     sequence_ = std::make_unique<synth::Sequence>(so);
+    end_ = frames < 0 ? sequence_->frames() : std::min(frames, sequence_->frames());
 
     synth::SensorOptions o = synth::default_sensor(so.kind);
     if (p.get<int>("width") > 0 || p.get<int>("height") > 0)
@@ -187,7 +198,7 @@ class SyntheticRgbdNode : public Node {
   }
 
   void process(Context& ctx) override {
-    const int end = sequence_->frames();
+    const int end = end_;
     if (!started_) {
       started_ = true;
       ctx.set_total(std::max(0, end - next_));
@@ -255,6 +266,7 @@ class SyntheticRgbdNode : public Node {
   std::string source_;
   double fps_ = 30;
   int next_ = 0;
+  int end_ = 0;  ///< one past the last frame index emitted
   bool started_ = false;
 };
 

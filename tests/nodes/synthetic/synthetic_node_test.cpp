@@ -56,6 +56,32 @@ TEST(SyntheticRgbdNode, EmitsFramesWithExactGroundTruth) {
   EXPECT_TRUE(truth[0]->boxes.empty());
 }
 
+// path_frames 0: a short run is the first frames of the standard 300-frame corridor
+// (same poses, same speed); the default (-1) resamples the whole path to `frames`.
+TEST(SyntheticRgbdNode, PathFramesKeepsTheStandardPath) {
+  rgbdflow::synth::SequenceOptions so;
+  so.kind = rgbdflow::synth::SceneKind::kCorridor;
+  const rgbdflow::synth::Sequence standard(so);
+  ASSERT_EQ(standard.frames(), 300);
+  for (const std::int64_t path : {std::int64_t{0}, std::int64_t{-1}}) {
+    Harness h("synthetic_rgbd", {{"scene", std::string("corridor")},
+                                 {"frames", std::int64_t{3}},
+                                 {"path_frames", path},
+                                 {"width", std::int64_t{64}},
+                                 {"height", std::int64_t{48}},
+                                 {"color_width", std::int64_t{64}},
+                                 {"color_height", std::int64_t{48}}});
+    h.run();
+    const auto frames = h.outputs<RgbdFrame>("frame");
+    ASSERT_EQ(frames.size(), 3u);
+    const Eigen::Isometry3d last = *frames[2]->T_world_camera_gt;
+    if (path == 0)
+      EXPECT_LT((last.matrix() - standard.T_world_camera(2).matrix()).norm(), 1e-12);
+    else
+      EXPECT_NEAR(last.translation().x(), 26.5, 1e-9);  // the path's end
+  }
+}
+
 TEST(SyntheticRgbdNode, BoxesSceneReportsTruth) {
   Harness h("synthetic_rgbd", {{"scene", std::string("boxes")},
                                {"frames", std::int64_t{40}},
