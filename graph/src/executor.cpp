@@ -856,6 +856,12 @@ struct Executor::Impl final : WarningSink {
 namespace {
 
 std::atomic<Executor*> g_signal_executor{nullptr};
+
+/// The `publish:` entries go to the transport extension.
+std::vector<PublishRequest> publish_requests_for(const std::string& extension, const GraphDef& graph) {
+  if (extension == "dds") return graph.publish;
+  return {};
+}
 std::atomic<int> g_signal_count{0};
 
 extern "C" void rgbdflow_on_signal(int /*sig*/) {
@@ -942,8 +948,7 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
       const ExtensionFactory* factory = registry.find_extension(name);
       if (factory == nullptr) throw GraphError({{ctx.loc, "extension '" + name + "' is not loaded"}});
       auto ext = (*factory)();
-      std::vector<PublishRequest> requests;
-      if (name == "dds") requests = im.graph.publish;
+      const std::vector<PublishRequest> requests = publish_requests_for(name, im.graph);
       ext->configure(ctx, requests);
       for (const auto& r : requests) {
         auto tap = ext->tap(r);
@@ -1051,6 +1056,23 @@ RunResult Executor::run() {
                   : im.interrupted      ? RunStatus::kInterrupted
                                         : RunStatus::kOk;
   return result;
+}
+
+void check_extensions(const GraphDef& graph, const Registry& registry) {
+  std::vector<Diagnostic> diags;
+  for (const auto& [name, ctx] : graph.extensions) {
+    const ExtensionFactory* factory = registry.find_extension(name);
+    if (factory == nullptr) {
+      diags.push_back({ctx.loc, "extension '" + name + "' is not loaded"});
+      continue;
+    }
+    try {
+      (*factory)()->check(ctx, publish_requests_for(name, graph));
+    } catch (const GraphError& e) {
+      diags.insert(diags.end(), e.diagnostics().begin(), e.diagnostics().end());
+    }
+  }
+  if (!diags.empty()) throw GraphError(std::move(diags));
 }
 
 SignalGuard::SignalGuard(Executor& executor) {

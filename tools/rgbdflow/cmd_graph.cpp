@@ -145,6 +145,7 @@ void add_validate_command(CLI::App& app, int& exit_code) {
       Registry registry;
       PluginLoader loader;
       const GraphDef graph = load_graph(*args, registry, loader);
+      check_extensions(graph, registry);  // e.g. DDS options, without a participant
       std::cout << args->file << ": ok: graph '" << graph.name << "', " << graph.nodes.size() << " nodes, "
                 << graph.edges.size() << " edges";
       if (!graph.publish.empty()) std::cout << ", " << graph.publish.size() << " published ports";

@@ -91,6 +91,7 @@ struct DdsExtension::Impl {
   std::unique_ptr<TopicWriter> telemetry;
   TelemetryIdentity identity;
   int wait_for_subscribers = 0;
+  bool telemetry_on = true;
   double wait_timeout_s = 10.0;
   double drain_timeout_s = 5.0;
   std::mutex metrics_mutex;
@@ -214,7 +215,7 @@ DdsExtension::DdsExtension() : impl_(std::make_unique<Impl>()) {}
 
 DdsExtension::~DdsExtension() { on_stop(); }
 
-void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) {
+void DdsExtension::check(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) {
   Impl& m = *impl_;
   m.ctx = ctx;
   std::vector<Diagnostic> diags;
@@ -277,8 +278,15 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
     }
     m.entries.push_back(std::move(e));
   }
+  m.telemetry_on = telemetry_on;
   if (!diags.empty()) throw GraphError(std::move(diags));
+}
 
+void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) {
+  check(ctx, publish);
+  Impl& m = *impl_;
+  const bool telemetry_on = m.telemetry_on;
+  const std::string where = "extension 'dds'";
   try {
     m.participant = make_participant(m.options, ctx.graph_name.empty() ? "rgbdflow" : ctx.graph_name);
     for (auto& e : m.entries) e.writer = std::make_shared<TopicWriter>(m.participant, e.settings);

@@ -82,6 +82,38 @@ TEST(DdsGraph, PortTypeWithoutIdlIsALoadTimeErrorNamingThePort) {
   EXPECT_NE(d[0].message.find("'SyntheticTruth' has no DDS IDL type"), std::string::npos) << d[0].message;
 }
 
+TEST(DdsGraph, ValidateChecksTheDdsSectionWithoutRunning) {
+  // `rgbdflow validate` calls check_extensions: the same diagnostics as at run time.
+  {
+    Loaded l;
+    const GraphDef g = l.load(graph("      frame: \"rgbdflow/bad topic\"\n"));
+    try {
+      check_extensions(g, l.registry);
+      ADD_FAILURE() << "no error for an invalid topic name";
+    } catch (const GraphError& e) {
+      ASSERT_EQ(e.diagnostics().size(), 1u);
+      EXPECT_EQ(e.diagnostics()[0].loc.line, 9);
+      EXPECT_NE(e.diagnostics()[0].message.find("invalid DDS topic name"), std::string::npos);
+    }
+  }
+  {
+    Loaded l;
+    std::string yaml = graph("      frame: rgbdflow/frames\n");
+    yaml.replace(yaml.find("intraprocess: off"), 17, "intraprocess: off, telemetri: on");
+    const GraphDef g = l.load(yaml);
+    try {
+      check_extensions(g, l.registry);
+      ADD_FAILURE() << "no error for an unknown option";
+    } catch (const GraphError& e) {
+      ASSERT_EQ(e.diagnostics().size(), 1u);
+      EXPECT_NE(e.diagnostics()[0].message.find("unknown option 'telemetri'"), std::string::npos)
+          << e.diagnostics()[0].message;
+    }
+  }
+  Loaded l;
+  EXPECT_NO_THROW(check_extensions(l.load(graph("      frame: rgbdflow/frames\n")), l.registry));
+}
+
 TEST(DdsGraph, KilledSubscriberDoesNotStallTheGraph) {
   const std::string domain = std::to_string(dds::test::unique_domain());
   Child peer({kPeer, "sub", domain, "rgbdflow/kill/frame", "RgbdFrame", "60"});

@@ -55,6 +55,10 @@ class Executor {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Checks the graph's extension sections and publish requests without creating
+/// anything (Extension::check); throws GraphError. `rgbdflow validate` calls it.
+void check_extensions(const GraphDef& graph, const Registry& registry);
+
 /// Installs SIGINT/SIGTERM handlers that call request_stop() on `executor`
 /// (a second signal exits immediately). Removed by the returned guard's destructor.
 class SignalGuard {

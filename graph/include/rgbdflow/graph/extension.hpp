@@ -44,6 +44,10 @@ class Extension {
   /// Load time, before any node is constructed. Throws GraphError naming the place
   /// of every bad request (unknown topic type, invalid topic name...).
   virtual void configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) = 0;
+  /// Validation only (`rgbdflow validate`): the same diagnostics as configure(), as a
+  /// GraphError, but nothing is created (no participant, socket or file). The default
+  /// checks nothing; an extension with options should override it.
+  virtual void check(const ExtensionContext& /*ctx*/, const std::vector<PublishRequest>& /*publish*/) {}
   /// One tap per publish request, created after configure().
   virtual std::shared_ptr<PortTap> tap(const PublishRequest& request) = 0;
   virtual void on_metrics(const MetricsSnapshot& /*snapshot*/) {}

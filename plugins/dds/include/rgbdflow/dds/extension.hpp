@@ -41,6 +41,8 @@ class DdsExtension : public Extension {
   DdsExtension();
   ~DdsExtension() override;
   void configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) override;
+  /// Options and publish requests only: no participant is created.
+  void check(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) override;
   std::shared_ptr<PortTap> tap(const PublishRequest& request) override;
   void on_metrics(const MetricsSnapshot& snapshot) override;
   void on_stop() override;
