@@ -39,6 +39,7 @@ add_library(rgbdflow_dds SHARED
   src/options.cpp
   src/participant.cpp
   src/image_codec.cpp
+  src/direct_types.cpp
   src/converters.cpp
   src/topic_writer.cpp
   src/packet_reader.cpp

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
+#include "direct_types.hpp"
 #include "image_codec.hpp"
 #include "rgbdflow/types/box.hpp"
 #include "rgbdflow/types/features.hpp"
@@ -174,6 +176,65 @@ std::string echo_telemetry(const msgs::Telemetry& s) {
          " topics=" + std::to_string(s.topics().size());
 }
 
+// ---- images: shared by the IDL converters and the direct types ------------------------------
+
+void image_meta(const Image& in, const ConvertOptions& o, msgs::Image& out, ImageBytes& bytes) {
+  encode_image_view(in.image, o.encoding, o.jpeg_quality, out, bytes);
+  out.name(in.name);
+}
+
+/// Every member of the RgbdImage but the two data sequences, whose bytes go to color / depth.
+void rgbd_meta(const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out, ImageBytes& color,
+               ImageBytes& depth) {
+  encode_image_view(in.color, o.encoding, o.jpeg_quality, out.color(), color);
+  const std::string depth_enc =
+      !o.depth_encoding.empty() ? o.depth_encoding : (o.encoding == "raw" ? "raw" : "png");
+  encode_image_view(in.depth, depth_enc, o.jpeg_quality, out.depth(), depth);
+  to_idl(in.color_camera, out.color().camera());
+  to_idl(in.depth_camera, out.depth().camera());
+  to_idl(in.T_color_depth, out.T_color_depth());
+  out.stamp_s(in.stamp_s);
+  out.has_ground_truth(in.T_world_camera_gt.has_value());
+  if (in.T_world_camera_gt) to_idl(*in.T_world_camera_gt, out.T_world_camera_gt());
+  out.source(in.source);
+  out.index(in.index);
+}
+
+/// Every member of the RgbdFrame but the two images.
+void rgbd_from_meta(const msgs::RgbdImage& in, RgbdFrame& out) {
+  out.color_camera = from_idl(in.color().camera());
+  out.depth_camera = from_idl(in.depth().camera());
+  out.T_color_depth = from_idl(in.T_color_depth());
+  out.stamp_s = in.stamp_s();
+  if (in.has_ground_truth()) out.T_world_camera_gt = from_idl(in.T_world_camera_gt());
+  out.source = in.source();
+  out.index = in.index();
+}
+
+/// The direct (zero-copy) type of payload P: `to` fills a sample sharing P's buffers,
+/// `from` rebuilds P from a sample just taken (moving its buffers out).
+template <class P, class Sample, class PubSub>
+DirectType direct_type(void (*to)(const P&, const ConvertOptions&, Sample&), void (*from)(Sample&, P&)) {
+  DirectType d;
+  d.make_pubsub = [] { return new PubSub(); };
+  d.create = [] { return std::static_pointer_cast<void>(std::make_shared<Sample>()); };
+  d.header = [](void* s) -> msgs::MessageHeader& { return static_cast<Sample*>(s)->meta.header(); };
+  d.to_sample = [to](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
+    auto in = packet.as<P>();
+    if (!in) throw std::invalid_argument("packet is not a " + std::string(PayloadName<P>::value));
+    auto out = std::make_shared<Sample>();
+    to(*in, o, *out);
+    return out;
+  };
+  d.from_sample = [from](void* sample) {
+    auto& in = *static_cast<Sample*>(sample);
+    auto out = std::make_shared<P>();
+    from(in, *out);
+    return make_packet<P>(to_header(in.meta.header()), std::shared_ptr<const P>(std::move(out)));
+  };
+  return d;
+}
+
 // ---- converters ---------------------------------------------------------------------------
 
 void register_all(TypeTable& t) {
@@ -277,40 +338,48 @@ void register_all(TypeTable& t) {
   add<Image>(
       t, t.idl<msgs::Image, msgs::ImagePubSubType>(kLarge, echo_image), {"raw", "jpeg", "png"},
       +[](const Image& in, const ConvertOptions& o, msgs::Image& out) {
-        encode_image(in.image, o.encoding, o.jpeg_quality, out);
-        out.name(in.name);
+        ImageBytes bytes;
+        image_meta(in, o, out, bytes);
+        copy_bytes(bytes, out.data());
       },
       +[](const msgs::Image& in, Image& out) {
         out.image = decode_image(in, true);
         out.name = in.name();
       });
+  t.set_direct("Image", direct_type<Image, DirectImage, DirectImagePubSubType>(
+                            +[](const Image& in, const ConvertOptions& o, DirectImage& out) {
+                              image_meta(in, o, out.meta, out.data);
+                            },
+                            +[](DirectImage& in, Image& out) {
+                              out.image = decode_image_view(in.meta, in.data, true);
+                              out.name = in.meta.name();
+                              in.data = {};
+                            }));
+
   add<RgbdFrame>(
       t, t.idl<msgs::RgbdImage, msgs::RgbdImagePubSubType>(kLarge, echo_rgbd), {"raw", "jpeg", "png"},
       +[](const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out) {
-        encode_image(in.color, o.encoding, o.jpeg_quality, out.color());
-        const std::string depth_enc =
-            !o.depth_encoding.empty() ? o.depth_encoding : (o.encoding == "raw" ? "raw" : "png");
-        encode_image(in.depth, depth_enc, o.jpeg_quality, out.depth());
-        to_idl(in.color_camera, out.color().camera());
-        to_idl(in.depth_camera, out.depth().camera());
-        to_idl(in.T_color_depth, out.T_color_depth());
-        out.stamp_s(in.stamp_s);
-        out.has_ground_truth(in.T_world_camera_gt.has_value());
-        if (in.T_world_camera_gt) to_idl(*in.T_world_camera_gt, out.T_world_camera_gt());
-        out.source(in.source);
-        out.index(in.index);
+        ImageBytes color, depth;
+        rgbd_meta(in, o, out, color, depth);
+        copy_bytes(color, out.color().data());
+        copy_bytes(depth, out.depth().data());
       },
       +[](const msgs::RgbdImage& in, RgbdFrame& out) {
+        rgbd_from_meta(in, out);
         out.color = decode_image(in.color(), false);
         out.depth = decode_image(in.depth(), true);
-        out.color_camera = from_idl(in.color().camera());
-        out.depth_camera = from_idl(in.depth().camera());
-        out.T_color_depth = from_idl(in.T_color_depth());
-        out.stamp_s = in.stamp_s();
-        if (in.has_ground_truth()) out.T_world_camera_gt = from_idl(in.T_world_camera_gt());
-        out.source = in.source();
-        out.index = in.index();
       });
+  t.set_direct("RgbdFrame", direct_type<RgbdFrame, DirectRgbdImage, DirectRgbdImagePubSubType>(
+                                +[](const RgbdFrame& in, const ConvertOptions& o, DirectRgbdImage& out) {
+                                  rgbd_meta(in, o, out.meta, out.color, out.depth);
+                                },
+                                +[](DirectRgbdImage& in, RgbdFrame& out) {
+                                  rgbd_from_meta(in.meta, out);
+                                  out.color = decode_image_view(in.meta.color(), in.color, false);
+                                  out.depth = decode_image_view(in.meta.depth(), in.depth, true);
+                                  in.color = {};
+                                  in.depth = {};
+                                }));
 
   add<Report>(
       t, t.idl<msgs::ReportText, msgs::ReportTextPubSubType>(kSmall, echo_report), {},

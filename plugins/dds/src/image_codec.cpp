@@ -25,14 +25,6 @@ const char* raw_name(int type) {
   }
 }
 
-int raw_type(const std::string& encoding) {
-  if (encoding == "bgr8") return CV_8UC3;
-  if (encoding == "mono8") return CV_8UC1;
-  if (encoding == "32FC1") return CV_32FC1;
-  if (encoding == "16UC1") return CV_16UC1;
-  return -1;
-}
-
 cv::Mat metres_to_mm(const cv::Mat& depth_m) {
   cv::Mat mm(depth_m.size(), CV_16UC1);
   for (int r = 0; r < depth_m.rows; ++r) {
@@ -46,42 +38,46 @@ cv::Mat metres_to_mm(const cv::Mat& depth_m) {
   return mm;
 }
 
-void copy_raw(const cv::Mat& mat, msgs::Image& out) {
-  const std::size_t row = mat.cols * mat.elemSize();
-  out.step(static_cast<std::uint32_t>(row));
-  out.data().resize(row * mat.rows);
-  if (mat.isContinuous()) {
-    std::memcpy(out.data().data(), mat.data, row * mat.rows);
-  } else {
-    for (int r = 0; r < mat.rows; ++r) std::memcpy(out.data().data() + r * row, mat.ptr(r), row);
-  }
+void set_raw(const cv::Mat& mat, const char* encoding, msgs::Image& meta, ImageBytes& out) {
+  meta.encoding(encoding);
+  meta.step(static_cast<std::uint32_t>(mat.cols * mat.elemSize()));
+  out.pixels = mat;  // shares the buffer
 }
 
 }  // namespace
 
-void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_quality, msgs::Image& out) {
-  out.width(static_cast<std::uint32_t>(mat.cols));
-  out.height(static_cast<std::uint32_t>(mat.rows));
-  out.depth_scale(0.0);
-  out.data().clear();
+int raw_pixel_type(const std::string& encoding) {
+  if (encoding == "bgr8") return CV_8UC3;
+  if (encoding == "mono8") return CV_8UC1;
+  if (encoding == "32FC1") return CV_32FC1;
+  if (encoding == "16UC1") return CV_16UC1;
+  return -1;
+}
+
+void encode_image_view(const cv::Mat& mat, const std::string& encoding, int jpeg_quality, msgs::Image& meta,
+                       ImageBytes& out) {
+  meta.width(static_cast<std::uint32_t>(mat.cols));
+  meta.height(static_cast<std::uint32_t>(mat.rows));
+  meta.depth_scale(0.0);
+  meta.data().clear();
+  out.pixels.release();
+  out.bytes.clear();
   if (mat.empty()) {
-    out.encoding("");
-    out.step(0);
+    meta.encoding("");
+    meta.step(0);
     return;
   }
   const char* raw = raw_name(mat.type());
   if (raw == nullptr)
     throw std::invalid_argument("image pixel type " + std::to_string(mat.type()) + " has no DDS encoding");
   if (encoding == "raw" || encoding == raw) {
-    out.encoding(raw);
-    copy_raw(mat, out);
+    set_raw(mat, raw, meta, out);
     return;
   }
   if (encoding == "16UC1") {
     if (mat.type() != CV_32FC1) throw std::invalid_argument("encoding 16UC1 needs a float depth image");
-    out.encoding("16UC1");
-    out.depth_scale(0.001);
-    copy_raw(metres_to_mm(mat), out);
+    meta.depth_scale(0.001);
+    set_raw(metres_to_mm(mat), "16UC1", meta, out);
     return;
   }
   if (encoding != "jpeg" && encoding != "png")
@@ -91,7 +87,7 @@ void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_qual
     if (encoding == "jpeg")
       throw std::invalid_argument("a depth image cannot be sent as jpeg (lossy); use png");
     src = metres_to_mm(mat);
-    out.depth_scale(0.001);
+    meta.depth_scale(0.001);
   } else if (mat.type() == CV_16UC1 && encoding == "jpeg") {
     throw std::invalid_argument("a 16-bit image cannot be sent as jpeg; use png");
   }
@@ -100,36 +96,70 @@ void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_qual
     params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
   else
     params = {cv::IMWRITE_PNG_COMPRESSION, 1};  // fast: ~2x smaller depth, few ms
-  std::vector<std::uint8_t> buf;
-  if (!cv::imencode(encoding == "jpeg" ? ".jpg" : ".png", src, buf, params))
+  if (!cv::imencode(encoding == "jpeg" ? ".jpg" : ".png", src, out.bytes, params))
     throw std::invalid_argument("cv::imencode failed for " + encoding);
-  out.encoding(encoding);
-  out.step(0);
-  out.data() = std::move(buf);
+  meta.encoding(encoding);
+  meta.step(0);
+}
+
+void copy_bytes(const ImageBytes& in, std::vector<std::uint8_t>& out) {
+  if (in.pixels.empty()) {
+    out = in.bytes;
+    return;
+  }
+  const std::size_t row = in.pixels.cols * in.pixels.elemSize();
+  out.resize(row * in.pixels.rows);
+  if (in.pixels.isContinuous()) {
+    std::memcpy(out.data(), in.pixels.data, row * in.pixels.rows);
+  } else {
+    for (int r = 0; r < in.pixels.rows; ++r) std::memcpy(out.data() + r * row, in.pixels.ptr(r), row);
+  }
+}
+
+void encode_image(const cv::Mat& mat, const std::string& encoding, int jpeg_quality, msgs::Image& out) {
+  ImageBytes b;
+  encode_image_view(mat, encoding, jpeg_quality, out, b);
+  if (b.pixels.empty())
+    out.data() = std::move(b.bytes);
+  else
+    copy_bytes(b, out.data());
+}
+
+cv::Mat decode_image_view(const msgs::Image& meta, const ImageBytes& in, bool float_depth) {
+  if (meta.encoding().empty() || in.size() == 0) return {};
+  cv::Mat m;
+  if (meta.encoding() == "jpeg" || meta.encoding() == "png") {
+    m = cv::imdecode(in.bytes, cv::IMREAD_UNCHANGED);
+    if (m.empty()) throw std::invalid_argument("cannot decode " + meta.encoding() + " image");
+  } else {
+    const int type = raw_pixel_type(meta.encoding());
+    if (type < 0) throw std::invalid_argument("unknown image encoding '" + meta.encoding() + "'");
+    const std::size_t expected = static_cast<std::size_t>(meta.width()) * CV_ELEM_SIZE(type) * meta.height();
+    if (in.pixels.empty() || in.size() != expected || in.pixels.type() != type)
+      throw std::invalid_argument("image data has " + std::to_string(in.size()) + " bytes, expected " +
+                                  std::to_string(expected));
+    m = in.pixels;
+  }
+  if (float_depth && meta.depth_scale() > 0 && m.type() == CV_16UC1) {
+    cv::Mat f;
+    m.convertTo(f, CV_32FC1, meta.depth_scale());
+    return f;
+  }
+  return m;
 }
 
 cv::Mat decode_image(const msgs::Image& in, bool float_depth) {
   if (in.encoding().empty() || in.data().empty()) return {};
-  cv::Mat m;
-  if (in.encoding() == "jpeg" || in.encoding() == "png") {
-    m = cv::imdecode(in.data(), cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw std::invalid_argument("cannot decode " + in.encoding() + " image");
+  ImageBytes b;
+  const int type = raw_pixel_type(in.encoding());
+  if (type >= 0 &&
+      in.data().size() == static_cast<std::size_t>(in.width()) * CV_ELEM_SIZE(type) * in.height()) {
+    b.pixels = cv::Mat(static_cast<int>(in.height()), static_cast<int>(in.width()), type);
+    std::memcpy(b.pixels.data, in.data().data(), in.data().size());
   } else {
-    const int type = raw_type(in.encoding());
-    if (type < 0) throw std::invalid_argument("unknown image encoding '" + in.encoding() + "'");
-    const std::size_t row = static_cast<std::size_t>(in.width()) * CV_ELEM_SIZE(type);
-    if (in.data().size() != row * in.height())
-      throw std::invalid_argument("image data has " + std::to_string(in.data().size()) + " bytes, expected " +
-                                  std::to_string(row * in.height()));
-    m = cv::Mat(static_cast<int>(in.height()), static_cast<int>(in.width()), type);
-    std::memcpy(m.data, in.data().data(), in.data().size());
+    b.bytes = in.data();  // compressed, or a size error reported by decode_image_view
   }
-  if (float_depth && in.depth_scale() > 0 && m.type() == CV_16UC1) {
-    cv::Mat f;
-    m.convertTo(f, CV_32FC1, in.depth_scale());
-    return f;
-  }
-  return m;
+  return decode_image_view(in, b, float_depth);
 }
 
 }  // namespace rgbdflow::dds

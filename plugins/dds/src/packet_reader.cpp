@@ -2,6 +2,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <thread>
+#include <typeinfo>
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -16,11 +17,18 @@ namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 void ReaderEntities::create(fdds::DomainParticipant* p, const std::string& topic_name, const IdlType& idl,
-                            const ReaderSettings& settings, fdds::DataReaderListener* listener) {
+                            const ReaderSettings& settings, fdds::DataReaderListener* listener,
+                            const DirectType* direct) {
   participant = p;
-  fdds::TypeSupport type(idl.make_pubsub());
-  if (p->find_type(idl.name).empty() && type.register_type(p) != ReturnCode_t::RETCODE_OK)
-    throw std::runtime_error("DDS: cannot register type " + idl.name);
+  fdds::TypeSupport type(direct ? direct->make_pubsub() : idl.make_pubsub());
+  const fdds::TypeSupport registered = p->find_type(idl.name);
+  if (registered.empty()) {
+    if (type.register_type(p) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: cannot register type " + idl.name);
+  } else if (typeid(*registered.get()) != typeid(*type.get())) {
+    // take() deserialises with the registered type: the caller's samples must match it.
+    throw std::runtime_error("DDS: type " + idl.name + " is registered by another class in this participant");
+  }
   topic = p->create_topic(topic_name, idl.name, fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("DDS: cannot create topic '" + topic_name + "'");
   subscriber = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -53,7 +61,14 @@ struct PacketReader::Impl {
   ParticipantPtr participant;
   ReaderEntities entities;
   const Converter* converter = nullptr;
+  const DirectType* direct = nullptr;  ///< the converter's direct type (pixels read into cv::Mat)
   std::shared_ptr<void> sample;
+  [[nodiscard]] const msgs::MessageHeader& header() const {
+    return direct ? direct->header(sample.get()) : converter->idl->header(sample.get());
+  }
+  [[nodiscard]] Packet packet() const {
+    return direct ? direct->from_sample(sample.get()) : converter->from_idl(sample.get());
+  }
   bool eos = false;
   std::uint64_t received = 0;
   std::int64_t last_publish_ns = 0;
@@ -67,9 +82,11 @@ PacketReader::PacketReader(const DdsOptions& options, const std::string& topic, 
   impl_->converter = TypeTable::instance().find_payload(payload);
   if (impl_->converter == nullptr || !impl_->converter->from_idl)
     throw std::invalid_argument("payload type '" + payload + "' cannot be received over DDS");
+  impl_->direct = impl_->converter->direct.get();
   impl_->participant = make_participant(options, "rgbdflow_subscribe");
-  impl_->entities.create(impl_->participant.get(), topic, *impl_->converter->idl, settings);
-  impl_->sample = impl_->converter->idl->create();
+  impl_->entities.create(impl_->participant.get(), topic, *impl_->converter->idl, settings, nullptr,
+                         impl_->direct);
+  impl_->sample = impl_->direct ? impl_->direct->create() : impl_->converter->idl->create();
 }
 
 PacketReader::~PacketReader() { impl_->entities.destroy(); }
@@ -81,14 +98,14 @@ std::optional<Packet> PacketReader::take(double wait_s) {
     fdds::SampleInfo info;
     while (reader->take_next_sample(impl_->sample.get(), &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      const auto& h = impl_->converter->idl->header(impl_->sample.get());
+      const auto& h = impl_->header();
       if (h.end_of_stream()) {
         impl_->eos = true;
         continue;
       }
       ++impl_->received;
       impl_->last_publish_ns = h.publish_ns();
-      return impl_->converter->from_idl(impl_->sample.get());
+      return impl_->packet();
     }
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline || impl_->eos) return std::nullopt;

@@ -21,8 +21,10 @@ struct ReaderEntities {
   eprosima::fastdds::dds::DataReader* reader = nullptr;
 
   /// Registers the type if needed and creates the reader; throws std::runtime_error.
+  /// `direct` (optional): read samples of this direct type (same name and CDR as `idl`).
   void create(eprosima::fastdds::dds::DomainParticipant* p, const std::string& topic_name, const IdlType& idl,
-              const ReaderSettings& settings, eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+              const ReaderSettings& settings, eprosima::fastdds::dds::DataReaderListener* listener = nullptr,
+              const DirectType* direct = nullptr);
   void destroy();
 };
 

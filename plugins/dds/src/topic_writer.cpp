@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <stdexcept>
+#include <typeinfo>
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
@@ -27,14 +28,26 @@ std::int64_t thread_cpu_ns() {
 }  // namespace
 
 TopicWriter::TopicWriter(ParticipantPtr participant, WriterSettings settings)
-    : settings_(std::move(settings)),
-      participant_(std::move(participant)),
-      type_(settings_.idl->make_pubsub()) {
+    : settings_(std::move(settings)), participant_(std::move(participant)) {
   if (settings_.queue == 0) settings_.queue = 1;
+  if (settings_.converter != nullptr && settings_.converter->direct)
+    direct_ = settings_.converter->direct.get();
+  type_ = fdds::TypeSupport(direct_ ? direct_->make_pubsub() : settings_.idl->make_pubsub());
   // A participant registers a type once; a second topic of the same type reuses it.
-  if (participant_->find_type(settings_.idl->name).empty() &&
-      type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
-    throw std::runtime_error("DDS: cannot register type " + settings_.idl->name);
+  // write() serialises with the registered type, so the samples of this writer must be
+  // of that class: fall back to the IDL type if another class holds the name already.
+  const fdds::TypeSupport registered = participant_->find_type(settings_.idl->name);
+  if (registered.empty()) {
+    if (type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: cannot register type " + settings_.idl->name);
+  } else if (typeid(*registered.get()) != typeid(*type_.get())) {
+    if (!direct_)
+      throw std::runtime_error("DDS: type " + settings_.idl->name + " registered by another class");
+    direct_ = nullptr;
+    type_ = fdds::TypeSupport(settings_.idl->make_pubsub());
+    if (typeid(*registered.get()) != typeid(*type_.get()))
+      throw std::runtime_error("DDS: type " + settings_.idl->name + " registered by another class");
+  }
   topic_ = participant_->create_topic(settings_.topic, settings_.idl->name, fdds::TOPIC_QOS_DEFAULT);
   if (topic_ == nullptr) throw std::runtime_error("DDS: cannot create topic '" + settings_.topic + "'");
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -95,12 +108,15 @@ void TopicWriter::write_item(Item& item) {
   std::shared_ptr<void> sample = item.sample;
   try {
     if (!sample) {
-      sample = settings_.converter->to_idl(item.packet, settings_.convert);
-      fill_header(item.packet.header(), settings_.idl->header(sample.get()));
+      // Direct type: the sample shares the payload's pixels, serialised straight into
+      // the DataWriter's buffer by write(). Otherwise one converted IDL sample.
+      sample = direct_ ? direct_->to_sample(item.packet, settings_.convert)
+                       : settings_.converter->to_idl(item.packet, settings_.convert);
+      fill_header(item.packet.header(), header_of(sample.get()));
       last_seq_ = item.packet.header().seq;
       last_frame_ = item.packet.header().frame_id;
     }
-    settings_.idl->header(sample.get()).publish_ns(realtime_ns());
+    header_of(sample.get()).publish_ns(realtime_ns());
     bool ok = writer_->write(sample.get());
     // KEEP_ALL + reliable: a full history times out after max_blocking_time; this thread
     // (never the graph) waits for acknowledgements and tries again until close().
@@ -160,8 +176,8 @@ void TopicWriter::close(bool eos, double drain_timeout_s) {
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
   if (eos && writer_ != nullptr) {
-    std::shared_ptr<void> marker = settings_.idl->create();
-    auto& h = settings_.idl->header(marker.get());
+    std::shared_ptr<void> marker = new_marker();
+    auto& h = header_of(marker.get());
     h.seq(last_seq_ + 1);
     h.frame_id(last_frame_);
     h.end_of_stream(true);
@@ -170,6 +186,14 @@ void TopicWriter::close(bool eos, double drain_timeout_s) {
   }
   if (settings_.reliable && writer_ != nullptr)
     writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+}
+
+std::shared_ptr<void> TopicWriter::new_marker() const {
+  return direct_ ? direct_->create() : settings_.idl->create();
+}
+
+msgs::MessageHeader& TopicWriter::header_of(void* sample) const {
+  return direct_ ? direct_->header(sample) : settings_.idl->header(sample);
 }
 
 int TopicWriter::subscribers() const {

@@ -65,10 +65,15 @@ class TopicWriter {
   };
   void run();
   void write_item(Item& item);
+  [[nodiscard]] std::shared_ptr<void> new_marker() const;
+  [[nodiscard]] msgs::MessageHeader& header_of(void* sample) const;
   void push(Item item);
 
   WriterSettings settings_;
   ParticipantPtr participant_;
+  /// The converter's direct type (zero-copy samples) when it has one, else null: every
+  /// packet sample and the end-of-stream marker are then of that type.
+  const DirectType* direct_ = nullptr;
   eprosima::fastdds::dds::TypeSupport type_;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -38,6 +38,19 @@ struct IdlType {
   std::function<std::string(const void*)> echo;  ///< one readable line
 };
 
+/// Zero-copy alternative of an IDL type (direct_types.hpp): the same type name and the
+/// same CDR on the wire, but a sample that shares the payload's buffers. Used by the
+/// writer threads and by PacketReader; other code (echo, raw peers) keeps the IDL type.
+struct DirectType {
+  std::function<eprosima::fastdds::dds::TopicDataType*()> make_pubsub;
+  std::function<std::shared_ptr<void>()> create;  ///< empty sample (end-of-stream marker)
+  std::function<msgs::MessageHeader&(void*)> header;
+  /// Packet -> a new sample referring to the payload's pixels; header filled by the caller.
+  std::function<std::shared_ptr<void>(const Packet&, const ConvertOptions&)> to_sample;
+  /// Sample just taken -> packet with the original header (the pixels move out).
+  std::function<Packet(void*)> from_sample;
+};
+
 struct Converter {
   std::string payload;  ///< rgbdflow payload type name
   const IdlType* idl = nullptr;
@@ -49,6 +62,8 @@ struct Converter {
   std::function<void(const Packet&, const ConvertOptions&, void*)> fill;
   /// IDL sample -> packet with the original header; empty when not subscribable.
   std::function<Packet(const void*)> from_idl;
+  /// Set for the large image types (RgbdFrame, Image): preferred by writers and readers.
+  std::shared_ptr<const DirectType> direct;
 };
 
 class TypeTable {
@@ -63,6 +78,9 @@ class TypeTable {
   template <class Idl, class PubSub>
   const IdlType& idl(bool large, std::string (*echo)(const Idl&));
   void add_converter(Converter c) { converters_[c.payload] = std::move(c); }
+  void set_direct(const std::string& payload, DirectType d) {
+    converters_.at(payload).direct = std::make_shared<const DirectType>(std::move(d));
+  }
 
  private:
   TypeTable();

@@ -6,9 +6,12 @@
 // "sustained" when every frame arrived. Then: CPU time of the telemetry path.
 //
 //   dds_bench [--seconds 1.5] [--rates 15,30,45,60,90,120,240] [--domain N]
+//             [--transport loopback|shm|udp] [--reliable-frames 150 (0: skip)] [--telemetry on|off]
 #include <signal.h>
+#include <sys/resource.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +32,9 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "direct_types.hpp"
 #include "image_codec.hpp"
 #include "participant.hpp"
 #include "rgbdflow/dds/dds.hpp"
@@ -36,6 +42,7 @@
 #include "rgbdflow/dds/monitor.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
+#include "types.hpp"
 
 extern char** environ;
 using namespace rgbdflow;
@@ -46,6 +53,22 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr int kW = 640, kH = 480;
+std::string g_transport = "loopback";  ///< --transport: loopback | shm | udp (both paths, both processes)
+
+/// CPU time (user + system, every thread) of this process so far [s].
+double process_cpu_s() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+/// Minor page faults of this process so far (first touches of freshly mapped memory).
+double process_faults() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_minflt);
+}
 
 RgbdFrame make_frame() {
   RgbdFrame f;
@@ -115,6 +138,8 @@ double percentile(std::vector<double> v, double p) {
 int run_subscriber(const std::string& mode, int domain, const std::string& topic, bool reliable) {
   rdds::DdsOptions o;
   o.domain = domain;
+  o.transport = g_transport;
+  double cpu0 = 0, faults0 = 0;  // process CPU and page faults when the first frame arrived
   std::vector<double> lat_ms;
   std::uint64_t received = 0;
   auto last = Clock::now();
@@ -136,7 +161,11 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
       if (auto p = reader.take(0.05)) {
         // Latency: graph emission (stamp) -> RgbdFrame rebuilt in this process.
         lat_ms.push_back(static_cast<double>(rdds::realtime_ns() - p->header().stamp_ns) * 1e-6);
-        if (received++ == 0) first = Clock::now();
+        if (received++ == 0) {
+          first = Clock::now();
+          cpu0 = process_cpu_s();
+          faults0 = process_faults();
+        }
         last = Clock::now();
       }
       eos = reader.end_of_stream();
@@ -166,7 +195,11 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
           break;
         }
         lat_ms.push_back(static_cast<double>(rdds::realtime_ns() - sample.header().stamp_ns()) * 1e-6);
-        if (received++ == 0) first = Clock::now();
+        if (received++ == 0) {
+          first = Clock::now();
+          cpu0 = process_cpu_s();
+          faults0 = process_faults();
+        }
         last = Clock::now();
       }
     }
@@ -174,9 +207,14 @@ int run_subscriber(const std::string& mode, int domain, const std::string& topic
     participant->delete_subscriber(sub);
     participant->delete_topic(t);
   }
-  std::printf("result received=%llu p50_ms=%.3f p99_ms=%.3f span_s=%.4f\n",
+  // CPU per frame after the first one (discovery and start-up excluded); the idle
+  // tail (<= 2 s of 50 ms waits) adds a few ms in total.
+  const double n = received > 1 ? static_cast<double>(received - 1) : 1.0;
+  const double cpu_ms = received > 1 ? 1e3 * (process_cpu_s() - cpu0) / n : 0.0;
+  const double faults = received > 1 ? (process_faults() - faults0) / n : 0.0;
+  std::printf("result received=%llu p50_ms=%.3f p99_ms=%.3f span_s=%.4f cpu_ms=%.4f faults=%.1f\n",
               static_cast<unsigned long long>(received), percentile(lat_ms, 0.5), percentile(lat_ms, 0.99),
-              std::chrono::duration<double>(last - first).count());
+              std::chrono::duration<double>(last - first).count(), cpu_ms, faults);
   return 0;
 }
 
@@ -187,6 +225,9 @@ struct StepResult {
   double p50_ms = 0, p99_ms = 0, achieved_hz = 0;
   double span_s = 0;  ///< first to last frame received
   std::uint64_t dropped_queue = 0;
+  double pub_cpu_ms = 0;                  ///< publisher process CPU per frame sent (every thread) [ms]
+  double sub_cpu_ms = 0;                  ///< subscriber process CPU per frame received [ms]
+  double pub_faults = 0, sub_faults = 0;  ///< minor page faults per frame
 };
 
 /// Paces `count` frames at `rate_hz` (0 = as fast as possible) through `send(i)`.
@@ -207,9 +248,9 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
                     const RgbdFrame& frame, bool reliable = false, int count_override = 0) {
   const std::string topic = "bench/" + mode + "_frame";
   int fd = -1;
-  const pid_t child = spawn(
-      {self_path(), "--sub", mode, std::to_string(domain), topic, reliable ? "reliable" : "best_effort"},
-      &fd);
+  const pid_t child = spawn({self_path(), "--sub", mode, std::to_string(domain), topic,
+                             reliable ? "reliable" : "best_effort", g_transport},
+                            &fd);
   wait_ready(fd);  // the subscriber exists before the publisher announces itself
   StepResult r;
   const int count = count_override > 0 ? count_override : std::max(10, static_cast<int>(rate_hz * seconds));
@@ -218,6 +259,7 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     ExtensionContext ctx;
     ctx.graph_name = "dds_bench";
     ctx.options = {{"domain", std::to_string(domain)},
+                   {"transport", g_transport},
                    {"telemetry", "off"},
                    {"wait_for_subscribers", "1"},
                    {"wait_timeout_s", "20"}};
@@ -234,17 +276,22 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     ext.configure(ctx, {rq});
     auto tap = ext.tap(rq);
     auto shared = std::make_shared<const RgbdFrame>(frame);
+    const double cpu0 = process_cpu_s();
+    const double faults0 = process_faults();
     r.achieved_hz = pace(count, rate_hz, [&](int i) {
       Header h;
       h.seq = static_cast<std::uint64_t>(i + 1);
       h.stamp_ns = rdds::realtime_ns();  // emission time
       tap->on_packet(make_packet<RgbdFrame>(h, shared));
     });
-    ext.on_stop();
+    ext.on_stop();  // drains the queue: every frame's conversion and write is counted
+    r.pub_cpu_ms = 1e3 * (process_cpu_s() - cpu0) / count;
+    r.pub_faults = (process_faults() - faults0) / count;
     r.dropped_queue = ext.stats().at(0).dropped_queue_full;
   } else {
     rdds::DdsOptions o;
     o.domain = domain;
+    o.transport = g_transport;
     auto participant = rdds::make_participant(o, "raw_pub");
     fdds::TypeSupport type(new msgs::RgbdImagePubSubType());
     type.register_type(participant.get());
@@ -269,6 +316,8 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     msgs::RgbdImage sample;  // the same payload, built once (a raw application's best case)
     rdds::encode_image(frame.color, "raw", 90, sample.color());
     rdds::encode_image(frame.depth, "raw", 90, sample.depth());
+    const double cpu0 = process_cpu_s();
+    const double faults0 = process_faults();
     r.achieved_hz = pace(count, rate_hz, [&](int i) {
       sample.header().seq(static_cast<std::uint64_t>(i + 1));
       sample.header().stamp_ns(rdds::realtime_ns());
@@ -279,6 +328,8 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     eos.header().end_of_stream(true);
     w->write(&eos);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    r.pub_cpu_ms = 1e3 * (process_cpu_s() - cpu0) / count;
+    r.pub_faults = (process_faults() - faults0) / count;
     pub->delete_datawriter(w);
     participant->delete_publisher(pub);
     participant->delete_topic(t);
@@ -290,11 +341,76 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
   const auto pos = out.find("result ");
   if (pos != std::string::npos) {
     unsigned long long rec = 0;
-    std::sscanf(out.c_str() + pos, "result received=%llu p50_ms=%lf p99_ms=%lf span_s=%lf", &rec, &r.p50_ms,
-                &r.p99_ms, &r.span_s);
+    std::sscanf(out.c_str() + pos,
+                "result received=%llu p50_ms=%lf p99_ms=%lf span_s=%lf cpu_ms=%lf faults=%lf", &rec,
+                &r.p50_ms, &r.p99_ms, &r.span_s, &r.sub_cpu_ms, &r.sub_faults);
     r.received = rec;
   }
   return r;
+}
+
+// ---- (de)serialisation path without transport ------------------------------------------------
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+/// Thread CPU per call of `f` [ms], `n` calls after 5 warm-up calls.
+template <class F>
+double per_call_ms(int n, F f) {
+  for (int i = 0; i < 5; ++i) f();
+  const double t0 = thread_cpu_ms();
+  for (int i = 0; i < n; ++i) f();
+  return (thread_cpu_ms() - t0) / n;
+}
+
+/// What each path does per frame around the transport, on this thread: the raw peer
+/// serialises / deserialises one reused fastddsgen sample; rgbdflow converts the
+/// RgbdFrame (publisher) and rebuilds one (subscriber), through the IDL sample (the
+/// previous path) or the direct type (now). Payload buffers are reused, like the
+/// DataWriter's and DataReader's pools.
+void serialisation_cost(const RgbdFrame& frame, int n) {
+  using eprosima::fastrtps::rtps::SerializedPayload_t;
+  const rdds::Converter* c = rdds::TypeTable::instance().find_payload("RgbdFrame");
+  const Packet packet = make_packet<RgbdFrame>(Header{}, std::make_shared<const RgbdFrame>(frame));
+  const rdds::ConvertOptions opts;
+  msgs::RgbdImagePubSubType gen;
+  rdds::DirectRgbdImagePubSubType dir;
+  msgs::RgbdImage raw_sample;
+  rdds::encode_image(frame.color, "raw", 90, raw_sample.color());
+  rdds::encode_image(frame.depth, "raw", 90, raw_sample.depth());
+  SerializedPayload_t payload(gen.getSerializedSizeProvider(&raw_sample)() + 64);
+  std::printf("\n(de)serialisation path per frame, no transport (thread CPU, %d frames, buffers reused):\n",
+              n);
+  const double w_raw = per_call_ms(n, [&] { gen.serialize(&raw_sample, &payload); });
+  const double w_idl = per_call_ms(n, [&] {
+    auto s = c->to_idl(packet, opts);
+    gen.serialize(s.get(), &payload);
+  });
+  const double w_dir = per_call_ms(n, [&] {
+    auto s = c->direct->to_sample(packet, opts);
+    dir.serialize(s.get(), &payload);
+  });
+  gen.serialize(&raw_sample, &payload);
+  msgs::RgbdImage in;
+  auto in_dir = c->direct->create();
+  const double r_raw = per_call_ms(n, [&] { gen.deserialize(&payload, &in); });
+  const double r_idl = per_call_ms(n, [&] {
+    gen.deserialize(&payload, &in);
+    (void)c->from_idl(&in);
+  });
+  const double r_dir = per_call_ms(n, [&] {
+    dir.deserialize(&payload, in_dir.get());
+    (void)c->direct->from_sample(in_dir.get());
+  });
+  std::printf(
+      "  write: raw sample -> CDR %.3f ms | rgbdflow via IDL sample %.3f ms | rgbdflow direct %.3f ms\n",
+      w_raw, w_idl, w_dir);
+  std::printf(
+      "  read:  CDR -> raw sample %.3f ms | rgbdflow via IDL sample %.3f ms | rgbdflow direct %.3f ms\n",
+      r_raw, r_idl, r_dir);
 }
 
 // ---- telemetry cost -----------------------------------------------------------------------
@@ -379,6 +495,7 @@ int run_telemetry_sub(int domain) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 7 && std::strcmp(argv[1], "--sub") == 0) g_transport = argv[6];
   if (argc >= 5 && std::strcmp(argv[1], "--sub") == 0)
     return run_subscriber(argv[2], std::atoi(argv[3]), argv[4],
                           argc > 5 && std::strcmp(argv[5], "reliable") == 0);
@@ -386,10 +503,15 @@ int main(int argc, char** argv) {
   double seconds = 1.5;
   std::vector<double> rates = {15, 30, 45, 60, 90, 120, 240};
   int domain = 150 + static_cast<int>(getpid() % 50);
+  int reliable_frames = 150;  // 0: skip the reliable section
+  bool telemetry = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--seconds") seconds = std::atof(argv[i + 1]);
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
+    if (k == "--transport") g_transport = argv[i + 1];
+    if (k == "--reliable-frames") reliable_frames = std::atoi(argv[i + 1]);
+    if (k == "--telemetry") telemetry = std::strcmp(argv[i + 1], "off") != 0;
     if (k == "--rates") {
       rates.clear();
       for (char* tok = std::strtok(argv[i + 1], ","); tok; tok = std::strtok(nullptr, ","))
@@ -399,23 +521,36 @@ int main(int argc, char** argv) {
   const RgbdFrame frame = make_frame();
   std::printf(
       "dds_bench: 640x480 RGB-D (BGR8 + float depth, %.2f MB) to a subscriber process, %.1f s per step,\n"
-      "domain %d, loopback transport (shared memory + UDPv4 127.0.0.1), best_effort KEEP_LAST 2, async\n\n",
-      (kW * kH * 3 + kW * kH * 4) / 1e6, seconds, domain);
-  std::printf("%8s | %-40s | %-40s\n", "rate", "raw Fast DDS", "rgbdflow (tap->queue->writer->RgbdFrame)");
-  std::printf("%8s | %7s %9s %9s %9s | %7s %9s %9s %9s %5s\n", "Hz", "recv", "achieved", "p50 ms", "p99 ms",
-              "recv", "achieved", "p50 ms", "p99 ms", "qdrop");
+      "domain %d, transport %s, best_effort KEEP_LAST 2, async (both paths)\n"
+      "cpu = CPU time per frame (user + system, every thread of the process) of publisher / subscriber\n\n",
+      (kW * kH * 3 + kW * kH * 4) / 1e6, seconds, domain, g_transport.c_str());
+  std::printf("%6s | %-51s | %-57s\n", "rate", "raw Fast DDS",
+              "rgbdflow (tap->queue->writer->DataWriter; reader->RgbdFrame)");
+  std::printf("%6s | %7s %8s %6s %7s %9s | %7s %8s %6s %7s %9s %5s\n", "Hz", "recv", "achieved", "p50ms",
+              "p99ms", "cpu pub/sub", "recv", "achieved", "p50ms", "p99ms", "cpu pub/sub", "qdrop");
+  double cpu_pub_raw = 0, cpu_sub_raw = 0, cpu_pub_rgbd = 0, cpu_sub_rgbd = 0;
+  StepResult last_raw, last_rgbd;
   double best_raw = 0, best_rgbd = 0;
   double top_raw = 0, top_rgbd = 0;  // delivered frames per second, best step
   double p50_raw = 0, p99_raw = 0, p50_rgbd = 0, p99_rgbd = 0;
   for (double rate : rates) {
     const StepResult raw = run_step("raw", domain, rate, seconds, frame);
     const StepResult rgbd = run_step("rgbdflow", domain, rate, seconds, frame);
-    std::printf("%8.0f | %3llu/%-3llu %9.1f %9.2f %9.2f | %3llu/%-3llu %9.1f %9.2f %9.2f %5llu\n", rate,
-                static_cast<unsigned long long>(raw.received), static_cast<unsigned long long>(raw.sent),
-                raw.achieved_hz, raw.p50_ms, raw.p99_ms, static_cast<unsigned long long>(rgbd.received),
-                static_cast<unsigned long long>(rgbd.sent), rgbd.achieved_hz, rgbd.p50_ms, rgbd.p99_ms,
-                static_cast<unsigned long long>(rgbd.dropped_queue));
+    std::printf(
+        "%6.0f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f "
+        "%5llu\n",
+        rate, static_cast<unsigned long long>(raw.received), static_cast<unsigned long long>(raw.sent),
+        raw.achieved_hz, raw.p50_ms, raw.p99_ms, raw.pub_cpu_ms, raw.sub_cpu_ms,
+        static_cast<unsigned long long>(rgbd.received), static_cast<unsigned long long>(rgbd.sent),
+        rgbd.achieved_hz, rgbd.p50_ms, rgbd.p99_ms, rgbd.pub_cpu_ms, rgbd.sub_cpu_ms,
+        static_cast<unsigned long long>(rgbd.dropped_queue));
     std::fflush(stdout);
+    cpu_pub_raw = raw.pub_cpu_ms;  // figures of the last (highest) rate
+    cpu_sub_raw = raw.sub_cpu_ms;
+    cpu_pub_rgbd = rgbd.pub_cpu_ms;
+    cpu_sub_rgbd = rgbd.sub_cpu_ms;
+    last_raw = raw;
+    last_rgbd = rgbd;
     top_raw = std::max(top_raw, static_cast<double>(raw.received) / seconds);
     top_rgbd = std::max(top_rgbd, static_cast<double>(rgbd.received) / seconds);
     if (raw.received == raw.sent && raw.achieved_hz > 0.95 * rate) {
@@ -437,21 +572,37 @@ int main(int argc, char** argv) {
   std::printf(
       "highest delivered rate (received frames / s, any loss): raw %.1f Hz, rgbdflow %.1f Hz, ratio %.2fx\n",
       top_raw, top_rgbd, top_raw > 0 ? top_rgbd / top_raw : 0.0);
+  std::printf(
+      "CPU per frame at %.0f Hz: publisher raw %.3f ms, rgbdflow %.3f ms; subscriber raw %.3f ms, rgbdflow "
+      "%.3f "
+      "ms\n",
+      rates.empty() ? 0.0 : rates.back(), cpu_pub_raw, cpu_pub_rgbd, cpu_sub_raw, cpu_sub_rgbd);
+  std::printf(
+      "minor page faults per frame: publisher raw %.1f, rgbdflow %.1f; subscriber raw %.1f, rgbdflow %.1f\n",
+      last_raw.pub_faults, last_rgbd.pub_faults, last_raw.sub_faults, last_rgbd.sub_faults);
+  serialisation_cost(frame, 200);
+  if (reliable_frames <= 0) {
+    if (telemetry) telemetry_cost(domain);
+    return 0;
+  }
 
   // Lossless throughput: reliable, KEEP_ALL (8 samples), 150 frames as fast as possible.
-  std::printf("\nreliable lossless throughput (150 frames as fast as possible, RELIABLE + KEEP_ALL 8):\n");
+  std::printf("\nreliable lossless throughput (%d frames as fast as possible, RELIABLE + KEEP_ALL 8):\n",
+              reliable_frames);
   for (const char* mode : {"raw", "rgbdflow"}) {
-    const StepResult r = run_step(mode, domain, 0, 0, frame, true, 150);
+    const StepResult r = run_step(mode, domain, 0, 0, frame, true, reliable_frames);
     const double hz = r.span_s > 0 ? static_cast<double>(r.received - 1) / r.span_s : 0.0;
-    std::printf("  %-9s received %llu/%llu, %.1f frames/s, latency p50 %.2f / p99 %.2f ms\n", mode,
-                static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.sent), hz,
-                r.p50_ms, r.p99_ms);
+    std::printf(
+        "  %-9s received %llu/%llu, %.1f frames/s, latency p50 %.2f / p99 %.2f ms, cpu pub %.3f / sub %.3f "
+        "ms\n",
+        mode, static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.sent), hz,
+        r.p50_ms, r.p99_ms, r.pub_cpu_ms, r.sub_cpu_ms);
     if (std::string(mode) == "raw")
       top_raw = hz;
     else
       top_rgbd = hz;
   }
   std::printf("  ratio rgbdflow / raw: %.2fx (target >= 0.9x)\n", top_raw > 0 ? top_rgbd / top_raw : 0.0);
-  telemetry_cost(domain);
+  if (telemetry) telemetry_cost(domain);
   return 0;
 }

@@ -32,3 +32,6 @@ if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose)
   add_dependencies(dds_graph_test dds_peer rgbdflow_ext_dds rgbdflow_node_dds_subscribe rgbdflow_node_synthetic_rgbd
     rgbdflow_node_gt_pose)
 endif()
+
+rgbdflow_add_gtest(NAME dds_wire_test SOURCES dds_wire_test.cpp
+  LIBS rgbdflow_dds_internal opencv_core LABELS dds TIMEOUT 60)

@@ -354,6 +354,51 @@ TEST(DdsPubSub, SubscriberInAnotherProcess) {
   EXPECT_EQ(peer.wait_exit(10), 0);
 }
 
+/// FNV-1a 64 of a continuous image's bytes (dds_peer raw-sub prints the same).
+static unsigned long long fnv1a(const cv::Mat& m) {
+  unsigned long long h = 1469598103934665603ULL;
+  const auto* p = m.ptr<std::uint8_t>();
+  for (std::size_t i = 0; i < m.total() * m.elemSize(); ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+// The writer thread serialises RgbdFrames with the direct type (straight from cv::Mat);
+// a subscriber built only from the fastddsgen type of Image.idl reads the same pixels.
+TEST(DdsPubSub, FastddsgenSubscriberInAnotherProcessReadsTheDirectWriter) {
+  const std::string domain = std::to_string(dds::test::unique_domain());
+  dds::test::Child peer({kPeer, "raw-sub", domain, "test/gframe", "20"});
+  ASSERT_TRUE(peer.started());
+  dds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.options = ext_options();
+  ctx.options["wait_for_subscribers"] = "1";
+  const auto rq = request("cam", "frame", "RgbdFrame", "test/gframe",
+                          {{"reliability", "reliable"}, {"queue", "8"}, {"depth", "8"}});
+  ext.configure(ctx, {rq});
+  ASSERT_TRUE(peer.wait_for("matched", 15));
+  auto tap = ext.tap(rq);
+  std::vector<std::string> expected;
+  for (std::uint64_t i = 1; i <= 4; ++i) {
+    auto f = std::make_shared<RgbdFrame>(make_frame(200, 150, i));
+    cv::randu(f->depth, 0.3, 4.0);
+    f->source = "src" + std::to_string(i);
+    expected.push_back("recv seq=" + std::to_string(i) + " index=" + std::to_string(i) +
+                       " color=200x150:bgr8:" + std::to_string(fnv1a(f->color)) +
+                       " depth=200x150:32FC1:" + std::to_string(fnv1a(f->depth)) + " source=" + f->source);
+    tap->on_packet(make_packet<RgbdFrame>(header(i), std::shared_ptr<const RgbdFrame>(std::move(f))));
+  }
+  ext.on_stop();
+  std::vector<std::string> got;
+  std::string line;
+  while (peer.read_line(line, 15)) {
+    if (line.rfind("recv ", 0) == 0) got.push_back(line);
+    if (line.rfind("eos", 0) == 0 || line.rfind("timeout", 0) == 0) break;
+  }
+  EXPECT_EQ(got, expected);
+  EXPECT_EQ(line, "eos received=4");
+  EXPECT_EQ(peer.wait_exit(10), 0);
+}
+
 TEST(DdsPubSub, KilledSubscriberDoesNotStallThePublisher) {
   const std::string domain = std::to_string(dds::test::unique_domain());
   dds::test::Child peer({kPeer, "sub", domain, "test/kframe", "RgbdFrame", "30"});
