@@ -2,8 +2,10 @@
 // small messages, through rgbdflow and through oneTBB flow_graph in the same run.
 // Prints messages/s, per-hop latency p50/p99 and the ratios.
 //
-//   bench_graph [--messages N] [--threads T] [--latency-messages M] [--period-us P]
+//   bench_graph [--messages N] [--threads T] [--latency-messages M] [--period-us P] [--work-us W]
 //
+// --work-us W gives every relay and the join a body that spins W us per message (in
+// both frameworks): how the schedulers spread real work over the threads.
 // Throughput: the source emits N messages as fast as it may; rate = N / wall time
 // until the sink has seen the last. Latency: the source emits one message every P us
 // (busy-wait pacing), stamped with the steady clock; the sink records now - stamp;
@@ -36,6 +38,11 @@ std::int64_t now_ns() {
 void spin_until(std::int64_t t_ns) {
   while (now_ns() < t_ns) {
   }
+}
+
+std::int64_t g_work_ns = 0;  // body work per relay/join step (--work-us)
+void body_work() {
+  if (g_work_ns > 0) spin_until(now_ns() + g_work_ns);
 }
 
 /// Latency samples of one run (sink side). Single consumer: the sink is serial.
@@ -94,7 +101,10 @@ class Relay : public rgbdflow::Node {
   static constexpr rgbdflow::Output<std::int64_t> kOut{"out", ""};
   static void describe(rgbdflow::NodeSpec& s) { s.input(kIn).output(kOut); }
   explicit Relay(const rgbdflow::NodeConfig&) {}
-  void process(rgbdflow::Context& ctx) override { ctx.emit(kOut, ctx.get(kIn), ctx.header_of(kIn)); }
+  void process(rgbdflow::Context& ctx) override {
+    body_work();
+    ctx.emit(kOut, ctx.get(kIn), ctx.header_of(kIn));
+  }
 };
 
 class Join : public rgbdflow::Node {
@@ -104,7 +114,10 @@ class Join : public rgbdflow::Node {
   static constexpr rgbdflow::Output<std::int64_t> kOut{"out", ""};
   static void describe(rgbdflow::NodeSpec& s) { s.input(kA).input(kB).output(kOut); }
   explicit Join(const rgbdflow::NodeConfig&) {}
-  void process(rgbdflow::Context& ctx) override { ctx.emit(kOut, ctx.get(kA), ctx.header_of(kA)); }
+  void process(rgbdflow::Context& ctx) override {
+    body_work();
+    ctx.emit(kOut, ctx.get(kA), ctx.header_of(kA));
+  }
 };
 
 class Sink : public rgbdflow::Node {
@@ -210,7 +223,10 @@ double run_tbb(bool diamond, std::int64_t count, double period_us, int threads) 
       h.frame_id = "src";
       return rgbdflow::make_packet<std::int64_t>(h, std::make_shared<const std::int64_t>(next++));
     });
-    auto relay_body = [](const Packet& p) { return p; };
+    auto relay_body = [](const Packet& p) {
+      body_work();
+      return p;
+    };
     flow::function_node<Packet, flow::continue_msg> sink(g, flow::serial, [](const Packet& p) {
       const std::int64_t latency = now_ns() - p.header().stamp_ns;
       if (g_samples.ns.size() < g_samples.ns.capacity()) g_samples.ns.push_back(latency);
@@ -232,8 +248,10 @@ double run_tbb(bool diamond, std::int64_t count, double period_us, int threads) 
       for (int i = 0; i < 2; ++i)
         relays.push_back(std::make_unique<flow::function_node<Packet, Packet>>(g, flow::serial, relay_body));
       join = std::make_unique<flow::join_node<Tuple, flow::key_matching<std::uint64_t>>>(g, key, key);
-      join_body = std::make_unique<flow::function_node<Tuple, Packet>>(
-          g, flow::serial, [](const Tuple& t) { return std::get<0>(t); });
+      join_body = std::make_unique<flow::function_node<Tuple, Packet>>(g, flow::serial, [](const Tuple& t) {
+        body_work();
+        return std::get<0>(t);
+      });
       flow::make_edge(src, *relays[0]);
       flow::make_edge(src, *relays[1]);
       flow::make_edge(*relays[0], flow::input_port<0>(*join));
@@ -281,9 +299,13 @@ int main(int argc, char** argv) {
       period_us = std::stod(argv[i + 1]);
     else if (a == "--threads")
       threads = std::stoi(argv[i + 1]);
+    else if (a == "--work-us")
+      g_work_ns = static_cast<std::int64_t>(std::stod(argv[i + 1]) * 1e3);
     else {
-      std::fprintf(stderr, "usage: %s [--messages N] [--latency-messages M] [--period-us P] [--threads T]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--messages N] [--latency-messages M] [--period-us P] [--threads T] [--work-us W]\n",
+          argv[0]);
       return 1;
     }
   }
@@ -302,8 +324,9 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "rgbdflow vs oneTBB flow_graph: %lld messages (throughput), %lld at one per %.0f us (latency), %d "
-      "threads\n",
-      static_cast<long long>(messages), static_cast<long long>(latency_messages), period_us, threads);
+      "threads, %.1f us of work per relay/join step\n",
+      static_cast<long long>(messages), static_cast<long long>(latency_messages), period_us, threads,
+      static_cast<double>(g_work_ns) * 1e-3);
   std::printf("%-8s %-10s %14s %12s %12s\n", "topology", "framework", "messages/s", "hop p50 us",
               "hop p99 us");
   for (bool diamond : {false, true}) {
