@@ -1,14 +1,18 @@
-# Winner-take-all mapping on the synthetic room with a share of motion-blurred frames:
-# planes are extracted from every depth frame (AHC), wta_scorer rates each frame
-# (spectral sharpness, plane flatness, fitness against the global WTA plane map),
-# gates the blurred ones and feeds the quality into vdb_fusion in `wta` mode (each
-# voxel keeps its best-scored observation instead of the average); plane_odometry
-# tracks the camera from matched planes, skipping gated frames.
+# Winner-take-all mapping on the synthetic room with a share of motion-blurred frames
+# and a share of frames with noisy depth (sigma x3, sharp colour): planes are extracted
+# from every depth frame (AHC), wta_scorer rates each frame (spectral sharpness, plane
+# flatness = area / depth error, fitness against the global WTA plane map), gates the
+# blurred frames (sharpness) and the noisy ones (flatness), and feeds the quality into
+# vdb_fusion in `wta` mode (each voxel keeps its best-scored observation instead of the
+# average); plane_odometry tracks the camera from matched planes, with SIFT keypoints
+# lying on the planes where fewer than three independent planes are seen, skipping
+# gated frames.
 #
 #   synthetic_rgbd --frame--> planes --planes--> plane_odometry --pose--> trajectory_writer
-#        |  \                   |                      ^
-#        |   gt_pose --pose--.  '--planes--.           | quality
-#        '--frame------------ wta_scorer --+-----------'
+#        |  \  \                |                   ^      ^
+#        |   \  '--> sift ------+-------features----'      | quality
+#        |    gt_pose --pose--. '--planes--.               |
+#        '--frame------------ wta_scorer --+---------------'
 #                                 |  frame (not gated) + quality
 #                                 '--> vdb_fusion (mode wta, gt poses) --> map.vdb, mesh.ply
 #                                 '--map_cloud--> ply_writer (plane_map.ply)
@@ -18,20 +22,23 @@ graph: wta_plane_mapping
 nodes:
   camera:
     type: synthetic_rgbd
-    params: { scene: room, frames: 120, blur_share: 0.3, blur_px: 10, seed: 3 }
+    params: { scene: room, frames: 120, blur_share: 0.3, blur_px: 10, noisy_share: 0.15, noisy_scale: 3, seed: 3 }
   gt:
     type: gt_pose
     inputs: { frame: camera.frame }
   planes:
     type: planes
     inputs: { frame: camera.frame }
+  sift:
+    type: sift
+    inputs: { frame: camera.frame }
   score:
     type: wta_scorer
     inputs: { frame: camera.frame, planes: planes.planes, pose: gt.pose }
-    params: { min_sharpness_ratio: 0.85, history: 15 }
+    params: { min_sharpness_ratio: 0.85, min_flatness_ratio: 0.5, history: 15 }
   odom:
     type: plane_odometry
-    inputs: { planes: planes.planes, quality: score.quality }
+    inputs: { planes: planes.planes, quality: score.quality, features: sift.features }
   traj:
     type: trajectory_writer
     inputs: { pose: odom.pose }

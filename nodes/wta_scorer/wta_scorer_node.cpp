@@ -1,6 +1,9 @@
 // wta_scorer: winner-take-all quality of each frame. Sharpness = share of the
 // normalised, centred Fourier log-magnitude above `threshold`; per plane flatness =
-// area / depth error; with planes and poses, each plane is matched against the global
+// area / depth error (RMS, absolute: the plane map keeps the most accurate plane); per
+// frame flatness = plane area / depth error referred to error_ref_depth_m (noise grows
+// ~z^2, so a noisy frame that keeps only its near planes still shows its noise, see
+// wta_scorer/algo/frame_quality.hpp); with planes and poses, each plane is matched against the global
 // WTA plane map (fitness = overlap area / plane error; the flattest observation of a
 // map plane wins, others are not averaged in). Frames under the gates are marked
 // gated and are not passed on through `frame` (the runtime releases their partners).
@@ -20,6 +23,7 @@
 //          min_flatness_m       double 0     absolute gate on frame flatness [m] (0: off)
 //          min_flatness_ratio   double 0     relative gate on frame flatness (0: off)
 //          history              int    15    frames of the running medians
+//          error_ref_depth_m    double 1.0   frame depth error referred to this depth (0: raw RMS) [m]
 //          cell_m               double 0.05  plane-map occupancy cell [m]
 //          match_angle_deg      double 5     plane-map match: normal angle [deg]
 //          match_offset_m       double 0.05  plane-map match: plane distance [m]
@@ -74,6 +78,10 @@ class WtaScorerNode : public Node {
     s.param("min_flatness_ratio", 0.0, "gate below this share of the running median flatness; 0: off")
         .range(0, 1);
     s.param("history", 15, "frames in the running medians").range(1, 1000);
+    s.param("error_ref_depth_m", 1.0,
+            "frame flatness: plane RMS referred to this depth (noise ~ z^2); 0: raw RMS")
+        .min(0)
+        .unit("m");
     s.param("cell_m", 0.05, "plane-map occupancy cell").range(0.001, 1).unit("m");
     s.param("match_angle_deg", 5.0, "plane-map match: normal angle").range(0, 90).unit("deg");
     s.param("match_offset_m", 0.05, "plane-map match: plane distance").min(0).unit("m");
@@ -90,6 +98,7 @@ class WtaScorerNode : public Node {
     g.min_flatness_m = p.get<double>("min_flatness_m");
     g.min_flatness_ratio = p.get<double>("min_flatness_ratio");
     g.history = p.get<int>("history");
+    g.error_ref_depth_m = p.get<double>("error_ref_depth_m");
     gate_ = wta::QualityGate(g);
     planes::WtaMapOptions m;
     m.cell_m = p.get<double>("cell_m");
@@ -107,7 +116,7 @@ class WtaScorerNode : public Node {
     std::optional<std::vector<wta::PlaneArea>> areas;
     if (pl) {
       areas.emplace();
-      for (const auto& p : pl->planes) areas->push_back({p.area_m2, p.rms_m});
+      for (const auto& p : pl->planes) areas->push_back({p.area_m2, p.rms_m, p.centroid.z()});
     }
     const wta::FrameQuality fq = gate_.evaluate(sharpness, areas);
     Quality q{fq.score, fq.sharpness, fq.flatness_m, 0.0, fq.gated, fq.status};

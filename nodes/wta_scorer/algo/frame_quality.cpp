@@ -15,15 +15,19 @@ FrameQuality QualityGate::evaluate(double sharpness, const std::optional<std::ve
   FrameQuality q;
   q.sharpness = sharpness;
   q.score = sharpness;
-  bool have_flat = false;
-  if (planes && !planes->empty()) {
-    double a = 0, ar = 0;
-    for (const auto& p : *planes) a += p.area_m2, ar += p.area_m2 * p.rms_m;
+  const bool have_flat = planes.has_value();
+  if (have_flat) {
+    double a = 0, ae = 0;
+    for (const auto& p : *planes) {
+      const double k = o_.error_ref_depth_m > 0 && p.depth_m > 0 ? o_.error_ref_depth_m / p.depth_m : 1.0;
+      a += p.area_m2, ae += p.area_m2 * p.rms_m * k * k;
+    }
     if (a > 0) {
-      q.rms_m = std::max(o_.min_error_m, ar / a);
+      q.rms_m = std::max(o_.min_error_m, ae / a);
       q.flatness_m = a / q.rms_m;
       q.score = sharpness / q.rms_m;
-      have_flat = true;
+    } else {  // a plane input but no plane: nothing of the depth is usable
+      q.score = 0;
     }
   }
   char buf[160];

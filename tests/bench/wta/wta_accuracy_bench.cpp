@@ -1,14 +1,18 @@
 // Winner-take-all accuracy on the synthetic room with a share of motion-blurred
 // frames. The renderer blurs only the colour; with a real sensor the same fast motion
 // also degrades the depth, so the blurred frames here also get depth from a noisier
-// sensor model (sigma x `noise_factor`). Per frame: AHC planes, spectral sharpness,
-// flatness -> Quality (wta_scorer's algorithms). Then, with ground-truth poses:
+// sensor model (sigma x `noise_factor`). A further share of frames (`noisy_share`)
+// keeps sharp colour but gets depth sigma x3 (the renderer's noisy frames, as in
+// examples/wta_plane_mapping.yaml): only flatness can flag those. Per frame: AHC
+// planes, spectral sharpness, flatness -> Quality (wta_scorer's algorithms); gate:
+// sharpness < 0.85 x running median, or flatness < 0.5 x running median. Then, with ground-truth poses:
 //   TSDF fusion (vdb_fusion's TsdfVolume) weighted / weighted + gate / wta / wta + gate,
 //   mesh -> Chamfer distance to the true surfaces (accuracy: mesh vertices to the
 //   analytic faces; completeness: visible surface samples to the nearest vertex);
 // and plane odometry ATE (rigid alignment) with and without skipping gated frames, on
 // planes alone and with the SIFT-point fallback (keypoints lifted onto the planes).
-//   usage: wta_accuracy_bench [frames=120] [blur_share=0.3] [noise_factor=4] [voxel_m=0.01] [odometry]
+//   usage: wta_accuracy_bench [frames=120] [blur_share=0.3] [noise_factor=4] [voxel_m=0.01]
+//                             [noisy_share=0.15] [odometry]   (odometry: skip the fusion part)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,9 +43,11 @@ namespace {
 
 struct FrameData {
   cv::Mat depth, color;
-  bool blurred = false;
+  bool blurred = false, noisy = false;  ///< noisy: sharp colour, depth sigma x3
   Eigen::Isometry3d T_world_camera;
-  rw::FrameQuality q;
+  rw::FrameQuality q;        ///< sharpness + flatness gate (depth error referred to 1 m)
+  rw::FrameQuality q_sharp;  ///< sharpness gate only
+  rw::FrameQuality q_raw;    ///< flatness with the raw RMS (no depth reference), for comparison
   std::vector<rp::PlaneObservation> planes;
   rp::LiftedFeatures lifted;  ///< SIFT keypoints on the planes
 };
@@ -127,6 +133,14 @@ int main(int argc, char** argv) {
   const double blur_share = argc > 2 ? std::atof(argv[2]) : 0.3;
   const double noise_factor = argc > 3 ? std::atof(argv[3]) : 4.0;
   const double voxel_m = argc > 4 ? std::atof(argv[4]) : 0.01;
+  bool skip_fusion = false;
+  double noisy_share = 0.15;
+  for (int a = 5; a < argc; ++a) {
+    if (std::string(argv[a]) == "odometry")
+      skip_fusion = true;
+    else
+      noisy_share = std::atof(argv[a]);
+  }
 
   rs::SequenceOptions qo;
   qo.frames = frames;
@@ -135,9 +149,12 @@ int main(int argc, char** argv) {
   so.blur_share = blur_share;
   so.blur_px = 10;
   so.seed = 3;
+  so.noisy_share = noisy_share;
+  so.noisy_scale = 3;
   rs::SensorOptions noisy = so;
   noisy.noise_c0_m *= noise_factor;
   noisy.noise_c2 *= noise_factor;
+  noisy.noisy_share = 0;
   rs::Renderer clean_r(so), noisy_r(noisy);
   const rs::Camera& cam = so.depth_camera;
 
@@ -145,13 +162,18 @@ int main(int argc, char** argv) {
   rgbdflow::colour::SiftDetector sift({});
   rw::GateOptions go;
   go.min_sharpness_ratio = 0.85;
+  rw::QualityGate gate_sharp(go);
+  go.min_flatness_ratio = 0.5;
   rw::QualityGate gate(go);
+  go.error_ref_depth_m = 0;
+  rw::QualityGate gate_raw(go);
   std::vector<FrameData> fs;
-  int blurred = 0, gated = 0, gated_blurred = 0;
   for (int i = 0; i < frames; ++i) {
     FrameData f;
     f.T_world_camera = seq.T_world_camera(i);
-    f.blurred = rs::frame_effects(so, static_cast<std::uint64_t>(i)).blurred;
+    const rs::FrameEffects fx = rs::frame_effects(so, static_cast<std::uint64_t>(i));
+    f.blurred = fx.blurred;
+    f.noisy = !fx.blurred && fx.noise_scale > 1;
     rs::Renderer& r = f.blurred ? noisy_r : clean_r;
     const rs::RenderedFrame rf = r.render(seq.scene_at(i), f.T_world_camera, static_cast<std::uint64_t>(i));
     f.depth = rf.depth;
@@ -160,30 +182,50 @@ int main(int argc, char** argv) {
     std::vector<rw::PlaneArea> areas;
     std::vector<rp::PlaneGeometry> geo;
     for (const auto& p : e.planes) {
-      areas.push_back({p.area_m2, p.rms_m});
+      areas.push_back({p.area_m2, p.rms_m, p.centroid.z()});
       f.planes.push_back({p.normal, p.d, p.centroid, rp::flatness(p.area_m2, p.rms_m)});
       geo.push_back({p.normal, p.d, static_cast<int>(geo.size() + 1)});
     }
     const auto kp = sift.detect(f.color);
     f.lifted = rp::lift_features(kp.keypoints, kp.descriptors, {ccam.fx, ccam.fy, ccam.cx, ccam.cy},
                                  so.T_color_depth, geo, e.labels, {cam.fx, cam.fy, cam.cx, cam.cy}, f.depth);
-    f.q = gate.evaluate(rw::spectral_sharpness(f.color), areas);
-    blurred += f.blurred, gated += f.q.gated, gated_blurred += f.blurred && f.q.gated;
+    const double sharpness = rw::spectral_sharpness(f.color);
+    f.q = gate.evaluate(sharpness, areas);
+    f.q_sharp = gate_sharp.evaluate(sharpness, areas);
+    f.q_raw = gate_raw.evaluate(sharpness, areas);
     fs.push_back(std::move(f));
   }
-  double sharp_b = 0, sharp_s = 0, rms_b = 0, rms_s = 0;
-  for (const auto& f : fs)
-    (f.blurred ? sharp_b : sharp_s) += f.q.sharpness, (f.blurred ? rms_b : rms_s) += f.q.rms_m;
+  // Per class of frame: means of the quality terms and how many the gates catch.
+  struct ClassStats {
+    int n = 0, gated = 0, gated_sharp = 0, gated_raw = 0;
+    double sharp = 0, err = 0, raw = 0, flat = 0, flat_raw = 0;
+  };
+  ClassStats cls[3];  // clean, blurred (+ depth noise), noisy depth only
+  for (const auto& f : fs) {
+    ClassStats& c = cls[f.blurred ? 1 : f.noisy ? 2 : 0];
+    ++c.n;
+    c.gated += f.q.gated, c.gated_sharp += f.q_sharp.gated, c.gated_raw += f.q_raw.gated;
+    c.sharp += f.q.sharpness, c.err += f.q.rms_m, c.raw += f.q_raw.rms_m;
+    c.flat += f.q.flatness_m, c.flat_raw += f.q_raw.flatness_m;
+  }
   std::printf(
-      "synthetic room, %d frames, %d blurred (blur 10 px, depth noise x%.1f on those), voxel %.3f m\n",
-      frames, blurred, noise_factor, voxel_m);
+      "synthetic room, %d frames: %d clean, %d blurred (blur 10 px, depth noise x%.1f), %d noisy (depth "
+      "noise "
+      "x3, sharp colour); voxel %.3f m\n",
+      frames, cls[0].n, cls[1].n, noise_factor, cls[2].n, voxel_m);
+  std::printf("%-28s %6s %9s %9s %9s %9s %9s %7s %7s %7s\n", "frames", "count", "sharp", "err@1m mm",
+              "RMS mm", "F", "F raw", "gate S", "gate SF", "raw SF");
+  const char* cls_names[] = {"clean", "blurred + depth noise", "noisy depth (sharp colour)"};
+  for (int k = 0; k < 3; ++k) {
+    const ClassStats& c = cls[k];
+    const double n = std::max(1, c.n);
+    std::printf("%-28s %6d %9.3f %9.2f %9.2f %9.0f %9.0f %7d %7d %7d\n", cls_names[k], c.n, c.sharp / n,
+                1e3 * c.err / n, 1e3 * c.raw / n, c.flat / n, c.flat_raw / n, c.gated_sharp, c.gated,
+                c.gated_raw);
+  }
   std::printf(
-      "scorer: mean sharpness sharp %.3f / blurred %.3f; mean plane RMS sharp %.2f mm / blurred %.2f mm\n",
-      sharp_s / (frames - blurred), sharp_b / std::max(1, blurred), 1e3 * rms_s / (frames - blurred),
-      1e3 * rms_b / std::max(1, blurred));
-  std::printf(
-      "gate (sharpness < 0.85 x running median): %d gated, %d of them blurred; %d of %d blurred gated\n\n",
-      gated, gated_blurred, gated_blurred, blurred);
+      "(gate S: sharpness < 0.85 x median; SF: or flatness < 0.5 x median; raw SF: the same with the raw "
+      "RMS)\n\n");
 
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i < frames; i += 2) poses.push_back(fs[i].T_world_camera);
@@ -193,17 +235,20 @@ int main(int argc, char** argv) {
   struct Variant {
     const char* name;
     rv::FusionMode mode;
-    bool use_score, use_gate;
+    int score;  ///< 0 none, 1 the scorer's score, 2 the same with the raw plane RMS (no depth reference)
+    int gate;   ///< 0 none, 1 sharpness, 2 sharpness or flatness
   };
-  const Variant variants[] = {{"weighted, no scorer", rv::FusionMode::kWeighted, false, false},
-                              {"weighted + gate", rv::FusionMode::kWeighted, false, true},
-                              {"wta, range confidence (no scorer)", rv::FusionMode::kWta, false, false},
-                              {"wta, scorer score", rv::FusionMode::kWta, true, false},
-                              {"wta, scorer score + gate", rv::FusionMode::kWta, true, true}};
-  std::printf("%-36s %8s %9s %9s %9s %9s %8s %8s\n", "fusion (ground-truth poses)", "frames", "acc mm",
+  const Variant variants[] = {{"weighted, no scorer", rv::FusionMode::kWeighted, 0, 0},
+                              {"weighted + sharpness gate", rv::FusionMode::kWeighted, 0, 1},
+                              {"weighted + sharpness & flatness gate", rv::FusionMode::kWeighted, 0, 2},
+                              {"wta, range confidence (no scorer)", rv::FusionMode::kWta, 0, 0},
+                              {"wta, scorer score, raw plane RMS", rv::FusionMode::kWta, 2, 0},
+                              {"wta, scorer score", rv::FusionMode::kWta, 1, 0},
+                              {"wta, score + sharpness gate", rv::FusionMode::kWta, 1, 1},
+                              {"wta, score + sharpness & flatness gate", rv::FusionMode::kWta, 1, 2}};
+  std::printf("%-40s %8s %9s %9s %9s %9s %8s %8s\n", "fusion (ground-truth poses)", "frames", "acc mm",
               "acc RMS", "comp mm", "complete", "Chamfer", "ms/frame");
   double chamfer_weighted = 0, chamfer_wta = 0;
-  const bool skip_fusion = argc > 5 && std::string(argv[5]) == "odometry";  // 5th argument: odometry only
   for (const Variant& v : variants) {
     if (skip_fusion) break;
     rv::TsdfOptions to;
@@ -215,24 +260,26 @@ int main(int argc, char** argv) {
     int used = 0;
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& f : fs) {
-      if (v.use_gate && f.q.gated) continue;
+      if ((v.gate == 1 && f.q_sharp.gated) || (v.gate == 2 && f.q.gated)) continue;
       rv::DepthObservation o;
       o.depth = f.depth;
       o.depth_camera = {cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy};
       o.T_world_camera = f.T_world_camera;
-      if (v.use_score) o.score = f.q.score;
+      if (v.score > 0) o.score = v.score == 1 ? f.q.score : f.q_raw.score;
       vol.integrate(o);
       ++used;
     }
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / used;
     const Chamfer c = chamfer(vol.extract_mesh(), seq.static_scene(), truth);
-    std::printf("%-36s %8d %9.2f %9.2f %9.2f %8.1f%% %8.2f %8.1f\n", v.name, used, 1e3 * c.acc_mean,
+    std::printf("%-40s %8d %9.2f %9.2f %9.2f %8.1f%% %8.2f %8.1f\n", v.name, used, 1e3 * c.acc_mean,
                 1e3 * c.acc_rms, 1e3 * c.comp_mean, 100 * c.complete, 1e3 * c.chamfer, ms);
-    if (v.mode == rv::FusionMode::kWeighted && !v.use_gate) chamfer_weighted = c.chamfer;
-    if (v.mode == rv::FusionMode::kWta && v.use_score && v.use_gate) chamfer_wta = c.chamfer;
+    if (v.mode == rv::FusionMode::kWeighted && v.gate == 0) chamfer_weighted = c.chamfer;
+    if (v.mode == rv::FusionMode::kWta && v.score == 1 && v.gate == 2) chamfer_wta = c.chamfer;
   }
-  std::printf("Chamfer ratio wta+gate / weighted: %.3f\n\n", chamfer_wta / chamfer_weighted);
+  if (!skip_fusion)
+    std::printf("Chamfer ratio wta + sharpness & flatness gate / weighted: %.3f\n\n",
+                chamfer_wta / chamfer_weighted);
 
   std::printf("%-40s %8s %9s %9s\n", "plane odometry (keyframe every 5)", "valid", "ATE mm", "ms/frame");
   struct OdoVariant {

@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "planes/algo/plane_extraction.hpp"
 #include "synthetic_render.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace rw = rgbdflow::wta;
+namespace rp = rgbdflow::planes;
 
 namespace {
 
@@ -105,4 +107,64 @@ TEST(QualityGate, GatesRelativeToTheRunningMedianAndScoresNoisyPlanesLower) {
   EXPECT_FALSE(clean.gated);
   EXPECT_GT(clean.flatness_m, noisy.flatness_m);
   EXPECT_GT(clean.score, noisy.score);
+}
+
+TEST(QualityGate, DepthReferredErrorFlagsANoisyFrameThatKeptOnlyItsNearPlanes) {
+  // Clean: a far wall (2.5 m, RMS 5.5 mm, all sensor noise) and a near table (1 m,
+  // 1.5 mm). Depth noise x3: the wall's cells fail the plane test and only the table
+  // survives, at 4.5 mm.
+  const std::vector<rw::PlaneArea> clean = {{2.0, 0.0055, 2.5}, {0.2, 0.0015, 1.0}};
+  const std::vector<rw::PlaneArea> noisy = {{0.2, 0.0045, 1.0}};
+  rw::QualityGate referred, raw({.error_ref_depth_m = 0});
+  const auto c = referred.evaluate(0.8, clean), n = referred.evaluate(0.8, noisy);
+  EXPECT_GT(n.rms_m, 3 * c.rms_m);
+  EXPECT_LT(n.score, 0.5 * c.score);
+  EXPECT_LT(n.flatness_m, c.flatness_m);
+  // The raw area-weighted RMS calls the noisy frame the more accurate one.
+  const auto cr = raw.evaluate(0.8, clean), nr = raw.evaluate(0.8, noisy);
+  EXPECT_LT(nr.rms_m, cr.rms_m);
+  EXPECT_GT(nr.score, cr.score);
+}
+
+TEST(QualityGate, AFrameWithoutAnyPlaneHasZeroFlatnessAndIsGated) {
+  rw::GateOptions o;
+  o.min_flatness_ratio = 0.5;
+  rw::QualityGate g(o);
+  const std::vector<rw::PlaneArea> planes = {{2.0, 0.004, 2.0}, {0.5, 0.002, 1.2}};
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(g.evaluate(0.8, planes).gated);
+  const auto none = g.evaluate(0.8, std::vector<rw::PlaneArea>{});
+  EXPECT_EQ(none.flatness_m, 0.0);
+  EXPECT_EQ(none.score, 0.0);
+  EXPECT_TRUE(none.gated);
+  EXPECT_NE(none.status.find("flatness"), std::string::npos);
+  // Without a plane input at all, flatness plays no part.
+  const auto no_input = g.evaluate(0.8, std::nullopt);
+  EXPECT_FALSE(no_input.gated);
+  EXPECT_DOUBLE_EQ(no_input.score, 0.8);
+}
+
+TEST(QualityGate, NoisyDepthLowersFrameFlatnessAndScoreOnRoomFrames) {
+  rs::Sequence seq(rs::SequenceOptions{});
+  const rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
+  const rs::Camera& c = so.depth_camera;
+  for (double scale : {2.0, 3.0}) {
+    rs::SensorOptions no = so;
+    no.noise_c0_m *= scale;
+    no.noise_c2 *= scale;
+    rs::Renderer rc(so), rn(no);
+    for (int i : {20, 100}) {
+      auto quality = [&](rs::Renderer& r) {
+        const auto e = rp::extract_planes(r.render(seq.scene_at(i), seq.T_world_camera(i), i).depth,
+                                          {c.fx, c.fy, c.cx, c.cy}, {});
+        std::vector<rw::PlaneArea> a;
+        for (const auto& p : e.planes) a.push_back({p.area_m2, p.rms_m, p.centroid.z()});
+        return rw::QualityGate().evaluate(0.8, a);
+      };
+      const auto qc = quality(rc), qn = quality(rn);
+      // The depth error follows the noise (x2, x3); flatness and score drop accordingly.
+      EXPECT_GT(qn.rms_m, 0.8 * scale * qc.rms_m) << "noise x" << scale << ", frame " << i;
+      EXPECT_LT(qn.flatness_m, 0.6 * qc.flatness_m) << "noise x" << scale << ", frame " << i;
+      EXPECT_LT(qn.score, 0.6 * qc.score) << "noise x" << scale << ", frame " << i;
+    }
+  }
 }

@@ -7,6 +7,7 @@
 #include "rgbdflow/types/planes.hpp"
 #include "rgbdflow/types/quality.hpp"
 #include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/types/synthetic.hpp"
 #include "synthetic_render.hpp"
 
 using rgbdflow::Harness;
@@ -97,6 +98,42 @@ TEST(WtaScorerNode, GatesBlurredFramesAndPassesTheOthersOn) {
   const auto& passed = h.packets("frame");
   ASSERT_EQ(passed.size(), 4u);
   EXPECT_EQ(passed[2].header().seq, 3u);
+}
+
+TEST(WtaScorerNode, FlatnessGatesTheNoisyDepthFramesOfTheSyntheticRoom) {
+  // As in examples/wta_plane_mapping.yaml, but depth sigma x2 on the noisy frames (planes
+  // survive; only their error tells), sharp colour everywhere.
+  Harness cam("synthetic_rgbd", {{"scene", std::string("room")},
+                                 {"frames", std::int64_t{16}},
+                                 {"noisy_share", 0.3},
+                                 {"noisy_scale", 2.0},
+                                 {"seed", std::int64_t{3}}});
+  cam.run();
+  const auto frames = cam.outputs<rgbdflow::RgbdFrame>("frame");
+  const auto truth = cam.outputs<rgbdflow::SyntheticTruth>("truth");
+  ASSERT_EQ(frames.size(), 16u);
+  ASSERT_EQ(truth.size(), 16u);
+  Harness planes("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], hdr(i));
+  planes.run();
+  const auto pl = planes.outputs<rgbdflow::Planes>("planes");
+  Harness h("wta_scorer", {{"min_flatness_ratio", 0.7}});
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    h.push("frame", frames[i], hdr(i));
+    h.push("planes", pl[i], hdr(i));
+  }
+  h.run();
+  const auto q = h.outputs<rgbdflow::Quality>("quality");
+  ASSERT_EQ(q.size(), frames.size());
+  int noisy = 0;
+  for (std::size_t i = 1; i < q.size(); ++i) {  // frame 0 has no running median yet
+    const bool is_noisy = truth[i]->noise_scale > 1;
+    noisy += is_noisy ? 1 : 0;
+    EXPECT_EQ(q[i]->gated, is_noisy) << "frame " << i << ": flatness " << q[i]->flatness << ", "
+                                     << q[i]->status;
+  }
+  EXPECT_GE(noisy, 2);
+  EXPECT_EQ(h.packets("frame").size(), frames.size() - static_cast<std::size_t>(noisy));
 }
 
 TEST(WtaScorerNode, BuildsTheWtaPlaneMapFromPlanesAndPoses) {

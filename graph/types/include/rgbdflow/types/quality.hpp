@@ -12,7 +12,7 @@ namespace rgbdflow {
 struct Quality {
   double score = 1.0;    ///< combined quality used by vdb_fusion mode `wta`
   double sharpness = 0;  ///< share of the centred, normalised Fourier magnitude above a threshold, [0, 1]
-  double flatness = 0;   ///< plane area / plane depth error [m^2 / m]
+  double flatness = 0;   ///< plane area / plane depth error (referred to 1 m depth) [m^2 / m]; 0: no plane
   double fitness = 0;    ///< overlap area / plane error against the global map [m^2 / m]
   bool gated = false;    ///< under the thresholds: consumers skip this frame
   std::string status;    ///< why gated, or "" when not
