@@ -5,6 +5,35 @@
 #include <cmath>
 
 namespace rgbdflow::planes {
+namespace {
+
+// The colour ray to X_c, seen from the depth camera, passes in front of a measured
+// surface: walk the ray from 0.3 X_c to X_c in ~1 px steps of its depth-image
+// projection; occluded when some depth pixel is nearer than the ray point by more than
+// tol. (The depth camera may see the plane behind an object that hides it from the
+// colour camera: the baseline's parallax.) Missing depth on the way counts as
+// occluded: grazing surfaces (e.g. the side of a table) have no depth but still hide
+// what is behind them.
+bool occluded(const Eigen::Vector3d& X_c, const Eigen::Isometry3d& T_depth_color, const DepthIntrinsics& dc,
+              const cv::Mat& depth, double tol) {
+  auto project = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector2d(dc.fx * p.x() / p.z() + dc.cx, dc.fy * p.y() / p.z() + dc.cy);
+  };
+  const Eigen::Vector3d a = T_depth_color * (0.3 * X_c), b = T_depth_color * X_c;
+  if (a.z() <= 0) return false;
+  const int steps = std::clamp(static_cast<int>((project(b) - project(a)).norm()), 1, 200);
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / steps);
+    const Eigen::Vector2d px = project(p);
+    const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+    if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+    const float z = depth.at<float>(v, u);
+    if (!(z > 0) || z < p.z() - tol) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 LiftedFeatures lift_features(const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& descriptors,
                              const DepthIntrinsics& cc, const Eigen::Isometry3d& T_color_depth,
@@ -44,6 +73,7 @@ LiftedFeatures lift_features(const std::vector<cv::KeyPoint>& keypoints, const c
       if (!depth.empty()) {
         const float z = depth.at<float>(v, u);
         if (!(z > 0) || std::abs(z - p.z()) > o.max_depth_residual_m) continue;
+        if (occluded(lambda * r, T_depth_color, dc, depth, o.max_depth_residual_m)) continue;
       }
       best = static_cast<int>(k), best_lambda = lambda, best_p = p;
     }

@@ -5,7 +5,9 @@
 //   lambda = -d_c / (n_c . r); the point is kept when it projects into the depth image
 //   onto a pixel labelled with that plane (and its 3x3 neighbourhood too: keypoints on
 //   plane borders are ambiguous) and, with depth, within max_depth_residual_m of the
-//   measured depth; the nearest such plane wins (occlusion).
+//   measured depth and not hidden from the colour camera (no depth pixel in front of,
+//   and none missing on, the ray's projection: the depth camera may see a plane behind
+//   an object through the baseline's parallax); the nearest such plane wins.
 //   the max_points strongest survivors are kept;
 //   match: ratio test + mutual nearest neighbours (matcher algorithms).
 #pragma once

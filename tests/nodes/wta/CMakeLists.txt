@@ -19,3 +19,7 @@ foreach(node sift synthetic_rgbd)
 endforeach()
 rgbdflow_add_gtest(NAME wta_boundary_test SOURCES boundary_algo_test.cpp
   LIBS rgbdflow_boundary_algo rgbdflow_planes_algo rgbdflow_synthetic_algo)
+if(TARGET rgbdflow_plane_points_algo)
+  rgbdflow_add_gtest(NAME wta_plane_points_test SOURCES plane_points_test.cpp
+    LIBS rgbdflow_plane_points_algo rgbdflow_synthetic_algo)
+endif()
