@@ -7,6 +7,7 @@
 //
 //   dds_bench [--seconds 1.5] [--rates 15,30,45,60,90,120,240] [--domain N]
 //             [--transport loopback|shm|udp] [--reliable-frames 150 (0: skip)] [--telemetry on|off]
+//             [--repeat N (raw/rgbdflow pairs per rate; medians and ranges are printed)]
 #include <signal.h>
 #include <sys/resource.h>
 #include <spawn.h>
@@ -299,12 +300,15 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
     auto* pub = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
     qos.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 200000000);
+    // Fast DDS 2.x defaults a DataWriter to TRANSIENT_LOCAL (readers to VOLATILE); the
+    // plugin's writers are VOLATILE unless `durability: transient_local`: the same here.
+    qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     qos.history().depth = 2;
     if (reliable) {
       qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
       qos.resource_limits().max_samples = 8;
       qos.resource_limits().max_samples_per_instance = 8;
-      qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 200000000);
     }
     qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
@@ -505,12 +509,14 @@ int main(int argc, char** argv) {
   int domain = 150 + static_cast<int>(getpid() % 50);
   int reliable_frames = 150;  // 0: skip the reliable section
   bool telemetry = true;
+  int repeat = 1;  // raw/rgbdflow pairs per rate (and per reliable section)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--seconds") seconds = std::atof(argv[i + 1]);
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
     if (k == "--transport") g_transport = argv[i + 1];
     if (k == "--reliable-frames") reliable_frames = std::atoi(argv[i + 1]);
+    if (k == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
     if (k == "--telemetry") telemetry = std::strcmp(argv[i + 1], "off") != 0;
     if (k == "--rates") {
       rates.clear();
@@ -528,58 +534,92 @@ int main(int argc, char** argv) {
               "rgbdflow (tap->queue->writer->DataWriter; reader->RgbdFrame)");
   std::printf("%6s | %7s %8s %6s %7s %9s | %7s %8s %6s %7s %9s %5s\n", "Hz", "recv", "achieved", "p50ms",
               "p99ms", "cpu pub/sub", "recv", "achieved", "p50ms", "p99ms", "cpu pub/sub", "qdrop");
-  double cpu_pub_raw = 0, cpu_sub_raw = 0, cpu_pub_rgbd = 0, cpu_sub_rgbd = 0;
   StepResult last_raw, last_rgbd;
   double best_raw = 0, best_rgbd = 0;
   double top_raw = 0, top_rgbd = 0;  // delivered frames per second, best step
   double p50_raw = 0, p99_raw = 0, p50_rgbd = 0, p99_rgbd = 0;
+  // Per pair at the highest offered rate (saturation): delivered frames/s of each path.
+  std::vector<double> sat_raw, sat_rgbd, sat_ratio, sat_cpu_pub_raw, sat_cpu_pub_rgbd, sat_cpu_sub_raw,
+      sat_cpu_sub_rgbd;
   for (double rate : rates) {
-    const StepResult raw = run_step("raw", domain, rate, seconds, frame);
-    const StepResult rgbd = run_step("rgbdflow", domain, rate, seconds, frame);
-    std::printf(
-        "%6.0f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f "
-        "%5llu\n",
-        rate, static_cast<unsigned long long>(raw.received), static_cast<unsigned long long>(raw.sent),
-        raw.achieved_hz, raw.p50_ms, raw.p99_ms, raw.pub_cpu_ms, raw.sub_cpu_ms,
-        static_cast<unsigned long long>(rgbd.received), static_cast<unsigned long long>(rgbd.sent),
-        rgbd.achieved_hz, rgbd.p50_ms, rgbd.p99_ms, rgbd.pub_cpu_ms, rgbd.sub_cpu_ms,
-        static_cast<unsigned long long>(rgbd.dropped_queue));
-    std::fflush(stdout);
-    cpu_pub_raw = raw.pub_cpu_ms;  // figures of the last (highest) rate
-    cpu_sub_raw = raw.sub_cpu_ms;
-    cpu_pub_rgbd = rgbd.pub_cpu_ms;
-    cpu_sub_rgbd = rgbd.sub_cpu_ms;
-    last_raw = raw;
-    last_rgbd = rgbd;
-    top_raw = std::max(top_raw, static_cast<double>(raw.received) / seconds);
-    top_rgbd = std::max(top_rgbd, static_cast<double>(rgbd.received) / seconds);
-    if (raw.received == raw.sent && raw.achieved_hz > 0.95 * rate) {
-      best_raw = rate;
-      p50_raw = raw.p50_ms;
-      p99_raw = raw.p99_ms;
-    }
-    if (rgbd.received == rgbd.sent && rgbd.achieved_hz > 0.95 * rate) {
-      best_rgbd = rate;
-      p50_rgbd = rgbd.p50_ms;
-      p99_rgbd = rgbd.p99_ms;
+    for (int rep = 0; rep < repeat; ++rep) {
+      // raw and rgbdflow alternate (ABBA order over repeats): the same load for both.
+      StepResult raw, rgbd;
+      if (rep % 2 == 0) {
+        raw = run_step("raw", domain, rate, seconds, frame);
+        rgbd = run_step("rgbdflow", domain, rate, seconds, frame);
+      } else {
+        rgbd = run_step("rgbdflow", domain, rate, seconds, frame);
+        raw = run_step("raw", domain, rate, seconds, frame);
+      }
+      std::printf(
+          "%6.0f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f | %3llu/%-3llu %8.1f %6.2f %7.2f %4.2f/%4.2f "
+          "%5llu\n",
+          rate, static_cast<unsigned long long>(raw.received), static_cast<unsigned long long>(raw.sent),
+          raw.achieved_hz, raw.p50_ms, raw.p99_ms, raw.pub_cpu_ms, raw.sub_cpu_ms,
+          static_cast<unsigned long long>(rgbd.received), static_cast<unsigned long long>(rgbd.sent),
+          rgbd.achieved_hz, rgbd.p50_ms, rgbd.p99_ms, rgbd.pub_cpu_ms, rgbd.sub_cpu_ms,
+          static_cast<unsigned long long>(rgbd.dropped_queue));
+      std::fflush(stdout);
+      if (rate == rates.back()) {
+        sat_raw.push_back(static_cast<double>(raw.received) / seconds);
+        sat_rgbd.push_back(static_cast<double>(rgbd.received) / seconds);
+        sat_ratio.push_back(raw.received > 0 ? static_cast<double>(rgbd.received) / raw.received : 0.0);
+        sat_cpu_pub_raw.push_back(raw.pub_cpu_ms);
+        sat_cpu_pub_rgbd.push_back(rgbd.pub_cpu_ms);
+        sat_cpu_sub_raw.push_back(raw.sub_cpu_ms);
+        sat_cpu_sub_rgbd.push_back(rgbd.sub_cpu_ms);
+        last_raw = raw;
+        last_rgbd = rgbd;
+      }
+      top_raw = std::max(top_raw, static_cast<double>(raw.received) / seconds);
+      top_rgbd = std::max(top_rgbd, static_cast<double>(rgbd.received) / seconds);
+      if (raw.received == raw.sent && raw.achieved_hz > 0.95 * rate) {
+        best_raw = rate;
+        p50_raw = raw.p50_ms;
+        p99_raw = raw.p99_ms;
+      }
+      if (rgbd.received == rgbd.sent && rgbd.achieved_hz > 0.95 * rate) {
+        best_rgbd = rate;
+        p50_rgbd = rgbd.p50_ms;
+        p99_rgbd = rgbd.p99_ms;
+      }
     }
   }
+  auto med = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  auto lo = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+  };
+  auto hi = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  };
   std::printf(
-      "\nhighest sustained rate without loss: raw %.0f Hz, rgbdflow %.0f Hz, ratio %.2fx (target >= 0.9x)\n",
+      "\nhighest rate with a lossless step: raw %.0f Hz, rgbdflow %.0f Hz, ratio %.2fx (target >= 0.9x)\n",
       best_raw, best_rgbd, best_raw > 0 ? best_rgbd / best_raw : 0.0);
   std::printf("latency at that rate: raw p50 %.2f / p99 %.2f ms, rgbdflow p50 %.2f / p99 %.2f ms\n", p50_raw,
               p99_raw, p50_rgbd, p99_rgbd);
+  std::printf("highest delivered rate of any step: raw %.1f Hz, rgbdflow %.1f Hz, ratio %.2fx\n", top_raw,
+              top_rgbd, top_raw > 0 ? top_rgbd / top_raw : 0.0);
   std::printf(
-      "highest delivered rate (received frames / s, any loss): raw %.1f Hz, rgbdflow %.1f Hz, ratio %.2fx\n",
-      top_raw, top_rgbd, top_raw > 0 ? top_rgbd / top_raw : 0.0);
+      "saturation (%.0f Hz offered, %zu pairs): delivered raw %.1f Hz (%.1f-%.1f), rgbdflow %.1f Hz "
+      "(%.1f-%.1f); ratio per pair median %.2fx (%.2f-%.2f) (target >= 0.9x)\n",
+      rates.empty() ? 0.0 : rates.back(), sat_ratio.size(), med(sat_raw), lo(sat_raw), hi(sat_raw),
+      med(sat_rgbd), lo(sat_rgbd), hi(sat_rgbd), med(sat_ratio), lo(sat_ratio), hi(sat_ratio));
   std::printf(
-      "CPU per frame at %.0f Hz: publisher raw %.3f ms, rgbdflow %.3f ms; subscriber raw %.3f ms, rgbdflow "
-      "%.3f "
-      "ms\n",
-      rates.empty() ? 0.0 : rates.back(), cpu_pub_raw, cpu_pub_rgbd, cpu_sub_raw, cpu_sub_rgbd);
+      "CPU per frame at saturation (median): publisher raw %.3f ms, rgbdflow %.3f ms; subscriber raw %.3f "
+      "ms, "
+      "rgbdflow %.3f ms\n",
+      med(sat_cpu_pub_raw), med(sat_cpu_pub_rgbd), med(sat_cpu_sub_raw), med(sat_cpu_sub_rgbd));
   std::printf(
-      "minor page faults per frame: publisher raw %.1f, rgbdflow %.1f; subscriber raw %.1f, rgbdflow %.1f\n",
+      "minor page faults per frame (last pair): publisher raw %.1f, rgbdflow %.1f; subscriber raw %.1f, "
+      "rgbdflow %.1f\n",
       last_raw.pub_faults, last_rgbd.pub_faults, last_raw.sub_faults, last_rgbd.sub_faults);
+
   serialisation_cost(frame, 200);
   if (reliable_frames <= 0) {
     if (telemetry) telemetry_cost(domain);
@@ -589,20 +629,25 @@ int main(int argc, char** argv) {
   // Lossless throughput: reliable, KEEP_ALL (8 samples), 150 frames as fast as possible.
   std::printf("\nreliable lossless throughput (%d frames as fast as possible, RELIABLE + KEEP_ALL 8):\n",
               reliable_frames);
-  for (const char* mode : {"raw", "rgbdflow"}) {
-    const StepResult r = run_step(mode, domain, 0, 0, frame, true, reliable_frames);
-    const double hz = r.span_s > 0 ? static_cast<double>(r.received - 1) / r.span_s : 0.0;
-    std::printf(
-        "  %-9s received %llu/%llu, %.1f frames/s, latency p50 %.2f / p99 %.2f ms, cpu pub %.3f / sub %.3f "
-        "ms\n",
-        mode, static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.sent), hz,
-        r.p50_ms, r.p99_ms, r.pub_cpu_ms, r.sub_cpu_ms);
-    if (std::string(mode) == "raw")
-      top_raw = hz;
-    else
-      top_rgbd = hz;
+  std::vector<double> rel_ratio;
+  for (int rep = 0; rep < repeat; ++rep) {
+    double hz_raw = 0, hz_rgbd = 0;
+    const std::vector<const char*> order = rep % 2 == 0 ? std::vector<const char*>{"raw", "rgbdflow"}
+                                                        : std::vector<const char*>{"rgbdflow", "raw"};
+    for (const char* mode : order) {
+      const StepResult r = run_step(mode, domain, 0, 0, frame, true, reliable_frames);
+      const double hz = r.span_s > 0 ? static_cast<double>(r.received - 1) / r.span_s : 0.0;
+      std::printf(
+          "  %-9s received %llu/%llu, %.1f frames/s, latency p50 %.2f / p99 %.2f ms, cpu pub %.3f / sub %.3f "
+          "ms\n",
+          mode, static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.sent), hz,
+          r.p50_ms, r.p99_ms, r.pub_cpu_ms, r.sub_cpu_ms);
+      (std::string(mode) == "raw" ? hz_raw : hz_rgbd) = hz;
+    }
+    rel_ratio.push_back(hz_raw > 0 ? hz_rgbd / hz_raw : 0.0);
   }
-  std::printf("  ratio rgbdflow / raw: %.2fx (target >= 0.9x)\n", top_raw > 0 ? top_rgbd / top_raw : 0.0);
+  std::printf("  ratio rgbdflow / raw per pair: median %.2fx (%.2f-%.2f, %zu pairs) (target >= 0.9x)\n",
+              med(rel_ratio), lo(rel_ratio), hi(rel_ratio), rel_ratio.size());
   if (telemetry) telemetry_cost(domain);
   return 0;
 }
