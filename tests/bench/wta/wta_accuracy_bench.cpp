@@ -281,6 +281,37 @@ int main(int argc, char** argv) {
     std::printf("Chamfer ratio wta + sharpness & flatness gate / weighted: %.3f\n\n",
                 chamfer_wta / chamfer_weighted);
 
+  // Per pair of consecutive ungated frames, planes alone, identity prior: how exact is
+  // one plane motion, and what does pruning inconsistent matches do.
+  std::printf("%-40s %8s %12s %10s %10s %8s\n", "plane motion, consecutive ungated pairs", "valid",
+              "t err RMS mm", "t max mm", "R RMS deg", "pruned");
+  for (bool prune : {false, true}) {
+    rp::MotionOptions mo;
+    mo.prune_matches = prune;
+    int pairs = 0, valid = 0, pruned = 0;
+    double st2 = 0, sr2 = 0, tmax = 0;
+    for (int i = 1; i < frames; ++i) {
+      if (fs[i].q.gated || fs[i - 1].q.gated) continue;
+      ++pairs;
+      const auto m =
+          rp::estimate_plane_motion(fs[i - 1].planes, fs[i].planes, Eigen::Isometry3d::Identity(), mo);
+      if (!m.valid) continue;
+      ++valid;
+      pruned += static_cast<int>(
+          rp::match_planes(fs[i - 1].planes, fs[i].planes, Eigen::Isometry3d::Identity(), mo).size() -
+          m.matches.size());
+      const Eigen::Isometry3d e =
+          (fs[i - 1].T_world_camera.inverse() * fs[i].T_world_camera).inverse() * m.T_ref_cur;
+      st2 += e.translation().squaredNorm();
+      tmax = std::max(tmax, e.translation().norm());
+      const double r = Eigen::AngleAxisd(e.linear()).angle() * 180 / M_PI;
+      sr2 += r * r;
+    }
+    std::printf("%-40s %4d/%-3d %12.2f %10.2f %10.3f %8d\n", prune ? "pruning on" : "pruning off", valid,
+                pairs, 1e3 * std::sqrt(st2 / std::max(1, valid)), 1e3 * tmax,
+                std::sqrt(sr2 / std::max(1, valid)), pruned);
+  }
+  std::printf("\n");
   std::printf("%-40s %8s %9s %9s\n", "plane odometry (keyframe every 5)", "valid", "ATE mm", "ms/frame");
   struct OdoVariant {
     const char* name;
