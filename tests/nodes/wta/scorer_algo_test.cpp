@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "planes/algo/plane_extraction.hpp"
+#include "planes/algo/plane_fit.hpp"
 #include "synthetic_render.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
@@ -153,14 +154,33 @@ TEST(QualityGate, NoisyDepthLowersFrameFlatnessAndScoreOnRoomFrames) {
     no.noise_c2 *= scale;
     rs::Renderer rc(so), rn(no);
     for (int i : {20, 100}) {
-      auto quality = [&](rs::Renderer& r) {
-        const auto e = rp::extract_planes(r.render(seq.scene_at(i), seq.T_world_camera(i), i).depth,
-                                          {c.fx, c.fy, c.cx, c.cy}, {});
+      auto extract = [&](rs::Renderer& r) {
+        return rp::extract_planes(r.render(seq.scene_at(i), seq.T_world_camera(i), i).depth,
+                                  {c.fx, c.fy, c.cx, c.cy}, {});
+      };
+      const rp::ExtractResult ec = extract(rc), en = extract(rn);
+      auto quality = [](const rp::ExtractResult& e) {
         std::vector<rw::PlaneArea> a;
         for (const auto& p : e.planes) a.push_back({p.area_m2, p.rms_m, p.centroid.z()});
         return rw::QualityGate().evaluate(0.8, a);
       };
-      const auto qc = quality(rc), qn = quality(rn);
+      // Per plane (what the WTA plane map compares): a large plane seen in both ranks
+      // lower in the noisy frame.
+      int compared = 0;
+      for (const auto& pc : ec.planes) {
+        if (pc.area_m2 < 0.3) continue;
+        for (const auto& pn : en.planes)
+          if (pc.normal.dot(pn.normal) > 0.996 && std::abs(pc.d - pn.d) < 0.05) {
+            EXPECT_LT(rp::flatness(pn.area_m2, pn.rms_m), rp::flatness(pc.area_m2, pc.rms_m))
+                << "noise x" << scale << ", frame " << i;
+            ++compared;
+            break;
+          }
+      }
+      if (scale == 2.0) {
+        EXPECT_GE(compared, 2) << "frame " << i;
+      }
+      const auto qc = quality(ec), qn = quality(en);
       // The depth error follows the noise (x2, x3); flatness and score drop accordingly.
       EXPECT_GT(qn.rms_m, 0.8 * scale * qc.rms_m) << "noise x" << scale << ", frame " << i;
       EXPECT_LT(qn.flatness_m, 0.6 * qc.flatness_m) << "noise x" << scale << ", frame " << i;
