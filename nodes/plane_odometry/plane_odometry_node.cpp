@@ -15,7 +15,8 @@
 //          features  Features      optional: SIFT keypoints of the same frame (sift node; its
 //                                  `frame` gives T_color_depth and the depth check)
 // Outputs: pose      PoseStamped   T_world_camera (world = the first frame's camera)
-//          relative  RelativePose  T_ref_cur against the reference frame, residual, inliers = matches
+//          relative  RelativePose  T_ref_cur against the reference frame, residual,
+//                                  inliers = plane matches + point inliers (point fallback)
 // Params:  match_angle_deg            double 8     match: normal angle after the prior [deg]
 //          match_offset_m             double 0.08  match: plane offset after the prior [m]
 //          min_conditioning           double 0.15  smallest singular value of the normals / sqrt(n)
@@ -122,7 +123,7 @@ class PlaneOdometryNode : public Node {
     if (odo_.reference_changed() && !skip) ref_seq_ = ctx.header().seq;  // also on re-initialisation
     rel.valid = st.valid;
     rel.status = pose.status;
-    rel.inliers = static_cast<int>(st.motion.matches.size());
+    rel.inliers = static_cast<int>(st.motion.matches.size()) + st.motion.point_inliers;
     rel.residual = st.motion.translation_residual_m;
     ctx.emit(kPose, std::move(pose));
     ctx.emit(kRelative, std::move(rel));

@@ -1,7 +1,10 @@
 // Node tests of the winner-take-all area through the real plugins (rgbdflow::Harness).
+#include <memory>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/types/features.hpp"
 #include "rgbdflow/types/planes.hpp"
@@ -245,16 +248,22 @@ rgbdflow::Planes only_planes(const rgbdflow::Planes& in, std::size_t keep) {
 }  // namespace
 
 TEST(PlaneOdometryNode, SiftPointsOnThePlanesRecoverMotionWithOnlyOneOrTwoPlanes) {
+  std::unique_ptr<Harness> sift;
+  try {
+    sift = std::make_unique<Harness>("sift");
+  } catch (const rgbdflow::PluginError& e) {  // a build restricted by RGBDFLOW_NODES
+    GTEST_SKIP() << "the sift node is not built: " << e.what();
+  }
   const auto frames = room_frames(4, 2);
-  Harness planes("planes"), sift("sift");
+  Harness planes("planes");
   for (std::size_t i = 0; i < frames.size(); ++i) {
     planes.push("frame", frames[i], hdr(i));
-    sift.push("frame", frames[i], hdr(i));
+    sift->push("frame", frames[i], hdr(i));
   }
   planes.run();
-  sift.run();
+  sift->run();
   const auto pl = planes.outputs<rgbdflow::Planes>("planes");
-  const auto ft = sift.outputs<rgbdflow::Features>("features");
+  const auto ft = sift->outputs<rgbdflow::Features>("features");
   ASSERT_EQ(pl.size(), frames.size());
   ASSERT_EQ(ft.size(), frames.size());
   const Eigen::Isometry3d T0 = *frames[0].T_world_camera_gt;
