@@ -61,9 +61,6 @@ std::int64_t wall_ns() {
 
 constexpr std::size_t kMaxWarningsPrinted = 10;
 
-/// A batch of steps releases what it has done once this much time has passed, so
-/// that slow steps (a camera, a paced source) are never held back by batching.
-constexpr auto kReleaseAfter = std::chrono::microseconds(5);
 /// Nodes whose steps take less than this on average run in batches.
 constexpr std::chrono::nanoseconds kBatchBelow = std::chrono::microseconds(2);
 /// Queued work is handed to an idle worker when it would otherwise wait this long.
@@ -401,8 +398,7 @@ struct Executor::Impl final : WarningSink {
   using TapCall = std::pair<const std::function<void(const Packet&)>*, Packet>;
 
   /// Releases finished steps of `n` in the order they were formed (mu held).
-  void release(NodeRt& n, std::vector<TapCall>& tap_calls) {
-    const auto now = Clock::now();
+  void release(NodeRt& n, std::vector<TapCall>& tap_calls, Clock::time_point now) {
     while (!n.pending.empty() && n.pending.front()->done) {
       PendingStep& s = *n.pending.front();
       for (auto& [port, packet] : s.outputs) {
@@ -537,7 +533,6 @@ struct Executor::Impl final : WarningSink {
     std::vector<Packet> inputs;
     std::vector<Clock::time_point> enqueued;
     PendingStep* step = nullptr;
-    std::int64_t ns = 0;      // processing time
     std::int64_t total = -1;  // what the node reported through set_total
     std::string failure;
     bool ran = false;
@@ -555,8 +550,7 @@ struct Executor::Impl final : WarningSink {
     Header header;
     if (n->source) {
       if (n->source_finished || stopping) return false;
-      header.seq = n->source_seq++;
-      header.stamp_ns = wall_ns();
+      header.seq = n->source_seq++;  // stamp: set when the step runs
       header.frame_id = n->frame;
       w.inputs.clear();
     } else {
@@ -611,10 +605,10 @@ struct Executor::Impl final : WarningSink {
     return true;
   }
 
-  /// Forms up to `limit` steps of `n` into `w` (mu held); returns how many.
-  std::size_t form_batch(NodeRt* n, StepWork& w, std::size_t limit) {
+  /// Forms up to `limit` steps of `n` into `w` (mu held); returns how many. `now`
+  /// is the time the inputs leave their queues.
+  std::size_t form_batch(NodeRt* n, StepWork& w, std::size_t limit, Clock::time_point now) {
     w.count = 0;
-    const auto now = Clock::now();
     while (w.count < limit) {
       if (w.slots.size() == w.count) w.slots.emplace_back();
       if (!form_step(n, w.slots[w.count], now)) break;
@@ -627,25 +621,28 @@ struct Executor::Impl final : WarningSink {
     return w.count;
   }
 
-  /// Accounts for the steps [from, to) of a batch that ran (mu held) and releases
-  /// what is in order. True when a consumer became ready (queued at the front).
-  bool complete_steps(NodeRt* n, StepWork& w, std::size_t from, std::size_t to,
+  /// Accounts for a batch whose steps took `batch_ns` together (mu held), releases
+  /// what is in order at `now`. True when a consumer became ready (queued at the front).
+  bool complete_batch(NodeRt* n, StepWork& w, std::int64_t batch_ns, Clock::time_point now,
                       std::vector<TapCall>& tap_calls) {
-    for (std::size_t i = from; i < to; ++i) {
+    std::size_t ran = 0;
+    for (std::size_t i = 0; i < w.count; ++i) ran += w.slots[i].ran ? 1 : 0;
+    const std::int64_t step_ns = ran > 0 ? batch_ns / static_cast<std::int64_t>(ran) : 0;
+    for (std::size_t i = 0; i < w.count; ++i) {
       StepSlot& slot = w.slots[i];
       if (slot.ran) {
         n->step_ns_avg = n->step_ns_avg == std::numeric_limits<std::int32_t>::max()
-                             ? slot.ns
-                             : n->step_ns_avg + (slot.ns - n->step_ns_avg) / 8;
-        n->proc.add(slot.ns);
-        n->busy_s += static_cast<double>(slot.ns) * 1e-9;
+                             ? step_ns
+                             : n->step_ns_avg + (step_ns - n->step_ns_avg) / 8;
+        n->proc.add(step_ns);
         ++n->steps;
         if (slot.total >= 0) n->total = slot.total;
       }
       slot.step->done = true;
       if (!slot.failure.empty()) record_failure(*n, slot.failure);
     }
-    release(*n, tap_calls);
+    n->busy_s += static_cast<double>(batch_ns) * 1e-9;
+    release(*n, tap_calls, now);
     return wake_downstream(*n);
   }
 
@@ -653,10 +650,11 @@ struct Executor::Impl final : WarningSink {
   /// worker forms a batch of steps in one critical section (as many as inputs and
   /// downstream credits allow, at most `options.batch`), runs them unlocked, and
   /// releases them and forms the next batch in the next critical section: one lock
-  /// round trip per batch, not per step. Other nodes run one step at a time, where
-  /// the lock costs nothing against the step, and a batch releases what it has done
-  /// once kReleaseAfter has passed, so batching never holds a result back. Instances
-  /// of a `parallel` node take one step each, so they spread over workers.
+  /// round trip and two clock reads per batch, not per step. Other nodes run one
+  /// step at a time, where the lock costs nothing against the step, so batching
+  /// never holds the result of a slow step back. The processing time of a step in a
+  /// batch is the batch's share. Instances of a `parallel` node take one step each,
+  /// so they spread over workers.
   void run_node(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, StepWork& w, WorkerState& self) {
     if (!startable(*n)) {
       maybe_finish(n);
@@ -669,27 +667,25 @@ struct Executor::Impl final : WarningSink {
     const bool cheap = n->step_ns_avg < kBatchBelow.count();
     const std::size_t limit = parallel || !cheap ? 1 : std::max<std::size_t>(1, options.batch);
     std::vector<TapCall> tap_calls;
-    form_batch(n, w, limit);
+    auto now = Clock::now();
+    form_batch(n, w, limit, now);
     if (w.count > 0 && parallel) enqueue(n, false);  // another instance may start
     Node& node = *n->instances[instance];
     std::size_t ran = 0;
     while (w.count > 0) {
       self.running = true;
       self.cost_ns = n->step_ns_avg * static_cast<std::int64_t>(w.count);
-      self.since = Clock::now();
+      self.since = now;
       kick(self.cost_ns);
       lk.unlock();
-      std::size_t completed = 0;  // steps [0, completed) are accounted for
-      bool skip = false;          // a step failed or a source finished: run no more
-      auto t0 = Clock::now();
-      auto last_release = t0;
-      bool woke = false;
+      const auto t0 = Clock::now();
+      bool skip = false;  // a step failed or a source finished: run no more
       for (std::size_t i = 0; i < w.count; ++i) {
         StepSlot& slot = w.slots[i];
         slot.ran = false;
         slot.total = -1;
         slot.failure.clear();
-        if (skip || (n->source && stop_visible.load(std::memory_order_relaxed) && i > 0)) {
+        if (skip || (n->source && i > 0 && stop_visible.load(std::memory_order_relaxed))) {
           skip = true;
           continue;
         }
@@ -703,31 +699,23 @@ struct Executor::Impl final : WarningSink {
           slot.failure =
               NodeError(n->def->name, n->def->type, slot.step->header.seq, true, "unknown exception").what();
         }
-        const auto t1 = Clock::now();
         slot.ran = true;
-        slot.ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
         slot.total = ctx.total();
-        t0 = t1;
         for (auto& p : slot.inputs) p = Packet{};  // drop references outside the lock
         if (!slot.failure.empty() || slot.step->finish) skip = true;
-        if (i + 1 < w.count && !skip && t1 - last_release >= kReleaseAfter) {
-          lk.lock();
-          woke = complete_steps(n, w, completed, i + 1, tap_calls) || woke;
-          kick(n->step_ns_avg * static_cast<std::int64_t>(w.count - i - 1));
-          lk.unlock();
-          completed = i + 1;
-          last_release = t1;
-        }
       }
+      now = Clock::now();
       lk.lock();
       self.running = false;
-      woke = complete_steps(n, w, completed, w.count, tap_calls) || woke;
+      const bool woke = complete_batch(
+          n, w, std::chrono::duration_cast<std::chrono::nanoseconds>(now - t0).count(), now, tap_calls);
       ran += w.count;
       w.count = 0;
       // Depth first: when a consumer became ready, this worker goes on with it
       // (front of the queue) and another worker may take this node, so messages
       // cross the graph on one thread while the next ones are produced.
-      if (!n->failed && !parallel && !woke && ran < limit && tap_calls.empty()) form_batch(n, w, limit - ran);
+      if (!n->failed && !parallel && !woke && ran < limit && tap_calls.empty())
+        form_batch(n, w, limit - ran, now);
     }
     n->free_instances.push_back(instance);
     --n->in_flight;
