@@ -61,6 +61,9 @@ nodes:
     type: besl
     inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
+  # Eq. 11: keyframes from the scaled, registered SFM chain; the frames in between by
+  # the ICP motion, corrected towards the next keyframe (between_keyframes: bracket;
+  # ICP alone slips along the corridor, where point-to-plane is degenerate).
   trajectory:
     type: trajectory
     align: any
@@ -69,7 +72,7 @@ nodes:
       tie_points: tri.tie_points
       registration: besl.registration
       frame: { from: camera.frame, queue: 16 }
-    params: { mode: sfm, cloud_voxel_m: 0.02 }
+    params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
 
   # Outputs.
   trajectory_out:

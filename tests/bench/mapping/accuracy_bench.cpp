@@ -32,6 +32,9 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow/types/sfm.hpp"
+#ifdef RGBDFLOW_HAVE_SYNTH
+#include "synthetic_scene.hpp"
+#endif
 
 using namespace rgbdflow;
 
@@ -58,7 +61,12 @@ struct Figures {
   int reg_points = 0;
   double ate = -1, ate_icp = -1;
   int frames = 0, keyframes = 0, chains = 0;
+  // Tie points against the exact synthetic surfaces (mean distance [m]; -1: not measured):
+  // the depth partner (true ref pose) and the SFM point (its pair's ref keyframe, true
+  // pose and true scale), i.e. depth lookup vs triangulation.
+  double tie_depth_err = -1, tie_sfm_err = -1;
   double seconds = 0;
+  std::string params;  ///< the per-sequence overrides, printed under the table
 };
 
 std::string read_file(const std::string& path) {
@@ -129,6 +137,8 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        light.ref_seq = t->ref_seq;
                        light.cur_seq = t->cur_seq;
                        light.T_sfm_cur = t->T_sfm_cur;
+                       light.sfm = t->sfm;  // for the tie-point errors against the true surfaces
+                       light.depth = t->depth;
                        std::lock_guard<std::mutex> l(taps.m);
                        taps.ties[p.header().seq] = light;
                      }});
@@ -216,6 +226,36 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
     fig.scale_true = eval::align_points(sfm, truth, true).scale;
     fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
   }
+#ifdef RGBDFLOW_HAVE_SYNTH
+  if (fig.scale_true > 0 && (name == "corridor" || name == "room")) {
+    synth::SequenceOptions so;
+    so.kind = synth::parse_scene_kind(name);
+    const synth::Sequence seqn(so);
+    const synth::Scene scene = seqn.scene_at(0);
+    std::map<std::uint64_t, Eigen::Isometry3d> T_sfm;  // keyframe -> colour camera, SFM units
+    double sum_d = 0, sum_s = 0;
+    long n = 0;
+    for (const auto& [seq, t] : taps.ties) {
+      if (t.sfm_frame != chain) continue;
+      if (T_sfm.empty()) T_sfm[t.ref_seq] = Eigen::Isometry3d::Identity();
+      T_sfm[t.cur_seq] = t.T_sfm_cur;
+      if (!T_sfm.count(t.ref_seq) || !taps.gt.count(t.ref_seq)) continue;
+      const Eigen::Isometry3d& T_wd = taps.gt.at(t.ref_seq).second;
+      const Eigen::Isometry3d T_wc = T_wd * T_depth_color;
+      const Eigen::Isometry3d T_ref_sfm = T_sfm.at(t.ref_seq).inverse();
+      for (std::size_t i = 0; i < t.sfm.size() && i < t.depth.size(); i += 7) {
+        sum_d += synth::distance_to_surface(scene, T_wd * t.depth[i]);
+        Eigen::Vector3d x = T_ref_sfm * t.sfm[i];  // ref colour camera, SFM units
+        sum_s += synth::distance_to_surface(scene, T_wc * (fig.scale_true * x));
+        ++n;
+      }
+    }
+    if (n > 0) {
+      fig.tie_depth_err = sum_d / n;
+      fig.tie_sfm_err = sum_s / n;
+    }
+  }
+#endif
   return fig;
 }
 
@@ -265,7 +305,12 @@ int main(int argc, char** argv) {
     cases.push_back(
         {"kitchen-50",
          "    type: tum_rgbd\n    params: { path: \"" + data + "/kitchen-50\", depth_max_m: 3.0 }\n",
-         {}});
+         // Real Kinect v1: ~470 SIFT keypoints per frame at the default contrast threshold,
+         // so keyframe pairs shared too few tracks (< 15) to stay one SFM chain and every
+         // pair became its own chain with 13-150 tie points; short baselines (7 mm/frame)
+         // spread the distance ratios beyond sigma/scale 0.1 (measured 0.15-0.36), so no
+         // scale was accepted. Every default stays as it is for the synthetic scenes.
+         {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8", "pauta.max_relative_sigma=0.5"}});
   else
     std::printf("(kitchen-50 not found under %s: skipped)\n", data.c_str());
   std::vector<Figures> figs;
@@ -282,6 +327,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> overrides = c.overrides;
     overrides.insert(overrides.end(), extra.begin(), extra.end());
     figs.push_back(run(c.name, g, overrides, out, threads));
+    for (const auto& o : overrides) figs.back().params += (figs.back().params.empty() ? "" : ", ") + o;
   }
   std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
   std::printf(
@@ -299,5 +345,14 @@ int main(int argc, char** argv) {
                 f.reg_err.x() * 1e3, f.reg_err.y() * 1e3, f.reg_err.z() * 1e3, f.reg_points, f.ate * 1e3,
                 f.ate_icp * 1e3, f.seconds);
   }
+  for (const auto& f : figs)
+    if (f.tie_depth_err >= 0)
+      std::printf(
+          "\n%s tie points, mean distance to the true surface: depth partner %.2f mm, SFM point "
+          "(true pose and scale of its ref keyframe) %.2f mm",
+          f.name.c_str(), f.tie_depth_err * 1e3, f.tie_sfm_err * 1e3);
+  for (const auto& f : figs)
+    if (!f.params.empty()) std::printf("\n%s parameters: %s", f.name.c_str(), f.params.c_str());
+  std::printf("\n");
   return 0;
 }
