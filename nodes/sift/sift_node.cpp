@@ -8,7 +8,14 @@
 //          contrast_threshold double 0.04  DoG contrast threshold (lower: more keypoints)
 //          edge_threshold     double 10    principal-curvature ratio limit
 //          sigma              double 1.6   [px] Gaussian sigma of the first octave
-// Threading: stateless (kStateless): `parallel: N` runs N frames at once.
+//          cv_threads         int    0     OpenCV worker threads (cv::setNumThreads, PROCESS-WIDE,
+//                                          set when the node is created): 0 = auto (1 when the node
+//                                          runs as `parallel: N > 1` instances, else left as is),
+//                                          N > 0 = N, -1 = never touch OpenCV's setting
+// Threading: stateless (kStateless): `parallel: N` runs N frames at once. OpenCV's SIFT
+// parallelises internally (TBB here); N instances on top of that share one TBB arena
+// and queue behind each other, so with N > 1 the node makes OpenCV single-threaded and
+// the instances are the only parallelism (measured in colour_bench, docs/benchmarks.md).
 // A frame without texture gives an empty Features and a counted warning, not an error.
 //
 //   sift:
@@ -35,9 +42,20 @@ class SiftNode : public Node {
     s.param("contrast_threshold", 0.04, "DoG contrast threshold; lower gives more keypoints").range(0, 1);
     s.param("edge_threshold", 10.0, "principal-curvature ratio limit").range(1, 100);
     s.param("sigma", 1.6, "Gaussian sigma of the first octave").range(0.1, 10).unit("px");
+    s.param(
+         "cv_threads", 0,
+         "OpenCV threads (process-wide): 0 = 1 when parallel instances run, else unchanged; -1 = never set")
+        .range(-1, 256);
   }
 
-  explicit SiftNode(const NodeConfig& c) : sift_(options(c.params)) {}
+  explicit SiftNode(const NodeConfig& c) : sift_(options(c.params)) {
+    const int n = c.params.get<int>("cv_threads");
+    if (n > 0) {
+      colour::set_opencv_threads(n);
+    } else if (n == 0 && c.instances > 1) {
+      colour::set_opencv_threads(1);
+    }
+  }
 
   void process(Context& ctx) override {
     const auto frame = ctx.get(kFrame);

@@ -8,6 +8,9 @@
 
 namespace rgbdflow::colour {
 
+void set_opencv_threads(int n) { cv::setNumThreads(n); }
+int opencv_threads() { return cv::getNumThreads(); }
+
 SiftDetector::SiftDetector(const SiftOptions& o)
     : sift_(cv::SIFT::create(o.n_features, o.n_octave_layers, o.contrast_threshold, o.edge_threshold,
                              o.sigma)) {}

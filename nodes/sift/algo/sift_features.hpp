@@ -28,6 +28,11 @@ struct SiftResult {
   std::string status;   ///< "" or why there are no keypoints (empty image, no texture)
 };
 
+/// cv::setNumThreads(n): OpenCV's worker threads for the whole process (all its users).
+void set_opencv_threads(int n);
+/// cv::getNumThreads().
+[[nodiscard]] int opencv_threads();
+
 /// Holds one configured OpenCV SIFT instance (creation is not free; one per thread).
 class SiftDetector {
  public:

@@ -5,8 +5,15 @@
 // throughput of `parallel: 2` against `parallel: 1` for sift in the executor.
 //
 //   colour_bench [--frames N] [--data DIR] [--no-parallel] [--cv-threads N] [--kitchen-f F]
+//                [--parallel-reps R]
 // (--kitchen-f: an extra kitchen-50 row with the colour focal length set to F px, to
-// measure the sensitivity to the nominal intrinsics of camera.yaml)
+// measure the sensitivity to the intrinsics; --frames also sets the frames of the
+// parallel throughput run; --parallel-reps: best of R runs per configuration, default 2)
+//
+// kitchen-50's camera.yaml holds the DEPTH camera's nominal intrinsics (585 px) for both
+// cameras; 7-Scenes colour is not registered to depth. The rows "measured colour
+// calibration" use kKitchenColour: colour intrinsics and depth->colour offset measured on
+// kitchen-50 by aligning depth discontinuities with colour edges (see docs/benchmarks.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +24,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -108,7 +116,17 @@ std::vector<std::shared_ptr<const RgbdFrame>> synthetic_frames(const std::string
   return out;
 }
 
-std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& dir, double colour_f = 0) {
+/// Colour camera of kitchen-50 measured by depth-edge/colour-edge alignment over 25
+/// frames (best score 2x the nominal one): f 525-532 px, principal point (319, 240),
+/// colour centre 2 cm to the +x side of the depth camera.
+struct KitchenColour {
+  double f = 528, cx = 319, cy = 240;
+  double tx_m = -0.02, ty_m = 0, tz_m = 0;  ///< translation of T_color_depth [m]
+};
+constexpr KitchenColour kKitchenColour{};
+
+std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& dir, double colour_f = 0,
+                                                             const KitchenColour* colour = nullptr) {
   std::vector<std::shared_ptr<const RgbdFrame>> out;
   std::ifstream cam(dir + "/camera.yaml"), gt(dir + "/groundtruth.txt"), rgb(dir + "/rgb.txt"),
       dep(dir + "/depth.txt");
@@ -142,7 +160,12 @@ std::vector<std::shared_ptr<const RgbdFrame>> kitchen_frames(const std::string& 
     d16.convertTo(f->depth, CV_32F, 1.0 / scale);
     f->depth.setTo(0, f->depth > 8.0f);  // 65535 values: missing
     f->color_camera = f->depth_camera = K;
-    if (colour_f > 0) f->color_camera.fx = f->color_camera.fy = colour_f;  // intrinsics sensitivity check
+    if (colour) {
+      f->color_camera.fx = f->color_camera.fy = colour->f;
+      f->color_camera.cx = colour->cx;
+      f->color_camera.cy = colour->cy;
+      f->T_color_depth.translation() = Eigen::Vector3d(colour->tx_m, colour->ty_m, colour->tz_m);
+    }
     if (colour_f > 0) f->color_camera.fx = f->color_camera.fy = colour_f;  // intrinsics sensitivity check
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(std::stod(g[i][1]), std::stod(g[i][2]), std::stod(g[i][3]));
@@ -231,6 +254,77 @@ Accuracy accuracy(const std::vector<std::shared_ptr<const RgbdFrame>>& frames,
   return a;
 }
 
+// Every pair (i, i+g), g = 1..max_gap, matched and estimated directly (FLANN + ratio +
+// mutual, estimate_five_point with default options): error against ground truth by
+// frame gap, i.e. by baseline. `inverse_gt` reads the poses as world-to-camera instead
+// (the pose-convention check).
+void pair_diagnostics(const char* title, const std::vector<std::shared_ptr<const RgbdFrame>>& frames,
+                      const std::vector<Packet>& features, int max_gap, bool inverse_gt) {
+  std::vector<std::shared_ptr<const Features>> f;
+  for (const auto& p : features) f.push_back(p.as<Features>());
+  if (f.size() != frames.size()) return;
+  colour::MatchOptions mo;
+  std::vector<std::unique_ptr<colour::DescriptorIndex>> index;
+  for (const auto& x : f) index.push_back(std::make_unique<colour::DescriptorIndex>(x->descriptors, mo));
+  struct Row {
+    int lo = 0, hi = 0, pairs = 0;
+    std::vector<double> baseline_mm, angle, rot, dir;
+  };
+  std::vector<Row> rows;
+  for (const auto& [lo, hi] : {std::pair{1, 1}, {2, 2}, {3, 4}, {5, 7}, {8, 11}, {12, 15}, {16, 1000}}) {
+    rows.emplace_back();
+    rows.back().lo = lo;
+    rows.back().hi = hi;
+  }
+  std::vector<double> all_rot, all_dir;
+  for (std::size_t a = 0; a < f.size(); ++a)
+    for (std::size_t b = a + 1; b < f.size() && static_cast<int>(b - a) <= max_gap; ++b) {
+      const auto m =
+          colour::match_descriptors(*index[a], f[b]->descriptors, index[b].get(), f[a]->descriptors, mo);
+      std::vector<cv::Point2d> pa, pb;
+      for (const auto& d : m.matches) {
+        pa.emplace_back(f[a]->keypoints[d.trainIdx].pt.x, f[a]->keypoints[d.trainIdx].pt.y);
+        pb.emplace_back(f[b]->keypoints[d.queryIdx].pt.x, f[b]->keypoints[d.queryIdx].pt.y);
+      }
+      const auto r = colour::estimate_five_point(pa, pb, f[a]->camera.K(), {});
+      const Eigen::Isometry3d& Tcd = frames[a]->T_color_depth;
+      Eigen::Isometry3d Ta = *frames[a]->T_world_camera_gt, Tb = *frames[b]->T_world_camera_gt;
+      if (inverse_gt) {
+        Ta = Ta.inverse();
+        Tb = Tb.inverse();
+      }
+      const Eigen::Isometry3d truth = Tcd * Ta.inverse() * Tb * Tcd.inverse();
+      for (auto& row : rows) {
+        const int g = static_cast<int>(b - a);
+        if (g < row.lo || g > row.hi) continue;
+        ++row.pairs;
+        if (!r.valid) continue;
+        row.baseline_mm.push_back(truth.translation().norm() * 1000);
+        row.angle.push_back(Eigen::AngleAxisd(truth.rotation()).angle() * 180 / M_PI);
+        row.rot.push_back(rotation_error_deg(r.T_ref_cur.rotation(), truth.rotation()));
+        row.dir.push_back(direction_error_deg(r.T_ref_cur.translation(), truth.translation()));
+        if (g >= 3) {
+          all_rot.push_back(row.rot.back());
+          all_dir.push_back(row.dir.back());
+        }
+      }
+    }
+  std::printf("\n%s\n\n", title);
+  std::printf(
+      "| gap [frames] | valid/pairs | baseline p50 [mm] | rotation p50 [deg] | rot err p50 | rot err p90 | "
+      "dir err p50 | dir err p90 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const auto& row : rows) {
+    if (row.pairs == 0) continue;
+    std::printf("| %d-%d | %zu/%d | %.1f | %.2f | %.3f | %.3f | %.2f | %.2f |\n", row.lo,
+                std::min(row.hi, max_gap), row.rot.size(), row.pairs, median(row.baseline_mm),
+                median(row.angle), median(row.rot), percentile(row.rot, 0.9), median(row.dir),
+                percentile(row.dir, 0.9));
+  }
+  std::printf("| all >= 3 | %zu | | | %.3f | %.3f | %.2f | %.2f |\n", all_rot.size(), median(all_rot),
+              percentile(all_rot, 0.9), median(all_dir), percentile(all_dir, 0.9));
+}
+
 void print_accuracy(const char* name, const Accuracy& a) {
   std::printf("| %-34s | %6d | %5d/%-5d | %9.4f | %9.4f | %9.3f | %9.3f | %7.0f |\n", name, a.frames, a.valid,
               a.keyframe_pairs, median(a.rot), percentile(a.rot, 0.9), median(a.dir), percentile(a.dir, 0.9),
@@ -266,7 +360,15 @@ class MemoryFrames : public Node {
   std::size_t i_ = 0;
 };
 
-double run_graph_fps(int parallel, int threads, std::size_t* delivered, double* concurrency) {
+struct GraphRun {
+  double fps = 0;          ///< delivered frames per wall second
+  double cpu_ms = 0;       ///< process CPU per delivered frame [ms]
+  double concurrency = 0;  ///< mean sift steps in flight (busy time of all instances / elapsed)
+  std::size_t delivered = 0;
+};
+
+// memory source -> sift (`parallel`, `cv_threads` node params) on `threads` executor workers.
+GraphRun run_graph(int parallel, int threads, int cv_threads) {
   Registry reg;
   reg.add_node<MemoryFrames>("bench_frames");
   PluginLoader loader;
@@ -275,31 +377,45 @@ double run_graph_fps(int parallel, int threads, std::size_t* delivered, double* 
   const std::string yaml =
       "graph: colour_bench\nnodes:\n  frames:\n    type: bench_frames\n  sift:\n    type: sift\n"
       "    parallel: " +
-      std::to_string(parallel) + "\n    inputs: { frame: { from: frames.frame, queue: 8 } }\n";
+      std::to_string(parallel) + "\n    params: { cv_threads: " + std::to_string(cv_threads) +
+      " }\n    inputs: { frame: { from: frames.frame, queue: 8 } }\n";
   const GraphDef g = load_graph_string(yaml, reg, lo);
   ExecutorOptions eo;
   eo.threads = threads;
   std::atomic<std::size_t> n{0};
   eo.taps.push_back({"sift.features", [&](const Packet&) { ++n; }});
   Executor ex(g, reg, eo);
+  const double c0 = cpu_ms();
   const auto t0 = Clock::now();
   const RunResult r = ex.run();
   const double s = ms_since(t0) / 1000.0;
+  GraphRun out;
+  out.cpu_ms = (cpu_ms() - c0) / std::max<std::size_t>(1, n);
   if (r.status != RunStatus::kOk) std::printf("graph failed: %s\n", r.error.c_str());
-  *delivered = n;
-  // Mean number of sift steps in progress at once: busy time of all instances / elapsed.
-  *concurrency = 0;
+  out.delivered = n;
   for (const auto& nm : r.metrics.nodes)
-    if (nm.type == "sift") *concurrency += nm.busy_s;
-  *concurrency /= std::max(1e-9, s);
-  return n / s;
+    if (nm.type == "sift") out.concurrency += nm.busy_s;
+  out.concurrency /= std::max(1e-9, s);
+  out.fps = static_cast<double>(n) / s;
+  return out;
 }
 
+// Best (highest throughput) of `reps` runs: other processes only ever slow a run down.
+GraphRun best_run(int parallel, int threads, int cv_threads, int reps) {
+  GraphRun best;
+  for (int i = 0; i < reps; ++i) {
+    const GraphRun r = run_graph(parallel, threads, cv_threads);
+    if (r.fps > best.fps) best = r;
+  }
+  return best;
+}
+
+/// "1-min 5-min 15-min" load averages (what `uptime` prints).
 std::string load_average() {
   std::ifstream in("/proc/loadavg");
-  std::string a;
-  in >> a;
-  return a;
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
 }
 
 }  // namespace
@@ -309,6 +425,7 @@ int main(int argc, char** argv) {
   bool parallel = true;
   int cv_threads = -1;
   double kitchen_f = 0;
+  int parallel_reps = 2;
   std::string data =
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   for (int i = 1; i < argc; ++i) {
@@ -322,6 +439,8 @@ int main(int argc, char** argv) {
       cv_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--kitchen-f") && i + 1 < argc)
       kitchen_f = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--parallel-reps") && i + 1 < argc)
+      parallel_reps = std::max(1, std::atoi(argv[++i]));
   }
   if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   std::printf("colour_bench: OpenCV %s, cv::getNumThreads() = %d\n\n", CV_VERSION, cv::getNumThreads());
@@ -351,6 +470,13 @@ int main(int argc, char** argv) {
     print_accuracy(
         "kitchen-50, keyframe_max_gap 5, share 0",
         accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
+    const auto kc = kitchen_frames(data + "/kitchen-50", 0, &kKitchenColour);
+    sets["kitchen-cal"] = kc;
+    feats["kitchen-cal"] = run_sift(kc);
+    print_accuracy("kitchen-50, measured colour calib.", accuracy(kc, feats["kitchen-cal"], {}, false));
+    print_accuracy(
+        "kitchen-50, measured calib., gap 5",
+        accuracy(kc, feats["kitchen-cal"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
     if (kitchen_f > 0) {
       const auto kf = kitchen_frames(data + "/kitchen-50", kitchen_f);
       const std::string label =
@@ -362,7 +488,19 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "\nrot: rotation error [deg]; dir: translation-direction error [deg]; truth = colour-camera motion "
-      "T_cd T_wd(ref)^-1 T_wd(cur) T_cd^-1.\n\n");
+      "T_cd T_wd(ref)^-1 T_wd(cur) T_cd^-1.\n");
+  if (sets.count("kitchen")) {
+    std::printf("\n## kitchen-50: every frame pair (i, i+g), g <= 15, against ground truth\n");
+    pair_diagnostics(
+        "camera.yaml as is (colour = depth nominal 585 px, T_color_depth = I), poses camera-to-world",
+        sets["kitchen"], feats["kitchen"], 15, false);
+    pair_diagnostics("convention check: the same, poses read as world-to-camera", sets["kitchen"],
+                     feats["kitchen"], 15, true);
+    pair_diagnostics("measured colour calibration (f 528, c (319, 240), T_color_depth t = (-0.02, 0, 0) m)",
+                     sets["kitchen-cal"], feats["kitchen-cal"], 15, false);
+    sets.erase("kitchen-cal");  // same images as "kitchen": no second speed row
+  }
+  std::printf("\n");
 
   // ---- Speed ----------------------------------------------------------------------
   std::printf("## Speed (one thread of work; ms)\n\n");
@@ -498,25 +636,48 @@ int main(int argc, char** argv) {
 
   // ---- Parallel ----------------------------------------------------------------------
   if (parallel) {
-    g_frames = ov;
+    // sift alone in the executor. OpenCV single-threaded in every configuration that is
+    // compared (sift param cv_threads: 1), so parallel: 1 is one core of work and
+    // parallel: 2 can at best double it; the OpenCV-threaded parallel: 1 is a reference.
+    const auto& src = sets.count("kitchen") ? sets["kitchen"] : sets["room"];
+    g_frames.assign(src.begin(), src.begin() + std::min<std::ptrdiff_t>(n_frames, src.size()));
     g_repeat = 2;
-    std::size_t n1 = 0, n2 = 0, n0 = 0;
-    double c0 = 0, c1 = 0, c2 = 0;
-    const double fps_exec1 = run_graph_fps(1, 1, &n0, &c0);
-    const double fps1 = run_graph_fps(1, 2, &n1, &c1);
-    const double fps2 = run_graph_fps(2, 2, &n2, &c2);
-    std::printf("\n## Executor: memory source -> sift, %zu frames\n\n", n1);
+    const std::string load_before = load_average();
+    const GraphRun e1 = best_run(1, 1, 1, parallel_reps);
+    const GraphRun p1 = best_run(1, 2, 1, parallel_reps);
+    const GraphRun p2 = best_run(2, 2, 1, parallel_reps);
+    const GraphRun p1cv = best_run(1, 2, 2, parallel_reps);
+    const std::string load_after = load_average();
+    std::printf("\n## Executor: memory source -> sift, %zu frames (%zu distinct, x%d), best of %d runs\n\n",
+                p1.delivered, g_frames.size(), g_repeat, parallel_reps);
     std::printf(
-        "- executor 1 thread, parallel: 1 : %.2f frames/s (%.1f ms/frame; vs direct loop %.1f ms/frame: "
-        "ratio %.3f)\n",
-        fps_exec1, 1000.0 / fps_exec1, best_direct / ov.size(),
-        (1000.0 / fps_exec1) / (best_direct / ov.size()));
-    std::printf("- executor 2 threads, parallel: 1 : %.2f frames/s (sift steps in flight: %.2f)\n", fps1, c1);
+        "| configuration | frames/s | ms/frame | CPU ms/frame | sift steps in flight "
+        "|\n|---|---|---|---|---|\n");
+    const auto row = [](const char* name, const GraphRun& r) {
+      std::printf("| %s | %.2f | %.1f | %.1f | %.2f |\n", name, r.fps, 1000.0 / r.fps, r.cpu_ms,
+                  r.concurrency);
+    };
+    row("1 worker,  parallel: 1, cv_threads 1", e1);
+    row("2 workers, parallel: 1, cv_threads 1", p1);
+    row("2 workers, parallel: 2, cv_threads 1", p2);
+    row("2 workers, parallel: 1, cv_threads 2 (OpenCV's own threads)", p1cv);
     std::printf(
-        "- executor 2 threads, parallel: 2 : %.2f frames/s (sift steps in flight: %.2f) -> speed-up %.2fx "
-        "(target >= 1.8x; needs 2 idle cores: load average now %s)\n",
-        fps2, c2, fps2 / fps1, load_average().c_str());
-    if (n0 != n1 || n1 != n2) std::printf("  (delivered %zu / %zu / %zu)\n", n0, n1, n2);
+        "\n- executor overhead: 1 worker %.1f ms/frame vs direct cv::SIFT loop %.1f ms/frame: ratio %.3f\n",
+        1000.0 / e1.fps, best_direct / ov.size(), (1000.0 / e1.fps) / (best_direct / ov.size()));
+    std::printf("- executor overhead in CPU: %.1f ms/frame vs direct loop %.1f ms/frame: ratio %.3f\n",
+                e1.cpu_ms, cpu_direct / ov.size(), e1.cpu_ms / (cpu_direct / ov.size()));
+    std::printf("- parallel: 2 vs OpenCV-threaded parallel: 1: %.2fx\n", p2.fps / p1cv.fps);
+    std::printf(
+        "- cores obtained = CPU / wall: the speed-up cannot exceed the ratio of cores the two runs got "
+        "(%.2f / %.2f); steps in flight ~2 and equal CPU per frame = no serialisation in the node\n",
+        p2.cpu_ms * p2.fps / 1000.0, p1.cpu_ms * p1.fps / 1000.0);
+    if (e1.delivered != p1.delivered || p1.delivered != p2.delivered || p2.delivered != p1cv.delivered)
+      std::printf("- delivered %zu / %zu / %zu / %zu\n", e1.delivered, p1.delivered, p2.delivered,
+                  p1cv.delivered);
+    std::printf(
+        "\nPARALLEL SPEED-UP sift parallel: 2 / parallel: 1 (2 workers, OpenCV 1 thread) = %.2fx "
+        "(target >= 1.8x) | load average before %s, after %s | %u hardware threads\n",
+        p2.fps / p1.fps, load_before.c_str(), load_after.c_str(), std::thread::hardware_concurrency());
   }
   return 0;
 }

@@ -8,6 +8,8 @@
 #include <map>
 #include <mutex>
 
+#include <opencv2/core/utility.hpp>
+
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/types/features.hpp"
@@ -49,8 +51,14 @@ TEST(ColourGraph, ExampleRunsAndRecoversMotion) {
                        std::lock_guard<std::mutex> l(mu);
                        ties.push_back(p.as<TiePoints>());
                      }});
+  const int cv_threads_before = cv::getNumThreads();
+  cv::setNumThreads(2);
   Executor ex(g, reg, eo);
   const RunResult r = ex.run();
+  // The example runs sift with `parallel: 2` and cv_threads 0 (auto): OpenCV is made
+  // single-threaded so the two instances do not queue on OpenCV's shared TBB arena.
+  EXPECT_EQ(cv::getNumThreads(), 1);
+  cv::setNumThreads(cv_threads_before);
   ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
 
   ASSERT_EQ(frames.size(), 24u);

@@ -6,6 +6,8 @@
 #include <random>
 #include <set>
 
+#include <opencv2/core/utility.hpp>
+
 #include "plane_scene.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/types/features.hpp"
@@ -136,6 +138,19 @@ TEST_F(ColourNodes, SiftGivesFeaturesPerFrame) {
     EXPECT_EQ(f->frame->index, i);
     EXPECT_DOUBLE_EQ(f->camera.fx, 525.0);
   }
+}
+
+TEST(ColourSift, CvThreadsParam) {
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(2);
+  { Harness h("sift"); }  // one instance, cv_threads 0 (auto): OpenCV's setting is left alone
+  EXPECT_EQ(cv::getNumThreads(), 2);
+  { Harness h("sift", {{"cv_threads", 1}}); }
+  EXPECT_EQ(cv::getNumThreads(), 1);
+  cv::setNumThreads(2);
+  { Harness h("sift", {{"cv_threads", -1}}); }
+  EXPECT_EQ(cv::getNumThreads(), 2);
+  cv::setNumThreads(before);
 }
 
 TEST_F(ColourNodes, MatcherEmitsOnePerFrameAndSelectsKeyframes) {
