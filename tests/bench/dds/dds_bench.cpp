@@ -8,6 +8,7 @@
 //   dds_bench [--seconds 1.5] [--rates 15,30,45,60,90,120,240] [--domain N]
 //             [--transport loopback|shm|udp] [--reliable-frames 150 (0: skip)] [--telemetry on|off]
 //             [--repeat N (raw/rgbdflow pairs per rate; medians and ranges are printed)]
+//             [--sub raw|rgbdflow (diagnosis: the same subscriber kind for both publishers)]
 #include <signal.h>
 #include <sys/resource.h>
 #include <spawn.h>
@@ -55,6 +56,7 @@ namespace {
 
 constexpr int kW = 640, kH = 480;
 std::string g_transport = "loopback";  ///< --transport: loopback | shm | udp (both paths, both processes)
+std::string g_sub_mode;  ///< --sub raw|rgbdflow: one subscriber kind for both publishers (diagnosis)
 
 /// CPU time (user + system, every thread) of this process so far [s].
 double process_cpu_s() {
@@ -249,9 +251,10 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
                     const RgbdFrame& frame, bool reliable = false, int count_override = 0) {
   const std::string topic = "bench/" + mode + "_frame";
   int fd = -1;
-  const pid_t child = spawn({self_path(), "--sub", mode, std::to_string(domain), topic,
-                             reliable ? "reliable" : "best_effort", g_transport},
-                            &fd);
+  const pid_t child =
+      spawn({self_path(), "--sub", g_sub_mode.empty() ? mode : g_sub_mode, std::to_string(domain), topic,
+             reliable ? "reliable" : "best_effort", g_transport},
+            &fd);
   wait_ready(fd);  // the subscriber exists before the publisher announces itself
   StepResult r;
   const int count = count_override > 0 ? count_override : std::max(10, static_cast<int>(rate_hz * seconds));
@@ -274,7 +277,8 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
                     {"history", "keep_all"},
                     {"depth", "8"},
                     {"queue", std::to_string(count)}};
-    ext.configure(ctx, {rq});
+    ext.configure(ctx, {rq});  // returns once the writer matched the subscriber
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));  // reader side matched too (as raw)
     auto tap = ext.tap(rq);
     auto shared = std::make_shared<const RgbdFrame>(frame);
     const double cpu0 = process_cpu_s();
@@ -516,6 +520,7 @@ int main(int argc, char** argv) {
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
     if (k == "--transport") g_transport = argv[i + 1];
     if (k == "--reliable-frames") reliable_frames = std::atoi(argv[i + 1]);
+    if (k == "--sub") g_sub_mode = argv[i + 1];
     if (k == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
     if (k == "--telemetry") telemetry = std::strcmp(argv[i + 1], "off") != 0;
     if (k == "--rates") {

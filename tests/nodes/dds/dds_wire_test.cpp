@@ -1,11 +1,13 @@
 // Wire compatibility of the direct (zero-copy) image types with the fastddsgen types
 // of schemas/msgs/Image.idl: identical CDR bytes for every encoding, each side reads
 // what the other wrote, malformed payloads are rejected; and across a transport, a
-// plain fastddsgen writer read by rgbdflow's PacketReader (direct deserializer).
+// plain fastddsgen writer read by rgbdflow's PacketReader (direct deserializer), and
+// Image topics through the extension and PacketReader.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstring>
+#include <optional>
 #include <thread>
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -17,6 +19,7 @@
 #include "direct_types.hpp"
 #include "participant.hpp"
 #include "rgbdflow/dds/dds.hpp"
+#include "rgbdflow/dds/extension.hpp"
 #include "rgbdflow/types/image.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
@@ -288,4 +291,50 @@ TEST(DdsWire, PlainFastddsgenWriterReadByPacketReaderAcrossTheTransport) {
   pub->delete_datawriter(w);
   participant->delete_publisher(pub);
   participant->delete_topic(topic);
+}
+
+TEST(DdsWire, ImageTopicThroughTheExtensionAndPacketReader) {
+  // Image payloads take the direct path on both sides too: raw float depth and png.
+  const int domain = rdds::test::unique_domain();
+  rdds::DdsOptions o;
+  o.domain = domain;
+  o.intraprocess = "off";
+  rdds::ReaderSettings rs;
+  rs.reliable = true;
+  rs.depth = 16;
+  rdds::PacketReader raw_reader(o, "wire/image_raw", "Image", rs);
+  rdds::PacketReader png_reader(o, "wire/image_png", "Image", rs);
+  rdds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.options = {{"domain", std::to_string(domain)}, {"intraprocess", "off"}, {"telemetry", "off"}};
+  PublishRequest raw_rq, png_rq;
+  raw_rq.node = png_rq.node = "viz";
+  raw_rq.port = png_rq.port = "image";
+  raw_rq.type = png_rq.type = "Image";
+  raw_rq.topic = "wire/image_raw";
+  png_rq.topic = "wire/image_png";
+  raw_rq.options = {{"reliability", "reliable"}, {"depth", "8"}, {"queue", "8"}};
+  png_rq.options = {{"reliability", "reliable"}, {"depth", "8"}, {"queue", "8"}, {"encoding", "png"}};
+  ext.configure(ctx, {raw_rq, png_rq});
+  ASSERT_TRUE(ext.wait_for_subscribers(1, 10.0));
+  ASSERT_TRUE(raw_reader.wait_for_writers(1, 10.0) && png_reader.wait_for_writers(1, 10.0));
+  Image im;
+  im.image = cv::Mat(48, 64, CV_32FC1);
+  cv::randu(im.image, 0.3, 4.0);
+  im.name = "depth";
+  const auto shared = std::make_shared<const Image>(im);
+  ext.tap(raw_rq)->on_packet(make_packet<Image>(header(9), shared));
+  ext.tap(png_rq)->on_packet(make_packet<Image>(header(9), shared));
+  std::optional<Packet> a, b;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((!a || !b) && std::chrono::steady_clock::now() < deadline) {
+    if (!a) a = raw_reader.take(0.02);
+    if (!b) b = png_reader.take(0.02);
+  }
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->header().seq, 9u);
+  EXPECT_EQ(a->as<Image>()->name, "depth");
+  EXPECT_EQ(cv::norm(a->as<Image>()->image, im.image, cv::NORM_INF), 0.0);
+  EXPECT_LE(cv::norm(b->as<Image>()->image, im.image, cv::NORM_INF), 0.0005 + 1e-6);  // png: mm
+  ext.on_stop();
 }
