@@ -149,6 +149,45 @@ TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
   EXPECT_NEAR(far[0]->points[0].z(), 10.0f, 1e-5f);
 }
 
+// The ICP poses slip by 1 cm per frame along x; the SFM keyframes 0 and 3 are exact.
+// between_keyframes: bracket (default) removes the slip on frames 1-2, forward keeps it.
+TEST(TrajectoryNode, BracketsFramesBetweenKeyframes) {
+  for (const std::string mode : {"bracket", "forward"}) {
+    Harness h("trajectory", {{"between_keyframes", mode}});
+    h.set_align(AlignBy::kAny);
+    std::vector<Eigen::Isometry3d> gt;
+    for (int i = 0; i < 4; ++i) {
+      gt.push_back(mapping::test::pose(0, 0.05 * i, 0, 0.1 * i, 0, 0.02 * i));
+      PoseStamped p;
+      p.T_world_camera = gt.back();
+      p.T_world_camera.translation().x() -= 0.01 * i;
+      p.stamp_s = 0.1 * i;
+      h.push("pose", p, header(static_cast<std::uint64_t>(i)));
+    }
+    TiePoints tp;
+    tp.ref_seq = 0;
+    tp.cur_seq = 3;
+    tp.sfm_frame = "sfm/0";
+    tp.T_sfm_cur = gt[0].inverse() * gt[3];  // SFM frame = the first keyframe's camera, scale 1
+    h.push("tie_points", tp, header(3));
+    Registration r;
+    r.valid = true;
+    h.push("registration", r, header(3));
+    h.run();
+    const auto out = h.outputs<PoseStamped>("pose");
+    ASSERT_EQ(out.size(), 4u) << mode;
+    const double err2 = (out[2]->T_world_camera.translation() - gt[2].translation()).norm();
+    if (mode == "bracket") {
+      for (std::size_t i = 0; i < out.size(); ++i)
+        EXPECT_LT((out[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
+      EXPECT_EQ(out[1]->status, "sfm:0-3");
+    } else {
+      EXPECT_NEAR(err2, 0.02, 1e-9);
+      EXPECT_EQ(out[1]->status, "sfm:0");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rgbdflow
 
