@@ -6,6 +6,9 @@
 // and are released in the order they were formed, which keeps `parallel: N`
 // outputs in sequence order. After each step the producer's progress bound (seq, stamp) moves
 // forward on its output edges, so a skipped or gated message releases its partners.
+// Nodes whose steps are cheap run in batches (one lock round trip per batch), and work
+// is handed to another worker only when it would otherwise wait longer than a
+// hand-over costs; see run_node() and kick().
 #include "rgbdflow/graph/executor.hpp"
 
 #include <unistd.h>
@@ -61,11 +64,15 @@ std::int64_t wall_ns() {
 
 constexpr std::size_t kMaxWarningsPrinted = 10;
 
+/// A source's batch stops once it has run this long, so a source that turns slow
+/// does not hold its results back.
+constexpr std::chrono::nanoseconds kSourceBatchWindow = std::chrono::microseconds(5);
 /// Nodes whose steps take less than this on average run in batches.
 constexpr std::chrono::nanoseconds kBatchBelow = std::chrono::microseconds(2);
 /// Queued work is handed to an idle worker when it would otherwise wait this long.
 constexpr std::chrono::nanoseconds kWakeAbove = std::chrono::microseconds(10);
-/// A worker that left cheap work to a busy peer looks again after this long.
+/// A worker that left cheap work to a busy peer, or sleeps while a peer is active,
+/// looks again after this long: the bound on what a misestimated step delays.
 constexpr auto kDeclineRecheck = std::chrono::milliseconds(1);
 
 }  // namespace
@@ -143,6 +150,8 @@ struct NodeRt {
   /// Moving average of the processing time of a step [ns]; starts high, so a node
   /// runs one step at a time until it has proved cheap (see run_node).
   std::int64_t step_ns_avg = std::numeric_limits<std::int32_t>::max();
+  bool step_measured = false;
+  bool lossy_output = false;        // an output edge drops when full: run one step at a time
   std::int64_t queued_cost_ns = 0;  // what it added to the ready queue's cost
   // metrics
   std::uint64_t steps = 0;
@@ -590,8 +599,9 @@ struct Executor::Impl final : WarningSink {
         if (w.inputs[i].empty()) continue;
         if (!first) first = &w.inputs[i];
         ++n->messages_in;
-        n->in_edges[i]->latency.add(
-            std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count());
+        // A producer that read its clock after `now` may have taken the lock first.
+        n->in_edges[i]->latency.add(std::max<std::int64_t>(
+            0, std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count()));
       }
       if (first) header = first->header();
     }
@@ -631,9 +641,8 @@ struct Executor::Impl final : WarningSink {
     for (std::size_t i = 0; i < w.count; ++i) {
       StepSlot& slot = w.slots[i];
       if (slot.ran) {
-        n->step_ns_avg = n->step_ns_avg == std::numeric_limits<std::int32_t>::max()
-                             ? step_ns
-                             : n->step_ns_avg + (step_ns - n->step_ns_avg) / 8;
+        n->step_ns_avg = n->step_measured ? n->step_ns_avg + (step_ns - n->step_ns_avg) / 8 : step_ns;
+        n->step_measured = true;
         n->proc.add(step_ns);
         ++n->steps;
         if (slot.total >= 0) n->total = slot.total;
@@ -646,15 +655,35 @@ struct Executor::Impl final : WarningSink {
     return wake_downstream(*n);
   }
 
-  /// Runs steps of one node. For a node whose steps are cheap (kBatchBelow), a
-  /// worker forms a batch of steps in one critical section (as many as inputs and
-  /// downstream credits allow, at most `options.batch`), runs them unlocked, and
-  /// releases them and forms the next batch in the next critical section: one lock
-  /// round trip and two clock reads per batch, not per step. Other nodes run one
-  /// step at a time, where the lock costs nothing against the step, so batching
-  /// never holds the result of a slow step back. The processing time of a step in a
-  /// batch is the batch's share. Instances of a `parallel` node take one step each,
-  /// so they spread over workers.
+  /// Takes back the formed steps [from, w.count) of a source that have not run
+  /// (mu held): they are the newest of its pending steps, their credits return and
+  /// their sequence numbers will be formed again.
+  void unform_tail(NodeRt* n, StepWork& w, std::size_t from) {
+    for (std::size_t j = w.count; j-- > from;) {
+      PendingStep* step = n->pending.back();
+      n->pending.pop_back();
+      n->recycle(step);
+      --n->source_seq;
+      for (auto& port : n->out_edges)
+        for (EdgeRt* e : port)
+          if (e->policy == QueuePolicy::kBlock && e->reserved > 0) --e->reserved;
+    }
+    w.count = from;
+  }
+
+  /// Runs steps of one node. For a node whose steps are cheap (kBatchBelow) and
+  /// whose outputs are lossless, a worker forms a batch of steps in one critical
+  /// section (as many as inputs and downstream credits allow, at most
+  /// `options.batch`), runs them unlocked, and releases them and forms the next
+  /// batch in the next critical section: one lock round trip and two clock reads per
+  /// batch, not per step. Other nodes run one step at a time, where the lock costs
+  /// nothing against the step. A source whose batch runs longer than
+  /// kSourceBatchWindow stops it there and takes back the steps not yet run, so its
+  /// results are not held back when it turns slow (a camera that blocks); a batch
+  /// of another node that turns slow runs to its end (at most `batch` steps) and
+  /// the node then runs one step at a time. The processing time of a step in a
+  /// batch is its share of the batch. Instances of a `parallel` node take one step
+  /// each, so they spread over workers.
   void run_node(NodeRt* n, std::unique_lock<AdaptiveMutex>& lk, StepWork& w, WorkerState& self) {
     if (!startable(*n)) {
       maybe_finish(n);
@@ -664,8 +693,11 @@ struct Executor::Impl final : WarningSink {
     n->free_instances.pop_back();
     ++n->in_flight;
     const bool parallel = n->instances.size() > 1;
-    const bool cheap = n->step_ns_avg < kBatchBelow.count();
-    const std::size_t limit = parallel || !cheap ? 1 : std::max<std::size_t>(1, options.batch);
+    auto batch_limit = [&] {
+      const bool cheap = n->step_measured && n->step_ns_avg < kBatchBelow.count();
+      return parallel || n->lossy_output || !cheap ? std::size_t{1} : std::max<std::size_t>(1, options.batch);
+    };
+    std::size_t limit = batch_limit();
     std::vector<TapCall> tap_calls;
     auto now = Clock::now();
     form_batch(n, w, limit, now);
@@ -679,17 +711,29 @@ struct Executor::Impl final : WarningSink {
       kick(self.cost_ns);
       lk.unlock();
       const auto t0 = Clock::now();
-      bool skip = false;  // a step failed or a source finished: run no more
+      bool skip = false;             // a step failed or a source finished: run no more
+      std::size_t unrun = w.count;   // a source's batch stopped here (steps to take back)
+      std::int64_t batch_wall0 = 0;  // a source's wall clock at its first step
       for (std::size_t i = 0; i < w.count; ++i) {
         StepSlot& slot = w.slots[i];
         slot.ran = false;
         slot.total = -1;
         slot.failure.clear();
-        if (skip || (n->source && i > 0 && stop_visible.load(std::memory_order_relaxed))) {
-          skip = true;
+        if (n->source) {
+          if (i > 0 && !skip && stop_visible.load(std::memory_order_relaxed)) skip = true;
+          if (skip) continue;  // source steps hold no inputs
+          const std::int64_t wall = wall_ns();
+          if (i == 0) {
+            batch_wall0 = wall;
+          } else if (wall - batch_wall0 > kSourceBatchWindow.count()) {
+            unrun = i;
+            break;
+          }
+          slot.step->header.stamp_ns = wall;
+        } else if (skip) {
+          for (auto& p : slot.inputs) p = Packet{};  // inputs of a step that will not run
           continue;
         }
-        if (n->source) slot.step->header.stamp_ns = wall_ns();
         StepContext ctx(*n, slot.inputs, *slot.step, stop_visible, *this);
         try {
           node.process(ctx);
@@ -702,19 +746,22 @@ struct Executor::Impl final : WarningSink {
         slot.ran = true;
         slot.total = ctx.total();
         for (auto& p : slot.inputs) p = Packet{};  // drop references outside the lock
-        if (!slot.failure.empty() || slot.step->finish) skip = true;
+        if (!slot.failure.empty() || (n->source && slot.step->finish)) skip = true;
       }
       now = Clock::now();
       lk.lock();
       self.running = false;
+      const bool truncated = unrun < w.count;
+      if (truncated) unform_tail(n, w, unrun);
       const bool woke = complete_batch(
           n, w, std::chrono::duration_cast<std::chrono::nanoseconds>(now - t0).count(), now, tap_calls);
       ran += w.count;
       w.count = 0;
+      limit = std::min(limit, batch_limit());  // a node that turned slow stops batching
       // Depth first: when a consumer became ready, this worker goes on with it
       // (front of the queue) and another worker may take this node, so messages
       // cross the graph on one thread while the next ones are produced.
-      if (!n->failed && !parallel && !woke && ran < limit && tap_calls.empty())
+      if (!n->failed && !parallel && !woke && ran < limit && !truncated && tap_calls.empty())
         form_batch(n, w, limit - ran, now);
     }
     n->free_instances.push_back(instance);
@@ -745,9 +792,13 @@ struct Executor::Impl final : WarningSink {
         if (all_done || !flush_queue.empty()) break;
         const bool declined = !ready.empty() && peer_will_take(self);
         if (!ready.empty() && !declined) break;
+        // While a peer is active it may queue work that it judges too cheap to hand
+        // over and then overrun its estimate (or block): look again after a while.
+        const bool peer_active = std::any_of(worker_states.begin(), worker_states.end(),
+                                             [&](const WorkerState& w) { return &w != &self && !w.idle; });
         self.idle = true;
         ++idle_workers;
-        if (declined) {
+        if (declined || peer_active) {
           cv.wait_for(lk, kDeclineRecheck);
         } else {
           cv.wait(lk);
@@ -897,6 +948,7 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
     e->policy = def.policy;
     e->capacity = def.policy == QueuePolicy::kLatest ? 1 : std::max<std::size_t>(1, def.queue);
     e->from->out_edges[e->from_port].push_back(e.get());
+    if (e->policy != QueuePolicy::kBlock) e->from->lossy_output = true;
     e->to->in_edges[e->to_port] = e.get();
     im.edges.push_back(std::move(e));
   }

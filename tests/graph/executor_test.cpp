@@ -190,6 +190,46 @@ TEST(Executor, BranchesOfRealCostRunOnTwoWorkersAtOnce) {
   EXPECT_EQ(st.missed, 0);
 }
 
+TEST(Executor, LossyEdgeToAFastConsumerDropsNothingWithOneWorker) {
+  // Batching must not make a cheap producer outrun its consumer on a lossy edge:
+  // with one worker, depth first, the sink takes every message before the next.
+  for (QueuePolicy policy : {QueuePolicy::kDropOldest, QueuePolicy::kLatest}) {
+    collected().clear();
+    GraphBuilder b;
+    b.node("src", "counter", {{"count", std::int64_t{3000}}}).node("sink", "collect");
+    b.edge("src.out", "sink.in", 4, policy);
+    const RunResult r = run_with_timeout(b, 1);
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+    EXPECT_EQ(collected().seqs["sink"].size(), 3000u) << queue_policy_name(policy);
+    EXPECT_EQ(edge_metrics(r, "sink.in").dropped_full, 0u) << queue_policy_name(policy);
+  }
+}
+
+TEST(Executor, AStepThatStallsDoesNotStallTheOtherWorker) {
+  // The sink is cheap until it sleeps 100 ms once. The other worker must notice
+  // (its peer overran its estimate) and run the source meanwhile: most of the
+  // 64-slot queue behind the stall is produced during it. Whether the other worker
+  // is asleep or looking when the stall begins is up to the threads, so the
+  // scenario runs several times.
+  for (int run = 0; run < 6; ++run) {
+    collected().clear();
+    GraphBuilder b;
+    b.node("src", "counter", {{"count", std::int64_t{1000}}});
+    b.node("sink", "collect", {{"stall_at", std::int64_t{500}}, {"stall_ms", 100}});
+    b.edge("src.out", "sink.in", 64);
+    const RunResult r = run_with_timeout(b, 2);
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+    const auto& seqs = collected().seqs["sink"];
+    const auto& stamps = collected().stamps["sink"];
+    ASSERT_EQ(seqs.size(), 1000u);
+    const std::int64_t stall_end = collected().stall_end_ns["sink"];
+    int during = 0;  // messages after the stalled one, produced before it ended
+    for (std::size_t i = 0; i < seqs.size(); ++i)
+      if (seqs[i] > 500 && stamps[i] < stall_end) ++during;
+    EXPECT_GE(during, 32) << "run " << run;
+  }
+}
+
 TEST(Executor, SlowSinkKeepsMemoryBounded) {
   collected().clear();
   GraphBuilder b;

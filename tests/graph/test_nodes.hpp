@@ -21,11 +21,15 @@ struct Collected {
   std::mutex mu;
   std::map<std::string, std::vector<std::uint64_t>> seqs;
   std::map<std::string, std::vector<std::int64_t>> values;
+  std::map<std::string, std::vector<std::int64_t>> stamps;  // header stamps [ns]
+  std::map<std::string, std::int64_t> stall_end_ns;         // wall clock after a stall
   std::map<std::string, int> flushes;
   void clear() {
     std::lock_guard lk(mu);
     seqs.clear();
     values.clear();
+    stamps.clear();
+    stall_end_ns.clear();
     flushes.clear();
   }
 };
@@ -132,11 +136,26 @@ class Collect : public Node {
   static void describe(NodeSpec& s) {
     s.doc("Collects integers.").traits(kSink).input(kIn);
     s.param("sleep_us", 0, "work per message").range(0, 1e6).unit("us");
+    s.param("stall_at", -1, "sleep stall_ms once at this seq; -1 = never").min(-1);
+    s.param("stall_ms", 0, "length of the stall").range(0, 10000).unit("ms");
   }
-  explicit Collect(const NodeConfig& c) : name_(c.name), sleep_us_(c.params.get<int>("sleep_us")) {}
+  explicit Collect(const NodeConfig& c)
+      : name_(c.name),
+        sleep_us_(c.params.get<int>("sleep_us")),
+        stall_at_(c.params.get<std::int64_t>("stall_at")),
+        stall_ms_(c.params.get<int>("stall_ms")) {}
   void process(Context& ctx) override {
     if (sleep_us_ > 0) std::this_thread::sleep_for(std::chrono::microseconds(sleep_us_));
+    std::int64_t stall_end = -1;
+    if (static_cast<std::int64_t>(ctx.header().seq) == stall_at_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(stall_ms_));
+      stall_end = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+    }
     std::lock_guard lk(collected().mu);
+    if (stall_end >= 0) collected().stall_end_ns[name_] = stall_end;
+    collected().stamps[name_].push_back(ctx.header().stamp_ns);
     collected().seqs[name_].push_back(ctx.header().seq);
     collected().values[name_].push_back(*ctx.get(kIn));
   }
@@ -148,6 +167,8 @@ class Collect : public Node {
  private:
   std::string name_;
   int sleep_us_;
+  std::int64_t stall_at_;
+  int stall_ms_;
 };
 
 /// Meets its peers: each step waits (up to `timeout_ms`) until `parties` steps of
