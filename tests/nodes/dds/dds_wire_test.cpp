@@ -338,3 +338,37 @@ TEST(DdsWire, ImageTopicThroughTheExtensionAndPacketReader) {
   EXPECT_LE(cv::norm(b->as<Image>()->image, im.image, cv::NORM_INF), 0.0005 + 1e-6);  // png: mm
   ext.on_stop();
 }
+
+// Last in this file: intra-process delivery is a process-wide Fast DDS setting.
+TEST(DdsWire, DirectWriterToDirectReaderWithIntraProcessDelivery) {
+  const int domain = rdds::test::unique_domain();
+  rdds::DdsOptions o;
+  o.domain = domain;
+  o.intraprocess = "full";  // Fast DDS's default: the serialised change is handed over in memory
+  rdds::ReaderSettings rs;
+  rs.reliable = true;
+  rs.depth = 8;
+  rdds::PacketReader reader(o, "wire/intra", "RgbdFrame", rs);
+  rdds::DdsExtension ext;
+  ExtensionContext ctx;
+  ctx.options = {{"domain", std::to_string(domain)}, {"intraprocess", "full"}, {"telemetry", "off"}};
+  PublishRequest rq;
+  rq.node = "cam";
+  rq.port = "frame";
+  rq.type = "RgbdFrame";
+  rq.topic = "wire/intra";
+  rq.options = {{"reliability", "reliable"}, {"depth", "8"}, {"queue", "8"}};
+  ext.configure(ctx, {rq});
+  ASSERT_TRUE(ext.wait_for_subscribers(1, 10.0));
+  ASSERT_TRUE(reader.wait_for_writers(1, 10.0));
+  const auto f = std::make_shared<const RgbdFrame>(make_frame(96, 64, 4));
+  ext.tap(rq)->on_packet(make_packet<RgbdFrame>(header(4), f));
+  std::optional<Packet> p;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!p && std::chrono::steady_clock::now() < deadline) p = reader.take(0.02);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->header().seq, 4u);
+  expect_same_frame(*p->as<RgbdFrame>(), *f);
+  EXPECT_NE(p->as<RgbdFrame>()->color.data, f->color.data);  // the subscriber owns its copy
+  ext.on_stop();
+}
