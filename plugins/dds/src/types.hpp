@@ -57,8 +57,9 @@ struct Converter {
   std::vector<std::string> encodings;  ///< accepted `encoding` values (empty: option not accepted)
   /// Packet (of `payload`) -> a new IDL sample; header filled by the caller.
   std::function<std::shared_ptr<void>(const Packet&, const ConvertOptions&)> to_idl;
-  /// Same into an existing sample of the IDL type (the writer thread reuses one, so
-  /// large buffers keep their capacity: no allocation, no page faults per frame).
+  /// Same into an existing sample of the IDL type. Note: the writer thread calls to_idl
+  /// (a new sample per packet) for the types without `direct`; the image types do not
+  /// go through an IDL sample at all.
   std::function<void(const Packet&, const ConvertOptions&, void*)> fill;
   /// IDL sample -> packet with the original header; empty when not subscribable.
   std::function<Packet(const void*)> from_idl;
