@@ -9,7 +9,8 @@
 #
 # Default input: the synthetic corridor (300 frames, ~26 m), depth limited to 3 m so
 # that colour sees beyond depth. Short run: --set camera.frames=40
-# Writes into --out: trajectory.txt (TUM), trajectory_icp.txt (the depth-only
+# Writes into --out: trajectory.txt (TUM, streaming), trajectory_final.txt (every frame
+# again with the final registrations, at the end), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, registration.json + registration.md (Table 2),
 # sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
 # preview.png.
@@ -79,6 +80,10 @@ nodes:
     type: trajectory_writer
     inputs: { pose: trajectory.pose }
     params: { file: trajectory.txt }
+  final_out:
+    type: trajectory_writer
+    inputs: { pose: trajectory.final_pose }
+    params: { file: trajectory_final.txt }
   icp_out:
     type: trajectory_writer
     inputs: { pose: icp.pose }

@@ -13,6 +13,9 @@
 //                                     keyframe's depth pose
 //          frame        RgbdFrame     optional: depth cloud and the colour-depth extrinsics
 // Outputs: pose         PoseStamped   T_world_camera (depth camera) of every frame, in seq order
+//          final_pose   PoseStamped   at end of stream: every frame again, composed with the
+//                                     final registration of its chain (the streaming `pose`
+//                                     keeps the registration current when the frame left)
 //          sfm_points   PointCloud    at end of stream: scaled, registered SFM points beyond the
 //                                     depth range, world frame
 //          depth_points PointCloud    at end of stream: depth points of all frames placed with
@@ -53,6 +56,8 @@ class TrajectoryNode : public Node {
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
   static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame"};
+  static constexpr Output<PoseStamped> kFinalPose{
+      "final_pose", "at end of stream: every frame with the final registrations"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points",
                                                  "scaled, registered SFM points beyond depth range"};
   static constexpr Output<PointCloud> kDepthPoints{"depth_points",
@@ -61,7 +66,7 @@ class TrajectoryNode : public Node {
   static void describe(NodeSpec& s) {
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
     s.input(kDepthPose).input(kTies).input(kRegistration).input(kFrame);
-    s.output(kPose).output(kSfmPoints).output(kDepthPoints);
+    s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints);
     s.param("mode", "sfm", "sfm: eq. 11; icp: the depth trajectory unchanged").choices({"sfm", "icp"});
     s.param("between_keyframes", "bracket",
             "frames between keyframes: bracket (ICP motion corrected towards the next keyframe) | forward "
@@ -94,6 +99,7 @@ class TrajectoryNode : public Node {
       const Header& h = ctx.header_of(kDepthPose);
       traj_.add_depth_pose(h.seq, p->stamp_s, p->T_world_camera);
       headers_[h.seq] = h;
+      all_headers_[h.seq] = h;
     }
     if (const auto t = ctx.get(kTies)) {
       const std::uint64_t seq = ctx.header_of(kTies).seq;
@@ -135,6 +141,14 @@ class TrajectoryNode : public Node {
 
   void flush(Context& ctx) override {
     emit_ready(ctx, true);
+    for (const auto& f : traj_.recompose_all()) {
+      PoseStamped p;
+      p.T_world_camera = f.T_world_camera;
+      p.stamp_s = f.stamp_s;
+      p.status = f.source;
+      const auto h = all_headers_.find(f.seq);
+      if (h != all_headers_.end()) ctx.emit(kFinalPose, std::move(p), h->second);
+    }
     PointCloud sfm;
     for (const auto& [chain, pts] : far_points_) {
       const mapping::SfmToWorld* s = traj_.registration(chain);
@@ -213,7 +227,7 @@ class TrajectoryNode : public Node {
   std::map<std::string, std::uint64_t> origin_;  ///< chain -> its first keyframe
   Eigen::Isometry3d T_color_depth_ = Eigen::Isometry3d::Identity();
   std::map<std::uint64_t, std::shared_ptr<const RgbdFrame>> frames_;
-  std::map<std::uint64_t, Header> headers_;
+  std::map<std::uint64_t, Header> headers_, all_headers_;
   std::map<std::uint64_t, std::string> chain_of_;
   std::map<std::uint64_t, std::shared_ptr<const Registration>> pending_reg_;
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;

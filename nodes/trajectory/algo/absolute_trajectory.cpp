@@ -92,6 +92,13 @@ std::optional<Eigen::Isometry3d> AbsoluteTrajectory::pose_of(std::uint64_t seq) 
   return compose(seq).T_world_camera;
 }
 
+std::vector<TrajectorySample> AbsoluteTrajectory::recompose_all() const {
+  std::vector<TrajectorySample> out;
+  out.reserve(depth_.size());
+  for (const auto& kv : depth_) out.push_back(compose(kv.first));
+  return out;
+}
+
 std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   std::vector<TrajectorySample> out;
   if (depth_.empty()) return out;

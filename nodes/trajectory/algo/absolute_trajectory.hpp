@@ -83,6 +83,9 @@ class AbsoluteTrajectory {
 
   /// Frames ready to emit; `flush` emits everything still pending.
   std::vector<TrajectorySample> take_ready(bool flush = false);
+  /// Every frame received so far, composed again with the current (latest) registrations:
+  /// the trajectory as it would have been with the final estimates from the start.
+  [[nodiscard]] std::vector<TrajectorySample> recompose_all() const;
   /// The pose of one frame with the current registration (nullopt without a depth pose).
   [[nodiscard]] std::optional<Eigen::Isometry3d> pose_of(std::uint64_t seq) const;
 

@@ -6,7 +6,8 @@
 //                    between the SFM keyframe centres and the true colour-camera centres
 //                    of the registered SFM chain (target < 0.5 %)
 //   registration     final per-axis mean |error| of Besl's last iteration (Table 2; < 1 cm)
-//   ATE RMSE         absolute trajectory (eq. 11) vs ground truth, rigid Horn alignment
+//   ATE RMSE         absolute trajectory (eq. 11; streaming, and `final_pose`: every frame with
+//                    the final registrations) vs ground truth, rigid Horn alignment
 //                    (TUM evaluate_ate definition; corridor target < 2 cm); the depth-only
 //                    (ICP) trajectory's ATE side by side
 //
@@ -47,7 +48,7 @@ struct Taps {
   std::map<std::uint64_t, TiePoints> ties;  // header seq -> tie points (no points kept)
   std::map<std::uint64_t, Registration> regs;
   std::map<std::uint64_t, ScaleEstimate> scales;
-  std::vector<eval::TimedPose> est, icp;
+  std::vector<eval::TimedPose> est, icp, final_est;
   std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
 };
@@ -59,7 +60,7 @@ struct Figures {
   double scale = 0, scale_true = 0, scale_err = -1;
   Eigen::Vector3d reg_err = Eigen::Vector3d::Constant(-1);
   int reg_points = 0;
-  double ate = -1, ate_icp = -1;
+  double ate = -1, ate_icp = -1, ate_final = -1;
   int frames = 0, keyframes = 0, chains = 0;
   // Tie points against the exact synthetic surfaces (mean distance [m]; -1: not measured):
   // the depth partner (true ref pose) and the SFM point (its pair's ref keyframe, true
@@ -156,6 +157,11 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        taps.est.push_back({q->stamp_s, q->T_world_camera});
                        taps.est_by_seq[p.header().seq] = {q->T_world_camera, q->status};
                      }});
+  eo.taps.push_back({"trajectory.final_pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.final_est.push_back({q->stamp_s, q->T_world_camera});
+                     }});
   eo.taps.push_back({"icp.pose", [&](const Packet& p) {
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
@@ -183,11 +189,17 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   for (const auto& [seq, sp] : taps.gt) gt.push_back({sp.first, sp.second});
   if (const auto a = eval::evaluate_ate(gt, taps.est); a.ok) fig.ate = a.stats.rmse;
   if (const auto a = eval::evaluate_ate(gt, taps.icp); a.ok) fig.ate_icp = a.stats.rmse;
+  if (const auto a = eval::evaluate_ate(gt, taps.final_est); a.ok) fig.ate_final = a.stats.rmse;
   write_per_frame(taps, out_dir + "/per_frame.csv");
 
   for (const auto& [seq, r] : taps.regs) {
-    std::fprintf(stderr, "  registration at keyframe %llu: %s; %s\n", static_cast<unsigned long long>(seq),
-                 r.valid ? "valid" : "invalid", r.status.c_str());
+    std::fprintf(
+        stderr,
+        "  registration at keyframe %llu: %s; %s; scale %.5f, T_depth_sfm %.2f deg, %.1f mm, %d points\n",
+        static_cast<unsigned long long>(seq), r.valid ? "valid" : "invalid", r.status.c_str(), r.scale,
+        Eigen::AngleAxisd(r.T_depth_sfm.linear()).angle() * 180 / M_PI,
+        r.T_depth_sfm.translation().norm() * 1e3,
+        r.iterations.empty() ? 0 : r.iterations.back().check_points);
   }
   // The last valid registration and the SFM chain it belongs to.
   const Registration* last = nullptr;
@@ -332,18 +344,20 @@ int main(int argc, char** argv) {
   std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
   std::printf(
       "| sequence | frames | keyframe pairs | SFM chains | scale | true scale | scale error %% (< 0.5) | "
-      "reg. mean abs err X / Y / Z mm (< 10) | check points | ATE RMSE mm (eq. 11) | ATE RMSE mm (ICP only) "
+      "reg. mean abs err X / Y / Z mm (< 10) | check points | ATE RMSE mm (eq. 11) | ATE RMSE mm (final "
+      "registrations) | ATE RMSE mm (ICP only) "
       "| run s |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& f : figs) {
     if (!f.ran) {
       std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
       continue;
     }
-    std::printf("| %s | %d | %d | %d | %.5f | %.5f | %.3f | %.2f / %.2f / %.2f | %d | %.1f | %.1f | %.0f |\n",
-                f.name.c_str(), f.frames, f.keyframes, f.chains, f.scale, f.scale_true, f.scale_err * 100,
-                f.reg_err.x() * 1e3, f.reg_err.y() * 1e3, f.reg_err.z() * 1e3, f.reg_points, f.ate * 1e3,
-                f.ate_icp * 1e3, f.seconds);
+    std::printf(
+        "| %s | %d | %d | %d | %.5f | %.5f | %.3f | %.2f / %.2f / %.2f | %d | %.1f | %.1f | %.1f | %.0f |\n",
+        f.name.c_str(), f.frames, f.keyframes, f.chains, f.scale, f.scale_true, f.scale_err * 100,
+        f.reg_err.x() * 1e3, f.reg_err.y() * 1e3, f.reg_err.z() * 1e3, f.reg_points, f.ate * 1e3,
+        f.ate_final * 1e3, f.ate_icp * 1e3, f.seconds);
   }
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)

@@ -53,6 +53,7 @@ TEST(EnhancedMapping, ExampleGraphRunsOnAShortSequence) {
   ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
   EXPECT_EQ(pose_lines(out / "trajectory.txt"), 30);
   EXPECT_EQ(pose_lines(out / "groundtruth.txt"), 30);
+  EXPECT_EQ(pose_lines(out / "trajectory_final.txt"), 30);  // every frame, final registrations
   EXPECT_TRUE(std::filesystem::exists(out / "trajectory_icp.txt"));
   const std::string md = slurp(out / "registration.md");
   EXPECT_NE(md.find("# Registration"), std::string::npos) << md;

@@ -143,6 +143,10 @@ TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
     EXPECT_EQ(h.packets("pose")[i].header().seq, i);
     EXPECT_LT((out[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
   }
+  const auto final_poses = h.outputs<PoseStamped>("final_pose");  // at end of stream, every frame
+  ASSERT_EQ(final_poses.size(), 6u);
+  for (std::size_t i = 0; i < final_poses.size(); ++i)
+    EXPECT_LT((final_poses[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
   const auto far = h.outputs<PointCloud>("sfm_points");
   ASSERT_EQ(far.size(), 1u);
   ASSERT_EQ(far[0]->points.size(), 1u);

@@ -106,6 +106,28 @@ TEST(Trajectory, BracketingSpreadsTheKeyframeDiscrepancy) {
   EXPECT_EQ(fwd[5].source, "sfm:0");
 }
 
+// Frames leave with the registration current at the time; recompose_all() places them
+// again with the latest one (a chain's later registrations use more tie points).
+TEST(Trajectory, RecomposeAllUsesTheLatestRegistration) {
+  const World w;
+  AbsoluteTrajectory traj;
+  for (int i = 0; i <= 10; ++i) {
+    traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+    if (i % 5 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  SfmToWorld off = w.s;
+  off.T_world_sfm.translation() += Eigen::Vector3d(0.1, 0, 0);  // an early, poor registration
+  traj.set_registration(5, "sfm/0", off);
+  const auto early = traj.take_ready();
+  ASSERT_EQ(early.size(), 6u);
+  EXPECT_NEAR((early[0].T_world_camera.translation() - gt_pose(0).translation()).norm(), 0.1, 1e-9);
+  traj.set_registration(10, "sfm/0", w.s);
+  const auto all = traj.recompose_all();
+  ASSERT_EQ(all.size(), 11u);
+  for (const auto& s : all)
+    EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-9) << s.seq;
+}
+
 TEST(Trajectory, FramesWaitForRegistrationThenLeaveInOrder) {
   const World w;
   TrajectoryOptions o;
