@@ -5,10 +5,12 @@
 // throughput of `parallel: 2` against `parallel: 1` for sift in the executor.
 //
 //   colour_bench [--frames N] [--data DIR] [--no-parallel] [--cv-threads N] [--kitchen-f F]
-//                [--parallel-reps R]
+//                [--parallel-reps R] [--kitchen-register] [--parallel-only]
 // (--kitchen-f: an extra kitchen-50 row with the colour focal length set to F px, to
 // measure the sensitivity to the intrinsics; --frames also sets the frames of the
-// parallel throughput run; --parallel-reps: best of R runs per configuration, default 2)
+// parallel throughput run; --parallel-reps: best of R runs per configuration, default 2;
+// --kitchen-register: re-measure kKitchenColour by depth-edge/colour-edge alignment, ~1 min;
+// --parallel-only: only the sift node overhead and the parallel: 1 / 2 throughput, ~30 s)
 //
 // kitchen-50's camera.yaml holds the DEPTH camera's nominal intrinsics (585 px) for both
 // cameras; 7-Scenes colour is not registered to depth. The rows "measured colour
@@ -325,6 +327,173 @@ void pair_diagnostics(const char* title, const std::vector<std::shared_ptr<const
               percentile(all_rot, 0.9), median(all_dir), percentile(all_dir, 0.9));
 }
 
+// Conditioning floor: the same pairs (gap 3..max_gap), but with SIMULATED matches: each
+// real ref keypoint with registered depth (depth pixels moved into the colour camera with
+// the frame's intrinsics and T_color_depth) is moved by the ground-truth colour motion and
+// projected with the same K, plus Gaussian pixel noise. What the estimator can do on this
+// camera, motion and scene with a perfect camera model and perfect truth.
+void conditioning_floor(const std::vector<std::shared_ptr<const RgbdFrame>>& frames,
+                        const std::vector<Packet>& features, int max_gap) {
+  std::vector<std::shared_ptr<const Features>> f;
+  for (const auto& p : features) f.push_back(p.as<Features>());
+  if (f.size() != frames.size()) return;
+  std::vector<cv::Mat> z_colour;  // depth [m] in the colour image (z-buffered splat)
+  for (const auto& fr : frames) {
+    const PinholeCamera& dc = fr->depth_camera;
+    const PinholeCamera& cc = fr->color_camera;
+    cv::Mat z(cc.height, cc.width, CV_32F, cv::Scalar(0));
+    for (int v = 0; v < fr->depth.rows; ++v)
+      for (int u = 0; u < fr->depth.cols; ++u) {
+        const float d = fr->depth.at<float>(v, u);
+        if (!(d > 0.2f)) continue;
+        const Eigen::Vector3d Y =
+            fr->T_color_depth * Eigen::Vector3d((u - dc.cx) / dc.fx * d, (v - dc.cy) / dc.fy * d, d);
+        const int iu = static_cast<int>(std::lround(cc.fx * Y.x() / Y.z() + cc.cx));
+        const int iv = static_cast<int>(std::lround(cc.fy * Y.y() / Y.z() + cc.cy));
+        if (iu < 0 || iv < 0 || iu >= z.cols || iv >= z.rows) continue;
+        float& o = z.at<float>(iv, iu);
+        if (o == 0 || Y.z() < o) o = static_cast<float>(Y.z());
+      }
+    z_colour.push_back(z);
+  }
+  colour::MatchOptions mo;
+  std::vector<std::unique_ptr<colour::DescriptorIndex>> index;
+  for (const auto& x : f) index.push_back(std::make_unique<colour::DescriptorIndex>(x->descriptors, mo));
+  std::printf(
+      "\nconditioning floor: simulated matches at the real keypoints (gap 3-%d, measured calibration)\n\n",
+      max_gap);
+  std::printf("| pixel noise sigma [px] | pairs | rot err p50 | rot err p90 | dir err p50 | dir err p90 |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const double sigma : {0.3, 0.5, 0.7, 1.0}) {
+    cv::RNG rng(7);
+    std::vector<double> rot, dir;
+    for (std::size_t a = 0; a < f.size(); ++a)
+      for (std::size_t b = a + 3; b < f.size() && static_cast<int>(b - a) <= max_gap; ++b) {
+        const auto m =
+            colour::match_descriptors(*index[a], f[b]->descriptors, index[b].get(), f[a]->descriptors, mo);
+        const Eigen::Matrix3d K = f[a]->camera.K();
+        const Eigen::Isometry3d& Tcd = frames[a]->T_color_depth;
+        const Eigen::Isometry3d truth =
+            Tcd * frames[a]->T_world_camera_gt->inverse() * *frames[b]->T_world_camera_gt * Tcd.inverse();
+        const Eigen::Isometry3d T_cur_ref = truth.inverse();
+        std::vector<cv::Point2d> pa, pb;
+        for (const auto& d : m.matches) {
+          const cv::Point2f q = f[a]->keypoints[d.trainIdx].pt;
+          const int iu = std::clamp(static_cast<int>(std::lround(q.x)), 0, z_colour[a].cols - 1);
+          const int iv = std::clamp(static_cast<int>(std::lround(q.y)), 0, z_colour[a].rows - 1);
+          const float z = z_colour[a].at<float>(iv, iu);
+          if (z <= 0) continue;
+          const Eigen::Vector3d X = z * (K.inverse() * Eigen::Vector3d(q.x, q.y, 1));
+          const Eigen::Vector3d y = K * (T_cur_ref * X);
+          pa.emplace_back(q.x + rng.gaussian(sigma), q.y + rng.gaussian(sigma));
+          pb.emplace_back(y.x() / y.z() + rng.gaussian(sigma), y.y() / y.z() + rng.gaussian(sigma));
+        }
+        const auto r = colour::estimate_five_point(pa, pb, K, {});
+        if (!r.valid) continue;
+        rot.push_back(rotation_error_deg(r.T_ref_cur.rotation(), truth.rotation()));
+        dir.push_back(direction_error_deg(r.T_ref_cur.translation(), truth.translation()));
+      }
+    std::printf("| %.1f | %zu | %.3f | %.3f | %.2f | %.2f |\n", sigma, rot.size(), median(rot),
+                percentile(rot, 0.9), median(dir), percentile(dir, 0.9));
+  }
+}
+
+// How kKitchenColour was measured: depth discontinuities (near side of a > 8 % depth
+// jump) back-projected with the depth intrinsics, moved by t = (tx, ty, 0), projected with
+// a colour pinhole (f, cx, cy) must land on colour edges. Score = mean blurred colour
+// gradient magnitude at the projected points (bilinear), maximised by coordinate descent
+// from a coarse grid optimum. Every 2nd frame.
+void register_colour_to_depth(const std::vector<std::shared_ptr<const RgbdFrame>>& frames) {
+  struct EdgePoint {
+    int frame;
+    Eigen::Vector3d X;
+  };
+  std::vector<EdgePoint> pts;
+  std::vector<cv::Mat> grad;
+  for (std::size_t fi = 0; fi < frames.size(); fi += 2) {
+    const RgbdFrame& fr = *frames[fi];
+    const PinholeCamera& dc = fr.depth_camera;
+    cv::Mat g, gx, gy, mag;
+    cv::cvtColor(fr.color, g, cv::COLOR_BGR2GRAY);
+    g.convertTo(g, CV_32F);
+    cv::GaussianBlur(g, g, cv::Size(0, 0), 1.5);
+    cv::Sobel(g, gx, CV_32F, 1, 0);
+    cv::Sobel(g, gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, mag);
+    cv::GaussianBlur(mag, mag, cv::Size(0, 0), 1.5);
+    grad.push_back(mag);
+    const cv::Mat& d = fr.depth;
+    for (int v = 1; v + 1 < d.rows; ++v)
+      for (int u = 1; u + 1 < d.cols; ++u) {
+        const float z = d.at<float>(v, u);
+        if (!(z > 0.3f)) continue;
+        bool edge = false;
+        for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const float zn = d.at<float>(v + dv, u + du);
+          edge = edge || (zn > 0 && zn - z > 0.08f * z);
+        }
+        if (edge)
+          pts.push_back({static_cast<int>(grad.size()) - 1,
+                         Eigen::Vector3d((u - dc.cx) / dc.fx * z, (v - dc.cy) / dc.fy * z, z)});
+      }
+  }
+  const auto score = [&](const double* q) {  // f, cx, cy, tx, ty
+    double sum = 0;
+    int n = 0;
+    for (const auto& p : pts) {
+      const double zx = p.X.z();
+      const double u = q[0] * (p.X.x() + q[3]) / zx + q[1], v = q[0] * (p.X.y() + q[4]) / zx + q[2];
+      if (u < 1 || v < 1 || u >= grad[0].cols - 2 || v >= grad[0].rows - 2) continue;
+      const int iu = static_cast<int>(u), iv = static_cast<int>(v);
+      const double a = u - iu, b = v - iv;
+      const cv::Mat& G = grad[p.frame];
+      sum += (1 - a) * (1 - b) * G.at<float>(iv, iu) + a * (1 - b) * G.at<float>(iv, iu + 1) +
+             (1 - a) * b * G.at<float>(iv + 1, iu) + a * b * G.at<float>(iv + 1, iu + 1);
+      ++n;
+    }
+    return n ? sum / n : 0.0;
+  };
+  const PinholeCamera& dc = frames[0]->depth_camera;
+  double q[5] = {dc.fx, dc.cx, dc.cy, 0, 0};
+  const double nominal = score(q);
+  double best = -1;
+  for (double f = 480; f <= 620; f += 10)
+    for (double cx = dc.cx - 30; cx <= dc.cx + 30; cx += 5)
+      for (double cy = dc.cy - 30; cy <= dc.cy + 30; cy += 5)
+        for (double tx = -0.05; tx <= 0.0501; tx += 0.025) {
+          const double t[5] = {f, cx, cy, tx, 0};
+          const double sc = score(t);
+          if (sc > best) {
+            best = sc;
+            std::copy(t, t + 5, q);
+          }
+        }
+  double h[5] = {4, 2, 2, 0.004, 0.004};
+  for (int round = 0; round < 6; ++round) {
+    for (int it = 0; it < 30; ++it) {
+      bool moved = false;
+      for (int k = 0; k < 5; ++k)
+        for (const double sgn : {1.0, -1.0}) {
+          double t[5];
+          std::copy(q, q + 5, t);
+          t[k] += sgn * h[k];
+          const double sc = score(t);
+          if (sc > best) {
+            best = sc;
+            std::copy(t, t + 5, q);
+            moved = true;
+          }
+        }
+      if (!moved) break;
+    }
+    for (double& x : h) x *= 0.5;
+  }
+  std::printf(
+      "\ncolour-to-depth registration (%zu depth-edge points, %zu frames): colour f %.1f px, c (%.1f, %.1f), "
+      "T_color_depth t = (%.4f, %.4f, 0) m: edge score %.2f; camera.yaml as is (f %.0f, t = 0): %.2f\n",
+      pts.size(), grad.size(), q[0], q[1], q[2], q[3], q[4], best, dc.fx, nominal);
+}
+
 void print_accuracy(const char* name, const Accuracy& a) {
   std::printf("| %-34s | %6d | %5d/%-5d | %9.4f | %9.4f | %9.3f | %9.3f | %7.0f |\n", name, a.frames, a.valid,
               a.keyframe_pairs, median(a.rot), percentile(a.rot, 0.9), median(a.dir), percentile(a.dir, 0.9),
@@ -426,6 +595,8 @@ int main(int argc, char** argv) {
   int cv_threads = -1;
   double kitchen_f = 0;
   int parallel_reps = 2;
+  bool kitchen_register = false;
+  bool parallel_only = false;
   std::string data =
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   for (int i = 1; i < argc; ++i) {
@@ -439,72 +610,89 @@ int main(int argc, char** argv) {
       cv_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--kitchen-f") && i + 1 < argc)
       kitchen_f = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--parallel-only"))
+      parallel_only = true;
+    else if (!std::strcmp(argv[i], "--kitchen-register"))
+      kitchen_register = true;
     else if (!std::strcmp(argv[i], "--parallel-reps") && i + 1 < argc)
       parallel_reps = std::max(1, std::atoi(argv[++i]));
   }
   if (cv_threads >= 0) cv::setNumThreads(cv_threads);
   std::printf("colour_bench: OpenCV %s, cv::getNumThreads() = %d\n\n", CV_VERSION, cv::getNumThreads());
 
-  // ---- Accuracy ------------------------------------------------------------------
-  std::printf("## Accuracy per keyframe pair (sift -> matcher -> five_point, default parameters)\n\n");
-  std::printf("| %-34s | %6s | %11s | %9s | %9s | %9s | %9s | %7s |\n", "sequence", "frames", "valid/pairs",
-              "rot p50", "rot p90", "dir p50", "dir p90", "inliers");
-  std::printf("|%s|\n", std::string(120, '-').c_str());
   std::map<std::string, std::vector<std::shared_ptr<const RgbdFrame>>> sets;
   std::map<std::string, std::vector<Packet>> feats;
-  for (const std::string scene : {"room", "corridor"}) {
-    sets[scene] = synthetic_frames(scene, n_frames);
-    feats[scene] = run_sift(sets[scene]);
-    print_accuracy(("synthetic " + scene).c_str(), accuracy(sets[scene], feats[scene], {}, false));
-    print_accuracy(("synthetic " + scene + " + GT prior").c_str(),
-                   accuracy(sets[scene], feats[scene], {}, true));
-  }
-  const auto kitchen = kitchen_frames(data + "/kitchen-50");
-  if (!kitchen.empty()) {
-    sets["kitchen"] = kitchen;
-    feats["kitchen"] = run_sift(kitchen);
-    print_accuracy("kitchen-50", accuracy(kitchen, feats["kitchen"], {}, false));
-    print_accuracy("kitchen-50 + GT prior", accuracy(kitchen, feats["kitchen"], {}, true));
-    print_accuracy("kitchen-50, keyframe_share 0.5",
-                   accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.5}}, false));
-    print_accuracy(
-        "kitchen-50, keyframe_max_gap 5, share 0",
-        accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
-    const auto kc = kitchen_frames(data + "/kitchen-50", 0, &kKitchenColour);
-    sets["kitchen-cal"] = kc;
-    feats["kitchen-cal"] = run_sift(kc);
-    print_accuracy("kitchen-50, measured colour calib.", accuracy(kc, feats["kitchen-cal"], {}, false));
-    print_accuracy(
-        "kitchen-50, measured calib., gap 5",
-        accuracy(kc, feats["kitchen-cal"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
-    if (kitchen_f > 0) {
-      const auto kf = kitchen_frames(data + "/kitchen-50", kitchen_f);
-      const std::string label =
-          "kitchen-50, colour f = " + std::to_string(static_cast<int>(kitchen_f)) + " px";
-      print_accuracy(label.c_str(), accuracy(kf, run_sift(kf), {}, false));
+  if (parallel_only) {
+    sets["kitchen"] = kitchen_frames(data + "/kitchen-50");
+    if (sets["kitchen"].empty()) {
+      sets.erase("kitchen");
+      sets["room"] = synthetic_frames("room", n_frames);
     }
   } else {
-    std::printf("| kitchen-50 not found under %s: skipped\n", data.c_str());
-  }
-  std::printf(
-      "\nrot: rotation error [deg]; dir: translation-direction error [deg]; truth = colour-camera motion "
-      "T_cd T_wd(ref)^-1 T_wd(cur) T_cd^-1.\n");
-  if (sets.count("kitchen")) {
-    std::printf("\n## kitchen-50: every frame pair (i, i+g), g <= 15, against ground truth\n");
-    pair_diagnostics(
-        "camera.yaml as is (colour = depth nominal 585 px, T_color_depth = I), poses camera-to-world",
-        sets["kitchen"], feats["kitchen"], 15, false);
-    pair_diagnostics("convention check: the same, poses read as world-to-camera", sets["kitchen"],
-                     feats["kitchen"], 15, true);
-    pair_diagnostics("measured colour calibration (f 528, c (319, 240), T_color_depth t = (-0.02, 0, 0) m)",
-                     sets["kitchen-cal"], feats["kitchen-cal"], 15, false);
-    sets.erase("kitchen-cal");  // same images as "kitchen": no second speed row
-  }
-  std::printf("\n");
+    // ---- Accuracy ------------------------------------------------------------------
+    std::printf("## Accuracy per keyframe pair (sift -> matcher -> five_point, default parameters)\n\n");
+    std::printf("| %-34s | %6s | %11s | %9s | %9s | %9s | %9s | %7s |\n", "sequence", "frames", "valid/pairs",
+                "rot p50", "rot p90", "dir p50", "dir p90", "inliers");
+    std::printf("|%s|\n", std::string(120, '-').c_str());
+    for (const std::string scene : {"room", "corridor"}) {
+      sets[scene] = synthetic_frames(scene, n_frames);
+      feats[scene] = run_sift(sets[scene]);
+      print_accuracy(("synthetic " + scene).c_str(), accuracy(sets[scene], feats[scene], {}, false));
+      print_accuracy(("synthetic " + scene + " + GT prior").c_str(),
+                     accuracy(sets[scene], feats[scene], {}, true));
+    }
+    const auto kitchen = kitchen_frames(data + "/kitchen-50");
+    if (!kitchen.empty()) {
+      sets["kitchen"] = kitchen;
+      feats["kitchen"] = run_sift(kitchen);
+      print_accuracy("kitchen-50", accuracy(kitchen, feats["kitchen"], {}, false));
+      print_accuracy("kitchen-50 + GT prior", accuracy(kitchen, feats["kitchen"], {}, true));
+      print_accuracy("kitchen-50, keyframe_share 0.5",
+                     accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.5}}, false));
+      print_accuracy(
+          "kitchen-50, keyframe_max_gap 5, share 0",
+          accuracy(kitchen, feats["kitchen"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
+      const auto kc = kitchen_frames(data + "/kitchen-50", 0, &kKitchenColour);
+      sets["kitchen-cal"] = kc;
+      feats["kitchen-cal"] = run_sift(kc);
+      print_accuracy("kitchen-50, measured colour calib.", accuracy(kc, feats["kitchen-cal"], {}, false));
+      print_accuracy("kitchen-50, measured calib. + GT prior", accuracy(kc, feats["kitchen-cal"], {}, true));
+      print_accuracy(
+          "kitchen-50, measured calib., gap 5",
+          accuracy(kc, feats["kitchen-cal"], {{"keyframe_share", 0.0}, {"keyframe_max_gap", 5}}, false));
+      if (kitchen_f > 0) {
+        const auto kf = kitchen_frames(data + "/kitchen-50", kitchen_f);
+        const std::string label =
+            "kitchen-50, colour f = " + std::to_string(static_cast<int>(kitchen_f)) + " px";
+        print_accuracy(label.c_str(), accuracy(kf, run_sift(kf), {}, false));
+      }
+    } else {
+      std::printf("| kitchen-50 not found under %s: skipped\n", data.c_str());
+    }
+    std::printf(
+        "\nrot: rotation error [deg]; dir: translation-direction error [deg]; truth = colour-camera motion "
+        "T_cd T_wd(ref)^-1 T_wd(cur) T_cd^-1.\n");
+    if (sets.count("kitchen")) {
+      std::printf("\n## kitchen-50: every frame pair (i, i+g), g <= 15, against ground truth\n");
+      pair_diagnostics(
+          "camera.yaml as is (colour = depth nominal 585 px, T_color_depth = I), poses camera-to-world",
+          sets["kitchen"], feats["kitchen"], 15, false);
+      pair_diagnostics("convention check: the same, poses read as world-to-camera", sets["kitchen"],
+                       feats["kitchen"], 15, true);
+      pair_diagnostics("measured colour calibration (f 528, c (319, 240), T_color_depth t = (-0.02, 0, 0) m)",
+                       sets["kitchen-cal"], feats["kitchen-cal"], 15, false);
+      conditioning_floor(sets["kitchen-cal"], feats["kitchen-cal"], 15);
+      if (kitchen_register) register_colour_to_depth(sets["kitchen"]);
+      sets.erase("kitchen-cal");  // same images as "kitchen": no second speed row
+    }
+    std::printf("\n");
+
+  }  // !parallel_only
 
   // ---- Speed ----------------------------------------------------------------------
-  std::printf("## Speed (one thread of work; ms)\n\n");
+  if (!parallel_only) std::printf("## Speed (one thread of work; ms)\n\n");
   for (auto& [name, frames] : sets) {
+    if (parallel_only) break;
     colour::SiftDetector sift({});
     std::vector<double> t_sift, c_sift;
     std::vector<colour::SiftResult> res;
@@ -601,7 +789,7 @@ int main(int argc, char** argv) {
       "- direct cv::SIFT loop %.1f ms wall / %.1f ms CPU, sift node via Harness %.1f ms wall / %.1f ms CPU: "
       "ratio %.3f wall, %.3f CPU (target <= 1.05)\n",
       best_direct, cpu_direct, best_node, cpu_node, best_node / best_direct, cpu_node / cpu_direct);
-  {
+  if (!parallel_only) {
     // five_point node vs estimate_five_point on the same keyframe matches.
     // On the corridor with a keyframe every 3rd frame: enough pairs for a measurable total.
     const auto matches = run_node("matcher", {{"keyframe_share", 0.0}, {"keyframe_max_gap", 3}},
@@ -643,29 +831,53 @@ int main(int argc, char** argv) {
     g_frames.assign(src.begin(), src.begin() + std::min<std::ptrdiff_t>(n_frames, src.size()));
     g_repeat = 2;
     const std::string load_before = load_average();
+    // The direct loop at the same OpenCV setting (one thread) as the executor runs.
+    cv::setNumThreads(1);
+    double loop_ms = 1e30, loop_cpu = 1e30;
+    for (int rep = 0; rep < parallel_reps; ++rep) {
+      cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+      const auto t0 = Clock::now();
+      const double c0 = cpu_ms();
+      for (int k = 0; k < g_repeat; ++k)
+        for (const auto& f : g_frames) {
+          cv::Mat grey, d;
+          std::vector<cv::KeyPoint> kp;
+          cv::cvtColor(f->color, grey, cv::COLOR_BGR2GRAY);
+          sift->detectAndCompute(grey, cv::noArray(), kp, d);
+        }
+      const double n = static_cast<double>(g_frames.size() * g_repeat);
+      loop_ms = std::min(loop_ms, ms_since(t0) / n);
+      loop_cpu = std::min(loop_cpu, (cpu_ms() - c0) / n);
+    }
     const GraphRun e1 = best_run(1, 1, 1, parallel_reps);
-    const GraphRun p1 = best_run(1, 2, 1, parallel_reps);
-    const GraphRun p2 = best_run(2, 2, 1, parallel_reps);
+    // parallel: 1 and parallel: 2 alternate, so a change of load hits both alike.
+    GraphRun p1, p2;
+    for (int rep = 0; rep < parallel_reps; ++rep) {
+      const GraphRun a = run_graph(1, 2, 1);
+      if (a.fps > p1.fps) p1 = a;
+      const GraphRun b = run_graph(2, 2, 1);
+      if (b.fps > p2.fps) p2 = b;
+    }
     const GraphRun p1cv = best_run(1, 2, 2, parallel_reps);
     const std::string load_after = load_average();
     std::printf("\n## Executor: memory source -> sift, %zu frames (%zu distinct, x%d), best of %d runs\n\n",
                 p1.delivered, g_frames.size(), g_repeat, parallel_reps);
     std::printf(
-        "| configuration | frames/s | ms/frame | CPU ms/frame | sift steps in flight "
-        "|\n|---|---|---|---|---|\n");
+        "| configuration | frames/s | ms/frame | CPU ms/frame | cores obtained (CPU/wall) | sift steps in "
+        "flight "
+        "|\n|---|---|---|---|---|---|\n");
     const auto row = [](const char* name, const GraphRun& r) {
-      std::printf("| %s | %.2f | %.1f | %.1f | %.2f |\n", name, r.fps, 1000.0 / r.fps, r.cpu_ms,
-                  r.concurrency);
+      std::printf("| %s | %.2f | %.1f | %.1f | %.2f | %.2f |\n", name, r.fps, 1000.0 / r.fps, r.cpu_ms,
+                  r.cpu_ms * r.fps / 1000.0, r.concurrency);
     };
     row("1 worker,  parallel: 1, cv_threads 1", e1);
     row("2 workers, parallel: 1, cv_threads 1", p1);
     row("2 workers, parallel: 2, cv_threads 1", p2);
     row("2 workers, parallel: 1, cv_threads 2 (OpenCV's own threads)", p1cv);
     std::printf(
-        "\n- executor overhead: 1 worker %.1f ms/frame vs direct cv::SIFT loop %.1f ms/frame: ratio %.3f\n",
-        1000.0 / e1.fps, best_direct / ov.size(), (1000.0 / e1.fps) / (best_direct / ov.size()));
-    std::printf("- executor overhead in CPU: %.1f ms/frame vs direct loop %.1f ms/frame: ratio %.3f\n",
-                e1.cpu_ms, cpu_direct / ov.size(), e1.cpu_ms / (cpu_direct / ov.size()));
+        "\n- executor overhead (OpenCV 1 thread both): 1 worker %.1f ms/frame wall, %.1f ms CPU vs direct "
+        "cv::SIFT loop %.1f ms wall, %.1f ms CPU: ratio %.3f wall, %.3f CPU\n",
+        1000.0 / e1.fps, e1.cpu_ms, loop_ms, loop_cpu, (1000.0 / e1.fps) / loop_ms, e1.cpu_ms / loop_cpu);
     std::printf("- parallel: 2 vs OpenCV-threaded parallel: 1: %.2fx\n", p2.fps / p1cv.fps);
     std::printf(
         "- cores obtained = CPU / wall: the speed-up cannot exceed the ratio of cores the two runs got "
