@@ -849,6 +849,27 @@ int main(int argc, char** argv) {
       loop_ms = std::min(loop_ms, ms_since(t0) / n);
       loop_cpu = std::min(loop_cpu, (cpu_ms() - c0) / n);
     }
+    // The machine's own limit: the same frames on 1 and on 2 plain std::threads, no framework.
+    // If two threads do not get ~2x here, no executor can (other processes; note that with
+    // kernel.sched_autogroup_enabled=1 CPU is shared per session, so nice does not help).
+    const auto raw_fps = [&](int nt) {
+      const auto t0 = Clock::now();
+      std::vector<std::thread> th;
+      for (int t = 0; t < nt; ++t)
+        th.emplace_back([&, t] {
+          colour::SiftDetector sd({});
+          const std::size_t n = g_frames.size() * static_cast<std::size_t>(g_repeat);
+          for (std::size_t i = static_cast<std::size_t>(t); i < n; i += static_cast<std::size_t>(nt))
+            (void)sd.detect(g_frames[i % g_frames.size()]->color);
+        });
+      for (auto& x : th) x.join();
+      return static_cast<double>(g_frames.size() * g_repeat) / (ms_since(t0) / 1000.0);
+    };
+    double raw1 = 0, raw2 = 0;
+    for (int rep = 0; rep < parallel_reps; ++rep) {
+      raw1 = std::max(raw1, raw_fps(1));
+      raw2 = std::max(raw2, raw_fps(2));
+    }
     const GraphRun e1 = best_run(1, 1, 1, parallel_reps);
     // parallel: 1 and parallel: 2 alternate, so a change of load hits both alike.
     GraphRun p1, p2;
@@ -880,6 +901,11 @@ int main(int argc, char** argv) {
         1000.0 / e1.fps, e1.cpu_ms, loop_ms, loop_cpu, (1000.0 / e1.fps) / loop_ms, e1.cpu_ms / loop_cpu);
     std::printf("- parallel: 2 vs OpenCV-threaded parallel: 1: %.2fx\n", p2.fps / p1cv.fps);
     std::printf(
+        "- machine limit, no framework: SIFT on 1 std::thread %.2f frames/s, on 2 std::threads %.2f "
+        "frames/s: "
+        "%.2fx\n",
+        raw1, raw2, raw2 / raw1);
+    std::printf(
         "- cores obtained = CPU / wall: the speed-up cannot exceed the ratio of cores the two runs got "
         "(%.2f / %.2f); steps in flight ~2 and equal CPU per frame = no serialisation in the node\n",
         p2.cpu_ms * p2.fps / 1000.0, p1.cpu_ms * p1.fps / 1000.0);
@@ -888,8 +914,10 @@ int main(int argc, char** argv) {
                   p1cv.delivered);
     std::printf(
         "\nPARALLEL SPEED-UP sift parallel: 2 / parallel: 1 (2 workers, OpenCV 1 thread) = %.2fx "
-        "(target >= 1.8x) | load average before %s, after %s | %u hardware threads\n",
-        p2.fps / p1.fps, load_before.c_str(), load_after.c_str(), std::thread::hardware_concurrency());
+        "(target >= 1.8x; 2 plain threads on this machine now: %.2fx) | load average before %s, after %s "
+        "| %u hardware threads\n",
+        p2.fps / p1.fps, raw2 / raw1, load_before.c_str(), load_after.c_str(),
+        std::thread::hardware_concurrency());
   }
   return 0;
 }
