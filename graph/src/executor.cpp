@@ -263,11 +263,19 @@ struct Executor::Impl final : WarningSink {
   /// run on one thread than to hand over (a wake-up and cache traffic cost more than
   /// the steps themselves), so a chain of cheap nodes stays on one core while any
   /// node of real cost gets the other workers at once.
+  ///
+  /// Queued work too cheap to hand over still moves a worker that sleeps without a
+  /// deadline into watching (a timed wait, see worker()): if this thread overruns
+  /// its estimate, the watcher takes the work within kDeclineRecheck.
   void kick(std::int64_t busy_ns = std::numeric_limits<std::int64_t>::max() / 4) {
     if (idle_workers == 0) return;
-    if (!flush_queue.empty() || (!ready.empty() && busy_ns + ready_cost_ns >= kWakeAbove.count()))
+    if (!flush_queue.empty() || (!ready.empty() && busy_ns + ready_cost_ns >= kWakeAbove.count())) {
       cv.notify_one();
+    } else if (!ready.empty() && untimed_sleepers > 0) {
+      cv.notify_all();  // notify_one might pick a watcher
+    }
   }
+  int untimed_sleepers = 0;  // idle workers waiting without a deadline
   bool all_done = false;
   bool stopping = false;
   std::atomic<bool> stop_flag{false};     // set by request_stop() / signals
@@ -792,16 +800,17 @@ struct Executor::Impl final : WarningSink {
         if (all_done || !flush_queue.empty()) break;
         const bool declined = !ready.empty() && peer_will_take(self);
         if (!ready.empty() && !declined) break;
-        // While a peer is active it may queue work that it judges too cheap to hand
-        // over and then overrun its estimate (or block): look again after a while.
-        const bool peer_active = std::any_of(worker_states.begin(), worker_states.end(),
-                                             [&](const WorkerState& w) { return &w != &self && !w.idle; });
+        // A worker that left queued work to a peer watches it (looks again after
+        // kDeclineRecheck, in case the peer overruns its estimate or blocks); with
+        // nothing queued it sleeps until kick() queues something.
         self.idle = true;
         ++idle_workers;
-        if (declined || peer_active) {
+        if (declined) {
           cv.wait_for(lk, kDeclineRecheck);
         } else {
+          ++untimed_sleepers;
           cv.wait(lk);
+          --untimed_sleepers;
         }
         --idle_workers;
         self.idle = false;
