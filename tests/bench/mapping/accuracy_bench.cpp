@@ -15,6 +15,7 @@
 //                          [--only corridor|room|kitchen-50] [--threads N] [--set node.param=value]...
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
 // source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -66,6 +67,14 @@ struct Figures {
   // the depth partner (true ref pose) and the SFM point (its pair's ref keyframe, true
   // pose and true scale), i.e. depth lookup vs triangulation.
   double tie_depth_err = -1, tie_sfm_err = -1;
+  // SFM points along their ref ray against the ray-cast true range (true pose and scale):
+  // mean |range error| [m], the per-pair median range ratio's spread (|median - 1|, mean
+  // over pairs: scale error of each pair in the chain), and the mean |range error| once
+  // each pair's median ratio is divided out (the per-point triangulation noise).
+  double ray_err = -1, pair_scale_dev = -1, ray_err_pair_scaled = -1;
+  // The same range errors by the pair's ray intersection angle (< 3, 3-6, 6-12, >= 12 deg).
+  long bin_n[4] = {0, 0, 0, 0};
+  double bin_abs[4] = {0, 0, 0, 0}, bin_signed[4] = {0, 0, 0, 0};
   double seconds = 0;
   std::string params;  ///< the per-sequence overrides, printed under the table
 };
@@ -76,6 +85,30 @@ std::string read_file(const std::string& path) {
   s << f.rdbuf();
   return s.str();
 }
+
+#ifdef RGBDFLOW_HAVE_SYNTH
+// Distance along the ray c + t d (d unit) to the nearest face seen from its front, or -1.
+double ray_depth(const synth::Scene& scene, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+  double best = -1;
+  for (const auto& f : scene.faces) {
+    const double den = f.normal.dot(d);
+    if (den >= -1e-9) continue;  // back face or parallel
+    const double t = f.normal.dot(f.center - c) / den;
+    if (t <= 0 || (best > 0 && t >= best)) continue;
+    const Eigen::Vector3d q = c + t * d - f.center;
+    if (std::abs(q.dot(f.axis_u)) > f.half_u || std::abs(q.dot(f.axis_v)) > f.half_v) continue;
+    best = t;
+  }
+  return best;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+#endif
 
 // Per-frame diagnosis, unaligned (both trajectories start at the first frame's ground
 // truth): position error of eq. 11 and of ICP, rotation error, keyframe flag, source.
@@ -245,8 +278,8 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
     const synth::Sequence seqn(so);
     const synth::Scene scene = seqn.scene_at(0);
     std::map<std::uint64_t, Eigen::Isometry3d> T_sfm;  // keyframe -> colour camera, SFM units
-    double sum_d = 0, sum_s = 0;
-    long n = 0;
+    double sum_d = 0, sum_s = 0, sum_ray = 0, sum_ray_scaled = 0, sum_pair_dev = 0;
+    long n = 0, n_ray = 0, pairs = 0;
     for (const auto& [seq, t] : taps.ties) {
       if (t.sfm_frame != chain) continue;
       if (T_sfm.empty()) T_sfm[t.ref_seq] = Eigen::Isometry3d::Identity();
@@ -261,10 +294,41 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
         sum_s += synth::distance_to_surface(scene, T_wc * (fig.scale_true * x));
         ++n;
       }
+      std::vector<double> ratio, range, angle;
+      const Eigen::Vector3d c_ref = T_sfm.at(t.ref_seq).translation(), c_cur = t.T_sfm_cur.translation();
+      for (const auto& p : t.sfm) {
+        const Eigen::Vector3d x = fig.scale_true * (T_ref_sfm * p);
+        angle.push_back(
+            std::acos(std::clamp((p - c_ref).normalized().dot((p - c_cur).normalized()), -1.0, 1.0)) * 180 /
+            M_PI);
+        const double r_true = ray_depth(scene, T_wc.translation(), T_wc.linear() * x.normalized());
+        if (r_true <= 0) continue;
+        ratio.push_back(x.norm() / r_true);
+        range.push_back(r_true);
+      }
+      if (ratio.size() >= 5) {
+        const double med = median_of(ratio);
+        sum_pair_dev += std::abs(med - 1);
+        ++pairs;
+        for (std::size_t i = 0; i < ratio.size(); ++i) {
+          sum_ray += std::abs(ratio[i] - 1) * range[i];
+          sum_ray_scaled += std::abs(ratio[i] / med - 1) * range[i];
+          const int b = angle[i] < 3 ? 0 : angle[i] < 6 ? 1 : angle[i] < 12 ? 2 : 3;
+          ++fig.bin_n[b];
+          fig.bin_abs[b] += std::abs(ratio[i] - 1) * range[i];
+          fig.bin_signed[b] += (ratio[i] - 1) * range[i];
+          ++n_ray;
+        }
+      }
     }
     if (n > 0) {
       fig.tie_depth_err = sum_d / n;
       fig.tie_sfm_err = sum_s / n;
+    }
+    if (n_ray > 0) {
+      fig.ray_err = sum_ray / n_ray;
+      fig.ray_err_pair_scaled = sum_ray_scaled / n_ray;
+      fig.pair_scale_dev = sum_pair_dev / pairs;
     }
   }
 #endif
@@ -322,7 +386,11 @@ int main(int argc, char** argv) {
          // pair became its own chain with 13-150 tie points; short baselines (7 mm/frame)
          // spread the distance ratios beyond sigma/scale 0.1 (measured 0.15-0.36), so no
          // scale was accepted. Every default stays as it is for the synthetic scenes.
-         {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8", "pauta.max_relative_sigma=0.5"}});
+         // Its keyframe baselines (a few cm at 1-2 m) leave no tie point within the
+         // triangulation's conditioning gate (range sigma 1.2 % of range per px; without
+         // the min_tie_share floor no registration formed), so the gate is off here.
+         {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8", "pauta.max_relative_sigma=0.5",
+          "tri.max_range_sigma=0"}});
   else
     std::printf("(kitchen-50 not found under %s: skipped)\n", data.c_str());
   std::vector<Figures> figs;
@@ -365,6 +433,22 @@ int main(int argc, char** argv) {
           "\n%s tie points, mean distance to the true surface: depth partner %.2f mm, SFM point "
           "(true pose and scale of its ref keyframe) %.2f mm",
           f.name.c_str(), f.tie_depth_err * 1e3, f.tie_sfm_err * 1e3);
+  for (const auto& f : figs)
+    if (f.ray_err >= 0)
+      std::printf(
+          "\n%s SFM tie points along their ray vs the true range: mean |error| %.2f mm; per-pair "
+          "median range ratio off by %.3f %% (mean over pairs); per-point |error| with each pair's "
+          "median divided out %.2f mm",
+          f.name.c_str(), f.ray_err * 1e3, f.pair_scale_dev * 100, f.ray_err_pair_scaled * 1e3);
+  for (const auto& f : figs)
+    if (f.ray_err >= 0) {
+      std::printf("\n%s range error by ray angle (points, mean |err| / mean signed err mm):", f.name.c_str());
+      const char* bins[4] = {"< 3 deg", "3-6", "6-12", ">= 12"};
+      for (int b = 0; b < 4; ++b)
+        std::printf(" %s: %ld, %.2f / %+.2f;", bins[b], f.bin_n[b],
+                    f.bin_n[b] ? f.bin_abs[b] / f.bin_n[b] * 1e3 : 0.0,
+                    f.bin_n[b] ? f.bin_signed[b] / f.bin_n[b] * 1e3 : 0.0);
+    }
   for (const auto& f : figs)
     if (!f.params.empty()) std::printf("\n%s parameters: %s", f.name.c_str(), f.params.c_str());
   std::printf("\n");

@@ -1,6 +1,8 @@
 // Algorithm tier of the colour-motion stage: synthetic data with known truth.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <opencv2/imgproc.hpp>
 
 #include "depth_lookup.hpp"
@@ -141,6 +143,93 @@ TEST(Triangulation, RejectsBadRaysAndOutliers) {
   const auto tri = triangulate(p.ref_px, p.cur_px, p.K, T, {});
   for (const auto& q : tri.points) EXPECT_FALSE(p.outlier[q.input]);
   EXPECT_GT(tri.rejected_reprojection + tri.rejected_cheirality, 20);
+}
+
+TEST(Triangulation, RefinementLowersReprojectionErrorAndIsExactOnExactData) {
+  const auto T = make_motion(2.0, 1.0, 0.0, Eigen::Vector3d(0.15, 0.0, 0.03));
+  const auto p = make_pair(T, 300, 0.5, 0.0, 11);
+  TriangulationOptions dlt;
+  dlt.refine_iterations = 0;
+  dlt.max_reprojection_px = 10;
+  TriangulationOptions gn = dlt;
+  gn.refine_iterations = 5;
+  const auto a = triangulate(p.ref_px, p.cur_px, p.K, T, dlt);
+  const auto b = triangulate(p.ref_px, p.cur_px, p.K, T, gn);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  const std::vector<Eigen::Isometry3d> views = {Eigen::Isometry3d::Identity(), T};
+  const auto cost = [&](const Eigen::Vector3d& X, int i) {
+    double c = 0;
+    const Eigen::Vector2d obs[2] = {{p.ref_px[i].x, p.ref_px[i].y}, {p.cur_px[i].x, p.cur_px[i].y}};
+    for (int j = 0; j < 2; ++j) {
+      const Eigen::Vector3d y = p.K * (views[j] * X);
+      c += (y.head<2>() / y.z() - obs[j]).squaredNorm();
+    }
+    return c;
+  };
+  double sum_a = 0, sum_b = 0;
+  for (std::size_t k = 0; k < a.points.size(); ++k) {
+    const double ca = cost(a.points[k].X_ref, a.points[k].input);
+    const double cb = cost(b.points[k].X_ref, b.points[k].input);
+    EXPECT_LE(cb, ca * (1 + 1e-9) + 1e-12);  // never worse than the DLT point
+    sum_a += ca;
+    sum_b += cb;
+  }
+  EXPECT_LT(sum_b, sum_a);  // pixel-space DLT is already close: ~1 % lower cost here
+  // Exact data: the refined point is the true point.
+  const auto e = make_pair(T, 50, 0.0, 0.0, 12);
+  const auto c = triangulate(e.ref_px, e.cur_px, e.K, T, gn);
+  for (const auto& q : c.points) EXPECT_LT((q.X_ref - e.X_ref[q.input]).norm(), 1e-9);
+}
+
+TEST(Triangulation, MultiViewTrackBeatsTwoView) {
+  // Five keyframes 6 cm apart along x; a point is seen by all, noise 0.5 px.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.5);
+  std::uniform_real_distribution<double> xy(-0.8, 0.8), zz(1.5, 3.0);
+  const Eigen::Matrix3d K = testing::test_K();
+  std::vector<Eigen::Isometry3d> T_cam_world;
+  for (int k = 0; k < 5; ++k) {
+    Eigen::Isometry3d T = make_motion(0.5 * k, 0.0, 0.0, Eigen::Vector3d::Zero());
+    T.translation() = -T.linear() * Eigen::Vector3d(0.06 * k, 0.0, 0.0);
+    T_cam_world.push_back(T);
+  }
+  double err2 = 0, err5 = 0;
+  int n = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d X(xy(rng), 0.5 * xy(rng), zz(rng));
+    std::vector<Eigen::Vector2d> px;
+    for (const auto& T : T_cam_world) {
+      const Eigen::Vector3d y = K * (T * X);
+      px.push_back(y.head<2>() / y.z() + Eigen::Vector2d(noise(rng), noise(rng)));
+    }
+    // Two-view point of the last pair, then the track over all five keyframes.
+    const Eigen::Isometry3d T_43 = T_cam_world[4] * T_cam_world[3].inverse();
+    TriangulationOptions o;
+    o.max_reprojection_px = 100;
+    o.min_angle_deg = 0;
+    const auto two =
+        triangulate({cv::Point2d(px[3].x(), px[3].y())}, {cv::Point2d(px[4].x(), px[4].y())}, K, T_43, o);
+    if (two.points.empty()) continue;
+    const Eigen::Vector3d X2 = T_cam_world[3].inverse() * two.points[0].X_ref;
+    Eigen::Vector3d X5 = X2;
+    double worst = 0;
+    ASSERT_TRUE(refine_point(T_cam_world, px, K, 5, X5, &worst));
+    EXPECT_LT(worst, 3.0);
+    err2 += (X2 - X).norm();
+    err5 += (X5 - X).norm();
+    ++n;
+  }
+  ASSERT_GT(n, 150);
+  EXPECT_LT(err5, 0.4 * err2) << "two-view " << err2 / n << " m, five-view " << err5 / n << " m";
+  EXPECT_GT(max_ray_angle_deg(T_cam_world, Eigen::Vector3d(0, 0, 2)), 6.0);
+}
+
+TEST(Triangulation, RefinePointRefusesPointsBehindACamera) {
+  const std::vector<Eigen::Isometry3d> views = {Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
+  Eigen::Vector3d X(0, 0, -1);
+  EXPECT_FALSE(refine_point(views, {Eigen::Vector2d(319.5, 239.5), Eigen::Vector2d(319.5, 239.5)},
+                            testing::test_K(), 5, X));
+  EXPECT_EQ(X, Eigen::Vector3d(0, 0, -1));
 }
 
 TEST(DepthLookup, SameCameraAndExtrinsics) {
