@@ -24,7 +24,9 @@ struct ExecutorOptions {
   std::vector<std::pair<std::string, std::function<void(const Packet&)>>> taps;
   /// Extensions to run (created from the registry by name, configured by the graph).
   bool enable_extensions = true;
-  std::size_t batch = 16;  ///< max steps a worker runs on one node at once
+  /// Max steps a worker forms and runs at once for a node whose steps average under
+  /// 2 us (others run one step at a time; see docs/architecture.md, "Scheduling").
+  std::size_t batch = 16;
 };
 
 enum class RunStatus { kOk, kFailed, kInterrupted };
