@@ -913,7 +913,7 @@ std::vector<PublishRequest> publish_requests_for(const std::string& extension, c
 std::atomic<int> g_signal_count{0};
 
 extern "C" void rgbdflow_on_signal(int /*sig*/) {
-  if (g_signal_count.fetch_add(1) >= 1) _exit(130);  // second signal: leave now
+  if (g_signal_count.fetch_add(1) >= 1) _exit(4);  // second signal: leave now, as "interrupted" (exit code 4)
   if (Executor* e = g_signal_executor.load()) e->request_stop();
 }
 

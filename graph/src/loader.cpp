@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -40,6 +41,12 @@ using json = nlohmann::json;
 constexpr std::size_t kDefaultQueue = 4;
 constexpr std::int64_t kMaxQueue = 65536;
 constexpr std::int64_t kMaxParallel = 256;
+// A graph file is small; these bound what aliases can make of it (`a: &a [*b, *b]`...,
+// "billion laughs"): YAML nodes counted with every alias expanded, and nesting depth.
+constexpr std::size_t kMaxYamlNodes = 100000;
+constexpr std::size_t kMaxYamlDepth = 64;
+// Graph and node names: printable identifiers of bounded length (metrics, telemetry, DOT).
+constexpr std::size_t kMaxNameLength = 64;
 
 // ---------------------------------------------------------------------------
 // Diagnostics
@@ -559,6 +566,37 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks, Diagn
 // ---------------------------------------------------------------------------
 // Semantic pass.
 
+// Why `name` is not a valid graph or node name, or "".
+std::string name_problem(const std::string& name) {
+  static const std::regex kName("^[A-Za-z_][A-Za-z0-9_-]*$");
+  if (name.size() > kMaxNameLength)
+    return "longer than " + std::to_string(kMaxNameLength) + " characters (" + std::to_string(name.size()) +
+           ")";
+  if (!std::regex_match(name, kName))
+    return "expected letters, digits, '_' or '-', starting with a letter or '_' (at most " +
+           std::to_string(kMaxNameLength) + " characters)";
+  return {};
+}
+
+// `s` for a message: control characters escaped, cut after 40 characters.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < 40; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
 struct OverrideEntry {
   std::string param;
   YAML::Node value;
@@ -667,7 +705,11 @@ class SemanticPass {
   }
 
   GraphDef run() {
-    if (const YAML::Node g = root_["graph"]; g && g.IsScalar()) graph_.name = g.Scalar();
+    if (const YAML::Node g = root_["graph"]; g && g.IsScalar()) {
+      graph_.name = g.Scalar();
+      if (const std::string why = name_problem(graph_.name); !why.empty() && !graph_.name.empty())
+        diags_.error(g.Mark(), "bad graph name '" + printable(graph_.name) + "': " + why);
+    }
     parse_defaults();
     collect_nodes();
     parse_overrides();
@@ -746,7 +788,6 @@ class SemanticPass {
   void collect_nodes() {
     const YAML::Node nodes = root_["nodes"];
     if (!nodes || !nodes.IsMap()) return;
-    static const std::regex kName("^[A-Za-z_][A-Za-z0-9_-]*$");
     std::set<std::string> seen;
     std::vector<std::string> candidates;
     bool have_candidates = false;
@@ -757,10 +798,8 @@ class SemanticPass {
       entry.key = it->first;
       entry.body = it->second;
       if (!seen.insert(entry.name).second) continue;  // duplicate: reported with the schema pass
-      if (!std::regex_match(entry.name, kName)) {
-        diags_.error(entry.key.Mark(),
-                     "bad node name '" + entry.name +
-                         "': expected letters, digits, '_' or '-', starting with a letter or '_'");
+      if (const std::string why = name_problem(entry.name); !why.empty()) {
+        diags_.error(entry.key.Mark(), "bad node name '" + printable(entry.name) + "': " + why);
       }
       const YAML::Node& body = entry.body;
       const YAML::Node type = body.IsMap() ? body["type"] : YAML::Node();
@@ -854,6 +893,8 @@ class SemanticPass {
       }
       values[ps.name] = std::move(*value);
     };
+    const std::size_t errors_before = diags_.list().size();
+    std::map<std::string, std::pair<SourceLoc, std::string>> param_loc;  // place, " (from --set)"
     std::map<std::string, OverrideEntry*> overridden;
     if (auto it = overrides_.find(entry.name); it != overrides_.end()) {
       for (auto& o : it->second) {
@@ -878,11 +919,13 @@ class SemanticPass {
         }
         if (overridden.count(name) || values.count(name)) continue;
         const YAML::Mark m = value_mark(it->first, it->second);
+        param_loc[name] = {diags_.loc(m), ""};
         check_value(*ps, it->second, [&](std::string msg) { diags_.error(m, std::move(msg)); });
       }
     }
     for (const auto& [name, o] : overridden) {
       const ParamSpec* ps = spec.find_param(name);
+      param_loc[name] = {o->loc, " (from --set)"};
       check_value(*ps, o->value, [&](std::string msg) { diags_.error(o->loc, msg + " (from --set)"); });
     }
     for (const auto& ps : spec.params()) {
@@ -895,6 +938,20 @@ class SemanticPass {
       }
     }
     def.params = Params(std::move(values));
+    // The node type's own static checks, on values that passed every check above.
+    if (diags_.list().size() == errors_before) {
+      const ParamErrors found = spec.check_params(def.params);
+      for (const auto& e : found.list()) {
+        auto at = param_loc.find(e.param);
+        if (at == param_loc.end()) {  // a default (or no parameter): at the node
+          const std::string what = e.param.empty() ? "" : " parameter '" + e.param + "' (its default)";
+          diags_.error(entry.key.Mark(), who + what + ": " + e.message);
+        } else {
+          diags_.error(at->second.first,
+                       who + " parameter '" + e.param + "': " + e.message + at->second.second);
+        }
+      }
+    }
 
     // parallel: only for stateless types.
     for (auto it = entry.body.begin(); it != entry.body.end(); ++it) {
@@ -1165,8 +1222,9 @@ class SemanticPass {
         ExtensionContext ctx;
         if (it->second.IsMap()) {
           for (auto o = it->second.begin(); o != it->second.end(); ++o) {
-            if (o->first.IsScalar() && o->second.IsScalar())
+            if (o->first.IsScalar() && o->second.IsScalar()) {
               ctx.options[o->first.Scalar()] = o->second.Scalar();
+            }
           }
         }
         add_extension(name, std::move(ctx), it->first.Mark());
@@ -1219,8 +1277,43 @@ std::vector<Diagnostic> merge(std::vector<Diagnostic> structural, std::vector<Di
   return all;
 }
 
+// Walks the document as everything after it will (aliases expanded) and stops at the
+// first node past kMaxYamlNodes or kMaxYamlDepth, before anything is built from it.
+void check_yaml_limits(const YAML::Node& root, const std::string& name) {
+  struct Item {
+    YAML::Node node;
+    std::size_t depth;
+  };
+  std::vector<Item> stack{{root, 1}};
+  std::size_t count = 0;
+  while (!stack.empty()) {
+    Item item = std::move(stack.back());
+    stack.pop_back();
+    const YAML::Node& n = item.node;
+    if (++count > kMaxYamlNodes || item.depth > kMaxYamlDepth) {
+      Diagnostics d(name);
+      const std::string msg =
+          count > kMaxYamlNodes
+              ? "the graph file expands to more than " + std::to_string(kMaxYamlNodes) +
+                    " YAML nodes (aliases counted at every use); an alias of the node here is used too often"
+              : "the graph file nests deeper than " + std::to_string(kMaxYamlDepth) +
+                    " levels (aliases counted at every use)";
+      throw GraphError({{d.loc(n.Mark()), msg}});
+    }
+    if (n.IsMap()) {
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        stack.push_back({it->second, item.depth + 1});
+        stack.push_back({it->first, item.depth + 1});
+      }
+    } else if (n.IsSequence()) {
+      for (const auto& child : n) stack.push_back({child, item.depth + 1});
+    }
+  }
+}
+
 GraphDef load(const YAML::Node& root, Registry& registry, const LoadOptions& options, const std::string& name,
               const std::string& file) {
+  check_yaml_limits(root, name);
   Diagnostics structural(name);
   if (!root.IsMap()) {
     SourceLoc l{name, 1, 1};

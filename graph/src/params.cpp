@@ -2,6 +2,8 @@
 #include "rgbdflow/graph/params.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -85,6 +87,19 @@ std::string ParamSpec::check(const ParamValue& value) const {
   if (const auto* d = std::get_if<double>(&value)) number = *d;
   if (given == ParamType::kInt || given == ParamType::kDouble) {
     if (!std::isfinite(number) || (min && number < *min) || (max && number > *max)) return expected;
+  }
+  if (const auto* i = std::get_if<std::int64_t>(&value); i && type == ParamType::kInt) {
+    if (*i < int_min || *i > int_max) {
+      // The declared range narrowed to what the C++ type holds, as integers.
+      const std::int64_t lo =
+          min && *min > static_cast<double>(int_min) ? static_cast<std::int64_t>(*min) : int_min;
+      const std::int64_t hi =
+          max && *max < static_cast<double>(int_max) ? static_cast<std::int64_t>(*max) : int_max;
+      const bool is32 = int_min == std::numeric_limits<std::int32_t>::min() &&
+                        int_max == std::numeric_limits<std::int32_t>::max();
+      return "a value of type int in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
+             (is32 ? " (it is read as a 32-bit int)" : "");
+    }
   }
   if (const auto* list = std::get_if<std::vector<double>>(&value)) {
     for (double x : *list) {

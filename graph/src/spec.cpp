@@ -1,5 +1,6 @@
 // NodeSpec: ports, parameters and traits of a node type.
 #include <filesystem>
+#include <limits>
 
 #include "rgbdflow/graph/node.hpp"
 
@@ -54,7 +55,10 @@ ParamBuilder NodeSpec::param(const std::string& name, bool def, std::string doc)
   return add_param(make(name, ParamType::kBool, def, std::move(doc)));
 }
 ParamBuilder NodeSpec::param(const std::string& name, int def, std::string doc) {
-  return add_param(make(name, ParamType::kInt, std::int64_t{def}, std::move(doc)));
+  ParamSpec p = make(name, ParamType::kInt, std::int64_t{def}, std::move(doc));
+  p.int_min = std::numeric_limits<int>::min();  // read back as an int: must fit one
+  p.int_max = std::numeric_limits<int>::max();
+  return add_param(std::move(p));
 }
 ParamBuilder NodeSpec::param(const std::string& name, std::int64_t def, std::string doc) {
   return add_param(make(name, ParamType::kInt, def, std::move(doc)));
@@ -99,6 +103,18 @@ int NodeSpec::output_index(const PortDecl* decl) const {
   for (std::size_t i = 0; i < outputs_.size(); ++i)
     if (outputs_[i].decl == decl) return static_cast<int>(i);
   return -1;
+}
+
+ParamErrors NodeSpec::check_params(const Params& params) const {
+  ParamErrors errors;
+  for (const auto& fn : checks_) {
+    try {
+      fn(params, errors);
+    } catch (const std::exception& e) {
+      errors.error("", std::string("parameter check failed: ") + e.what());
+    }
+  }
+  return errors;
 }
 
 std::string NodeConfig::output_path(const std::string& path) const {

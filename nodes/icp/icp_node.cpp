@@ -51,6 +51,12 @@ class IcpNode : public Node {
     s.doc("Depth frame alignment: projective point-to-plane ICP (or PCL GICP) -> depth camera trajectory.");
     s.input(kFrame).output(kPose).output(kRelative);
     s.param("method", "projective", "alignment method").choices({"projective", "gicp"});
+#ifndef RGBDFLOW_HAVE_PCL
+    s.check([](const Params& p, ParamErrors& e) {
+      if (p.get<std::string>("method") == "gicp")
+        e.error("method", "'gicp' needs PCL, which this build was configured without");
+    });
+#endif
     s.param("reference", "keyframe", "align to the previous frame or to a sliding keyframe")
         .choices({"frame", "keyframe"});
     s.param("anchor", "first", "world frame: the first frame, or the first frame's ground truth")
@@ -79,10 +85,6 @@ class IcpNode : public Node {
   explicit IcpNode(const NodeConfig& c) {
     const Params& p = c.params;
     gicp_ = p.get<std::string>("method") == "gicp";
-#ifndef RGBDFLOW_HAVE_PCL
-    if (gicp_)
-      throw std::runtime_error("icp: method 'gicp' needs PCL, which this build was configured without");
-#endif
     keyframe_mode_ = p.get<std::string>("reference") == "keyframe";
     anchor_gt_ = p.get<std::string>("anchor") == "ground_truth";
     opt_.levels = gicp_ ? 1 : p.get<int>("levels");

@@ -37,22 +37,23 @@ class ImageWriterNode : public Node {
     s.param("pattern", "img_%06d.png",
             "file pattern: one %d for the sequence number, {name} for the image name");
     s.param("depth_scale", 1000.0, "CV_32F images: metres * depth_scale stored as 16-bit").range(1e-3, 1e6);
+    s.check([](const Params& p, ParamErrors& e) {
+      // Exactly one integer conversion, so that snprintf gets what it expects.
+      static const std::regex conv("%[-+ 0#]*[0-9]*d");
+      const std::string pattern = p.get<std::string>("pattern");
+      const std::string no_escapes = std::regex_replace(pattern, std::regex("%%"), "");
+      const auto n = std::distance(std::sregex_iterator(no_escapes.begin(), no_escapes.end(), conv),
+                                   std::sregex_iterator());
+      const auto percents = std::count(no_escapes.begin(), no_escapes.end(), '%');
+      if (n != 1 || percents != 1)
+        e.error("pattern", "'" + pattern + "' needs exactly one %d conversion (e.g. img_%06d.png)");
+    });
   }
 
   explicit ImageWriterNode(const NodeConfig& c)
-      : pattern_(c.params.get<std::string>("pattern")),
+      : pattern_(c.params.get<std::string>("pattern")),  // one %d: s.check()
         depth_scale_(c.params.get<double>("depth_scale")),
-        config_(c) {
-    // Exactly one integer conversion, so that snprintf gets what it expects.
-    static const std::regex conv("%[-+ 0#]*[0-9]*d");
-    const std::string no_escapes = std::regex_replace(pattern_, std::regex("%%"), "");
-    const auto n = std::distance(std::sregex_iterator(no_escapes.begin(), no_escapes.end(), conv),
-                                 std::sregex_iterator());
-    const auto percents = std::count(no_escapes.begin(), no_escapes.end(), '%');
-    if (n != 1 || percents != 1)
-      throw DataError("parameter 'pattern' = '" + pattern_ +
-                      "': needs exactly one %d conversion (e.g. img_%06d.png)");
-  }
+        config_(c) {}
 
   void process(Context& ctx) override {
     const auto img = ctx.get(kImage);

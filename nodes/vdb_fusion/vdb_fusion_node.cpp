@@ -83,6 +83,10 @@ class VdbFusionNode : public Node {
     s.param("preview_fov_deg", 60.0, "preview vertical field of view").range(5, 170).unit("deg");
     s.param("preview_pose", std::vector<double>{},
             "preview T_world_camera: tx ty tz qx qy qz qw; [] = automatic");
+    s.check([](const Params& p, ParamErrors& e) {
+      if (const auto n = p.get<std::vector<double>>("preview_pose").size(); n != 0 && n != 7)
+        e.error("preview_pose", "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
+    });
   }
 
   explicit VdbFusionNode(const NodeConfig& c) : config_(c) {
@@ -103,11 +107,7 @@ class VdbFusionNode : public Node {
     volume_ = std::make_shared<vdb::TsdfVolume>(o);
     map_every_ = p.get<int>("map_every");
     update_every_ = p.get<int>("update_every");
-    const std::vector<double> pose = p.get<std::vector<double>>("preview_pose");
-    if (!pose.empty() && pose.size() != 7)
-      throw DataError("vdb_fusion '" + c.name +
-                      "': preview_pose needs 7 numbers (tx ty tz qx qy qz qw), got " +
-                      std::to_string(pose.size()));
+    const std::vector<double> pose = p.get<std::vector<double>>("preview_pose");  // 0 or 7: s.check()
     if (pose.size() == 7) {
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();

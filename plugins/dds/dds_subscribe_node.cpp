@@ -71,6 +71,11 @@ class DdsSubscribe : public Node {
     s.param("durability", "volatile", "reader durability").choices({"volatile", "transient_local"});
     s.param("timeout_s", 0.0, "finish after this long without a sample (0 = never)").min(0).unit("s");
     s.param("poll_s", 0.02, "longest wait inside one step").range(0, 1).unit("s");
+    s.check([](const Params& p, ParamErrors& e) {
+      const auto topic = p.get<std::string>("topic");
+      if (std::string why = dds::check_topic_name(topic, true); !why.empty())
+        e.error("topic", "invalid DDS topic name '" + topic + "': " + why);
+    });
   }
 
   explicit DdsSubscribe(const NodeConfig& c)

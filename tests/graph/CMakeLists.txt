@@ -19,6 +19,11 @@ add_dependencies(graph_runtime_test rgbdflow_node_test_scale rgbdflow_node_test_
 
 # YAML loader: every loader error with its message and place; valid graphs round-trip.
 rgbdflow_add_gtest(NAME graph_loader_test SOURCES loader_test.cpp)
+# Hostile input: alias bombs, odd names, integers past their C++ type, static
+# parameter checks, truncated / foreign plugin files, unreadable search path entries.
+rgbdflow_add_gtest(NAME graph_hostile_test SOURCES hostile_test.cpp)
+target_compile_definitions(graph_hostile_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
+add_dependencies(graph_hostile_test rgbdflow_node_test_scale rgbdflow_node_test_no_entry)
 # The CLI end to end: exit codes, `validate` on a broken file prints the line,
 # `run` through real plugins (a counting source, a summing sink, a failing node).
 if(TARGET rgbdflow)
@@ -38,6 +43,13 @@ if(TARGET rgbdflow)
   endforeach()
   rgbdflow_add_gtest(NAME graph_cli_test SOURCES cli_test.cpp)
   target_compile_definitions(graph_cli_test PRIVATE RGBDFLOW_CLI="$<TARGET_FILE:rgbdflow>"
-    RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
+    RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}" RGBDFLOW_BUILD_PLUGIN_DIR="${RGBDFLOW_BUILD_PLUGIN_DIR}")
   add_dependencies(graph_cli_test rgbdflow ${cli_plugins})
+  # Static parameter checks of real node types (skipped when these are not built).
+  foreach(t rgbdflow_node_vdb_fusion rgbdflow_node_synthetic_rgbd rgbdflow_node_dds_subscribe rgbdflow_node_gt_pose
+      rgbdflow_ext_dds)
+    if(TARGET ${t})
+      add_dependencies(graph_cli_test ${t})
+    endif()
+  endforeach()
 endif()

@@ -255,6 +255,209 @@ TEST_F(CliTest, NodesListsTypesAndInspectDescribesOne) {
       << r.output;
 }
 
+// Hostile files and plugins --------------------------------------------------------
+
+TEST_F(CliTest, TruncatedPluginIsRefusedByEveryCommand) {
+  // The repro of a truncated copy of a real plugin: a refusal naming it, exit 2, never SIGBUS.
+  const fs::path plugins = dir_ / "plugins";
+  fs::create_directories(plugins);
+  const fs::path cut = plugins / "rgbdflow_node_test_count.so";
+  fs::copy_file(fs::path(RGBDFLOW_TEST_PLUGIN_DIR) / "rgbdflow_node_test_count.so", cut);
+  fs::resize_file(cut, 8192);
+  const std::string path = write("g.yaml", kValidGraph);
+  const std::string refusal = "refusing plugin " + cut.string() + ": truncated";
+  for (const std::string& cmd :
+       {"validate '" + path + "'", "run --quiet '" + path + "' --out '" + dir_.string() + "'",
+        std::string("nodes"), std::string("inspect test_count")}) {
+    const Result r = rgbdflow(cmd, plugins.string() + ":" + RGBDFLOW_TEST_PLUGIN_DIR);
+    EXPECT_EQ(r.exit_code, 2) << cmd << ":\n" << r.output;
+    EXPECT_NE(r.output.find(refusal), std::string::npos) << cmd << ":\n" << r.output;
+  }
+  const Result r = rgbdflow("validate '" + path + "'", plugins.string() + ":" + RGBDFLOW_TEST_PLUGIN_DIR);
+  EXPECT_NE(
+      r.output.find(path + ":4:11: error: node 'count': cannot load node type 'test_count': " + refusal),
+      std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, PluginThatRegistersAnotherTypeIsNamed) {
+  const fs::path plugins = dir_ / "plugins";
+  fs::create_directories(plugins);
+  fs::copy_file(fs::path(RGBDFLOW_TEST_PLUGIN_DIR) / "rgbdflow_node_test_sum_file.so",
+                plugins / "rgbdflow_node_test_count.so");
+  const std::string path = write("g.yaml", kValidGraph);
+  const Result r = rgbdflow("validate '" + path + "'", plugins.string() + ":" + RGBDFLOW_TEST_PLUGIN_DIR);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("loaded but does not provide node type 'test_count': it registered node types "
+                          "'test_sum_file'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("did you mean 'test_count'"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, UnusableSearchPathEntryIsWarnedAbout) {
+  const std::string not_a_dir = write("plain_file", "x");
+  const std::string path = write("g.yaml", kValidGraph);
+  const Result r = rgbdflow("validate '" + path + "'", not_a_dir + ":" + RGBDFLOW_TEST_PLUGIN_DIR);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: plugin search path entry " + not_a_dir + " is skipped: not a directory"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, ThreadsOutOfRangeIsAUsageError) {
+  const std::string path = write("g.yaml", kValidGraph);
+  for (const char* n : {"40000", "-1", "1025", "x"}) {
+    const Result r = rgbdflow("run --quiet '" + path + "' --out '" + dir_.string() + "' --threads " + n);
+    EXPECT_EQ(r.exit_code, 1) << n << ":\n" << r.output;
+    EXPECT_NE(r.output.find("--threads: '" + std::string(n) +
+                            "' is not a thread count: expected an integer from 0 (one worker per hardware "
+                            "thread) to 1024"),
+              std::string::npos)
+        << n << ":\n"
+        << r.output;
+  }
+  const Result r = rgbdflow("run --quiet '" + path + "' --out '" + dir_.string() + "' --threads 1024");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST_F(CliTest, IntegerOverridePastItsTypeIsRefused) {
+  const std::string path = write("fail.yaml", R"(graph: fail
+nodes:
+  count:
+    type: test_count
+  bad:
+    type: test_fail_at
+    inputs: { in: count.out }
+  sum:
+    type: test_sum_file
+    inputs: { in: bad.out }
+)");
+  for (const char* v : {"4294967297", "2147483648"}) {
+    const Result r = rgbdflow("validate '" + path + "' --set bad.at=" + v);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(std::string("--set bad.at=") + v + ": error: node 'bad' parameter 'at' is " + v +
+                            ", expected a value of type int in [-2147483648, 2147483647]"),
+              std::string::npos)
+        << r.output;
+  }
+}
+
+TEST_F(CliTest, LongGraphNameIsRefused) {
+  const std::string path =
+      write("g.yaml", "graph: " + std::string(300, 'x') + std::string(kValidGraph).substr(10));
+  const Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(path + ":1:8: error: bad graph name"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, SecondSigintExits4) {
+  const fs::path started = dir_ / "started";
+  const std::string path = write("slow.yaml", R"(graph: slow
+nodes:
+  count:
+    type: test_count
+    params: { n: 100000, period_ms: 5, started_file: ')" +
+                                                  started.string() + R"(' }
+  sum:
+    type: test_sum_file
+    params: { flush_ms: 60000 }
+    inputs: { in: count.out }
+)");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::setenv("RGBDFLOW_PLUGIN_PATH", RGBDFLOW_TEST_PLUGIN_DIR, 1);
+    const std::string out = dir_.string();
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execl(RGBDFLOW_CLI, RGBDFLOW_CLI, "run", "--quiet", path.c_str(), "--out", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 2000 && !fs::exists(started); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(started));
+  ::kill(pid, SIGINT);  // the first: a graceful stop, which hangs in the sink's flush
+  for (int i = 0; i < 2000 && !fs::exists(dir_ / "sum.txt.flushing"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(dir_ / "sum.txt.flushing"));
+  ::kill(pid, SIGINT);  // the second: out at once, still "interrupted"
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+}
+
+// Node types' static parameter checks, through the real plugins of the build tree.
+std::string source_file(const std::string& rel) {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  return src ? (fs::path(src) / rel).string() : std::string();
+}
+
+bool have_plugin(const std::string& type) {
+  return fs::exists(fs::path(RGBDFLOW_BUILD_PLUGIN_DIR) / ("rgbdflow_node_" + type + ".so"));
+}
+
+TEST_F(CliTest, ValidateRunsVdbFusionsStaticCheck) {
+  if (!have_plugin("vdb_fusion") || !have_plugin("synthetic_rgbd")) GTEST_SKIP() << "vdb_fusion not built";
+  const std::string example = source_file("examples/vdb_fusion_room.yaml");
+  ASSERT_TRUE(fs::exists(example)) << example;
+  Result r = rgbdflow("validate '" + example + "' --set fuse.preview_pose=[1,2]");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set fuse.preview_pose=[1,2]: error: node 'fuse' parameter 'preview_pose': "
+                          "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got 2 (from --set)"),
+            std::string::npos)
+      << r.output;
+  r = rgbdflow("validate '" + example + "' --set fuse.preview_pose=[0,0,0,0,0,0,1]");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // `run` checks before constructing anything: the same error, exit 2, not 3.
+  r = rgbdflow("run --quiet '" + example + "' --out '" + dir_.string() + "' --set fuse.preview_pose=[1,2]");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  // In a file: at the value.
+  const std::string path = write("fuse.yaml", R"(graph: fuse
+nodes:
+  camera:
+    type: synthetic_rgbd
+  fuse:
+    type: vdb_fusion
+    inputs: { frame: camera.frame }
+    params: { preview_pose: [1, 2, 3] }
+)");
+  r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(
+      r.output.find(path + ":8:29: error: node 'fuse' parameter 'preview_pose': expected 0 or 7 numbers"),
+      std::string::npos)
+      << r.output;
+  // The issue's integer repro on the real source.
+  r = rgbdflow("validate '" + example + "' --set camera.frames=4294967297");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("node 'camera' parameter 'frames' is 4294967297, expected a value of type int in"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST_F(CliTest, ValidateRunsDdsSubscribesStaticCheck) {
+  if (!have_plugin("dds_subscribe") || !have_plugin("gt_pose")) GTEST_SKIP() << "dds_subscribe not built";
+  const std::string path = write("sub.yaml", R"(graph: sub
+nodes:
+  frames:
+    type: dds_subscribe
+    params: { topic: '', type: RgbdFrame }
+  truth:
+    type: gt_pose
+    inputs: { frame: frames.frame }
+)");
+  const Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(
+      r.output.find(path + ":5:22: error: node 'frames' parameter 'topic': invalid DDS topic name '': is "
+                           "empty"),
+      std::string::npos)
+      << r.output;
+}
+
 TEST_F(CliTest, DotDrawsTheGraph) {
   const std::string path = write("dot.yaml", kValidGraph);
   const Result r = rgbdflow("dot '" + path + "'");

@@ -634,8 +634,10 @@ TEST_F(LoaderTest, BadNodeName) {
   const Diagnostic d = error("graph: g\nnodes:\n  cam.era:\n    type: cam\n");
   EXPECT_EQ(d.loc.line, 3);
   EXPECT_EQ(d.loc.col, 3);
-  EXPECT_EQ(d.message,
-            "bad node name 'cam.era': expected letters, digits, '_' or '-', starting with a letter or '_'");
+  EXPECT_EQ(
+      d.message,
+      "bad node name 'cam.era': expected letters, digits, '_' or '-', starting with a letter or '_' (at "
+      "most 64 characters)");
 }
 
 TEST_F(LoaderTest, BadQueuePolicy) {

@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -67,6 +69,24 @@ class ProgressLine {
   bool shown_ = false;
 };
 
+constexpr long kMaxThreads = 1024;
+
+// `--threads`: an integer in [0, kMaxThreads], said in those words when it is not.
+CLI::Validator threads_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long n = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || errno == ERANGE || n < 0 || n > kMaxThreads)
+          return "'" + text +
+                 "' is not a thread count: expected an integer from 0 (one worker per hardware " +
+                 "thread) to " + std::to_string(kMaxThreads);
+        return {};
+      },
+      "0.." + std::to_string(kMaxThreads), "threads");
+}
+
 struct RunArgs {
   GraphArgs graph;
   std::string out = ".";
@@ -121,9 +141,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", args->out, "Directory for the outputs of sinks (relative paths)")
       ->type_name("DIR")
       ->capture_default_str();
-  cmd->add_option("--threads,-j", args->threads, "Worker threads (0: hardware threads)")
+  cmd->add_option("--threads,-j", args->threads,
+                  "Worker threads, 0 to " + std::to_string(kMaxThreads) + " (0: one per hardware thread)")
       ->type_name("N")
-      ->check(CLI::NonNegativeNumber)
+      ->check(threads_validator())
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No progress line and no metrics table");
   cmd->callback([args, &exit_code] {

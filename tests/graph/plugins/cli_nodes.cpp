@@ -49,13 +49,25 @@ class SumFile : public rgbdflow::Node {
     s.doc("Writes the sum of its inputs to a file at the end.").traits(rgbdflow::kSink);
     s.input(kIn);
     s.param("path", "sum.txt", "output file, relative to --out");
+    s.param("flush_ms", 0.0, "pause in flush() before writing (tests of a second Ctrl-C only)")
+        .min(0)
+        .unit("ms");
   }
-  explicit SumFile(const rgbdflow::NodeConfig& c) : path_(c.output_path(c.params.get<std::string>("path"))) {}
+  explicit SumFile(const rgbdflow::NodeConfig& c)
+      : path_(c.output_path(c.params.get<std::string>("path"))),
+        flush_ms_(c.params.get<double>("flush_ms")) {}
   void process(rgbdflow::Context& ctx) override { sum_ += *ctx.get(kIn); }
-  void flush(rgbdflow::Context&) override { std::ofstream(path_) << sum_ << '\n'; }
+  void flush(rgbdflow::Context&) override {
+    if (flush_ms_ > 0) {
+      std::ofstream(path_ + ".flushing") << "flushing\n";  // so a test knows the stop has begun
+      std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(flush_ms_));
+    }
+    std::ofstream(path_) << sum_ << '\n';
+  }
 
  private:
   std::string path_;
+  double flush_ms_;
   std::int64_t sum_ = 0;
 };
 

@@ -90,6 +90,39 @@ class ParamBuilder {
   std::size_t index_;
 };
 
+// --- Static parameter checks ------------------------------------------------------
+// A node type's own constraints on its parameters that a range or a choice list cannot
+// say (a list of 0 or 7 numbers, a non-empty topic, two parameters that exclude each
+// other). `validate` and `run` call them on the validated values (types, ranges and
+// defaults already applied) before anything is constructed, and report each problem
+// at the parameter's place in the graph file; the registry's factory calls them again
+// before a constructor, so a node built another way (harness) is checked the same.
+//
+//   s.check([](const rgbdflow::Params& p, rgbdflow::ParamErrors& e) {
+//     if (const auto n = p.get<std::vector<double>>("pose").size(); n != 0 && n != 7)
+//       e.error("pose", "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
+//   });
+
+/// Problems found by a static check, each about one parameter.
+class ParamErrors {
+ public:
+  struct Entry {
+    std::string param;    ///< the parameter it is about (where it is reported)
+    std::string message;  ///< what is wrong and what was expected
+  };
+  void error(std::string param, std::string message) {
+    list_.push_back({std::move(param), std::move(message)});
+  }
+  [[nodiscard]] bool empty() const { return list_.empty(); }
+  [[nodiscard]] const std::vector<Entry>& list() const { return list_; }
+
+ private:
+  std::vector<Entry> list_;
+};
+
+using ParamCheck = std::function<void(const Params& params, ParamErrors& errors)>;
+// --- end of static parameter checks ----------------------------------------------
+
 /// Everything the runtime, the loader, `inspect` and the harness know about a node type.
 class NodeSpec {
  public:
@@ -123,6 +156,13 @@ class NodeSpec {
   ParamBuilder param(const std::string& name, std::vector<double> def, std::string doc);
   /// Declares a parameter that has no default and must be set in the graph.
   ParamBuilder required_param(const std::string& name, ParamType type, std::string doc);
+  /// Adds a static check of the parameters (see ParamCheck above); may be called repeatedly.
+  NodeSpec& check(ParamCheck fn) {
+    checks_.push_back(std::move(fn));
+    return *this;
+  }
+  /// Runs every static check on `params`; a check that throws is reported as an error too.
+  [[nodiscard]] ParamErrors check_params(const Params& params) const;
 
   [[nodiscard]] const std::string& doc() const { return doc_; }
   [[nodiscard]] unsigned traits() const { return traits_; }
@@ -146,6 +186,7 @@ class NodeSpec {
   std::vector<PortSpec> inputs_;
   std::vector<PortSpec> outputs_;
   std::vector<ParamSpec> params_;
+  std::vector<ParamCheck> checks_;
 };
 
 /// What a node instance is constructed from.

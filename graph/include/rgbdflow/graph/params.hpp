@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -30,6 +32,10 @@ struct ParamSpec {
   std::vector<std::string> choices;         ///< allowed values, string type only
   std::string unit;                         ///< e.g. "m", "px", "ms"; empty if unitless
   std::string doc;
+  /// Int parameters: limits of the C++ type the default was declared with (`int`:
+  /// 32 bits, `std::int64_t`: 64 bits). A value outside them is an error, never wrapped.
+  std::int64_t int_min = std::numeric_limits<std::int64_t>::min();
+  std::int64_t int_max = std::numeric_limits<std::int64_t>::max();
 
   /// Empty when `value` is acceptable, else what was expected ("a double in [0, 1]").
   [[nodiscard]] std::string check(const ParamValue& value) const;
@@ -62,7 +68,19 @@ T Params::get(const std::string& name) const {
   } else if constexpr (std::is_same_v<T, bool>) {
     return std::get<bool>(v);
   } else if constexpr (std::is_integral_v<T>) {
-    return static_cast<T>(std::get<std::int64_t>(v));
+    const std::int64_t i = std::get<std::int64_t>(v);
+    // Never wraps: a value the loader let through for a wider declared type is refused here.
+    if constexpr (std::is_signed_v<T>) {
+      if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+          i > static_cast<std::int64_t>(std::numeric_limits<T>::max()))
+        throw std::out_of_range("parameter '" + name + "' = " + std::to_string(i) +
+                                " does not fit the integer type it is read as");
+    } else {
+      if (i < 0 || static_cast<std::uint64_t>(i) > std::numeric_limits<T>::max())
+        throw std::out_of_range("parameter '" + name + "' = " + std::to_string(i) +
+                                " does not fit the integer type it is read as");
+    }
+    return static_cast<T>(i);
   } else {
     return std::get<T>(v);
   }

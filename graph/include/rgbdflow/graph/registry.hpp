@@ -1,6 +1,7 @@
 // Node type registry, plugin loader (dlopen) and the registration macros.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -52,11 +53,14 @@ class PluginLoader {
   [[nodiscard]] static std::vector<std::string> default_search_path();
   [[nodiscard]] const std::vector<std::string>& search_path() const { return search_path_; }
 
-  /// Loads one shared object. Throws PluginError naming the file: not loadable, no
-  /// rgbdflow entry point, or built against another ABI version.
+  /// Loads one shared object. Throws PluginError naming the file and the reason: not
+  /// a complete ELF shared object for this machine (checked by reading the file before
+  /// dlopen maps it: a truncated file is refused, never a SIGBUS), no rgbdflow entry
+  /// point, not loadable, or built against another ABI version.
   void load_file(const std::string& path, Registry& registry);
   /// Loads the plugin that provides node `type` if not yet in `registry`.
-  /// Returns false when no plugin file of that name is on the search path.
+  /// Returns false when no plugin file of that name is on the search path; throws
+  /// PluginError when the plugin fails to load or does not register `type`.
   bool load_node_type(std::string_view type, Registry& registry);
   bool load_extension(std::string_view name, Registry& registry);
   /// Loads every plugin on the search path (for `rgbdflow nodes`). Errors of single
@@ -65,10 +69,18 @@ class PluginLoader {
   /// Node type names available on the search path, from file names (no dlopen).
   [[nodiscard]] std::vector<std::string> available_node_types() const;
 
+  /// A search path entry that exists but is not a readable directory is skipped with a
+  /// warning, once per entry, through this handler (default: "warning: ..." on stderr).
+  void set_warning_handler(std::function<void(const std::string&)> handler) { warn_ = std::move(handler); }
+
  private:
   [[nodiscard]] std::string find_file(const std::string& file_name) const;
+  /// False (after warning once) when `dir` exists but cannot be searched.
+  bool usable_dir(const std::string& dir) const;
   std::vector<std::string> search_path_;
   std::vector<std::string> loaded_;
+  std::function<void(const std::string&)> warn_;
+  mutable std::map<std::string, bool> dir_ok_;
 };
 
 /// "did you mean 'x'?" helper: the closest candidate by edit distance, or "".
