@@ -1015,6 +1015,7 @@ class SemanticPass {
               req.topic = o->second.Scalar();
             } else {
               req.options[o->first.Scalar()] = o->second.Scalar();
+              req.option_locs[o->first.Scalar()] = diags_.loc(value_mark(o->first, o->second));
             }
           }
         }
@@ -1224,6 +1225,7 @@ class SemanticPass {
           for (auto o = it->second.begin(); o != it->second.end(); ++o) {
             if (o->first.IsScalar() && o->second.IsScalar()) {
               ctx.options[o->first.Scalar()] = o->second.Scalar();
+              ctx.option_locs[o->first.Scalar()] = diags_.loc(value_mark(o->first, o->second));
             }
           }
         }

@@ -458,6 +458,29 @@ nodes:
       << r.output;
 }
 
+TEST_F(CliTest, ExtensionCheckReportsAtTheOption) {
+  if (!fs::exists(fs::path(RGBDFLOW_BUILD_PLUGIN_DIR) / "rgbdflow_ext_dds.so")) GTEST_SKIP() << "no dds";
+  const std::string path = write("pub.yaml", R"(graph: pub
+nodes:
+  count:
+    type: test_count
+  sum:
+    type: test_sum_file
+    inputs: { in: count.out }
+extensions:
+  dds: { transport: loopback,
+         telemetri: on,
+         telemetry: maybe }
+)");
+  const Result r = rgbdflow("validate '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(path + ":10:21: error: extension 'dds': unknown option 'telemetri'"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(path + ":11:21: error: extension 'dds': option 'telemetry': expected on or off"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST_F(CliTest, DotDrawsTheGraph) {
   const std::string path = write("dot.yaml", kValidGraph);
   const Result r = rgbdflow("dot '" + path + "'");

@@ -52,6 +52,12 @@ bool parse_double(const std::string& s, double& out) {
   }
 }
 
+SourceLoc loc_of(const std::map<std::string, SourceLoc>& locs, const std::string& key,
+                 const SourceLoc& fallback) {
+  auto it = locs.find(key);
+  return it == locs.end() || it->second.line == 0 ? fallback : it->second;
+}
+
 const std::string* opt(const std::map<std::string, std::string>& m, const char* key) {
   auto it = m.find(key);
   return it == m.end() ? nullptr : &it->second;
@@ -104,6 +110,10 @@ struct DdsExtension::Impl {
   void check(const PublishRequest& r, std::vector<Diagnostic>& diags, WriterSettings& s) const {
     const std::string where = "node '" + r.node + "' port '" + r.port + "'";
     auto fail = [&](const std::string& msg) { diags.push_back({r.loc, where + ": " + msg}); };
+    // An option's problem is reported at its value (the publish entry when not known).
+    auto fail_at = [&](const std::string& key, const std::string& msg) {
+      diags.push_back({loc_of(r.option_locs, key, r.loc), where + ": " + msg});
+    };
     if (std::string why = check_topic_name(r.topic); !why.empty())
       fail("invalid DDS topic name '" + r.topic + "': " + why);
     const Converter* c = TypeTable::instance().find_payload(r.type);
@@ -121,9 +131,9 @@ struct DdsExtension::Impl {
     s.queue = c->idl->large ? 4 : 32;
     for (const auto& [key, value] : r.options) {
       if (!is_topic_option(key))
-        fail("unknown publish option '" + key +
-             "' (known: reliability, depth, history, durability, queue, "
-             "encoding, depth_encoding, jpeg_quality, publish_mode)");
+        fail_at(key, "unknown publish option '" + key +
+                         "' (known: reliability, depth, history, durability, queue, "
+                         "encoding, depth_encoding, jpeg_quality, publish_mode)");
     }
     if (const auto* v = opt(r.options, "reliability")) {
       if (*v == "reliable")
@@ -133,32 +143,32 @@ struct DdsExtension::Impl {
       else if (*v == "auto")
         s.reliable = !c->idl->large;
       else
-        fail("option 'reliability': expected reliable or best_effort, got '" + *v + "'");
+        fail_at("reliability", "option 'reliability': expected reliable or best_effort, got '" + *v + "'");
     }
     long n = 0;
     if (const auto* v = opt(r.options, "depth")) {
       if (parse_int(*v, 1, 100000, n))
         s.depth = static_cast<int>(n);
       else
-        fail("option 'depth': expected an integer in [1, 100000], got '" + *v + "'");
+        fail_at("depth", "option 'depth': expected an integer in [1, 100000], got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "queue")) {
       if (parse_int(*v, 1, 100000, n))
         s.queue = static_cast<std::size_t>(n);
       else
-        fail("option 'queue': expected an integer in [1, 100000], got '" + *v + "'");
+        fail_at("queue", "option 'queue': expected an integer in [1, 100000], got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "history")) {
       if (*v == "keep_all")
         s.keep_all = true;
       else if (*v != "keep_last")
-        fail("option 'history': expected keep_last or keep_all, got '" + *v + "'");
+        fail_at("history", "option 'history': expected keep_last or keep_all, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "durability")) {
       if (*v == "transient_local")
         s.transient_local = true;
       else if (*v != "volatile")
-        fail("option 'durability': expected volatile or transient_local, got '" + *v + "'");
+        fail_at("durability", "option 'durability': expected volatile or transient_local, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "publish_mode")) {
       if (*v == "async")
@@ -166,19 +176,20 @@ struct DdsExtension::Impl {
       else if (*v == "sync")
         s.async = false;
       else
-        fail("option 'publish_mode': expected sync or async, got '" + *v + "'");
+        fail_at("publish_mode", "option 'publish_mode': expected sync or async, got '" + *v + "'");
     }
     if (const auto* v = opt(r.options, "encoding")) {
       if (std::find(c->encodings.begin(), c->encodings.end(), *v) == c->encodings.end())
-        fail("option 'encoding': " + (c->encodings.empty()
-                                          ? "payload type '" + r.type + "' takes no encoding"
+        fail_at("encoding",
+                "option 'encoding': " +
+                    (c->encodings.empty() ? "payload type '" + r.type + "' takes no encoding"
                                           : "expected one of " + join(c->encodings) + ", got '" + *v + "'"));
       else
         s.convert.encoding = *v;
     }
     if (const auto* v = opt(r.options, "depth_encoding")) {
       if (*v != "32FC1" && *v != "16UC1" && *v != "png")
-        fail("option 'depth_encoding': expected 32FC1, 16UC1 or png, got '" + *v + "'");
+        fail_at("depth_encoding", "option 'depth_encoding': expected 32FC1, 16UC1 or png, got '" + *v + "'");
       else
         s.convert.depth_encoding = *v == "32FC1" ? "raw" : *v;
     }
@@ -186,7 +197,7 @@ struct DdsExtension::Impl {
       if (parse_int(*v, 0, 100, n))
         s.convert.jpeg_quality = static_cast<int>(n);
       else
-        fail("option 'jpeg_quality': expected an integer in [0, 100], got '" + *v + "'");
+        fail_at("jpeg_quality", "option 'jpeg_quality': expected an integer in [0, 100], got '" + *v + "'");
     }
   }
 
@@ -240,22 +251,25 @@ void DdsExtension::check(const ExtensionContext& ctx, const std::vector<PublishR
       else if (value == "off" || value == "false")
         telemetry_on = false;
       else
-        diags.push_back({ctx.loc, where + ": option 'telemetry': expected on or off, got '" + value + "'"});
+        diags.push_back({loc_of(ctx.option_locs, key, ctx.loc),
+                         where + ": option 'telemetry': expected on or off, got '" + value + "'"});
     } else if (key == "wait_for_subscribers") {
       if (parse_int(value, 0, 1000, n))
         m.wait_for_subscribers = static_cast<int>(n);
       else
-        diags.push_back({ctx.loc, where + ": option 'wait_for_subscribers': expected an integer >= 0"});
+        diags.push_back({loc_of(ctx.option_locs, key, ctx.loc),
+                         where + ": option 'wait_for_subscribers': expected an integer >= 0"});
     } else if (key == "wait_timeout_s" || key == "drain_timeout_s") {
       if (!parse_double(value, d))
-        diags.push_back({ctx.loc, where + ": option '" + key + "': expected seconds >= 0"});
+        diags.push_back(
+            {loc_of(ctx.option_locs, key, ctx.loc), where + ": option '" + key + "': expected seconds >= 0"});
       else
         (key == "wait_timeout_s" ? m.wait_timeout_s : m.drain_timeout_s) = d;
     } else {
-      diags.push_back(
-          {ctx.loc, where + ": unknown option '" + key +
-                        "' (known: domain, transport, profile, profile_name, intraprocess, telemetry, "
-                        "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
+      diags.push_back({loc_of(ctx.option_locs, key, ctx.loc),
+                       where + ": unknown option '" + key +
+                           "' (known: domain, transport, profile, profile_name, intraprocess, telemetry, "
+                           "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
     }
   }
   m.entries.clear();
@@ -264,8 +278,8 @@ void DdsExtension::check(const ExtensionContext& ctx, const std::vector<PublishR
     const bool images = conv != nullptr && !conv->encodings.empty();
     for (const auto& [key, value] : ctx.options) {
       const bool image_key = key == "encoding" || key == "depth_encoding" || key == "jpeg_quality";
-      if (is_topic_option(key) && (images || !image_key))
-        r.options.emplace(key, value);  // the topic's own wins
+      if (is_topic_option(key) && (images || !image_key) && r.options.emplace(key, value).second)
+        r.option_locs[key] = loc_of(ctx.option_locs, key, ctx.loc);  // the topic's own wins
     }
     Impl::Entry e;
     e.request = r;

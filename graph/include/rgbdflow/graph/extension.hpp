@@ -23,6 +23,7 @@ struct PublishRequest {
   std::string topic;
   std::map<std::string, std::string> options;  ///< e.g. reliability, depth, encoding
   SourceLoc loc;
+  std::map<std::string, SourceLoc> option_locs;  ///< where each option's value is written
 };
 
 struct ExtensionContext {
@@ -30,6 +31,7 @@ struct ExtensionContext {
   std::string graph_file;
   std::map<std::string, std::string> options;  ///< the extension's own YAML section
   SourceLoc loc;
+  std::map<std::string, SourceLoc> option_locs;  ///< where each option's value is written
 };
 
 class PortTap {
