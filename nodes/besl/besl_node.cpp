@@ -21,6 +21,7 @@
 //     type: besl
 //     inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
 //     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -66,12 +67,16 @@ class BeslNode : public Node {
     s.param("ransac_threshold_m", 0.05, "RANSAC consensus distance").range(1e-6, 100).unit("m");
     s.param("seed", 1, "RANSAC seed").min(0);
     s.param("report_name", "registration", "report file stem");
+    s.check([](const Params& p, ParamErrors& e) {
+      const auto t = p.get<std::vector<double>>("thresholds_m");
+      if (t.empty() || std::any_of(t.begin(), t.end(), [](double x) { return !(x > 0); }))
+        e.error("thresholds_m", "expected at least one threshold, each > 0 m, got " + param_value_str(t));
+    });
   }
 
   explicit BeslNode(const NodeConfig& c) : report_name_(c.params.get<std::string>("report_name")) {
     const Params& p = c.params;
     opt_.thresholds_m = p.get<std::vector<double>>("thresholds_m");
-    if (opt_.thresholds_m.empty()) opt_.thresholds_m = {0.05};
     opt_.max_iterations_per_threshold = p.get<int>("max_iterations");
     opt_.ransac = p.get<bool>("ransac");
     opt_.ransac_iterations = p.get<int>("ransac_iterations");

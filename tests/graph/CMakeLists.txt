@@ -22,8 +22,14 @@ rgbdflow_add_gtest(NAME graph_loader_test SOURCES loader_test.cpp)
 # Hostile input: alias bombs, odd names, integers past their C++ type, static
 # parameter checks, truncated / foreign plugin files, unreadable search path entries.
 rgbdflow_add_gtest(NAME graph_hostile_test SOURCES hostile_test.cpp)
-target_compile_definitions(graph_hostile_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
+target_compile_definitions(graph_hostile_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}"
+  RGBDFLOW_BUILD_PLUGIN_DIR="${RGBDFLOW_BUILD_PLUGIN_DIR}")
 add_dependencies(graph_hostile_test rgbdflow_node_test_scale rgbdflow_node_test_no_entry)
+foreach(t rgbdflow_node_besl rgbdflow_node_image_writer rgbdflow_node_vdb_fusion)
+  if(TARGET ${t})
+    add_dependencies(graph_hostile_test ${t})
+  endif()
+endforeach()
 # The CLI end to end: exit codes, `validate` on a broken file prints the line,
 # `run` through real plugins (a counting source, a summing sink, a failing node).
 if(TARGET rgbdflow)

@@ -12,9 +12,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/graph/loader.hpp"
 
 namespace {
@@ -173,9 +175,10 @@ void load_bomb(Registry& registry) {
 }
 
 TEST_F(HostileTest, AliasBombFailsFastNamingTheFile) {
-  EXPECT_EXIT(load_bomb(registry_), ::testing::ExitedWithCode(2),
-              "bomb.yaml:[0-9]+:[0-9]+: error: the graph file expands to more than 100000 YAML nodes \\(aliases "
-              "counted at every use\\)");
+  EXPECT_EXIT(
+      load_bomb(registry_), ::testing::ExitedWithCode(2),
+      "bomb.yaml:[0-9]+:[0-9]+: error: the graph file expands to more than 100000 YAML nodes \\(aliases "
+      "counted at every use\\)");
 }
 
 TEST_F(HostileTest, AliasesWithinTheLimitStillWork) {
@@ -360,6 +363,41 @@ TEST_F(HostileTest, StaticCheckRunsBeforeEveryConstruction) {
       Params({{"pose", std::vector<double>{}}, {"topic", std::string("t")}, {"limit", std::int64_t{1}}});
   EXPECT_TRUE(t->create(c) != nullptr);
   EXPECT_EQ(Checked::constructed, 1);
+}
+
+// Real node types whose constructor checks moved into a static check: built through the
+// harness (the registry's factory), the check refuses before the constructor runs.
+bool have_build_plugin(const std::string& type) {
+  return fs::exists(fs::path(RGBDFLOW_BUILD_PLUGIN_DIR) / ("rgbdflow_node_" + type + ".so"));
+}
+
+std::string construction_error(const std::string& type,
+                               const std::map<std::string, rgbdflow::ParamValue>& p) {
+  try {
+    rgbdflow::Harness h(type, p);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(constructed)";
+}
+
+TEST_F(HostileTest, RealNodeTypesCheckTheirParametersStatically) {
+  if (have_build_plugin("besl")) {
+    EXPECT_EQ(construction_error("besl", {{"thresholds_m", std::vector<double>{}}}),
+              "parameter 'thresholds_m': expected at least one threshold, each > 0 m, got []");
+    EXPECT_EQ(construction_error("besl", {{"thresholds_m", std::vector<double>{0.1, 0}}}),
+              "parameter 'thresholds_m': expected at least one threshold, each > 0 m, got [0.1, 0]");
+    EXPECT_EQ(construction_error("besl", {{"thresholds_m", std::vector<double>{0.1}}}), "(constructed)");
+  }
+  if (have_build_plugin("image_writer")) {
+    EXPECT_EQ(construction_error("image_writer", {{"pattern", std::string("img.png")}}),
+              "parameter 'pattern': 'img.png' needs exactly one %d conversion (e.g. img_%06d.png)");
+    EXPECT_EQ(construction_error("image_writer", {{"pattern", std::string("img_%d.png")}}), "(constructed)");
+  }
+  if (have_build_plugin("vdb_fusion")) {
+    EXPECT_EQ(construction_error("vdb_fusion", {{"preview_pose", std::vector<double>{1, 2}}}),
+              "parameter 'preview_pose': expected 0 or 7 numbers (tx ty tz qx qy qz qw), got 2");
+  }
 }
 
 // ---------------------------------------------------------------------------
