@@ -107,9 +107,10 @@ nodes:
     inputs: { cloud: trajectory.depth_points }
     params: { file: depth_points.ply }
 
-  # The map: depth frames at their absolute poses plus the registered colour
-  # points beyond the depth range, in a sparse OpenVDB TSDF. `trajectory` may hold
-  # poses back by up to 30 frames, hence the deep lossless frame queue.
+  # The map: depth frames at their absolute poses (never at the ground truth) plus the
+  # registered colour points beyond the depth range, in a sparse OpenVDB TSDF. A frame
+  # waits for its pose: `trajectory` emits it up to max_lag_frames (30) later, so the
+  # lossless frame queue holds more than that.
   fuse:
     type: vdb_fusion
     inputs:

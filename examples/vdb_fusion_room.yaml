@@ -1,5 +1,5 @@
 # TSDF fusion of the synthetic room on OpenVDB with ground-truth poses (the frames
-# carry T_world_camera_gt, so vdb_fusion needs no pose input).
+# carry T_world_camera_gt; `pose_source: ground_truth` says to use it).
 #
 #   camera --frame--> fuse  (=> <out>/map.vdb, mesh.ply, preview.png)
 #
@@ -14,4 +14,4 @@ nodes:
   fuse:
     type: vdb_fusion
     inputs: { frame: camera.frame }
-    params: { voxel_m: 0.01, truncation_m: 0.04, mode: weighted, depth_max_m: 3.0 }
+    params: { pose_source: ground_truth, voxel_m: 0.01, truncation_m: 0.04, mode: weighted, depth_max_m: 3.0 }

@@ -69,13 +69,26 @@ AlignOutcome align_seq(std::vector<InputView>& inputs, std::vector<Packet>& take
       return AlignOutcome::kExhausted;
     }
     bool complete = true;
+    bool required_full = false;
+    std::vector<InputView*> lagging;  // optional partners that may still come
     for (auto& in : inputs) {
       if (in.queue == nullptr) continue;
       while (!in.queue->empty() && head_seq(in) < target) drop_front(in);
       if (in.optional) {
-        // Wait for an optional partner only while it may still come.
-        if (in.queue->empty() && !in.ended && in.bound_seq < target) complete = false;
+        if (in.queue->empty() && !in.ended && in.bound_seq < target) lagging.push_back(&in);
       } else if (in.queue->empty() || head_seq(in) != target) {
+        complete = false;
+      } else if (in.full) {
+        required_full = true;
+      }
+    }
+    // Wait for an optional partner only while it may still come, and only while the
+    // required queues have room: a full one bounds the wait.
+    if (!lagging.empty()) {
+      if (complete && required_full) {
+        for (InputView* in : lagging)
+          if (in->late) ++*in->late;
+      } else {
         complete = false;
       }
     }
@@ -133,11 +146,14 @@ AlignOutcome align_stamp(std::vector<InputView>& inputs, double tolerance_s, std
         drop_front(in);
       const bool decided = in.ended || in.bound_stamp_ns >= tp + tol ||
                            (!in.queue->empty() && in.queue->back().packet.header().stamp_ns >= tp);
-      if (!decided) continue;  // choice stays "wait"
+      // An optional partner is awaited only while the primary queue has room.
+      const bool give_up = !decided && in.optional && p.full;
+      if (!decided && !give_up) continue;  // choice stays "wait"
       if (!in.queue->empty() && std::llabs(in.queue->front().packet.header().stamp_ns - tp) <= tol) {
         choice[i] = 1;
       } else {
         choice[i] = 0;
+        if (give_up && in.late) ++*in.late;
         if (!in.optional) drop_primary = true;
       }
     }

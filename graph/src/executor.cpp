@@ -5,7 +5,11 @@
 // (diamonds, joins) progresses with any policy. Steps of one node wait in a queue
 // and are released in the order they were formed, which keeps `parallel: N`
 // outputs in sequence order. After each step the producer's progress bound (seq, stamp) moves
-// forward on its output edges, so a skipped or gated message releases its partners.
+// forward on its output edges, so a skipped or gated message releases its partners; a port
+// declared Emits::kLater moves its bound only with what it emits or releases. A lossless
+// queue never holds more than its capacity: what a step emits beyond the credits it took
+// waits in the edge's backlog, in order with the bound updates behind it, and the producer
+// is not scheduled again until the backlog has drained into the queue.
 // Nodes whose steps are cheap run in batches (one lock round trip per batch), and work
 // is handed to another worker only when it would otherwise wait longer than a
 // hand-over costs; see run_node() and kick().
@@ -89,13 +93,26 @@ struct EdgeRt {
   QueuePolicy policy = QueuePolicy::kBlock;
   std::deque<QueuedPacket> queue;
   std::size_t reserved = 0;  // credits taken by steps in flight
+  /// A lossless edge's overflow, in emission order: packets a step emitted beyond the
+  /// queue's room, and the bound updates and end of stream that came after them. The
+  /// consumer sees them only as they move into the queue (drain()).
+  struct Backlogged {
+    Packet packet;  // empty: a bound update (or the end of stream) only
+    Clock::time_point enqueued;
+    std::int64_t bound_seq = -1;
+    std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
+    bool end = false;
+  };
+  std::deque<Backlogged> backlog;
   bool ended = false;
   std::int64_t bound_seq = -1;
   std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
   std::uint64_t delivered = 0;
   std::uint64_t dropped_full = 0;
   std::uint64_t dropped_unmatched = 0;
+  std::uint64_t late = 0;  // steps of the consumer formed without this optional partner
   std::size_t high_water = 0;
+  std::size_t backlog_high_water = 0;
   detail::DurationHistogram latency;
 };
 
@@ -104,6 +121,7 @@ struct PendingStep {
   bool finish = false;  // a source said it has no more data
   Header header;        // the step header: progress bound for the outputs
   std::vector<std::pair<int, Packet>> outputs;
+  std::vector<std::pair<int, Header>> releases;  // Context::release() on Emits::kLater ports
 };
 
 struct NodeRt {
@@ -138,6 +156,7 @@ struct NodeRt {
   }
   void recycle(PendingStep* s) {
     s->outputs.clear();
+    s->releases.clear();
     s->done = false;
     s->finish = false;
     step_pool.emplace_back(s);
@@ -196,6 +215,11 @@ class StepContext final : public Context {
     const int i = node_.spec->output_index(port);
     if (i < 0) throw std::logic_error(std::string("emit on undeclared output port '") + port->name + "'");
     step_.outputs.emplace_back(i, std::move(packet));
+  }
+  void release_bound(const PortDecl* port, const Header& upto) override {
+    const int i = node_.spec->output_index(port);
+    if (i < 0) throw std::logic_error(std::string("release on undeclared output port '") + port->name + "'");
+    step_.releases.emplace_back(i, upto);
   }
 
  private:
@@ -301,6 +325,7 @@ struct Executor::Impl final : WarningSink {
     for (const auto& port : n.out_edges)
       for (const EdgeRt* e : port) {
         if (e->policy != QueuePolicy::kBlock || !consumer_alive(e)) continue;
+        if (!e->backlog.empty()) return 0;  // its last burst has not drained yet
         const std::size_t used = e->queue.size() + e->reserved;
         room = std::min(room, used >= e->capacity ? 0 : e->capacity - used);
       }
@@ -375,7 +400,10 @@ struct Executor::Impl final : WarningSink {
     n.failed = true;
     if (error.empty()) error = message;
     for (EdgeRt* e : n.in_edges)
-      if (e) e->queue.clear();
+      if (e) {
+        e->queue.clear();
+        e->backlog.clear();
+      }
     n.inputs_exhausted = true;
     for (EdgeRt* e : n.in_edges)  // producers no longer need credits from this node
       if (e) enqueue(e->from, false);
@@ -390,11 +418,18 @@ struct Executor::Impl final : WarningSink {
       if (node->source) enqueue(node.get(), false);
   }
 
-  /// Pushes one packet into an edge's queue by its policy (mu held).
+  /// Pushes one packet into an edge's queue by its policy (mu held). A lossless queue
+  /// that is full (a step emitted more than the credit it took) puts it in the backlog.
   void deliver(EdgeRt& e, Packet p, Clock::time_point now) {
     if (!consumer_alive(&e)) return;
     switch (e.policy) {
       case QueuePolicy::kBlock:
+        if (!e.backlog.empty() || e.queue.size() >= e.capacity) {
+          e.backlog.push_back({std::move(p), now});
+          e.backlog_high_water = std::max(e.backlog_high_water, e.backlog.size());
+          ++e.delivered;
+          return;
+        }
         break;
       case QueuePolicy::kDropOldest:
         while (e.queue.size() >= e.capacity) {
@@ -410,6 +445,48 @@ struct Executor::Impl final : WarningSink {
     e.queue.push_back({std::move(p), now});
     ++e.delivered;
     e.high_water = std::max(e.high_water, e.queue.size());
+  }
+
+  /// Moves the producer's progress bound forward, behind its backlog if it has one.
+  static void advance_bound(EdgeRt& e, std::int64_t seq, std::int64_t stamp) {
+    if (!e.backlog.empty()) {
+      e.backlog.push_back({Packet{}, {}, seq, stamp, false});
+      return;
+    }
+    e.bound_seq = std::max(e.bound_seq, seq);
+    e.bound_stamp_ns = std::max(e.bound_stamp_ns, stamp);
+  }
+
+  /// The producer will emit nothing more: ends the edge, behind its backlog.
+  static void end_edge(EdgeRt& e) {
+    if (!e.backlog.empty()) {
+      e.backlog.push_back({Packet{}, {}, -1, std::numeric_limits<std::int64_t>::min(), true});
+      return;
+    }
+    e.ended = true;
+  }
+
+  /// Moves what the queue has room for from the backlog into it, applying the bound
+  /// updates on the way (mu held). True when the consumer's view changed.
+  static bool drain(EdgeRt& e) {
+    bool changed = false;
+    while (!e.backlog.empty()) {
+      EdgeRt::Backlogged& b = e.backlog.front();
+      if (!b.packet.empty()) {
+        if (e.queue.size() >= e.capacity) break;
+        e.queue.push_back({std::move(b.packet), b.enqueued});
+        e.high_water = std::max(e.high_water, e.queue.size());
+      } else if (b.end) {
+        e.ended = true;
+      } else {
+        e.bound_seq = std::max(e.bound_seq, b.bound_seq);
+        e.bound_stamp_ns = std::max(e.bound_stamp_ns, b.bound_stamp_ns);
+      }
+      e.backlog.pop_front();
+      changed = true;
+    }
+    if (changed) e.to->waiting = false;
+    return changed;
   }
 
   using TapCall = std::pair<const std::function<void(const Packet&)>*, Packet>;
@@ -431,7 +508,8 @@ struct Executor::Impl final : WarningSink {
         ++n.messages_out;
       }
       // Progress bounds: what a port emitted, else (a skipped message) the step's
-      // input header. A source's step header is synthetic, so only emissions count.
+      // input header. A source's step header is synthetic, so only emissions count; a
+      // port that emits later (Emits::kLater) moves only with emissions and releases.
       for (std::size_t port = 0; port < n.out_edges.size(); ++port) {
         std::int64_t seq = -1;
         std::int64_t stamp = std::numeric_limits<std::int64_t>::min();
@@ -442,15 +520,20 @@ struct Executor::Impl final : WarningSink {
           seq = std::max<std::int64_t>(seq, static_cast<std::int64_t>(packet.header().seq));
           stamp = std::max(stamp, packet.header().stamp_ns);
         }
-        if (!emitted && !n.source) {
+        if (n.spec->outputs()[port].emits == Emits::kLater) {
+          for (const auto& [p, h] : s.releases) {
+            if (static_cast<std::size_t>(p) != port) continue;
+            seq = std::max<std::int64_t>(seq, static_cast<std::int64_t>(h.seq));
+            stamp = std::max(stamp, h.stamp_ns);
+          }
+        } else if (!emitted && !n.source) {
           seq = static_cast<std::int64_t>(s.header.seq);
           stamp = s.header.stamp_ns;
         }
         for (EdgeRt* e : n.out_edges[port]) {
           e->to->waiting = false;  // a delivery or a moved bound: alignment may progress
           if (e->policy == QueuePolicy::kBlock && e->reserved > 0) --e->reserved;
-          e->bound_seq = std::max(e->bound_seq, seq);
-          e->bound_stamp_ns = std::max(e->bound_stamp_ns, stamp);
+          advance_bound(*e, seq, stamp);
         }
       }
       if (s.finish) n.source_finished = true;
@@ -516,7 +599,7 @@ struct Executor::Impl final : WarningSink {
     }
     for (auto& port : n->out_edges)
       for (EdgeRt* e : port) {
-        e->ended = true;
+        end_edge(*e);
         e->to->waiting = false;
       }
     n->flushing = false;
@@ -573,29 +656,38 @@ struct Executor::Impl final : WarningSink {
     } else {
       if (n->inputs_exhausted) return false;
       detail::AlignOutcome outcome;
-      if (n->single_input >= 0 && n->def->align != AlignBy::kStamp) {
-        // One connected input: no alignment, take the head.
-        EdgeRt* e = n->in_edges[static_cast<std::size_t>(n->single_input)];
-        if (!e->queue.empty()) {
-          w.inputs.resize(n->in_edges.size());
-          w.enqueued.resize(n->in_edges.size());
-          w.inputs[static_cast<std::size_t>(n->single_input)] = std::move(e->queue.front().packet);
-          w.enqueued[static_cast<std::size_t>(n->single_input)] = e->queue.front().enqueued;
-          e->queue.pop_front();
-          outcome = detail::AlignOutcome::kStep;
-        } else {
-          outcome = e->ended ? detail::AlignOutcome::kExhausted : detail::AlignOutcome::kWait;
-        }
-      } else {
-        for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
-          if (const EdgeRt* e = n->in_edges[i]) {
-            n->views[i].ended = e->ended;
-            n->views[i].bound_seq = e->bound_seq;
-            n->views[i].bound_stamp_ns = e->bound_stamp_ns;
+      for (;;) {
+        if (n->single_input >= 0 && n->def->align != AlignBy::kStamp) {
+          // One connected input: no alignment, take the head.
+          EdgeRt* e = n->in_edges[static_cast<std::size_t>(n->single_input)];
+          if (!e->queue.empty()) {
+            w.inputs.resize(n->in_edges.size());
+            w.enqueued.resize(n->in_edges.size());
+            w.inputs[static_cast<std::size_t>(n->single_input)] = std::move(e->queue.front().packet);
+            w.enqueued[static_cast<std::size_t>(n->single_input)] = e->queue.front().enqueued;
+            e->queue.pop_front();
+            outcome = detail::AlignOutcome::kStep;
+          } else {
+            outcome = e->ended ? detail::AlignOutcome::kExhausted : detail::AlignOutcome::kWait;
           }
+        } else {
+          for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+            if (const EdgeRt* e = n->in_edges[i]) {
+              n->views[i].ended = e->ended;
+              n->views[i].bound_seq = e->bound_seq;
+              n->views[i].bound_stamp_ns = e->bound_stamp_ns;
+              n->views[i].full = e->policy == QueuePolicy::kBlock && e->queue.size() >= e->capacity;
+            }
+          }
+          outcome =
+              detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
         }
-        outcome =
-            detail::align_step(n->views, n->def->align, n->def->align_tolerance_s, w.inputs, w.enqueued);
+        // Taken or dropped inputs made room: refill from the backlogs. A wait may be over
+        // if a refill moved a queue or a bound.
+        bool refilled = false;
+        for (EdgeRt* e : n->in_edges)
+          if (e && drain(*e)) refilled = true;
+        if (outcome != detail::AlignOutcome::kWait || !refilled) break;
       }
       // Consumed or dropped inputs free credits upstream: the caller (form_batch)
       // gives the producers another look.
@@ -792,6 +884,53 @@ struct Executor::Impl final : WarningSink {
     return woke;
   }
 
+  /// Every worker idle, nothing queued or running, and the graph not done (mu held):
+  /// no event can make a node runnable again. A join whose partner lags more than the
+  /// queues in front of it hold does this.
+  [[nodiscard]] bool stalled() const {
+    if (all_done || !ready.empty() || !flush_queue.empty()) return false;
+    if (static_cast<std::size_t>(idle_workers) != worker_states.size()) return false;
+    for (const auto& n : nodes)
+      if (n->in_flight > 0) return false;
+    return true;
+  }
+
+  /// Reports a stall as the graph's failure, naming what waits for what, and ends
+  /// every node so that sinks flush what they have (mu held).
+  void break_stall() {
+    std::string why;
+    for (const auto& e : edges) {
+      const bool waited_on = e->to->waiting && e->queue.empty() && !e->ended;
+      const bool full = e->policy == QueuePolicy::kBlock && e->queue.size() >= e->capacity;
+      if (!waited_on && !full) continue;
+      why += "\n  '" + e->def->from_node + "." + e->def->from_port + " -> " + e->def->to_node + "." +
+             e->def->to_port + "': ";
+      why += full ? "full (" + std::to_string(e->queue.size()) + "/" + std::to_string(e->capacity) + ")"
+                  : "empty, '" + e->def->to_node + "' waits for seq " + std::to_string(e->bound_seq + 1);
+    }
+    const std::string message =
+        "graph stalled: no node can run; a join waits for a partner that lags more than the queues in front "
+        "of it hold (deepen the full queue or make the lagging input optional):" +
+        why;
+    if (error.empty()) error = message;
+    std::fprintf(stderr, "error: %s\n", message.c_str());
+    begin_stop();
+    for (auto& n : nodes) {
+      if (n->source) {
+        n->source_finished = true;
+      } else {
+        for (EdgeRt* e : n->in_edges)
+          if (e) {
+            e->queue.clear();
+            e->backlog.clear();
+          }
+        n->inputs_exhausted = true;
+      }
+      maybe_finish(n.get());
+    }
+    cv.notify_all();
+  }
+
   void worker(WorkerState& self) {
     StepWork work;
     std::unique_lock lk(mu);
@@ -807,6 +946,8 @@ struct Executor::Impl final : WarningSink {
         ++idle_workers;
         if (declined) {
           cv.wait_for(lk, kDeclineRecheck);
+        } else if (stalled()) {
+          break_stall();
         } else {
           ++untimed_sleepers;
           cv.wait(lk);
@@ -882,6 +1023,8 @@ struct Executor::Impl final : WarningSink {
       m.depth = e->queue.size();
       m.capacity = e->capacity;
       m.high_water = e->high_water;
+      m.late = e->late;
+      m.backlog_high_water = e->backlog_high_water;
       m.latency_p50_ms = e->latency.quantile_ms(0.5);
       m.latency_p99_ms = e->latency.quantile_ms(0.99);
       s.edges.push_back(std::move(m));
@@ -977,6 +1120,7 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
       if (e) {
         v.queue = &e->queue;
         v.dropped_unmatched = &e->dropped_unmatched;
+        v.late = &e->late;
       }
     }
   }
@@ -1022,6 +1166,8 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
       cfg.output_dir = im.options.output_dir;
       cfg.instance = i;
       cfg.instances = count;
+      for (std::size_t k = 0; k < n->in_edges.size(); ++k)
+        if (n->in_edges[k]) cfg.connected_inputs.push_back(n->spec->inputs()[k].name);
       try {
         n->instances.push_back(n->type->create(cfg));
       } catch (const std::exception& e) {

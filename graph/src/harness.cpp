@@ -116,6 +116,7 @@ Harness::Harness(const std::string& type, const std::map<std::string, ParamValue
   cfg.type = type;
   cfg.params = Params(values);
   cfg.output_dir = output_dir;
+  for (const auto& in : spec.inputs()) cfg.connected_inputs.push_back(in.name);
   im.node = im.type->create(cfg);
   const std::size_t n_in = spec.inputs().size();
   im.queues.resize(n_in);

@@ -36,6 +36,16 @@ std::string MetricsSnapshot::table() const {
                          e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water, e.capacity,
                          e.latency_p50_ms, e.latency_p99_ms);
     }
+    for (const auto& e : edges) {
+      if (e.late > 0)
+        out += fmt::format(
+            "{} -> {}: {} steps went without this optional input (it lagged more than the "
+            "consumer's full queue holds)\n",
+            e.from, e.to, e.late);
+      if (e.backlog_high_water > 0)
+        out += fmt::format("{} -> {}: a burst of up to {} messages waited behind the full queue\n", e.from,
+                           e.to, e.backlog_high_water);
+    }
   }
   return out;
 }

@@ -75,6 +75,12 @@ ParamBuilder NodeSpec::required_param(const std::string& name, ParamType type, s
   return add_param(make(name, type, std::nullopt, std::move(doc)));
 }
 
+bool NodeSpec::holds_outputs() const {
+  for (const auto& p : outputs_)
+    if (p.emits == Emits::kLater) return true;
+  return false;
+}
+
 const PortSpec* NodeSpec::find_input(std::string_view name) const {
   for (const auto& p : inputs_)
     if (p.name == name) return &p;
@@ -99,6 +105,12 @@ int NodeSpec::output_index(const PortDecl* decl) const {
   for (std::size_t i = 0; i < outputs_.size(); ++i)
     if (outputs_[i].decl == decl) return static_cast<int>(i);
   return -1;
+}
+
+bool NodeConfig::connected(const PortDecl& input) const {
+  for (const auto& name : connected_inputs)
+    if (name == input.name) return true;
+  return false;
 }
 
 std::string NodeConfig::output_path(const std::string& path) const {

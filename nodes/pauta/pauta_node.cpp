@@ -43,9 +43,11 @@ class PautaNode : public Node {
  public:
   static constexpr Input<TiePoints> kTies{"tie_points", "SFM points paired with depth points"};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames, for the depth-to-colour extrinsics", true};
-  static constexpr Output<ScaleEstimate> kScale{"scale", "global scale over the window"};
-  static constexpr Output<TiePoints> kWindow{"tie_points",
-                                             "the window's tie points, depth in the chain's metric frame"};
+  // Both outputs answer tie points, not frames (the inputs arrive with `align: any`): a
+  // frame step says nothing about the tie points of earlier seqs still to come.
+  static constexpr Output<ScaleEstimate> kScale{"scale", "global scale over the window", Emits::kLater};
+  static constexpr Output<TiePoints> kWindow{
+      "tie_points", "the window's tie points, depth in the chain's metric frame", Emits::kLater};
 
   static void describe(NodeSpec& s) {
     s.doc("Global SFM-to-depth scale from point-pair distance ratios + iterative 3-sigma rule (eqs. 3-5).");
@@ -86,6 +88,8 @@ class PautaNode : public Node {
     if (ref == T_sfm_.end()) {
       ctx.warn("pauta: keyframe " + std::to_string(ties->ref_seq) + " has no SFM pose in chain " + chain_ +
                "; pair skipped");
+      ctx.release(kScale, ctx.header_of(kTies));
+      ctx.release(kWindow, ctx.header_of(kTies));
       return;
     }
     batches_.push_back({ties->sfm, ties->depth, ref->second});

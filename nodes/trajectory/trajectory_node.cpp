@@ -55,7 +55,9 @@ class TrajectoryNode : public Node {
   static constexpr Input<TiePoints> kTies{"tie_points", "keyframe SFM poses and far SFM points", true};
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
-  static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame"};
+  // A frame's pose leaves once a registered keyframe follows it (at most max_lag_frames
+  // later): declared Emits::kLater, so a consumer joining frames with poses by seq waits.
+  static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{
       "final_pose", "at end of stream: every frame with the final registrations"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points",

@@ -1,8 +1,10 @@
 // vdb_fusion: integrates RGB-D frames into a sparse OpenVDB TSDF and, at end of
 // stream (flush: also on error and Ctrl-C), writes map.vdb, mesh.ply and preview.png.
 //
-// Inputs:  frame   RgbdFrame    depth (+ colour); pose from `pose`, else T_world_camera_gt
-//          pose    PoseStamped  (optional) estimated T_world_camera; invalid -> frame skipped
+// Inputs:  frame   RgbdFrame    depth (+ colour), placed by `pose_source`
+//          pose    PoseStamped  (optional) estimated T_world_camera (pose_source: input); a frame
+//                               waits for its pose (seq join; the frame queue bounds the wait),
+//                               a frame without one is counted and not fused
 //          quality Quality      (optional) per-frame score for mode wta; gated -> frame skipped
 //          points  PointCloud   (optional) triangulated colour points (frame "world", or
 //                               "camera" = this step's camera), fused so the map reaches
@@ -49,7 +51,7 @@ namespace rgbdflow {
 class VdbFusionNode : public Node {
  public:
   static constexpr Input<RgbdFrame> kFrame{"frame", "depth (+ colour) frame"};
-  static constexpr Input<PoseStamped> kPose{"pose", "T_world_camera (default: frame ground truth)", true};
+  static constexpr Input<PoseStamped> kPose{"pose", "T_world_camera of the frame (pose_source: input)", true};
   static constexpr Input<Quality> kQuality{"quality", "per-frame quality score (mode wta)", true};
   static constexpr Input<PointCloud> kPoints{"points", "triangulated points beyond the depth range", true};
   static constexpr Output<TsdfMap> kMap{"map", "TSDF map snapshot"};
@@ -60,6 +62,10 @@ class VdbFusionNode : public Node {
     s.doc("Sparse OpenVDB TSDF fusion (weighted or winner-take-all); writes .vdb, mesh and preview.")
         .traits(kSink);
     s.input(kFrame).input(kPose).input(kQuality).input(kPoints).output(kMap).output(kUpdate).output(kMesh);
+    s.param("pose_source", "input",
+            "where a frame's pose comes from: input (the pose port; frames without one are not fused) | "
+            "ground_truth (the frame's own ground truth; for evaluation)")
+        .choices({"input", "ground_truth"});
     s.param("voxel_m", 0.01, "voxel edge").range(0.001, 1.0).unit("m");
     s.param("truncation_m", 0.04, "TSDF truncation distance").range(0.002, 2.0).unit("m");
     s.param("mode", "weighted", "fusion rule").choices({"weighted", "wta"});
@@ -85,8 +91,13 @@ class VdbFusionNode : public Node {
             "preview T_world_camera: tx ty tz qx qy qz qw; [] = automatic");
   }
 
-  explicit VdbFusionNode(const NodeConfig& c) : config_(c) {
+  explicit VdbFusionNode(const NodeConfig& c)
+      : config_(c), pose_from_truth_(c.params.get<std::string>("pose_source") == "ground_truth") {
     const Params& p = c.params;
+    if (!pose_from_truth_ && !c.connected(kPose))
+      throw DataError("vdb_fusion '" + c.name +
+                      "': pose_source is 'input' but input 'pose' is not connected (connect it, or set "
+                      "pose_source: ground_truth to fuse at the frames' true poses)");
     vdb::TsdfOptions o;
     o.voxel_m = p.get<double>("voxel_m");
     o.truncation_m = p.get<double>("truncation_m");
@@ -122,18 +133,25 @@ class VdbFusionNode : public Node {
     const auto quality = ctx.get(kQuality);
     const std::uint64_t seq = ctx.header().seq;
     std::optional<Eigen::Isometry3d> T_wc;
-    if (pose && pose->valid)
+    std::string no_pose_reason;
+    if (pose_from_truth_) {
+      if (frame && frame->T_world_camera_gt) T_wc = *frame->T_world_camera_gt;
+      no_pose_reason = "the frame has no ground truth";
+    } else if (pose && pose->valid) {
       T_wc = pose->T_world_camera;
-    else if (!pose && frame && frame->T_world_camera_gt)
-      T_wc = *frame->T_world_camera_gt;
+    } else {
+      no_pose_reason = pose ? "invalid: " + pose->status
+                            : std::string(
+                                  "none arrived for this seq (it lagged more than the frame queue holds, "
+                                  "or its producer skipped the frame)");
+    }
     if (T_wc) last_pose_ = T_wc;
 
     if (frame) {
+      ++frames_in_;
       if (!T_wc) {
         ++no_pose_;
-        ctx.warn("frame " + std::to_string(seq) + ": no pose (" +
-                 (pose ? "invalid: " + pose->status : std::string("no pose input and no ground truth")) +
-                 "), not fused");
+        ctx.warn("frame " + std::to_string(seq) + ": no pose (" + no_pose_reason + "), not fused");
       } else if (quality && quality->gated) {
         ++gated_;
       } else {
@@ -163,6 +181,9 @@ class VdbFusionNode : public Node {
   }
 
   void flush(Context& ctx) override {
+    if (no_pose_ > 0)
+      ctx.warn(std::to_string(no_pose_) + " of " + std::to_string(frames_in_) +
+               " frames had no pose and were not fused");
     if (update_every_ > 0) emit_update(ctx);
     // After flush nothing writes to the volume again: share it instead of copying.
     ctx.emit(kMap, std::shared_ptr<const TsdfMap>(std::make_shared<TsdfMap>(snapshot(volume_))));
@@ -175,7 +196,10 @@ class VdbFusionNode : public Node {
     if (const auto f = p.get<std::string>("mesh_file"); !f.empty()) {
       if (const io::IoResult r = io::write_ply(config_.output_path(f), *mesh); !r) throw DataError(r.error);
     }
-    if (const auto f = p.get<std::string>("preview_file"); !f.empty()) {
+    // The files are written even when empty (a user looks for them); the run fails so that
+    // an empty map never passes for a result.
+    if (frames_in_ > 0 && volume_->stats().frames_integrated == 0) empty_map_ = true;
+    if (const auto f = p.get<std::string>("preview_file"); !f.empty() && !empty_map_) {
       vdb::RenderOptions ro;
       ro.width = p.get<int>("preview_width");
       ro.height = p.get<int>("preview_height");
@@ -186,6 +210,10 @@ class VdbFusionNode : public Node {
       if (!cv::imwrite(config_.output_path(f), img.image))
         throw DataError("vdb_fusion '" + config_.name + "': cannot write '" + config_.output_path(f) + "'");
     }
+    if (empty_map_)
+      throw DataError("vdb_fusion '" + config_.name + "': the map is empty: none of " +
+                      std::to_string(frames_in_) + " frames was fused (" + std::to_string(no_pose_) +
+                      " without a pose, " + std::to_string(gated_) + " gated)");
   }
 
  private:
@@ -246,6 +274,9 @@ class VdbFusionNode : public Node {
   }
 
   NodeConfig config_;
+  bool pose_from_truth_;
+  bool empty_map_ = false;
+  std::int64_t frames_in_ = 0;
   std::shared_ptr<vdb::TsdfVolume> volume_;
   int map_every_ = 0, update_every_ = 10;
   std::int64_t steps_ = 0, gated_ = 0, no_pose_ = 0;

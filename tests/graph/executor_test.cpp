@@ -94,7 +94,9 @@ TEST_P(PolicyTest, ChainOfEightDeliversInOrderAndCountsDrops) {
   b.node("src", "counter", {{"count", std::int64_t{500}}});
   std::string prev = "src.out";
   for (int i = 0; i < 6; ++i) {
-    const std::string name = "r" + std::to_string(i);
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "r%d", i);  // not "r" + to_string: GCC 12's false -Wrestrict
+    const std::string name = buf;
     b.node(name, "relay");
     b.edge(prev, name + ".in", 4, policy);
     prev = name + ".out";
@@ -270,6 +272,121 @@ TEST(Executor, OptionalInputIsAbsentWhenItsProducerSkips) {
   ASSERT_EQ(values.size(), 50u);
   for (std::size_t i = 0; i < values.size(); ++i)
     EXPECT_EQ(values[i], static_cast<std::int64_t>(i % 5 == 0 ? 3 * i : 2 * i)) << i;
+}
+
+// A node that answers its inputs late (Emits::kLater): a seq join behind it waits for
+// the late message instead of pairing its partner with nothing.
+TEST(Executor, HeldOutputPairsEveryMessageWithOptionalPartner) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{60}}});
+  b.node("late", "hold", {{"hold", std::int64_t{5}}}).node("join", "join").node("sink", "collect");
+  b.edge("src.out", "join.a", 8).edge("src.out", "join.b", 8).edge("src.out", "late.in");
+  b.edge("late.out", "join.c").edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 60u);
+  for (std::size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i], static_cast<std::int64_t>(3 * i)) << i;
+  EXPECT_EQ(edge_metrics(r, "join.c").dropped_unmatched, 0u);
+  EXPECT_EQ(edge_metrics(r, "join.c").late, 0u);
+}
+
+TEST(Executor, HeldOutputPairsEveryMessageWithRequiredPartner) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{60}}});
+  b.node("late", "hold", {{"hold", std::int64_t{5}}}).node("join", "join").node("sink", "collect");
+  b.edge("src.out", "late.in").edge("late.out", "join.a").edge("src.out", "join.b", 8);
+  b.edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 60u);
+  for (std::size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i], static_cast<std::int64_t>(2 * i)) << i;
+  EXPECT_EQ(edge_metrics(r, "join.b").dropped_unmatched, 0u);
+}
+
+// A held port that skips a message releases it at once: the join goes on without the
+// partner and never waits for its queue to fill.
+TEST(Executor, HeldOutputThatSkipsReleasesPartnersAtOnce) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{60}}});
+  b.node("late", "hold", {{"hold", std::int64_t{0}}, {"skip_every", std::int64_t{3}}});
+  b.node("join", "join").node("sink", "collect");
+  b.edge("src.out", "join.a").edge("src.out", "join.b").edge("src.out", "late.in");
+  b.edge("late.out", "join.c").edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b, 1);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 60u);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(values[i], static_cast<std::int64_t>(i % 3 == 0 ? 2 * i : 3 * i)) << i;
+  EXPECT_EQ(edge_metrics(r, "join.c").late, 0u);  // released, never waited for
+}
+
+// A partner that lags more than the consumer's queue holds: the full queue bounds the
+// wait; the steps that went without it are counted, the late messages dropped as
+// unmatched, and nothing stalls.
+TEST(Executor, OptionalPartnerLaggingMoreThanTheQueueIsCountedLate) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{60}}});
+  b.node("late", "hold", {{"hold", std::int64_t{9}}}).node("join", "join").node("sink", "collect");
+  b.edge("src.out", "join.a", 4).edge("src.out", "join.b", 4).edge("src.out", "late.in", 16);
+  b.edge("late.out", "join.c", 16).edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& values = collected().values["sink"];
+  ASSERT_EQ(values.size(), 60u);
+  std::uint64_t without = 0;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    ASSERT_TRUE(values[i] == static_cast<std::int64_t>(2 * i) ||
+                values[i] == static_cast<std::int64_t>(3 * i));
+    without += values[i] == static_cast<std::int64_t>(2 * i) && i > 0 ? 1 : 0;
+  }
+  const EdgeMetrics& c = edge_metrics(r, "join.c");
+  EXPECT_GT(c.late, 0u);
+  EXPECT_GE(c.late, without);  // seq 0 sums to 0 either way
+  EXPECT_LE(c.late, without + 1);
+  EXPECT_EQ(c.delivered, 60u);
+  EXPECT_EQ(c.dropped_unmatched, c.late);  // every late message came, and found its step gone
+}
+
+// A required partner that lags more than the queues hold can never be paired: the run
+// fails with a message naming the full queue, and sinks still flush.
+TEST(Executor, JoinThatCanNeverCompleteIsReportedAsAStall) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{60}}});
+  b.node("late", "hold", {{"hold", std::int64_t{20}}}).node("join", "join").node("sink", "collect");
+  b.edge("src.out", "late.in", 4).edge("late.out", "join.a").edge("src.out", "join.b", 4);
+  b.edge("join.out", "sink.in");
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kFailed);
+  EXPECT_NE(r.error.find("graph stalled"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("'src.out -> join.b': full (4/4)"), std::string::npos) << r.error;
+  EXPECT_EQ(collected().flushes["sink"], 1);
+}
+
+// A step that emits more messages than its consumer's queue holds: the queue never
+// goes above its capacity, the rest waits as the producer's backlog, nothing is lost.
+TEST(Executor, BurstNeverFillsAQueueAboveItsCapacity) {
+  collected().clear();
+  GraphBuilder b;
+  b.node("src", "counter", {{"count", std::int64_t{100}}});
+  b.node("burst", "hold", {{"hold", std::int64_t{24}}})
+      .node("sink", "collect", {{"sleep_us", std::int64_t{200}}});
+  b.edge("src.out", "burst.in").edge("burst.out", "sink.in", 4);
+  const RunResult r = run_with_timeout(b);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+  const auto& seqs = collected().seqs["sink"];
+  ASSERT_EQ(seqs.size(), 100u);
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], i);
+  for (const auto& e : r.metrics.edges) EXPECT_LE(e.high_water, e.capacity) << e.from << " -> " << e.to;
+  EXPECT_EQ(edge_metrics(r, "sink.in").high_water, 4u);
+  EXPECT_GE(edge_metrics(r, "sink.in").backlog_high_water, 21u);  // 25 emitted at once
 }
 
 TEST(Executor, StampAlignmentPairsNearestWithinTolerance) {

@@ -214,7 +214,44 @@ class Rendezvous : public Node {
   int timeout_ms_;
 };
 
+/// Buffers its inputs and answers them later (Emits::kLater): once `hold` inputs are
+/// buffered it emits them all in one step (a burst); at end of stream the rest. Seqs
+/// divisible by `skip_every` (> 0) are skipped: released at once, never emitted.
+class Hold : public Node {
+ public:
+  static constexpr Input<std::int64_t> kIn{"in", "input"};
+  static constexpr Output<std::int64_t> kOut{"out", "the inputs, late", Emits::kLater};
+  static void describe(NodeSpec& s) {
+    s.doc("Answers its inputs late.").input(kIn).output(kOut);
+    s.param("hold", 5, "inputs buffered before they are emitted together").min(0);
+    s.param("skip_every", 0, "skip seqs divisible by this (released, not emitted); 0 = none").min(0);
+  }
+  explicit Hold(const NodeConfig& c)
+      : hold_(static_cast<std::size_t>(c.params.get<int>("hold"))),
+        skip_every_(c.params.get<int>("skip_every")) {}
+  void process(Context& ctx) override {
+    const Header& h = ctx.header_of(kIn);
+    if (skip_every_ > 0 && h.seq % static_cast<std::uint64_t>(skip_every_) == 0) {
+      if (buffered_.empty()) ctx.release(kOut, h);  // nothing earlier is still owed
+      return;
+    }
+    buffered_.emplace_back(h, *ctx.get(kIn));
+    if (buffered_.size() > hold_) emit_all(ctx);
+  }
+  void flush(Context& ctx) override { emit_all(ctx); }
+
+ private:
+  void emit_all(Context& ctx) {
+    for (auto& [h, v] : buffered_) ctx.emit(kOut, v, h);
+    buffered_.clear();
+  }
+  std::size_t hold_;
+  int skip_every_;
+  std::vector<std::pair<Header, std::int64_t>> buffered_;
+};
+
 inline void register_test_nodes(Registry& r) {
+  r.add_node<Hold>("hold");
   r.add_node<Rendezvous>("rendezvous");
   r.add_node<CounterSource>("counter");
   r.add_node<Relay>("relay");

@@ -63,7 +63,8 @@ Header hdr(std::uint64_t seq) {
 TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
   TempDir dir;
   Harness h("vdb_fusion",
-            {{"voxel_m", 0.02},
+            {{"pose_source", std::string("ground_truth")},
+             {"voxel_m", 0.02},
              {"truncation_m", 0.06},
              {"update_every", std::int64_t{1}},
              {"preview_width", std::int64_t{160}},
@@ -132,7 +133,8 @@ TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
 TEST(VdbFusionNode, EmptyInvalidAndPoselessFramesAreCountedAndChangeNothing) {
   TempDir dir;
   Harness h("vdb_fusion",
-            {{"voxel_m", 0.02},
+            {{"pose_source", std::string("ground_truth")},
+             {"voxel_m", 0.02},
              {"vdb_file", std::string()},
              {"mesh_file", std::string()},
              {"preview_file", std::string()}},
@@ -145,8 +147,17 @@ TEST(VdbFusionNode, EmptyInvalidAndPoselessFramesAreCountedAndChangeNothing) {
   no_pose.T_world_camera_gt.reset();
   h.push("frame", empty, hdr(0));
   h.push("frame", no_pose, hdr(1));
-  h.run();
-  EXPECT_EQ(h.warnings().size(), 2u);
+  // Nothing was fused: the run fails after the (empty) outputs are emitted.
+  try {
+    h.run();
+    ADD_FAILURE() << "an empty map must fail the run";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("the map is empty: none of 2 frames was fused"), std::string::npos)
+        << e.what();
+  }
+  ASSERT_EQ(h.warnings().size(), 3u);  // two frames, and the count at the end
+  EXPECT_NE(h.warnings()[1].find("no ground truth"), std::string::npos) << h.warnings()[1];
+  EXPECT_NE(h.warnings()[2].find("1 of 2 frames had no pose"), std::string::npos) << h.warnings()[2];
   const auto maps = h.outputs<TsdfMap>("map");
   ASSERT_EQ(maps.size(), 1u);
   EXPECT_EQ(maps[0]->frames_integrated, 0);
@@ -184,8 +195,34 @@ TEST(VdbFusionNode, PoseInputAndGatedQuality) {
   EXPECT_EQ(maps[0]->frames_integrated, 1);
   EXPECT_EQ(maps[0]->frames_skipped, 1);  // invalid pose
   EXPECT_EQ(maps[0]->frames_gated, 1);
-  ASSERT_EQ(h.warnings().size(), 1u);
+  ASSERT_EQ(h.warnings().size(), 2u);  // the invalid pose, and the count at the end
   EXPECT_NE(h.warnings()[0].find("lost"), std::string::npos);
+}
+
+// With pose_source: input a frame that comes without a pose is not fused at its ground
+// truth (the frames carry one): nothing falls back silently.
+TEST(VdbFusionNode, FramesWithoutPoseAreNotFusedAtTheirGroundTruth) {
+  Harness h("vdb_fusion",
+            {{"vdb_file", std::string()}, {"mesh_file", std::string()}, {"preview_file", std::string()}});
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    h.push("frame", make_frame(scene, T, i), hdr(i));  // with T_world_camera_gt
+    if (i % 2 == 0) {
+      PoseStamped p;
+      p.T_world_camera = T;
+      h.push("pose", p, hdr(i));
+    }
+  }
+  h.close("pose");
+  h.run();
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->frames_integrated, 2);
+  EXPECT_EQ(maps[0]->frames_skipped, 2);
+  ASSERT_EQ(h.warnings().size(), 3u);
+  EXPECT_NE(h.warnings()[0].find("frame 1: no pose (none arrived"), std::string::npos) << h.warnings()[0];
+  EXPECT_NE(h.warnings()[2].find("2 of 4 frames had no pose"), std::string::npos) << h.warnings()[2];
 }
 
 TEST(VdbFusionNode, BadPreviewPoseIsRejected) {

@@ -33,7 +33,13 @@ struct EdgeMetrics {
   std::uint64_t dropped_unmatched = 0;  ///< released by the join: no partner
   std::size_t depth = 0;
   std::size_t capacity = 0;
-  std::size_t high_water = 0;
+  std::size_t high_water = 0;  ///< never above capacity
+  /// Steps of the consumer that went without this optional partner because a required
+  /// queue of the consumer was full (the partner lagged more than that queue holds).
+  std::uint64_t late = 0;
+  /// Most messages a producer's burst held back behind a full lossless queue (the
+  /// producer waits until they have moved into the queue).
+  std::size_t backlog_high_water = 0;
   double latency_p50_ms = 0;  ///< emission -> consumption
   double latency_p99_ms = 0;
 };

@@ -37,7 +37,7 @@
 namespace rgbdflow {
 
 /// Bumped whenever a change to the headers breaks binary compatibility of plugins.
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;
 
 enum Traits : unsigned {
   kNoTraits = 0,
@@ -46,22 +46,38 @@ enum Traits : unsigned {
   kStateless = 1u << 2,  ///< process() depends only on its inputs: may run as `parallel: N`
 };
 
+/// How an output port's progress bound moves: what a consumer that aligns its inputs
+/// by seq or stamp may conclude when the port has not emitted for an input.
+enum class Emits : unsigned char {
+  /// A step that emits nothing on the port skips its input: a consumer waiting for a
+  /// partner of that seq goes on at once. Right for nodes that answer each input in
+  /// the same step (or never).
+  kPerStep,
+  /// The node may emit for an input in a later step (it buffers, e.g. until a
+  /// registration arrives). The bound moves only with what the port emits (in seq
+  /// order), with Context::release(), and at end of stream, so a consumer's join waits
+  /// for the message instead of pairing its partner with nothing.
+  kLater,
+};
+
 struct PortDecl {
   const char* name;
   const char* doc;
-  bool optional;  ///< an input that may stay unconnected (get() returns nullptr)
+  bool optional;                  ///< an input that may stay unconnected (get() returns nullptr)
+  Emits emits = Emits::kPerStep;  ///< outputs only
 };
 
 template <class T>
 struct Input : PortDecl {
   using type = T;
-  constexpr Input(const char* n, const char* d = "", bool opt = false) : PortDecl{n, d, opt} {}
+  constexpr Input(const char* n, const char* d = "", bool opt = false)
+      : PortDecl{n, d, opt, Emits::kPerStep} {}
 };
 
 template <class T>
 struct Output : PortDecl {
   using type = T;
-  constexpr Output(const char* n, const char* d = "") : PortDecl{n, d, false} {}
+  constexpr Output(const char* n, const char* d = "", Emits e = Emits::kPerStep) : PortDecl{n, d, false, e} {}
 };
 
 struct PortSpec {
@@ -70,6 +86,7 @@ struct PortSpec {
   std::string type;  ///< payload type name
   std::string doc;
   bool optional = false;
+  Emits emits = Emits::kPerStep;  ///< outputs: how the progress bound moves
 };
 
 class NodeSpec;
@@ -109,7 +126,7 @@ class NodeSpec {
   }
   template <class T>
   NodeSpec& output(const Output<T>& port) {
-    outputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, false});
+    outputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, false, port.emits});
     return *this;
   }
 
@@ -129,6 +146,8 @@ class NodeSpec {
   [[nodiscard]] bool is_source() const { return (traits_ & kSource) != 0; }
   [[nodiscard]] bool is_sink() const { return (traits_ & kSink) != 0; }
   [[nodiscard]] bool is_stateless() const { return (traits_ & kStateless) != 0; }
+  /// Some output is declared Emits::kLater: the node buffers inputs and answers later.
+  [[nodiscard]] bool holds_outputs() const;
   [[nodiscard]] const std::vector<PortSpec>& inputs() const { return inputs_; }
   [[nodiscard]] const std::vector<PortSpec>& outputs() const { return outputs_; }
   [[nodiscard]] const std::vector<ParamSpec>& params() const { return params_; }
@@ -156,6 +175,10 @@ struct NodeConfig {
   std::string output_dir;  ///< where sinks write relative paths ("." by default)
   int instance = 0;        ///< index among `parallel: N` instances
   int instances = 1;
+  /// Inputs connected in the graph (the harness counts every input as connected).
+  std::vector<std::string> connected_inputs;
+
+  [[nodiscard]] bool connected(const PortDecl& input) const;
 
   /// Resolves a path parameter against output_dir (absolute paths unchanged).
   [[nodiscard]] std::string output_path(const std::string& path) const;
@@ -208,10 +231,15 @@ class Context {
   virtual void warn(const std::string& message) = 0;
   /// Sources: total number of messages when known, for the progress line and ETA.
   virtual void set_total(std::int64_t /*total*/) {}
+  /// Ports declared Emits::kLater: the node will emit nothing more on `port` with a seq
+  /// <= upto.seq (stamp <= upto.stamp_ns), e.g. it decided to skip buffered inputs.
+  /// Consumers waiting for those partners go on. Ignored for Emits::kPerStep ports.
+  void release(const PortDecl& port, const Header& upto) { release_bound(&port, upto); }
 
  protected:
   [[nodiscard]] virtual const Packet* input_packet(const PortDecl* port) const = 0;
   virtual void emit_packet(const PortDecl* port, Packet packet) = 0;
+  virtual void release_bound(const PortDecl* /*port*/, const Header& /*upto*/) {}
 };
 
 class Node {
