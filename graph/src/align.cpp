@@ -82,8 +82,8 @@ AlignOutcome align_seq(std::vector<InputView>& inputs, std::vector<Packet>& take
         required_full = true;
       }
     }
-    // Wait for an optional partner only while it may still come, and only while the
-    // required queues have room: a full one bounds the wait.
+    // Wait for an optional partner while it may still come, unless a full required
+    // queue says the graph stalled on it.
     if (!lagging.empty()) {
       if (complete && required_full) {
         for (InputView* in : lagging)
@@ -146,7 +146,7 @@ AlignOutcome align_stamp(std::vector<InputView>& inputs, double tolerance_s, std
         drop_front(in);
       const bool decided = in.ended || in.bound_stamp_ns >= tp + tol ||
                            (!in.queue->empty() && in.queue->back().packet.header().stamp_ns >= tp);
-      // An optional partner is awaited only while the primary queue has room.
+      // An optional partner is not awaited when the graph stalled on the full primary queue.
       const bool give_up = !decided && in.optional && p.full;
       if (!decided && !give_up) continue;  // choice stays "wait"
       if (!in.queue->empty() && std::llabs(in.queue->front().packet.header().stamp_ns - tp) <= tol) {

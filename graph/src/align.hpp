@@ -32,9 +32,9 @@ struct InputView {
   std::int64_t bound_seq = -1;
   std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
   std::uint64_t* dropped_unmatched = nullptr;  ///< counter to increment on drops
-  /// A lossless queue at capacity: its producer is held back. An optional partner is
-  /// awaited only while every required queue has room, so the queue's capacity bounds
-  /// how far a partner may lag (a step then goes without it, counted in `late`).
+  /// A required lossless queue at capacity in a graph that stalled: optional partners
+  /// of its head are not awaited (the step goes without them, counted in `late`), so
+  /// the queue's capacity bounds how far a partner may lag.
   bool full = false;
   std::uint64_t* late = nullptr;  ///< counter: steps formed without this optional partner
 };

@@ -141,6 +141,9 @@ struct NodeRt {
   bool source_finished = false;
   bool inputs_exhausted = false;
   bool waiting = false;  // alignment waits for a partner: nothing to do until an input changes
+  /// The graph stalled with this node waiting: its next step may go without optional
+  /// partners in front of a full required queue (see relax_stalled_join).
+  bool lenient = false;
   bool failed = false;
   bool flushing = false;
   bool flushed = false;
@@ -676,7 +679,8 @@ struct Executor::Impl final : WarningSink {
               n->views[i].ended = e->ended;
               n->views[i].bound_seq = e->bound_seq;
               n->views[i].bound_stamp_ns = e->bound_stamp_ns;
-              n->views[i].full = e->policy == QueuePolicy::kBlock && e->queue.size() >= e->capacity;
+              n->views[i].full =
+                  n->lenient && e->policy == QueuePolicy::kBlock && e->queue.size() >= e->capacity;
             }
           }
           outcome =
@@ -694,6 +698,7 @@ struct Executor::Impl final : WarningSink {
       if (outcome == detail::AlignOutcome::kExhausted) n->inputs_exhausted = true;
       if (outcome == detail::AlignOutcome::kWait) n->waiting = true;
       if (outcome != detail::AlignOutcome::kStep) return false;
+      n->lenient = false;
       const Packet* first = nullptr;
       for (std::size_t i = 0; i < w.inputs.size(); ++i) {
         if (w.inputs[i].empty()) continue;
@@ -895,6 +900,30 @@ struct Executor::Impl final : WarningSink {
     return true;
   }
 
+  /// A stalled graph whose join waits for an optional partner in front of a full
+  /// required queue: the partner lags more than that queue holds and can only come
+  /// once the producer the full queue holds back runs again. The join's next step goes
+  /// without it (counted as late on the partner's edge). False when no join can be
+  /// relaxed (mu held).
+  bool relax_stalled_join() {
+    bool relaxed = false;
+    for (auto& n : nodes) {
+      if (n->source || !n->waiting || n->lenient || n->inputs_exhausted) continue;
+      bool full_required = false;
+      for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
+        const EdgeRt* e = n->in_edges[i];
+        if (e && !n->views[i].optional && e->policy == QueuePolicy::kBlock && e->queue.size() >= e->capacity)
+          full_required = true;
+      }
+      if (!full_required) continue;
+      n->lenient = true;
+      n->waiting = false;
+      enqueue(n.get(), false);
+      relaxed = relaxed || n->queued;
+    }
+    return relaxed;
+  }
+
   /// Reports a stall as the graph's failure, naming what waits for what, and ends
   /// every node so that sinks flush what they have (mu held).
   void break_stall() {
@@ -947,7 +976,7 @@ struct Executor::Impl final : WarningSink {
         if (declined) {
           cv.wait_for(lk, kDeclineRecheck);
         } else if (stalled()) {
-          break_stall();
+          if (!relax_stalled_join()) break_stall();
         } else {
           ++untimed_sleepers;
           cv.wait(lk);

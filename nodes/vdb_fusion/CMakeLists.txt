@@ -3,7 +3,7 @@
 # the node plugin, the tests and the benchmark link.
 find_package(TBB REQUIRED)
 # Debian ships OpenVDB's find module, not a config package; its FindTBB must come
-# after our own find_package(TBB) (see dependencies.md).
+# after our own find_package(TBB): its module looks for TBB again and must find ours.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)

@@ -19,7 +19,7 @@ struct PclRegistrationOptions {
   int max_iterations = 30;
   double transformation_epsilon = 1e-6;
   /// Replace the FLANN kd-tree by a plain single-threaded one: Debian's FLANN opens an
-  /// OpenMP region per query, ~10x overhead (dependencies.md). false = stock PCL.
+  /// OpenMP region per query, ~10x overhead (measured in docs/benchmarks.md). false = stock PCL.
   bool fast_search = true;
 };
 

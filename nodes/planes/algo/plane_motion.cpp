@@ -77,6 +77,7 @@ Eigen::Matrix3d kabsch(const Eigen::Matrix3d& H) {  // R maximising trace(R H), 
 Solved solve_planes(const std::vector<PlaneObservation>& ref, const std::vector<PlaneObservation>& cur,
                     const std::vector<std::pair<int, int>>& m) {
   Solved s;
+  if (m.empty()) return s;  // no plane matched (Eigen's SVD of a 0x3 matrix crashes)
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   Eigen::MatrixXd N(m.size(), 3);
   for (std::size_t k = 0; k < m.size(); ++k) {

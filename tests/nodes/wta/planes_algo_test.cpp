@@ -234,6 +234,11 @@ TEST(PlaneMotion, PointFallbackRecoversMotionWithOnlyTwoOrOnePlane) {
   for (std::size_t i = 0; i < junk.size(); ++i)
     junk[i].ref += Eigen::Vector3d(0.05 * static_cast<double>(i % 7), 0.04 * static_cast<double>(i % 5), 0);
   EXPECT_FALSE(rp::motion_from_planes(ref1, cur1, {{0, 0}}, {}, nullptr, &junk).valid);
+  // No plane matched at all (a fast turn): the points alone, and no crash without them.
+  const auto r0 = rp::motion_from_planes(ref1, cur1, {}, {}, nullptr, &pts1);
+  ASSERT_TRUE(r0.valid) << r0.status;
+  EXPECT_LT((r0.T_ref_cur.matrix() - T.matrix()).norm(), 1e-9);
+  EXPECT_FALSE(rp::motion_from_planes(ref1, cur1, {}, {}).valid);
 }
 
 TEST(WtaPlaneMap, FlattestObservationWinsAndOthersAreNotAveraged) {

@@ -1,0 +1,111 @@
+// Every example graph in examples/ runs end to end on a short sequence (every
+// synthetic_rgbd source limited to a few frames) with the DDS extension off. For
+// each run: no queue ever held more than its capacity, and the main job's map was
+// built from its own trajectory (every pose paired with its frame, none late).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+
+namespace rgbdflow {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path source_dir() {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  return src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT;
+}
+
+std::vector<std::string> example_files() {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(source_dir() / "examples"))
+    if (e.path().extension() == ".yaml") files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+struct ExampleRun {
+  RunResult result;
+  fs::path out;
+};
+
+/// Loads `file`, limits every synthetic source to `frames`, runs it with two workers.
+ExampleRun run_example(const std::string& file, int frames) {
+  const fs::path path = source_dir() / "examples" / file;
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  const GraphDef probe = load_graph_file(path.string(), registry, lo);
+  for (const auto& n : probe.nodes)
+    if (n.type == "synthetic_rgbd") lo.overrides.push_back(n.name + ".frames=" + std::to_string(frames));
+  const GraphDef graph = load_graph_file(path.string(), registry, lo);
+  ExampleRun run;
+  run.out = fs::temp_directory_path() / ("rgbdflow_examples_test_" + path.stem().string());
+  fs::remove_all(run.out);
+  fs::create_directories(run.out);  // as `rgbdflow run --out` does
+  ExecutorOptions eo;
+  eo.threads = 2;
+  eo.output_dir = run.out.string();
+  eo.enable_extensions = false;
+  Executor ex(graph, registry, eo);
+  run.result = ex.run();
+  return run;
+}
+
+class ExampleGraph : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ExampleGraph, RunsWithEveryQueueWithinItsCapacity) {
+  const std::string file = GetParam();
+  if (file == "split_fusion.yaml") GTEST_SKIP() << "its source is another process (split_capture.yaml)";
+  const char* data = std::getenv("RGBDFLOW_TEST_DATA");  // what the example reads
+  if (file == "tum_trajectory.yaml" && !fs::exists(fs::path(data ? data : "../shared/data") / "kitchen-50"))
+    GTEST_SKIP() << "kitchen-50 is absent";
+  const ExampleRun run = run_example(file, 24);
+  ASSERT_EQ(run.result.status, RunStatus::kOk) << file << ": " << run.result.error;
+  for (const auto& e : run.result.metrics.edges) {
+    EXPECT_LE(e.high_water, e.capacity) << file << ": " << e.from << " -> " << e.to;
+    EXPECT_EQ(e.late, 0u) << file << ": " << e.from << " -> " << e.to << " went without its partner";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ExampleGraph, ::testing::ValuesIn(example_files()), [](const auto& info) {
+  std::string name = fs::path(info.param).stem().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+});
+
+// The main job's map comes from its own trajectory: every frame waits for its pose
+// (trajectory.pose is a held output), none goes without it, and none is fused at its
+// ground truth.
+TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
+  const ExampleRun run = run_example("enhanced_rgbd_mapping.yaml", 40);
+  ASSERT_EQ(run.result.status, RunStatus::kOk) << run.result.error;
+  bool found = false;
+  for (const auto& e : run.result.metrics.edges) {
+    if (e.to != "fuse.pose") continue;
+    found = true;
+    EXPECT_EQ(e.delivered, 40u);
+    EXPECT_EQ(e.dropped_unmatched, 0u);
+    EXPECT_EQ(e.late, 0u);
+  }
+  EXPECT_TRUE(found);
+  for (const auto& n : run.result.metrics.nodes)
+    if (n.name == "fuse") {
+      EXPECT_EQ(n.warnings, 0u) << "a frame went unfused";
+    }
+  EXPECT_GT(fs::file_size(run.out / "mesh.ply"), 10000u);
+}
+
+}  // namespace
+}  // namespace rgbdflow
