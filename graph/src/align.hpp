@@ -32,6 +32,11 @@ struct InputView {
   std::int64_t bound_seq = -1;
   std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
   std::uint64_t* dropped_unmatched = nullptr;  ///< counter to increment on drops
+  /// A required lossless queue at capacity in a graph that stalled: optional partners
+  /// of its head are not awaited (the step goes without them, counted in `late`), so
+  /// the queue's capacity bounds how far a partner may lag.
+  bool full = false;
+  std::uint64_t* late = nullptr;  ///< counter: steps formed without this optional partner
 };
 
 enum class AlignOutcome {

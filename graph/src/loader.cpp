@@ -728,9 +728,38 @@ class SemanticPass {
       }
     }
     check_required_inputs();
+    run_static_checks();
     check_cycles();
     build_extensions();
     return std::move(graph_);
+  }
+
+  // NodeSpec::check() of every node whose parameters are valid, on the NodeConfig it
+  // would be constructed from; each problem at the parameter's place.
+  void run_static_checks() {
+    for (const auto& pending : pending_checks_) {
+      const NodeEntry& entry = *pending.entry;
+      const NodeDef* def = graph_.find_node(entry.name);
+      if (!def) continue;
+      NodeConfig c;
+      c.name = def->name;
+      c.type = def->type;
+      c.params = def->params;
+      for (const auto& e : graph_.edges)
+        if (e.to_node == def->name) c.connected_inputs.push_back(e.to_port);
+      const std::string who = "node '" + entry.name + "'";
+      const ParamErrors found = entry.node_type->spec.check_params(c);
+      for (const auto& e : found.list()) {
+        auto at = pending.param_loc.find(e.param);
+        if (at == pending.param_loc.end()) {  // a default (or no parameter): at the node
+          const std::string what = e.param.empty() ? "" : " parameter '" + e.param + "' (its default)";
+          diags_.error(entry.key.Mark(), who + what + ": " + e.message);
+        } else {
+          diags_.error(at->second.first,
+                       who + " parameter '" + e.param + "': " + e.message + at->second.second);
+        }
+      }
+    }
   }
 
  private:
@@ -938,20 +967,9 @@ class SemanticPass {
       }
     }
     def.params = Params(std::move(values));
-    // The node type's own static checks, on values that passed every check above.
-    if (diags_.list().size() == errors_before) {
-      const ParamErrors found = spec.check_params(def.params);
-      for (const auto& e : found.list()) {
-        auto at = param_loc.find(e.param);
-        if (at == param_loc.end()) {  // a default (or no parameter): at the node
-          const std::string what = e.param.empty() ? "" : " parameter '" + e.param + "' (its default)";
-          diags_.error(entry.key.Mark(), who + what + ": " + e.message);
-        } else {
-          diags_.error(at->second.first,
-                       who + " parameter '" + e.param + "': " + e.message + at->second.second);
-        }
-      }
-    }
+    // The node type's own static checks run at the end (they see the connected inputs),
+    // on values that passed every check above.
+    if (diags_.list().size() == errors_before) pending_checks_.push_back({&entry, std::move(param_loc)});
 
     // parallel: only for stateless types.
     for (auto it = entry.body.begin(); it != entry.body.end(); ++it) {
@@ -1247,6 +1265,11 @@ class SemanticPass {
   std::vector<NodeEntry> nodes_;
   std::map<std::string, std::vector<OverrideEntry>> overrides_;
   std::map<std::string, std::set<std::string>> connected_;
+  struct PendingCheck {
+    const NodeEntry* entry;
+    std::map<std::string, std::pair<SourceLoc, std::string>> param_loc;  // place, " (from --set)"
+  };
+  std::vector<PendingCheck> pending_checks_;
   std::size_t default_queue_ = kDefaultQueue;
   QueuePolicy default_policy_ = QueuePolicy::kBlock;
   YAML::Mark first_publish_mark_ = YAML::Mark::null_mark();

@@ -183,7 +183,7 @@ void Registry::add(NodeType type) {
   // The static parameter checks run before every construction, however the node is built.
   if (type.create) {
     type.create = [inner = std::move(type.create), spec = type.spec](const NodeConfig& c) {
-      const ParamErrors errors = spec.check_params(c.params);
+      const ParamErrors errors = spec.check_params(c);
       if (!errors.empty()) {
         std::string msg;
         for (const auto& e : errors.list()) {

@@ -79,6 +79,12 @@ ParamBuilder NodeSpec::required_param(const std::string& name, ParamType type, s
   return add_param(make(name, type, std::nullopt, std::move(doc)));
 }
 
+bool NodeSpec::holds_outputs() const {
+  for (const auto& p : outputs_)
+    if (p.emits == Emits::kLater) return true;
+  return false;
+}
+
 const PortSpec* NodeSpec::find_input(std::string_view name) const {
   for (const auto& p : inputs_)
     if (p.name == name) return &p;
@@ -105,16 +111,22 @@ int NodeSpec::output_index(const PortDecl* decl) const {
   return -1;
 }
 
-ParamErrors NodeSpec::check_params(const Params& params) const {
+ParamErrors NodeSpec::check_params(const NodeConfig& config) const {
   ParamErrors errors;
   for (const auto& fn : checks_) {
     try {
-      fn(params, errors);
+      fn(config, errors);
     } catch (const std::exception& e) {
       errors.error("", std::string("parameter check failed: ") + e.what());
     }
   }
   return errors;
+}
+
+bool NodeConfig::connected(const PortDecl& input) const {
+  for (const auto& name : connected_inputs)
+    if (name == input.name) return true;
+  return false;
 }
 
 std::string NodeConfig::output_path(const std::string& path) const {

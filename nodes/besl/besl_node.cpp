@@ -67,7 +67,8 @@ class BeslNode : public Node {
     s.param("ransac_threshold_m", 0.05, "RANSAC consensus distance").range(1e-6, 100).unit("m");
     s.param("seed", 1, "RANSAC seed").min(0);
     s.param("report_name", "registration", "report file stem");
-    s.check([](const Params& p, ParamErrors& e) {
+    s.check([](const NodeConfig& c, ParamErrors& e) {
+      const Params& p = c.params;
       const auto t = p.get<std::vector<double>>("thresholds_m");
       if (t.empty() || std::any_of(t.begin(), t.end(), [](double x) { return !(x > 0); }))
         e.error("thresholds_m", "expected at least one threshold, each > 0 m, got " + param_value_str(t));

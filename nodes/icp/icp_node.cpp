@@ -52,7 +52,8 @@ class IcpNode : public Node {
     s.input(kFrame).output(kPose).output(kRelative);
     s.param("method", "projective", "alignment method").choices({"projective", "gicp"});
 #ifndef RGBDFLOW_HAVE_PCL
-    s.check([](const Params& p, ParamErrors& e) {
+    s.check([](const NodeConfig& c, ParamErrors& e) {
+      const Params& p = c.params;
       if (p.get<std::string>("method") == "gicp")
         e.error("method", "'gicp' needs PCL, which this build was configured without");
     });

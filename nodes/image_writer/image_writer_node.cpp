@@ -37,7 +37,8 @@ class ImageWriterNode : public Node {
     s.param("pattern", "img_%06d.png",
             "file pattern: one %d for the sequence number, {name} for the image name");
     s.param("depth_scale", 1000.0, "CV_32F images: metres * depth_scale stored as 16-bit").range(1e-3, 1e6);
-    s.check([](const Params& p, ParamErrors& e) {
+    s.check([](const NodeConfig& c, ParamErrors& e) {
+      const Params& p = c.params;
       // Exactly one integer conversion, so that snprintf gets what it expects.
       static const std::regex conv("%[-+ 0#]*[0-9]*d");
       const std::string pattern = p.get<std::string>("pattern");

@@ -430,6 +430,18 @@ nodes:
       r.output.find(path + ":8:29: error: node 'fuse' parameter 'preview_pose': expected 0 or 7 numbers"),
       std::string::npos)
       << r.output;
+  // A check that needs the connected inputs: pose_source 'input' (the default) without 'pose'.
+  EXPECT_NE(
+      r.output.find(path + ":5:3: error: node 'fuse' parameter 'pose_source' (its default): 'input' needs "
+                           "input 'pose' connected"),
+      std::string::npos)
+      << r.output;
+  r = rgbdflow("run --quiet '" + example + "' --out '" + dir_.string() + "' --set fuse.pose_source=input");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set fuse.pose_source=input: error: node 'fuse' parameter 'pose_source': 'input' "
+                          "needs input 'pose' connected"),
+            std::string::npos)
+      << r.output;
   // The issue's integer repro on the real source.
   r = rgbdflow("validate '" + example + "' --set camera.frames=4294967297");
   EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -474,7 +486,8 @@ extensions:
 )");
   const Result r = rgbdflow("validate '" + path + "'");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find(path + ":10:21: error: extension 'dds': unknown option 'telemetri'"), std::string::npos)
+  EXPECT_NE(r.output.find(path + ":10:21: error: extension 'dds': unknown option 'telemetri'"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find(path + ":11:21: error: extension 'dds': option 'telemetry': expected on or off"),
             std::string::npos)

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 using rgbdflow::Diagnostic;
 using rgbdflow::GraphError;
 using rgbdflow::LoadOptions;
+using rgbdflow::NodeConfig;
 using rgbdflow::ParamErrors;
 using rgbdflow::Params;
 using rgbdflow::PluginError;
@@ -49,13 +50,20 @@ class Source : public rgbdflow::Node {
 class Checked : public rgbdflow::Node {
  public:
   static constexpr rgbdflow::Input<std::int64_t> kIn{"in", "values"};
+  static constexpr rgbdflow::Input<std::int64_t> kPrior{"prior", "optional prior", true};
   static void describe(rgbdflow::NodeSpec& s) {
     s.doc("Test sink with a static parameter check.").traits(rgbdflow::kSink);
-    s.input(kIn);
+    s.input(kIn).input(kPrior);
     s.param("pose", std::vector<double>{}, "0 or 7 numbers");
     s.param("topic", "", "must not be empty");
     s.param("limit", 5, "in [0, 10]").range(0, 10);
-    s.check([](const Params& p, ParamErrors& e) {
+    s.param("use_prior", false, "needs input 'prior' connected");
+    s.check([](const NodeConfig& c, ParamErrors& e) {
+      if (c.params.get<bool>("use_prior") && !c.connected(kPrior))
+        e.error("use_prior", "needs input 'prior' connected");
+    });
+    s.check([](const NodeConfig& c, ParamErrors& e) {
+      const Params& p = c.params;
       if (const auto n = p.get<std::vector<double>>("pose").size(); n != 0 && n != 7)
         e.error("pose", "expected 0 or 7 numbers, got " + std::to_string(n));
       if (p.get<std::string>("topic").empty()) e.error("topic", "expected a topic name, got ''");
@@ -325,6 +333,22 @@ TEST_F(HostileTest, StaticCheckOfADefaultPointsAtTheNode) {
             "g.yaml:5:3: error: node 'sink' parameter 'topic' (its default): expected a topic name, got ''");
 }
 
+TEST_F(HostileTest, StaticCheckSeesTheConnectedInputs) {
+  const std::string yaml = R"(graph: g
+nodes:
+  src:
+    type: source
+  sink:
+    type: checked
+    params: { topic: t, use_prior: true }
+    inputs: { in: src.out }
+)";
+  EXPECT_EQ(error(yaml).str(),
+            "g.yaml:7:36: error: node 'sink' parameter 'use_prior': needs input 'prior' connected");
+  const std::string connected = yaml.substr(0, yaml.size() - 3) + ", prior: src.out }\n";
+  EXPECT_NO_THROW(rgbdflow::load_graph_string(connected, registry_, {}, "g.yaml")) << connected;
+}
+
 TEST_F(HostileTest, StaticCheckWaitsForValidValues) {
   // A value the declared range already refuses: one error, not a second from the check.
   const auto d = errors(R"(graph: g
@@ -346,8 +370,10 @@ TEST_F(HostileTest, StaticCheckRunsBeforeEveryConstruction) {
   rgbdflow::NodeConfig c;
   c.name = "sink";
   c.type = "checked";
-  c.params =
-      Params({{"pose", std::vector<double>{1, 2}}, {"topic", std::string()}, {"limit", std::int64_t{1}}});
+  c.params = Params({{"pose", std::vector<double>{1, 2}},
+                     {"topic", std::string()},
+                     {"limit", std::int64_t{1}},
+                     {"use_prior", false}});
   Checked::constructed = 0;
   try {
     (void)t->create(c);
@@ -359,8 +385,10 @@ TEST_F(HostileTest, StaticCheckRunsBeforeEveryConstruction) {
         "got ''");
   }
   EXPECT_EQ(Checked::constructed, 0);
-  c.params =
-      Params({{"pose", std::vector<double>{}}, {"topic", std::string("t")}, {"limit", std::int64_t{1}}});
+  c.params = Params({{"pose", std::vector<double>{}},
+                     {"topic", std::string("t")},
+                     {"limit", std::int64_t{1}},
+                     {"use_prior", false}});
   EXPECT_TRUE(t->create(c) != nullptr);
   EXPECT_EQ(Checked::constructed, 1);
 }

@@ -37,7 +37,7 @@
 namespace rgbdflow {
 
 /// Bumped whenever a change to the headers breaks binary compatibility of plugins.
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;
 
 enum Traits : unsigned {
   kNoTraits = 0,
@@ -46,22 +46,38 @@ enum Traits : unsigned {
   kStateless = 1u << 2,  ///< process() depends only on its inputs: may run as `parallel: N`
 };
 
+/// How an output port's progress bound moves: what a consumer that aligns its inputs
+/// by seq or stamp may conclude when the port has not emitted for an input.
+enum class Emits : unsigned char {
+  /// A step that emits nothing on the port skips its input: a consumer waiting for a
+  /// partner of that seq goes on at once. Right for nodes that answer each input in
+  /// the same step (or never).
+  kPerStep,
+  /// The node may emit for an input in a later step (it buffers, e.g. until a
+  /// registration arrives). The bound moves only with what the port emits (in seq
+  /// order), with Context::release(), and at end of stream, so a consumer's join waits
+  /// for the message instead of pairing its partner with nothing.
+  kLater,
+};
+
 struct PortDecl {
   const char* name;
   const char* doc;
-  bool optional;  ///< an input that may stay unconnected (get() returns nullptr)
+  bool optional;                  ///< an input that may stay unconnected (get() returns nullptr)
+  Emits emits = Emits::kPerStep;  ///< outputs only
 };
 
 template <class T>
 struct Input : PortDecl {
   using type = T;
-  constexpr Input(const char* n, const char* d = "", bool opt = false) : PortDecl{n, d, opt} {}
+  constexpr Input(const char* n, const char* d = "", bool opt = false)
+      : PortDecl{n, d, opt, Emits::kPerStep} {}
 };
 
 template <class T>
 struct Output : PortDecl {
   using type = T;
-  constexpr Output(const char* n, const char* d = "") : PortDecl{n, d, false} {}
+  constexpr Output(const char* n, const char* d = "", Emits e = Emits::kPerStep) : PortDecl{n, d, false, e} {}
 };
 
 struct PortSpec {
@@ -70,6 +86,7 @@ struct PortSpec {
   std::string type;  ///< payload type name
   std::string doc;
   bool optional = false;
+  Emits emits = Emits::kPerStep;  ///< outputs: how the progress bound moves
 };
 
 class NodeSpec;
@@ -93,15 +110,18 @@ class ParamBuilder {
 // --- Static parameter checks ------------------------------------------------------
 // A node type's own constraints on its parameters that a range or a choice list cannot
 // say (a list of 0 or 7 numbers, a non-empty topic, two parameters that exclude each
-// other). `validate` and `run` call them on the validated values (types, ranges and
-// defaults already applied) before anything is constructed, and report each problem
-// at the parameter's place in the graph file; the registry's factory calls them again
-// before a constructor, so a node built another way (harness) is checked the same.
+// other, a parameter that needs an input connected). `validate` and `run` call them on
+// the instance's NodeConfig (validated parameters with defaults, connected inputs)
+// before anything is constructed, and report each problem at the parameter's place
+// in the graph file; the registry's factory calls them again before a constructor, so
+// a node built another way (harness) is checked the same.
 //
-//   s.check([](const rgbdflow::Params& p, rgbdflow::ParamErrors& e) {
-//     if (const auto n = p.get<std::vector<double>>("pose").size(); n != 0 && n != 7)
+//   s.check([](const rgbdflow::NodeConfig& c, rgbdflow::ParamErrors& e) {
+//     if (const auto n = c.params.get<std::vector<double>>("pose").size(); n != 0 && n != 7)
 //       e.error("pose", "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
 //   });
+
+struct NodeConfig;
 
 /// Problems found by a static check, each about one parameter.
 class ParamErrors {
@@ -120,7 +140,7 @@ class ParamErrors {
   std::vector<Entry> list_;
 };
 
-using ParamCheck = std::function<void(const Params& params, ParamErrors& errors)>;
+using ParamCheck = std::function<void(const NodeConfig& config, ParamErrors& errors)>;
 // --- end of static parameter checks ----------------------------------------------
 
 /// Everything the runtime, the loader, `inspect` and the harness know about a node type.
@@ -142,7 +162,7 @@ class NodeSpec {
   }
   template <class T>
   NodeSpec& output(const Output<T>& port) {
-    outputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, false});
+    outputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, false, port.emits});
     return *this;
   }
 
@@ -161,14 +181,16 @@ class NodeSpec {
     checks_.push_back(std::move(fn));
     return *this;
   }
-  /// Runs every static check on `params`; a check that throws is reported as an error too.
-  [[nodiscard]] ParamErrors check_params(const Params& params) const;
+  /// Runs every static check on `config`; a check that throws is reported as an error too.
+  [[nodiscard]] ParamErrors check_params(const NodeConfig& config) const;
 
   [[nodiscard]] const std::string& doc() const { return doc_; }
   [[nodiscard]] unsigned traits() const { return traits_; }
   [[nodiscard]] bool is_source() const { return (traits_ & kSource) != 0; }
   [[nodiscard]] bool is_sink() const { return (traits_ & kSink) != 0; }
   [[nodiscard]] bool is_stateless() const { return (traits_ & kStateless) != 0; }
+  /// Some output is declared Emits::kLater: the node buffers inputs and answers later.
+  [[nodiscard]] bool holds_outputs() const;
   [[nodiscard]] const std::vector<PortSpec>& inputs() const { return inputs_; }
   [[nodiscard]] const std::vector<PortSpec>& outputs() const { return outputs_; }
   [[nodiscard]] const std::vector<ParamSpec>& params() const { return params_; }
@@ -197,6 +219,10 @@ struct NodeConfig {
   std::string output_dir;  ///< where sinks write relative paths ("." by default)
   int instance = 0;        ///< index among `parallel: N` instances
   int instances = 1;
+  /// Inputs connected in the graph (the harness counts every input as connected).
+  std::vector<std::string> connected_inputs;
+
+  [[nodiscard]] bool connected(const PortDecl& input) const;
 
   /// Resolves a path parameter against output_dir (absolute paths unchanged).
   [[nodiscard]] std::string output_path(const std::string& path) const;
@@ -249,10 +275,15 @@ class Context {
   virtual void warn(const std::string& message) = 0;
   /// Sources: total number of messages when known, for the progress line and ETA.
   virtual void set_total(std::int64_t /*total*/) {}
+  /// Ports declared Emits::kLater: the node will emit nothing more on `port` with a seq
+  /// <= upto.seq (stamp <= upto.stamp_ns), e.g. it decided to skip buffered inputs.
+  /// Consumers waiting for those partners go on. Ignored for Emits::kPerStep ports.
+  void release(const PortDecl& port, const Header& upto) { release_bound(&port, upto); }
 
  protected:
   [[nodiscard]] virtual const Packet* input_packet(const PortDecl* port) const = 0;
   virtual void emit_packet(const PortDecl* port, Packet packet) = 0;
+  virtual void release_bound(const PortDecl* /*port*/, const Header& /*upto*/) {}
 };
 
 class Node {
