@@ -107,6 +107,42 @@ class ParamBuilder {
   std::size_t index_;
 };
 
+// --- Static parameter checks ------------------------------------------------------
+// A node type's own constraints on its parameters that a range or a choice list cannot
+// say (a list of 0 or 7 numbers, a non-empty topic, two parameters that exclude each
+// other, a parameter that needs an input connected). `validate` and `run` call them on
+// the instance's NodeConfig (validated parameters with defaults, connected inputs)
+// before anything is constructed, and report each problem at the parameter's place
+// in the graph file; the registry's factory calls them again before a constructor, so
+// a node built another way (harness) is checked the same.
+//
+//   s.check([](const rgbdflow::NodeConfig& c, rgbdflow::ParamErrors& e) {
+//     if (const auto n = c.params.get<std::vector<double>>("pose").size(); n != 0 && n != 7)
+//       e.error("pose", "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
+//   });
+
+struct NodeConfig;
+
+/// Problems found by a static check, each about one parameter.
+class ParamErrors {
+ public:
+  struct Entry {
+    std::string param;    ///< the parameter it is about (where it is reported)
+    std::string message;  ///< what is wrong and what was expected
+  };
+  void error(std::string param, std::string message) {
+    list_.push_back({std::move(param), std::move(message)});
+  }
+  [[nodiscard]] bool empty() const { return list_.empty(); }
+  [[nodiscard]] const std::vector<Entry>& list() const { return list_; }
+
+ private:
+  std::vector<Entry> list_;
+};
+
+using ParamCheck = std::function<void(const NodeConfig& config, ParamErrors& errors)>;
+// --- end of static parameter checks ----------------------------------------------
+
 /// Everything the runtime, the loader, `inspect` and the harness know about a node type.
 class NodeSpec {
  public:
@@ -140,6 +176,13 @@ class NodeSpec {
   ParamBuilder param(const std::string& name, std::vector<double> def, std::string doc);
   /// Declares a parameter that has no default and must be set in the graph.
   ParamBuilder required_param(const std::string& name, ParamType type, std::string doc);
+  /// Adds a static check of the parameters (see ParamCheck above); may be called repeatedly.
+  NodeSpec& check(ParamCheck fn) {
+    checks_.push_back(std::move(fn));
+    return *this;
+  }
+  /// Runs every static check on `config`; a check that throws is reported as an error too.
+  [[nodiscard]] ParamErrors check_params(const NodeConfig& config) const;
 
   [[nodiscard]] const std::string& doc() const { return doc_; }
   [[nodiscard]] unsigned traits() const { return traits_; }
@@ -165,6 +208,7 @@ class NodeSpec {
   std::vector<PortSpec> inputs_;
   std::vector<PortSpec> outputs_;
   std::vector<ParamSpec> params_;
+  std::vector<ParamCheck> checks_;
 };
 
 /// What a node instance is constructed from.
