@@ -5,6 +5,8 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 add_library(rgbdflow_io STATIC
   src/io_result.cpp
+  src/atomic_file.cpp
+  src/pacer.cpp
   src/ply.cpp
   src/trajectory.cpp
   src/camera_yaml.cpp

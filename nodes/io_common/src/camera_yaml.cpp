@@ -1,6 +1,8 @@
 // Intrinsics YAML reader/writer (format in camera_yaml.hpp) and the TUM presets.
 #include "rgbdflow/io/camera_yaml.hpp"
 
+#include "rgbdflow/io/atomic_file.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -155,11 +157,7 @@ CameraReadResult read_camera_yaml(const std::string& path) {
 }
 
 IoResult write_camera_yaml(const std::string& path, const CameraCalibration& c, const std::string& comment) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) return IoResult::failure(where(path, 0, "cannot open for writing"));
+  std::ostringstream out;
   if (!comment.empty()) {
     std::istringstream cs(comment);
     std::string l;
@@ -209,9 +207,7 @@ IoResult write_camera_yaml(const std::string& path, const CameraCalibration& c, 
   opt("rms_px", c.color_rms_px);
   opt("depth_rms_px", c.depth_rms_px);
   opt("stereo_rms_px", c.stereo_rms_px);
-  out.close();
-  if (!out) return IoResult::failure(where(path, 0, "write failed"));
-  return {};
+  return write_file_atomic(path, out.str());
 }
 
 std::optional<PinholeCamera> tum_preset(const std::string& name) {

@@ -1,6 +1,8 @@
 // Binary PLY writer and a tolerant PLY reader (binary little-endian or ASCII).
 #include "rgbdflow/io/ply.hpp"
 
+#include "rgbdflow/io/atomic_file.hpp"
+
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -13,12 +15,6 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "the PLY writer assumes a little-endian host");
 
-void make_parent(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-}
-
 template <class T>
 void put(std::string& buf, T v) {
   char bytes[sizeof(T)];
@@ -27,14 +23,10 @@ void put(std::string& buf, T v) {
 }
 
 IoResult write_file(const std::string& path, const std::string& header, const std::string& body) {
-  make_parent(path);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return IoResult::failure(where(path, 0, "cannot open for writing"));
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(body.data(), static_cast<std::streamsize>(body.size()));
-  out.close();
-  if (!out) return IoResult::failure(where(path, 0, "write failed"));
-  return {};
+  return write_file_atomic(path, [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  });
 }
 
 std::string vertex_header(std::size_t n, bool normals, bool colors) {

@@ -1,6 +1,8 @@
 // TUM trajectory files, timestamp association (associate.py) and pose interpolation.
 #include "rgbdflow/io/trajectory.hpp"
 
+#include "rgbdflow/io/atomic_file.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -106,21 +108,15 @@ std::string format_tum_line(const TimedPose& pose) {
 
 IoResult write_tum_trajectory(const std::string& path, const std::vector<TimedPose>& poses,
                               const std::string& comment) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) return IoResult::failure(where(path, 0, "cannot open for writing"));
-  if (!comment.empty()) {
-    std::istringstream cs(comment);
-    std::string l;
-    while (std::getline(cs, l)) out << "# " << l << "\n";
-  }
-  out << "# timestamp tx ty tz qx qy qz qw\n";
-  for (const auto& p : poses) out << format_tum_line(p) << "\n";
-  out.close();
-  if (!out) return IoResult::failure(where(path, 0, "write failed"));
-  return {};
+  return write_file_atomic(path, [&](std::ostream& out) {
+    if (!comment.empty()) {
+      std::istringstream cs(comment);
+      std::string l;
+      while (std::getline(cs, l)) out << "# " << l << "\n";
+    }
+    out << "# timestamp tx ty tz qx qy qz qw\n";
+    for (const auto& p : poses) out << format_tum_line(p) << "\n";
+  });
 }
 
 std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<double>& first,
