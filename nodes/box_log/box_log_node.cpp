@@ -19,7 +19,6 @@
 // depth_sigma_length_mm,depth_sigma_width_mm,depth_sigma_height_mm,colour_refined,
 // frames_averaged,detail. Dimensions are empty unless status is ok.
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/types/box.hpp"
 
 namespace rgbdflow {
@@ -58,8 +58,14 @@ class BoxLogNode : public Node {
          {"ok", "no_platform", "touching_border", "multiple_objects", "not_a_box", "not_stationary"})
       counts[s] = 0;
     for (const auto& r : rows_) ++counts[r.status_name];
-    if (!csv_.empty()) write_csv();
-    if (!json_.empty()) write_json(counts);
+    // Both files are attempted; every failure is reported (each write is atomic).
+    std::string errors;
+    auto note = [&](const io::IoResult& r) {
+      if (!r) errors += (errors.empty() ? "" : "; ") + r.error;
+    };
+    if (!csv_.empty()) note(io::write_file_atomic(csv_, [&](std::ostream& f) { write_csv(f); }));
+    if (!json_.empty()) note(io::write_file_atomic(json_, json_text(counts)));
+    if (!errors.empty()) throw DataError("box_log '" + name_ + "': " + errors);
   }
 
  private:
@@ -74,9 +80,7 @@ class BoxLogNode : public Node {
     return out + "\"";
   }
 
-  void write_csv() const {
-    std::ofstream f(csv_);
-    if (!f) throw DataError("box_log '" + name_ + "': cannot write " + csv_);
+  void write_csv(std::ostream& f) const {
     f << "object,seq,stamp_s,status,length_mm,width_mm,height_mm,sigma_length_mm,sigma_width_mm,"
          "sigma_height_mm,depth_length_mm,depth_width_mm,depth_height_mm,depth_sigma_length_mm,"
          "depth_sigma_width_mm,depth_sigma_height_mm,colour_refined,frames_averaged,detail\n";
@@ -88,10 +92,9 @@ class BoxLogNode : public Node {
       f << ',' << (r.valid() ? (r.colour_refined ? "1" : "0") : "") << ',' << r.frames_averaged << ','
         << quoted(r.detail) << '\n';
     }
-    if (!f) throw DataError("box_log '" + name_ + "': write failed: " + csv_);
   }
 
-  void write_json(const std::map<std::string, int>& counts) const {
+  [[nodiscard]] std::string json_text(const std::map<std::string, int>& counts) const {
     nlohmann::json j;
     j["counts"] = counts;
     j["events"] = static_cast<int>(rows_.size());
@@ -112,9 +115,7 @@ class BoxLogNode : public Node {
       }
       arr.push_back(std::move(e));
     }
-    std::ofstream f(json_);
-    if (!f) throw DataError("box_log '" + name_ + "': cannot write " + json_);
-    f << j.dump(2) << '\n';
+    return j.dump(2) + '\n';
   }
 
   std::string name_, csv_, json_;

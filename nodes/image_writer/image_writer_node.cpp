@@ -19,10 +19,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <regex>
+#include <string_view>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/types/image.hpp"
 
 namespace rgbdflow {
@@ -71,10 +74,11 @@ class ImageWriterNode : public Node {
         (out.channels() != 1 && out.channels() != 3 && out.channels() != 4))
       throw DataError("image " + std::to_string(h.seq) +
                       ": PNG needs 8/16-bit with 1, 3 or 4 channels, got type " + std::to_string(out.type()));
-    const auto parent = std::filesystem::path(path).parent_path();
-    std::error_code ec;
-    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-    if (!cv::imwrite(path, out)) throw DataError(path + ": cannot write PNG");
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", out, png)) throw DataError(path + ": cannot encode PNG");
+    const io::IoResult r =
+        io::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    if (!r) throw DataError(r.error);
     ++written_;
   }
 

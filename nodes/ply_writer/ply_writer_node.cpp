@@ -54,13 +54,15 @@ class PlyWriterNode : public Node {
   }
 
   void flush(Context& /*ctx*/) override {
+    // Both files are attempted; every failure is reported (each write is atomic).
+    std::string errors;
+    auto note = [&](const io::IoResult& r) {
+      if (!r) errors += (errors.empty() ? "" : "; ") + r.error;
+    };
     const PointCloud* cloud = acc_ ? &*acc_ : last_.get();
-    if (cloud) {
-      if (const io::IoResult r = io::write_ply(cloud_path_, *cloud); !r) throw DataError(r.error);
-    }
-    if (mesh_) {
-      if (const io::IoResult r = io::write_ply(mesh_path_, *mesh_); !r) throw DataError(r.error);
-    }
+    if (cloud) note(io::write_ply(cloud_path_, *cloud));
+    if (mesh_) note(io::write_ply(mesh_path_, *mesh_));
+    if (!errors.empty()) throw DataError(errors);
   }
 
  private:

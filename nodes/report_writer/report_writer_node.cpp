@@ -10,12 +10,11 @@
 //     type: report_writer
 //     inputs: { report: besl.report }
 //     params: { dir: reports }
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/types/report.hpp"
 
 namespace rgbdflow {
@@ -38,21 +37,23 @@ class ReportWriterNode : public Node {
   }
 
   void flush(Context& /*ctx*/) override {
-    std::error_code ec;
-    std::filesystem::create_directories(dir_, ec);
+    // Every file is attempted; every failure is reported (each write is atomic).
+    std::string errors;
     for (const auto& [name, r] : last_) {
-      write(dir_ + "/" + name + ".json", r->json);
-      write(dir_ + "/" + name + ".md", r->markdown);
+      write(dir_ + "/" + name + ".json", r->json, errors);
+      write(dir_ + "/" + name + ".md", r->markdown, errors);
     }
+    if (!errors.empty()) throw DataError(errors);
   }
 
  private:
-  static void write(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::trunc);
-    out << text;
-    if (!text.empty() && text.back() != '\n') out << '\n';
-    out.close();
-    if (!out) throw DataError(path + ": cannot write report");
+  static void write(const std::string& path, const std::string& text, std::string& errors) {
+    const bool newline = !text.empty() && text.back() != '\n';
+    const io::IoResult r = io::write_file_atomic(path, [&](std::ostream& out) {
+      out << text;
+      if (newline) out << '\n';
+    });
+    if (!r) errors += (errors.empty() ? "" : "; ") + r.error;
   }
 
   std::string dir_;

@@ -14,7 +14,7 @@ add_library(rgbdflow_vdb_algo STATIC
 # Users include "vdb_fusion/algo/tsdf_volume.hpp".
 target_include_directories(rgbdflow_vdb_algo PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_include_directories(rgbdflow_vdb_algo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(rgbdflow_vdb_algo PUBLIC Eigen3::Eigen opencv_core PRIVATE OpenVDB::openvdb TBB::tbb)
+target_link_libraries(rgbdflow_vdb_algo PUBLIC Eigen3::Eigen opencv_core PRIVATE OpenVDB::openvdb TBB::tbb rgbdflow_io)
 target_compile_features(rgbdflow_vdb_algo PUBLIC cxx_std_20)
 # Default visibility: OpenVDB's header-instantiated statics (grid/tree type
 # registries) compiled with -fvisibility=hidden crash inside openvdb::initialize().

@@ -33,11 +33,13 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/types/quality.hpp"
 #include "rgbdflow/types/rgbd.hpp"
@@ -169,11 +171,14 @@ class VdbFusionNode : public Node {
     const auto mesh = std::make_shared<TriangleMesh>(to_mesh(volume_->extract_mesh({adaptivity(), 0.0f})));
     ctx.emit(kMesh, std::shared_ptr<const TriangleMesh>(mesh));
     const Params& p = config_.params;
+    // Every output is attempted (each write is atomic); every failure is reported.
+    std::string errors;
+    auto note = [&errors](const std::string& e) { errors += (errors.empty() ? "" : "; ") + e; };
     if (const auto f = p.get<std::string>("vdb_file"); !f.empty()) {
-      if (const vdb::IoResult r = volume_->save(config_.output_path(f)); !r.ok) throw DataError(r.error);
+      if (const vdb::IoResult r = volume_->save(config_.output_path(f)); !r.ok) note(r.error);
     }
     if (const auto f = p.get<std::string>("mesh_file"); !f.empty()) {
-      if (const io::IoResult r = io::write_ply(config_.output_path(f), *mesh); !r) throw DataError(r.error);
+      if (const io::IoResult r = io::write_ply(config_.output_path(f), *mesh); !r) note(r.error);
     }
     if (const auto f = p.get<std::string>("preview_file"); !f.empty()) {
       vdb::RenderOptions ro;
@@ -183,9 +188,17 @@ class VdbFusionNode : public Node {
       ro.T_world_camera = preview_pose_;
       if (!poses_.empty()) ro.view_hint = poses_[poses_.size() / 2];
       const vdb::RenderResult img = volume_->render(ro);
-      if (!cv::imwrite(config_.output_path(f), img.image))
-        throw DataError("vdb_fusion '" + config_.name + "': cannot write '" + config_.output_path(f) + "'");
+      std::vector<uchar> png;
+      if (!cv::imencode(".png", img.image, png)) {
+        note(config_.output_path(f) + ": cannot encode PNG");
+      } else if (const io::IoResult r = io::write_file_atomic(
+                     config_.output_path(f),
+                     std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+                 !r) {
+        note(r.error);
+      }
     }
+    if (!errors.empty()) throw DataError(errors);
   }
 
  private:

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "rgbdflow/eval/eval_report.hpp"
 #include "rgbdflow/eval/trajectory_eval.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/io/trajectory.hpp"
 
 namespace rgbdflow::cli {
@@ -62,10 +63,8 @@ int run_eval(const EvalArgs& a) {
 
   if (!a.quiet) std::cout << eval::to_text(rep);
   if (!a.json.empty()) {
-    std::ofstream out(a.json);
-    out << eval::to_json(rep);
-    if (!out) {
-      std::cerr << "rgbdflow eval: " << a.json << ": cannot write\n";
+    if (const io::IoResult r = io::write_file_atomic(a.json, eval::to_json(rep)); !r) {
+      std::cerr << "rgbdflow eval: " << r.error << "\n";
       return kExitRuntimeFailure;
     }
   }

@@ -16,6 +16,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "rgbdflow/io/atomic_file.hpp"
 #include "tsdf_volume_internal.hpp"
 
 namespace rgbdflow::vdb {
@@ -681,6 +682,16 @@ void TsdfVolume::for_each_voxel(const std::function<void(const Eigen::Vector3i&,
 
 // --------------------------------------------------------------------------------
 
+namespace {
+/// The archive io::File writes (seekable: grid offsets written back), to a stream we own.
+class SeekableArchive final : public openvdb::io::Archive {
+ public:
+  void write_to(std::ostream& os, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta) const {
+    Archive::write(os, grids, /*seekable=*/true, meta);
+  }
+};
+}  // namespace
+
 IoResult TsdfVolume::save(const std::string& path) const {
   const Impl& m = *impl_;
   IoResult r;
@@ -698,10 +709,13 @@ IoResult TsdfVolume::save(const std::string& path) const {
     }
     openvdb::MetaMap file_meta;
     file_meta.insertMeta("creator", openvdb::StringMetadata("rgbdflow vdb_fusion"));
-    openvdb::io::File file(path);
-    file.write(grids, file_meta);
-    file.close();
-    r.ok = true;
+    // io::File::write opens the path itself and never checks the stream (a full
+    // disk leaves a truncated file): the same seekable archive goes to an atomic
+    // file instead (temporary file, fsync, rename; removed on failure).
+    const io::IoResult w = io::write_file_atomic(
+        path, [&](std::ostream& os) { SeekableArchive().write_to(os, grids, file_meta); });
+    r.ok = w.ok;
+    if (!w) r.error = "cannot write '" + path + "': " + w.error;
   } catch (const std::exception& e) {
     r.error = "cannot write '" + path + "': " + e.what();
   }

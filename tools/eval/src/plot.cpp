@@ -2,12 +2,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <string_view>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "rgbdflow/eval/eval_report.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 
 namespace rgbdflow::eval {
 
@@ -98,15 +100,13 @@ io::IoResult plot_top_view(const std::string& path, const AteResult& ate, const 
   std::snprintf(b, sizeof(b), "top view: %c (right) / %c (up) [m]", names[ax], names[ay]);
   cv::putText(img, b, {560, 85}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 
-  const auto parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  std::vector<uchar> png;
   try {
-    if (!cv::imwrite(path, img)) return io::IoResult::failure(path + ": cannot write PNG");
+    if (!cv::imencode(".png", img, png)) return io::IoResult::failure(path + ": cannot encode PNG");
   } catch (const cv::Exception& e) {
-    return io::IoResult::failure(path + ": cannot write PNG: " + e.what());
+    return io::IoResult::failure(path + ": cannot encode PNG: " + e.what());
   }
-  return {};
+  return io::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace rgbdflow::eval
