@@ -20,6 +20,8 @@
 #include <csignal>
 #include <cstdio>
 #include <deque>
+#include <functional>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -97,6 +99,38 @@ struct EdgeRt {
   std::uint64_t dropped_unmatched = 0;
   std::size_t high_water = 0;
   detail::DurationHistogram latency;
+  // Source lag (see EdgeMetrics::lag_ms): the sources upstream of this edge.
+  std::vector<const NodeRt*> origins;
+  detail::DurationHistogram lag;
+  std::int64_t lag_last_ns = 0;
+};
+
+/// What a source emitted recently, for the lag of the edges below it: the stamp of
+/// each recent seq, and the source's stamp clock mapped onto the steady clock at its
+/// earliest emission relative to its stamps (min over emissions of emission - stamp).
+/// A source paced at its data rate emits frame k at its due time, so "now - (stamp_k +
+/// offset)" is the lag behind real time, including the source's own lateness.
+struct EmitRing {
+  static std::int64_t steady_ns(Clock::time_point t) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  }
+  static constexpr std::size_t kSize = 1024;                  // ~34 s at 30 Hz
+  std::vector<std::pair<std::uint64_t, std::int64_t>> slots;  // seq, stamp_ns
+  std::int64_t offset_ns = std::numeric_limits<std::int64_t>::max();
+  void put(const Header& h, Clock::time_point now) {
+    if (slots.empty()) slots.assign(kSize, {std::numeric_limits<std::uint64_t>::max(), 0});
+    slots[h.seq % kSize] = {h.seq, h.stamp_ns};
+    offset_ns = std::min(offset_ns, steady_ns(now) - h.stamp_ns);
+  }
+  /// The lag [ns] of a message with this source's frame `h` (seq and stamp) consumed
+  /// at `now`; -1 when it is not one (another stamp: e.g. an end-of-stream result) or
+  /// the seq left the ring.
+  [[nodiscard]] std::int64_t lag_ns(const Header& h, Clock::time_point now) const {
+    if (slots.empty()) return -1;
+    const auto& s = slots[h.seq % kSize];
+    if (s.first != h.seq || s.second != h.stamp_ns) return -1;
+    return std::max<std::int64_t>(0, steady_ns(now) - (s.second + offset_ns));
+  }
 };
 
 struct PendingStep {
@@ -146,6 +180,7 @@ struct NodeRt {
     for (PendingStep* s : pending) delete s;
   }
   std::uint64_t source_seq = 0;
+  EmitRing emitted;  // sources: when each recent seq left
   std::int64_t total = -1;
   /// Moving average of the processing time of a step [ns]; starts high, so a node
   /// runs one step at a time until it has proved cheap (see run_node).
@@ -280,7 +315,7 @@ struct Executor::Impl final : WarningSink {
   bool stopping = false;
   std::atomic<bool> stop_flag{false};     // set by request_stop() / signals
   std::atomic<bool> stop_visible{false};  // what nodes see via ctx.stop_requested()
-  std::string error;
+  std::vector<std::string> errors;        // every node failure (step or flush), in order
   bool interrupted = false;
   Clock::time_point start;
   // rate computation between snapshots (metrics thread only)
@@ -373,7 +408,7 @@ struct Executor::Impl final : WarningSink {
 
   void record_failure(NodeRt& n, const std::string& message) {
     n.failed = true;
-    if (error.empty()) error = message;
+    errors.push_back(message);
     for (EdgeRt* e : n.in_edges)
       if (e) e->queue.clear();
     n.inputs_exhausted = true;
@@ -419,6 +454,7 @@ struct Executor::Impl final : WarningSink {
     while (!n.pending.empty() && n.pending.front()->done) {
       PendingStep& s = *n.pending.front();
       for (auto& [port, packet] : s.outputs) {
+        if (n.source) n.emitted.put(packet.header(), now);
         for (auto& tap : n.taps[port]) tap_calls.emplace_back(&tap, packet);
         const auto& out = n.out_edges[port];
         for (std::size_t k = 0; k < out.size(); ++k) {
@@ -486,7 +522,7 @@ struct Executor::Impl final : WarningSink {
     lk.unlock();
     std::vector<PendingStep> flushes(n->instances.size());
     std::vector<Packet> no_inputs(n->spec->inputs().size());
-    std::string failure;
+    std::vector<std::string> failures;
     for (std::size_t i = 0; i < n->instances.size(); ++i) {
       flushes[i].header.frame_id = n->frame;
       flushes[i].header.stamp_ns = wall_ns();
@@ -494,9 +530,8 @@ struct Executor::Impl final : WarningSink {
       try {
         n->instances[i]->flush(ctx);
       } catch (const std::exception& e) {
-        if (failure.empty())
-          failure =
-              NodeError(n->def->name, n->def->type, 0, false, std::string("in flush: ") + e.what()).what();
+        failures.push_back(
+            NodeError(n->def->name, n->def->type, 0, false, std::string("in flush: ") + e.what()).what());
       }
     }
     lk.lock();
@@ -509,9 +544,9 @@ struct Executor::Impl final : WarningSink {
         for (auto& tap : n->taps[port]) tap_calls.emplace_back(&tap, packet);
         ++n->messages_out;
       }
-    if (!failure.empty()) {
+    if (!failures.empty()) {
       n->failed = true;
-      if (error.empty()) error = failure;
+      errors.insert(errors.end(), failures.begin(), failures.end());
       begin_stop();
     }
     for (auto& port : n->out_edges)
@@ -559,6 +594,17 @@ struct Executor::Impl final : WarningSink {
     std::vector<StepSlot> slots;
     std::size_t count = 0;
   };
+
+  /// Source lag of a message with header `h` consumed from `e` at `now` (mu held): the
+  /// largest among the sources upstream (none when no source emitted that seq and stamp
+  /// recently).
+  static void record_lag(EdgeRt& e, const Header& h, Clock::time_point now) {
+    std::int64_t lag = -1;
+    for (const NodeRt* src : e.origins) lag = std::max(lag, src->emitted.lag_ns(h, now));
+    if (lag < 0) return;
+    e.lag_last_ns = lag;
+    e.lag.add(lag);
+  }
 
   /// Forms the next step of `n` (mu held): aligns inputs, takes credits, appends a
   /// pending step. False when no step can start now. `now` is the dequeue time.
@@ -610,6 +656,7 @@ struct Executor::Impl final : WarningSink {
         // A producer that read its clock after `now` may have taken the lock first.
         n->in_edges[i]->latency.add(std::max<std::int64_t>(
             0, std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count()));
+        record_lag(*n->in_edges[i], w.inputs[i].header(), now);
       }
       if (first) header = first->header();
     }
@@ -884,6 +931,10 @@ struct Executor::Impl final : WarningSink {
       m.high_water = e->high_water;
       m.latency_p50_ms = e->latency.quantile_ms(0.5);
       m.latency_p99_ms = e->latency.quantile_ms(0.99);
+      m.lag_ms = static_cast<double>(e->lag_last_ns) * 1e-6;
+      m.lag_p50_ms = e->lag.quantile_ms(0.5);
+      m.lag_p99_ms = e->lag.quantile_ms(0.99);
+      s.lag_ms = std::max(s.lag_ms, m.lag_ms);
       s.edges.push_back(std::move(m));
     }
     return s;
@@ -961,6 +1012,20 @@ Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOpti
     e->to->in_edges[e->to_port] = e.get();
     im.edges.push_back(std::move(e));
   }
+  // Source lag: the sources upstream of each edge (the graph is a DAG).
+  std::map<const NodeRt*, std::vector<const NodeRt*>> upstream;
+  std::function<const std::vector<const NodeRt*>&(const NodeRt*)> sources_of =
+      [&](const NodeRt* n) -> const std::vector<const NodeRt*>& {
+    if (auto it = upstream.find(n); it != upstream.end()) return it->second;
+    std::vector<const NodeRt*> found;
+    if (n->source) found.push_back(n);
+    for (const EdgeRt* in : n->in_edges)
+      if (in)
+        for (const NodeRt* s : sources_of(in->from))
+          if (std::find(found.begin(), found.end(), s) == found.end()) found.push_back(s);
+    return upstream[n] = std::move(found);
+  };
+  for (auto& e : im.edges) e->origins = sources_of(e->from);
   for (auto& n : im.nodes) {
     int connected = 0;
     for (std::size_t i = 0; i < n->in_edges.size(); ++i) {
@@ -1091,7 +1156,8 @@ RunResult Executor::run() {
   {
     std::lock_guard lk(im.mu);
     result.metrics = im.snapshot_locked(true);
-    result.error = im.error;
+    result.errors = im.errors;
+    if (!im.errors.empty()) result.error = im.errors.front();
   }
   im.publish_metrics(result.metrics);
   for (auto& ext : im.extensions) {

@@ -883,7 +883,8 @@ class SemanticPass {
     }
     for (const auto& [name, o] : overridden) {
       const ParamSpec* ps = spec.find_param(name);
-      check_value(*ps, o->value, [&](std::string msg) { diags_.error(o->loc, msg + " (from --set)"); });
+      const auto& loc = o->loc;  // clang 14 (the fuzz build) cannot capture structured bindings
+      check_value(*ps, o->value, [&](std::string msg) { diags_.error(loc, msg + " (from --set)"); });
     }
     for (const auto& ps : spec.params()) {
       if (values.count(ps.name)) continue;

@@ -29,12 +29,14 @@ std::string MetricsSnapshot::table() const {
                        n.proc_p99_ms, n.warnings, node_state_name(n.state));
   }
   if (!edges.empty()) {
-    out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>7} {:>10} {:>10}\n", "edge", "delivered", "dropped",
-                       "unmatched", "hiwater", "lat p50 ms", "lat p99 ms");
+    out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>7} {:>10} {:>10} {:>10} {:>10}\n", "edge", "delivered",
+                       "dropped", "unmatched", "hiwater", "lat p50 ms", "lat p99 ms", "lag p50 ms",
+                       "lag p99 ms");
     for (const auto& e : edges) {
-      out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>3}/{:<3} {:>10.3f} {:>10.3f}\n", e.from + " -> " + e.to,
-                         e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water, e.capacity,
-                         e.latency_p50_ms, e.latency_p99_ms);
+      out +=
+          fmt::format("{:<34} {:>9} {:>8} {:>9} {:>3}/{:<3} {:>10.3f} {:>10.3f} {:>10.3f} {:>10.3f}\n",
+                      e.from + " -> " + e.to, e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water,
+                      e.capacity, e.latency_p50_ms, e.latency_p99_ms, e.lag_p50_ms, e.lag_p99_ms);
     }
   }
   return out;

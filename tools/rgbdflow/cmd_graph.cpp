@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 
 namespace rgbdflow::cli {
 namespace {
@@ -78,11 +79,10 @@ int run_graph(const RunArgs& args) {
   Registry registry;
   PluginLoader loader;
   const GraphDef graph = load_graph(args.graph, registry, loader);
-  std::error_code ec;
-  std::filesystem::create_directories(args.out, ec);
-  if (ec) {
-    std::cerr << "error: cannot create output directory '" << args.out << "': " << ec.message() << '\n';
-    return kExitUsage;
+  // Before the first frame: a sink must not find out at the end of the run.
+  if (const io::IoResult r = io::check_writable_dir(args.out); !r) {
+    std::cerr << "error: " << r.error << '\n';
+    return kExitInvalidGraph;
   }
   ExecutorOptions options;
   options.threads = args.threads;
@@ -103,7 +103,9 @@ int run_graph(const RunArgs& args) {
     case RunStatus::kOk:
       return kExitOk;
     case RunStatus::kFailed:
-      std::cerr << "error: " << (result.error.empty() ? "the graph failed" : result.error) << '\n';
+      if (result.errors.empty()) std::cerr << "error: the graph failed\n";
+      if (result.errors.size() > 1) std::cerr << "error: " << result.errors.size() << " nodes failed:\n";
+      for (const std::string& e : result.errors) std::cerr << "error: " << e << '\n';
       return kExitRuntimeFailure;
     case RunStatus::kInterrupted:
       std::cerr << "interrupted" << (result.error.empty() ? "" : ": " + result.error) << '\n';
@@ -172,10 +174,8 @@ void add_dot_command(CLI::App& app, int& exit_code) {
       if (out->empty()) {
         std::cout << dot;
       } else {
-        std::ofstream f(*out);
-        f << dot;
-        if (!f) {
-          std::cerr << "error: cannot write '" << *out << "'\n";
+        if (const io::IoResult r = io::write_file_atomic(*out, dot); !r) {
+          std::cerr << "error: " << r.error << '\n';
           exit_code = kExitUsage;
           return;
         }

@@ -26,7 +26,7 @@ namespace rgbdflow::cli {
 enum ExitCode : int {
   kExitOk = 0,
   kExitUsage = 1,           ///< bad command line
-  kExitInvalidGraph = 2,    ///< invalid graph file, unknown node type, plugin error
+  kExitInvalidGraph = 2,    ///< invalid graph file, unknown node type, plugin error, --out not writable
   kExitRuntimeFailure = 3,  ///< a node failed while running
   kExitInterrupted = 4,     ///< stopped by SIGINT / SIGTERM
 };

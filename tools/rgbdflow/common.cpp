@@ -12,7 +12,8 @@ const char* exit_codes_footer() {
   return "Exit codes:\n"
          "  0  success\n"
          "  1  usage error (bad command line)\n"
-         "  2  invalid graph (file:line:col errors), unknown node type or plugin error\n"
+         "  2  invalid graph (file:line:col errors), unknown node type, plugin error or\n"
+         "     output directory (--out) not writable\n"
          "  3  runtime failure (a node failed)\n"
          "  4  interrupted (SIGINT / SIGTERM)";
 }

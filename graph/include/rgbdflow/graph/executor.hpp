@@ -33,7 +33,8 @@ enum class RunStatus { kOk, kFailed, kInterrupted };
 
 struct RunResult {
   RunStatus status = RunStatus::kOk;
-  std::string error;  ///< first failure: "node 'x' (type t) failed at seq N: ..."
+  std::string error;                ///< first failure: "node 'x' (type t) failed at seq N: ..."
+  std::vector<std::string> errors;  ///< every failure, in the order they happened (errors[0] == error)
   MetricsSnapshot metrics;
 };
 

@@ -36,6 +36,12 @@ struct EdgeMetrics {
   std::size_t high_water = 0;
   double latency_p50_ms = 0;  ///< emission -> consumption
   double latency_p99_ms = 0;
+  /// Source lag: from the time of source frame k (its stamp on the source's emission
+  /// clock) to the consumption of a message with frame k's seq and stamp on this edge
+  /// (queues and processing of every node on the way; docs/architecture.md "Metrics").
+  double lag_ms = 0;  ///< of the last message consumed; 0 before the first
+  double lag_p50_ms = 0;
+  double lag_p99_ms = 0;
 };
 
 struct MetricsSnapshot {
@@ -45,6 +51,7 @@ struct MetricsSnapshot {
   std::vector<EdgeMetrics> edges;
   std::uint64_t source_done = 0;   ///< messages emitted by sources so far
   std::int64_t source_total = -1;  ///< known total (e.g. dataset length), -1 if unknown
+  double lag_ms = 0;               ///< graph lag: the largest EdgeMetrics::lag_ms
 
   /// Fixed-width table for the end of a run.
   [[nodiscard]] std::string table() const;
