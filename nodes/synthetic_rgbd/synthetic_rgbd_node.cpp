@@ -37,6 +37,9 @@
 //          exposure_gain_min/max     double 0.6/1.5  gain range (per-channel deviation color_shift 0.08)
 //          seed             int     1        every random effect; frame i depends only on (seed, i)
 //          fps              double  30       timestamps = index / fps [Hz]
+//          rate_hz          double  0        live mode: emit at this many frames per second of
+//                                            wall time (frame i due at (i - start) / rate_hz after
+//                                            the first); 0 = as fast as possible
 //          camera_height_m  double  0.3      boxes: camera above the platform [m]
 //          box_empty_frames, box_move_frames, box_still_frames  int 10, 10, 30   boxes timing
 //          box_mode         string  single   boxes: single | mixed (cycles of single, pair, single,
@@ -56,6 +59,7 @@
 #include <string>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/pacer.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow/types/synthetic.hpp"
 #include "synthetic_render.hpp"
@@ -135,6 +139,10 @@ class SyntheticRgbdNode : public Node {
     s.param("exposure_gain_max", 1.5, "largest exposure gain").range(0, 10);
     s.param("seed", 1, "seed of every random effect (frame i depends only on seed and i)").min(0);
     s.param("fps", 30.0, "frame rate: stamp = index / fps").range(1e-3, 1e4).unit("Hz");
+    s.param("rate_hz", 0.0,
+            "live mode: frames per second of wall time (paced by the stamps); 0: as fast as possible")
+        .range(0, 1e4)
+        .unit("Hz");
     s.param("camera_height_m", 0.3, "boxes: camera height above the platform").range(0.1, 5).unit("m");
     s.param("box_empty_frames", 10, "boxes: empty-platform frames before each box").min(0);
     s.param("box_move_frames", 10, "boxes: frames to slide a box in (and out)").min(1);
@@ -193,6 +201,7 @@ class SyntheticRgbdNode : public Node {
     o.threads = p.get<int>("threads");
     renderer_ = std::make_unique<synth::Renderer>(o);
     fps_ = p.get<double>("fps");
+    pacer_ = io::Pacer({p.get<double>("rate_hz") / fps_});
     next_ = p.get<int>("start");
     source_ = std::string("synthetic:") + synth::scene_kind_name(so.kind);
   }
@@ -204,9 +213,12 @@ class SyntheticRgbdNode : public Node {
       ctx.set_total(std::max(0, end - next_));
     }
     if (next_ >= end || ctx.stop_requested()) {
+      if (pacer_.late() > 0)
+        ctx.warn("rate_hz: " + std::to_string(pacer_.late()) + " frames left over 1 ms after their due time");
       ctx.finish();
       return;
     }
+    if (!pacer_.wait(next_ / fps_)) return;  // not due yet: polled again (see io/pacer.hpp)
     const int i = next_++;
     const Eigen::Isometry3d T_world_camera = sequence_->T_world_camera(i);
     synth::RenderedFrame r =
@@ -265,6 +277,7 @@ class SyntheticRgbdNode : public Node {
   std::string frame_id_;
   std::string source_;
   double fps_ = 30;
+  io::Pacer pacer_{{}};
   int next_ = 0;
   int end_ = 0;  ///< one past the last frame index emitted
   bool started_ = false;

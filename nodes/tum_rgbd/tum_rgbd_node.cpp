@@ -16,6 +16,9 @@
 //          start        int     0      first frame index
 //          max_frames   int     0      frames to emit (0 = all)
 //          frame_id     string  camera header frame id
+//          rate_hz      double  0      live mode: frames per second of wall time, paced by the colour
+//                                      stamps (speed = rate_hz / the sequence's mean frame rate, so the
+//                                      stamps' jitter and gaps are kept); 0 = as fast as possible
 // Threading: source, one instance.
 //
 //   camera:
@@ -30,6 +33,7 @@
 #include <vector>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/pacer.hpp"
 #include "rgbdflow/io/tum_dataset.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 
@@ -80,6 +84,10 @@ class TumRgbdNode : public Node {
     s.param("start", 0, "first frame index").min(0);
     s.param("max_frames", 0, "frames to emit, 0 = all").min(0);
     s.param("frame_id", "camera", "header frame id");
+    s.param("rate_hz", 0.0,
+            "live mode: frames per second of wall time, paced by the colour stamps; 0: as fast as possible")
+        .range(0, 1e4)
+        .unit("Hz");
   }
 
   explicit TumRgbdNode(const NodeConfig& c)
@@ -99,6 +107,11 @@ class TumRgbdNode : public Node {
     end_ = reader_.size();
     if (const int n = c.params.get<int>("max_frames"); n > 0)
       end_ = std::min(end_, next_ + static_cast<std::size_t>(n));
+    if (const double rate = c.params.get<double>("rate_hz"); rate > 0 && end_ > next_ + 1) {
+      const auto& f = reader_.frames();
+      const double span_s = f[end_ - 1].rgb.stamp_s - f[next_].rgb.stamp_s;  // > 0: stamps increase
+      pacer_ = io::Pacer({rate * span_s / static_cast<double>(end_ - 1 - next_)});
+    }
   }
 
   void process(Context& ctx) override {
@@ -108,9 +121,13 @@ class TumRgbdNode : public Node {
       for (const auto& w : pending_warnings_) ctx.warn(w);
     }
     if (next_ >= end_ || ctx.stop_requested()) {
+      if (pacer_.late() > 0)
+        ctx.warn("rate_hz: " + std::to_string(pacer_.late()) + " frames left over 1 ms after their due time");
       ctx.finish();
       return;
     }
+    // Not due yet: polled again (see io/pacer.hpp).
+    if (!pacer_.wait(reader_.frames()[next_].rgb.stamp_s)) return;
     const std::size_t i = next_++;
     io::TumFrameResult r = reader_.load(i);
     if (!r) {
@@ -132,6 +149,7 @@ class TumRgbdNode : public Node {
   std::vector<std::string> pending_warnings_;
   std::size_t next_ = 0;
   std::size_t end_ = 0;
+  io::Pacer pacer_{{}};
   bool started_ = false;
 };
 
