@@ -7,6 +7,7 @@ option(RGBDFLOW_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(RGBDFLOW_BUILD_DDS "Build the DDS plugin (Fast DDS)" ON)
 option(RGBDFLOW_WERROR "Treat warnings as errors" OFF)
 option(RGBDFLOW_USE_CCACHE "Use ccache when found" ON)
+option(RGBDFLOW_FUZZ "Build the fuzz targets as libFuzzer binaries (clang; ASan + UBSan on every target)" OFF)
 set(RGBDFLOW_SANITIZE "" CACHE STRING "Sanitizers: '', 'thread' or 'address,undefined'")
 set(RGBDFLOW_NODES "" CACHE STRING "Build only these node/plugin/test folders (;-list); empty = all")
 
@@ -44,6 +45,15 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 if(RGBDFLOW_SANITIZE)
   add_compile_options(-fsanitize=${RGBDFLOW_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${RGBDFLOW_SANITIZE})
+endif()
+
+if(RGBDFLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RGBDFLOW_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
+  endif()
+  # Coverage instrumentation everywhere, libFuzzer's main only in the fuzz targets.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Threads REQUIRED)
