@@ -48,6 +48,7 @@ void to_telemetry(const MetricsSnapshot& snapshot, const std::vector<TopicStats>
   out.elapsed_s(snapshot.elapsed_s);
   out.source_done(snapshot.source_done);
   out.source_total(snapshot.source_total);
+  out.lag_ms(snapshot.lag_ms);
   out.nodes().resize(snapshot.nodes.size());
   for (std::size_t i = 0; i < snapshot.nodes.size(); ++i) {
     const NodeMetrics& n = snapshot.nodes[i];
@@ -78,6 +79,8 @@ void to_telemetry(const MetricsSnapshot& snapshot, const std::vector<TopicStats>
     o.dropped_unmatched(e.dropped_unmatched);
     o.latency_p50_ms(e.latency_p50_ms);
     o.latency_p99_ms(e.latency_p99_ms);
+    o.lag_ms(e.lag_ms);
+    o.lag_p99_ms(e.lag_p99_ms);
   }
   out.topics().resize(topics.size());
   for (std::size_t i = 0; i < topics.size(); ++i) {
@@ -100,6 +103,7 @@ TelemetryRecord to_record(const msgs::Telemetry& in) {
   r.seq = in.header().seq();
   r.source_done = in.source_done();
   r.source_total = in.source_total();
+  r.lag_ms = in.lag_ms();
   r.end_of_stream = in.header().end_of_stream();
   for (const auto& n : in.nodes()) {
     r.nodes.push_back({n.name(), n.type(), n.state(), n.rate_hz(), n.latency_p50_ms(), n.latency_p99_ms(),
@@ -107,7 +111,8 @@ TelemetryRecord to_record(const msgs::Telemetry& in) {
   }
   for (const auto& e : in.edges()) {
     r.edges.push_back({e.from(), e.to(), e.depth(), e.capacity(), e.high_water(), e.delivered(),
-                       e.dropped_full(), e.dropped_unmatched(), e.latency_p50_ms(), e.latency_p99_ms()});
+                       e.dropped_full(), e.dropped_unmatched(), e.latency_p50_ms(), e.latency_p99_ms(),
+                       e.lag_ms(), e.lag_p99_ms()});
   }
   for (const auto& t : in.topics()) {
     r.topics.push_back({t.topic(), t.type(), t.published(), t.dropped_queue_full(), t.subscribers()});
@@ -135,7 +140,8 @@ std::vector<std::string> format_lines(const TelemetryRecord& r) {
                     " delivered=" + std::to_string(e.delivered) +
                     " drops_full=" + std::to_string(e.dropped_full) +
                     " drops_unmatched=" + std::to_string(e.dropped_unmatched) +
-                    " p50_ms=" + num(e.latency_p50_ms, 3) + " p99_ms=" + num(e.latency_p99_ms, 3));
+                    " p50_ms=" + num(e.latency_p50_ms, 3) + " p99_ms=" + num(e.latency_p99_ms, 3) +
+                    " lag_ms=" + num(e.lag_ms, 1) + " lag_p99_ms=" + num(e.lag_p99_ms, 1));
   }
   for (const auto& t : r.topics) {
     lines.push_back("topic " + id + " topic=" + word(t.topic) + " type=" + word(t.type) + " published=" +
@@ -153,6 +159,7 @@ std::string format_table(const std::vector<TelemetryRecord>& records) {
     os << "graph " << r.graph << "  (" << r.host << ":" << r.pid << ")  elapsed " << num(r.elapsed_s, 1)
        << " s";
     if (r.source_total >= 0) os << "  progress " << r.source_done << "/" << r.source_total;
+    os << "  lag " << num(r.lag_ms, 1) << " ms";
     if (r.end_of_stream) os << "  [stopped]";
     os << "\n";
     std::snprintf(buf, sizeof buf, "  %-18s %-16s %-9s %9s %9s %9s %9s %9s %6s\n", "node", "type", "state",

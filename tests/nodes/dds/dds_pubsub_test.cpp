@@ -465,6 +465,9 @@ MetricsSnapshot fake_snapshot(double elapsed) {
   e.dropped_full = 3;
   e.latency_p50_ms = 0.5;
   e.latency_p99_ms = 2.0;
+  e.lag_ms = 41.5;
+  e.lag_p99_ms = 60.0;
+  m.lag_ms = 41.5;
   m.edges.push_back(e);
   return m;
 }
@@ -521,6 +524,9 @@ TEST(DdsTelemetry, MonitorSeesEveryNodeAndEdge) {
   EXPECT_EQ(edge["from"], "camera.frame");
   EXPECT_EQ(edge["drops_full"], "3");
   EXPECT_EQ(edge["depth"], "2");
+  EXPECT_EQ(std::stod(edge["lag_ms"]), 41.5);
+  EXPECT_EQ(std::stod(edge["lag_p99_ms"]), 60.0);
+  EXPECT_EQ(records[1].lag_ms, 41.5);
   auto topic = fields(lines[3]);
   EXPECT_EQ(topic["topic"], "test/tpose");
   EXPECT_NE(dds::format_table(records).find("sift"), std::string::npos);

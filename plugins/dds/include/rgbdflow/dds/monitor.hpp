@@ -22,6 +22,7 @@ struct TelemetryEdge {
   std::uint32_t depth = 0, capacity = 0, high_water = 0;
   std::uint64_t delivered = 0, dropped_full = 0, dropped_unmatched = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0;
+  double lag_ms = 0, lag_p99_ms = 0;  ///< source lag: last message, p99 over the run
 };
 struct TelemetryTopic {
   std::string topic, type;
@@ -36,6 +37,7 @@ struct TelemetryRecord {
   std::uint64_t seq = 0;
   std::uint64_t source_done = 0;
   std::int64_t source_total = -1;
+  double lag_ms = 0;           ///< graph lag (the largest edge lag)
   bool end_of_stream = false;  ///< the graph stopped (last telemetry sample)
   std::vector<TelemetryNode> nodes;
   std::vector<TelemetryEdge> edges;
