@@ -4,10 +4,12 @@
 #include "rgbdflow/io/atomic_file.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace rgbdflow::io {
@@ -93,7 +95,12 @@ class Source {
     if (ascii_) text_.str(data_.substr(pos_));
   }
   bool read(Scalar t, double& v) {
-    if (ascii_) return static_cast<bool>(text_ >> v);
+    if (ascii_) {
+      if (!(text_ >> v)) return false;
+      // An ASCII value must fit its declared type (binary values do by construction).
+      out_of_range_ = !fits(t, v);
+      return !out_of_range_;
+    }
     const std::size_t n = scalar_size(t);
     if (pos_ + n > data_.size()) return false;
     const char* p = data_.data() + pos_;
@@ -129,7 +136,32 @@ class Source {
     return true;
   }
 
+  /// The last read failed because an ASCII value did not fit its type.
+  [[nodiscard]] bool out_of_range() const { return out_of_range_; }
+
  private:
+  static bool fits(Scalar t, double v) {
+    auto in = [v](double lo, double hi) { return v >= lo && v <= hi && v == std::floor(v); };
+    switch (t) {
+      case Scalar::kI8:
+        return in(-128, 127);
+      case Scalar::kU8:
+        return in(0, 255);
+      case Scalar::kI16:
+        return in(-32768, 32767);
+      case Scalar::kU16:
+        return in(0, 65535);
+      case Scalar::kI32:
+        return in(-2147483648.0, 2147483647.0);
+      case Scalar::kU32:
+        return in(0, 4294967295.0);
+      case Scalar::kF32:
+        return !std::isfinite(v) || std::abs(v) <= std::numeric_limits<float>::max();
+      default:
+        return true;
+    }
+  }
+  bool out_of_range_ = false;
   template <class T>
   static double get(const char* p) {
     T x;
@@ -266,6 +298,10 @@ PlyReadResult read_ply(const std::string& path) {
   if (!ended) return fail(0, "truncated header (no end_header)");
 
   Source src(data, pos, ascii);
+  auto bad_data = [&](const Element& e) {
+    return fail(0, std::string(src.out_of_range() ? "value out of the range of its type" : "truncated data") +
+                       " in element '" + e.name + "'");
+  };
   for (const Element& e : elements) {
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
@@ -303,19 +339,30 @@ PlyReadResult read_ply(const std::string& path) {
       for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
         const Property& p = e.props[k];
         if (!p.is_list) {
-          if (!src.read(p.type, vals[k])) return fail(0, "truncated data in element '" + e.name + "'");
+          if (!src.read(p.type, vals[k])) return bad_data(e);
           continue;
         }
         double cnt = 0;
-        if (!src.read(p.count_type, cnt) || cnt < 0)
-          return fail(0, "truncated data in element '" + e.name + "'");
+        if (!src.read(p.count_type, cnt)) return bad_data(e);
+        if (!(cnt >= 0 && cnt <= std::numeric_limits<int>::max()))
+          return fail(0, "bad list length in element '" + e.name + "'");
         for (int j = 0; j < static_cast<int>(cnt); ++j) {
           double v = 0;
-          if (!src.read(p.type, v)) return fail(0, "truncated data in element '" + e.name + "'");
-          if (k == iface) poly.push_back(static_cast<int>(v));
+          if (!src.read(p.type, v)) return bad_data(e);
+          if (k != iface) continue;
+          if (!(v >= 0 && v <= std::numeric_limits<int>::max())) return fail(0, "face index out of range");
+          poly.push_back(static_cast<int>(v));
         }
       }
       if (is_vertex) {
+        // Conversions below are defined only in range: check first.
+        constexpr double kFloatMax = std::numeric_limits<float>::max();
+        for (int k : {ix, iy, iz, inx, iny, inz})
+          if (k >= 0 && std::isfinite(vals[k]) && std::abs(vals[k]) > kFloatMax)
+            return fail(0, "vertex " + std::to_string(i) + ": coordinate out of the float range");
+        for (int k : {ir, ig, ib})
+          if (colors && !(vals[k] >= 0 && vals[k] <= 255))
+            return fail(0, "vertex " + std::to_string(i) + ": colour outside 0..255");
         Eigen::Vector3f pt(static_cast<float>(vals[ix]), static_cast<float>(vals[iy]),
                            static_cast<float>(vals[iz]));
         r.cloud.points.push_back(pt);

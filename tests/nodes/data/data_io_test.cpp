@@ -90,6 +90,30 @@ TEST(Ply, ReadsAsciiQuadsAndRejectsGarbage) {
   EXPECT_NE(g.error.find("missing.ply"), std::string::npos);
 }
 
+TEST(Ply, ValuesOutsideTheirTypeAreErrorsNotUndefinedConversions) {
+  // Found by fuzz_ply_reader (tests/fuzz/corpus/ply/regress-colour-552.ply): an ASCII
+  // uchar of 552 was converted to uint8 (undefined behaviour).
+  TempDir tmp;
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n";
+  write_text(tmp.file("c.ply"), head +
+                                    "property float z\nproperty uchar red\nproperty uchar green\n"
+                                    "property uchar blue\nend_header\n0 0 0 552 0 0\n");
+  auto r = rgbdflow::io::read_ply(tmp.file("c.ply"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("out of the range"), std::string::npos) << r.error;
+  write_text(tmp.file("f.ply"), head + "property double z\nend_header\n0 0 1e300\n");
+  r = rgbdflow::io::read_ply(tmp.file("f.ply"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("float range"), std::string::npos) << r.error;
+  write_text(tmp.file("i.ply"),
+             head +
+                 "property float z\nelement face 1\nproperty list uchar uint vertex_indices\n"
+                 "end_header\n0 0 0\n3 0 0 4000000000\n");
+  r = rgbdflow::io::read_ply(tmp.file("i.ply"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("face index out of range"), std::string::npos) << r.error;
+}
+
 TEST(Trajectory, RoundTripKeepsPosesToNanometres) {
   TempDir tmp;
   std::vector<rgbdflow::io::TimedPose> poses;
