@@ -35,11 +35,13 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/types/quality.hpp"
 #include "rgbdflow/types/rgbd.hpp"
@@ -193,11 +195,14 @@ class VdbFusionNode : public Node {
     const auto mesh = std::make_shared<TriangleMesh>(to_mesh(volume_->extract_mesh({adaptivity(), 0.0f})));
     ctx.emit(kMesh, std::shared_ptr<const TriangleMesh>(mesh));
     const Params& p = config_.params;
+    // Every output is attempted (each write is atomic); every failure is reported.
+    std::string errors;
+    auto note = [&errors](const std::string& e) { errors += (errors.empty() ? "" : "; ") + e; };
     if (const auto f = p.get<std::string>("vdb_file"); !f.empty()) {
-      if (const vdb::IoResult r = volume_->save(config_.output_path(f)); !r.ok) throw DataError(r.error);
+      if (const vdb::IoResult r = volume_->save(config_.output_path(f)); !r.ok) note(r.error);
     }
     if (const auto f = p.get<std::string>("mesh_file"); !f.empty()) {
-      if (const io::IoResult r = io::write_ply(config_.output_path(f), *mesh); !r) throw DataError(r.error);
+      if (const io::IoResult r = io::write_ply(config_.output_path(f), *mesh); !r) note(r.error);
     }
     // The files are written even when empty (a user looks for them); the run fails so that
     // an empty map never passes for a result.
@@ -210,13 +215,21 @@ class VdbFusionNode : public Node {
       ro.T_world_camera = preview_pose_;
       if (!poses_.empty()) ro.view_hint = poses_[poses_.size() / 2];
       const vdb::RenderResult img = volume_->render(ro);
-      if (!cv::imwrite(config_.output_path(f), img.image))
-        throw DataError("vdb_fusion '" + config_.name + "': cannot write '" + config_.output_path(f) + "'");
+      std::vector<uchar> png;
+      if (!cv::imencode(".png", img.image, png)) {
+        note(config_.output_path(f) + ": cannot encode PNG");
+      } else if (const io::IoResult r = io::write_file_atomic(
+                     config_.output_path(f),
+                     std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+                 !r) {
+        note(r.error);
+      }
     }
     if (empty_map_)
-      throw DataError("vdb_fusion '" + config_.name + "': the map is empty: none of " +
-                      std::to_string(frames_in_) + " frames was fused (" + std::to_string(no_pose_) +
-                      " without a pose, " + std::to_string(gated_) + " gated)");
+      note("vdb_fusion '" + config_.name + "': the map is empty: none of " + std::to_string(frames_in_) +
+           " frames was fused (" + std::to_string(no_pose_) + " without a pose, " + std::to_string(gated_) +
+           " gated)");
+    if (!errors.empty()) throw DataError(errors);
   }
 
  private:
