@@ -988,8 +988,7 @@ struct Executor::Impl final : WarningSink {
         "graph stalled: no node can run; a join waits for a partner that lags more than the queues in front "
         "of it hold (deepen the full queue or make the lagging input optional):" +
         why;
-    if (error.empty()) error = message;
-    std::fprintf(stderr, "error: %s\n", message.c_str());
+    errors.push_back(message);
     begin_stop();
     for (auto& n : nodes) {
       if (n->source) {
