@@ -23,4 +23,11 @@ else()
   set(icp_pcl "")
 endif()
 
-rgbdflow_add_node(NAME icp SOURCES icp_node.cpp LIBS rgbdflow::types rgbdflow_icp_algo ${icp_pcl})
+# The tracker (frame / keyframe / model reference) owns a sparse TSDF through the vdb
+# algorithm library (OpenVDB stays inside that library's .cpp files).
+add_library(rgbdflow_icp_tracker STATIC algo/depth_tracker.cpp)
+target_link_libraries(rgbdflow_icp_tracker PUBLIC rgbdflow_icp_algo rgbdflow_vdb_algo)
+set_target_properties(rgbdflow_icp_tracker PROPERTIES POSITION_INDEPENDENT_CODE ON)
+rgbdflow_set_warnings(rgbdflow_icp_tracker)
+
+rgbdflow_add_node(NAME icp SOURCES icp_node.cpp LIBS rgbdflow::types rgbdflow_icp_tracker ${icp_pcl})

@@ -10,7 +10,8 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 
 add_library(rgbdflow_vdb_algo STATIC
   algo/tsdf_volume.cpp
-  algo/tsdf_extract.cpp)
+  algo/tsdf_extract.cpp
+  algo/tsdf_raycast.cpp)
 # Users include "vdb_fusion/algo/tsdf_volume.hpp".
 target_include_directories(rgbdflow_vdb_algo PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_include_directories(rgbdflow_vdb_algo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

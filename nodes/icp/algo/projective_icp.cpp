@@ -298,6 +298,8 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
   if (have_h) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(last_h, Eigen::EigenvaluesOnly);
     const double cond = es.eigenvalues()[0] / std::max(es.eigenvalues()[5], 1e-300);
+    res.information = last_h;
+    res.condition = cond;
     if (cond < o.min_condition) {
       res.status = "degenerate geometry: the 6x6 system is ill-conditioned (" + std::to_string(cond) +
                    "), e.g. a single plane";

@@ -85,6 +85,11 @@ struct IcpResult {
   double inlier_share = 0;  ///< inliers / valid source pixels considered at level 0
   double rms_m = 0;         ///< RMS point-to-plane residual of the inliers at level 0
   std::array<int, 8> iterations_per_level{};
+  /// J^T W J of the last level-0 iteration (rotation first, then translation, in the
+  /// reference frame's left-perturbation of T_ref_cur): the information of the
+  /// alignment [1/rad^2, 1/m^2] up to the residual variance; zero when not reached.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  double condition = 0;  ///< smallest / largest eigenvalue of `information` (0 when not reached)
 };
 
 /// Aligns `cur` (source) to `ref` (target) starting from `T_ref_cur_guess`.

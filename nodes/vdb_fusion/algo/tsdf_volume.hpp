@@ -138,6 +138,27 @@ struct RenderResult {
   std::int64_t hit_pixels = 0;
 };
 
+/// Ray-cast of the zero level set into a pinhole camera (KinectFusion's model
+/// prediction for frame-to-model tracking).
+struct RaycastOptions {
+  double min_depth_m = 0.2;  ///< rays start at this camera depth [m]
+  double max_depth_m = 4.0;  ///< and end at this one [m]
+  float min_weight = 0.0f;   ///< voxels with weight <= this count as unobserved
+  /// Optional CV_32FC1 depth [m] of the same size (e.g. the frame about to be aligned):
+  /// where > 0, the ray starts at hint - hint_margin_m instead of min_depth_m (surfaces
+  /// nearer than that are not searched for).
+  cv::Mat start_hint;
+  double hint_margin_m = 0.2;  ///< [m]
+  bool hinted_only = false;    ///< cast only the pixels with a hint (others: no surface)
+};
+
+struct RaycastResult {
+  cv::Mat depth;    ///< CV_32FC1 camera depth z of the first front-face crossing [m], 0 = none
+  cv::Mat normals;  ///< CV_32FC3 unit normals (TSDF gradient) in the camera frame, towards the
+                    ///< camera; NaN where depth is 0
+  std::int64_t hit_pixels = 0;
+};
+
 struct IoResult {
   bool ok = false;
   std::string error;
@@ -199,6 +220,14 @@ class TsdfVolume {
 
   /// Ray-cast (sphere-traced) shaded picture of the zero level set.
   [[nodiscard]] RenderResult render(const RenderOptions& options) const;
+
+  /// Depth and normal maps of the zero level set seen by a pinhole camera at
+  /// T_world_camera: per pixel, the ray is marched leaf by leaf (never-allocated 8^3
+  /// leaves are skipped to their exit), in steps of the trilinear TSDF inside, and the
+  /// first positive -> negative crossing is interpolated linearly; every sample needs
+  /// eight observed corners. Deterministic (pixels are independent).
+  [[nodiscard]] RaycastResult raycast(const Eigen::Isometry3d& T_world_camera, const Intrinsics& camera,
+                                      const RaycastOptions& options = {}) const;
 
   /// Writes all grids to a .vdb file (openvdb::io::File) with metadata
   /// rgbdflow_voxel_m, rgbdflow_truncation_m, rgbdflow_mode.
