@@ -6,12 +6,14 @@
 #
 #   rgbdflow run examples/enhanced_rgbd_mapping.yaml --out out/
 #   rgbdflow eval out/groundtruth.txt out/trajectory.txt
+# (the run ends by printing the ATE of all three trajectories; ate.md has the table).
+# Real recordings (TUM layout): examples/enhanced_rgbd_mapping_tum.yaml.
 #
 # Default input: the synthetic corridor (300 frames, ~26 m), depth limited to 3 m so
 # that colour sees beyond depth. Short run: --set camera.frames=40
 # Writes into --out: trajectory.txt (TUM, streaming), trajectory_final.txt (every frame
 # again with the final registrations, at the end), trajectory_icp.txt (the depth-only
-# trajectory), groundtruth.txt, registration.json + registration.md (Table 2),
+# trajectory), groundtruth.txt, ate.md, registration.json + registration.md (Table 2),
 # sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
 # preview.png.
 #
@@ -26,12 +28,14 @@ nodes:
     type: synthetic_rgbd
     params: { scene: corridor, depth_max_m: 3.0, seed: 7 }
 
-  # Depth: ICP trajectory, anchored at the first frame's ground truth so that the
-  # output is directly comparable with groundtruth.txt.
+  # Depth: frame-to-model tracking (KinectFusion: ICP against a ray-cast of the TSDF the
+  # node fuses itself; rejected alignments fall back to frame-to-frame, then to the
+  # constant-velocity prediction, each counted), anchored at the first frame's ground
+  # truth so that the output is directly comparable with groundtruth.txt.
   icp:
     type: icp
     inputs: { frame: camera.frame }
-    params: { method: projective, reference: keyframe, anchor: ground_truth }
+    params: { method: projective, reference: model, anchor: ground_truth }
 
   # Colour: relative motion up to scale (section 3.3).
   sift:
@@ -95,6 +99,11 @@ nodes:
     type: trajectory_writer
     inputs: { pose: gt.pose }
     params: { file: groundtruth.txt }
+  # ATE of the three trajectories against the ground truth, printed at the end.
+  ate:
+    type: ate
+    align: any
+    inputs: { reference: gt.pose, pose: trajectory.pose, final: trajectory.final_pose, depth: icp.pose }
   report:
     type: report_writer
     inputs: { report: besl.report }

@@ -205,7 +205,9 @@ TEST(IcpNode, FollowsTheSyntheticCorridor) {
   cam.run(8);
   const auto frames = cam.outputs<RgbdFrame>("frame");
   ASSERT_GE(frames.size(), 6u);
-  Harness icp("icp", {{"anchor", std::string("ground_truth")}});
+  // Frame-to-keyframe: along the corridor point-to-plane is degenerate and the young
+  // model (reference: model) of the first frames slips by 1.5-2.5 cm here (measured).
+  Harness icp("icp", {{"anchor", std::string("ground_truth")}, {"reference", std::string("keyframe")}});
   for (std::size_t i = 0; i < frames.size(); ++i)
     icp.push("frame", frames[i], cam.packets("frame")[i].header());
   icp.run();

@@ -1,0 +1,114 @@
+# The main job (examples/enhanced_rgbd_mapping.yaml) on a recorded TUM-layout folder
+# (rgb.txt, depth.txt, rgb/, depth/, optional groundtruth.txt and camera.yaml):
+#
+#   RGBDFLOW_TUM=/path/to/your/sequence rgbdflow run examples/enhanced_rgbd_mapping_tum.yaml --out out/
+#
+# Without RGBDFLOW_TUM: ../shared/data/kitchen-300. With groundtruth.txt the run ends by
+# printing the ATE of trajectory.txt, trajectory_final.txt and trajectory_icp.txt
+# (ate.md); without it the trajectories start at the identity, groundtruth.txt stays
+# empty and the run says that no ground truth was given. Outputs as in the synthetic
+# example. Everything below the camera is the same graph as enhanced_rgbd_mapping.yaml.
+graph: enhanced_rgbd_mapping_tum
+nodes:
+  camera:
+    type: tum_rgbd
+    params: { path: "${RGBDFLOW_TUM:-../shared/data/kitchen-300}", depth_max_m: 3.0 }
+
+  # Depth: frame-to-model tracking (KinectFusion: ICP against a ray-cast of the TSDF the
+  # node fuses itself; rejected alignments fall back to frame-to-frame, then to the
+  # constant-velocity prediction, each counted), anchored at the first frame's ground
+  # truth so that the output is directly comparable with groundtruth.txt.
+  icp:
+    type: icp
+    inputs: { frame: camera.frame }
+    params: { method: projective, reference: model, anchor: ground_truth }
+
+  # Colour: relative motion up to scale (section 3.3).
+  sift:
+    type: sift
+    parallel: 2
+    inputs: { frame: camera.frame }
+  match:
+    type: matcher
+    inputs:
+      features: { from: sift.features, queue: 8, policy: block }
+  motion:
+    type: five_point
+    inputs: { matches: match.matches, prior: icp.relative }
+  tri:
+    type: triangulation
+    inputs: { inliers: motion.inliers, pose: motion.pose }
+    params: { sfm_frame: chained }
+
+  # Scale (section 3.4.2), registration (3.4.3), absolute trajectory (3.4.4).
+  pauta:
+    type: pauta
+    align: any
+    inputs:
+      tie_points: tri.tie_points
+      frame: { from: camera.frame, queue: 16 }
+    params: { window: 0, num_ratios: 8000, seed: 1 }
+  besl:
+    type: besl
+    inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
+    params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
+  # Eq. 11: keyframes from the scaled, registered SFM chain; the frames in between by
+  # the ICP motion, corrected towards the next keyframe (between_keyframes: bracket;
+  # ICP alone slips along the corridor, where point-to-plane is degenerate).
+  trajectory:
+    type: trajectory
+    align: any
+    inputs:
+      pose: { from: icp.pose, queue: 16 }
+      tie_points: tri.tie_points
+      registration: besl.registration
+      frame: { from: camera.frame, queue: 16 }
+    params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
+
+  # Outputs.
+  trajectory_out:
+    type: trajectory_writer
+    inputs: { pose: trajectory.pose }
+    params: { file: trajectory.txt }
+  final_out:
+    type: trajectory_writer
+    inputs: { pose: trajectory.final_pose }
+    params: { file: trajectory_final.txt }
+  icp_out:
+    type: trajectory_writer
+    inputs: { pose: icp.pose }
+    params: { file: trajectory_icp.txt }
+  gt:
+    type: gt_pose
+    inputs: { frame: camera.frame }
+  gt_out:
+    type: trajectory_writer
+    inputs: { pose: gt.pose }
+    params: { file: groundtruth.txt }
+  # ATE of the three trajectories against the ground truth, printed at the end.
+  ate:
+    type: ate
+    align: any
+    inputs: { reference: gt.pose, pose: trajectory.pose, final: trajectory.final_pose, depth: icp.pose }
+  report:
+    type: report_writer
+    inputs: { report: besl.report }
+  sfm_ply:
+    type: ply_writer
+    inputs: { cloud: trajectory.sfm_points }
+    params: { file: sfm_points_beyond_depth.ply }
+  depth_ply:
+    type: ply_writer
+    inputs: { cloud: trajectory.depth_points }
+    params: { file: depth_points.ply }
+
+  # The map: depth frames at their absolute poses plus the registered colour
+  # points beyond the depth range, in a sparse OpenVDB TSDF. `trajectory` may hold
+  # poses back by up to 30 frames, hence the deep lossless frame queue.
+  fuse:
+    type: vdb_fusion
+    inputs:
+      frame: { from: camera.frame, queue: 40 }
+      pose: trajectory.pose
+      points: trajectory.sfm_points
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0 }
