@@ -16,7 +16,9 @@
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
 // source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +30,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
@@ -36,6 +40,12 @@
 #include "rgbdflow/types/sfm.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
 #include "synthetic_scene.hpp"
+#endif
+#ifdef RGBDFLOW_HAVE_OPEN3D
+#include <open3d/camera/PinholeCameraIntrinsic.h>
+#include <open3d/geometry/Image.h>
+#include <open3d/geometry/RGBDImage.h>
+#include <open3d/pipelines/odometry/Odometry.h>
 #endif
 
 using namespace rgbdflow;
@@ -52,6 +62,7 @@ struct Taps {
   std::vector<eval::TimedPose> est, icp, final_est;
   std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
+  int fallback_frame = 0, fallback_velocity = 0;
 };
 
 struct Figures {
@@ -76,6 +87,11 @@ struct Figures {
   long bin_n[4] = {0, 0, 0, 0};
   double bin_abs[4] = {0, 0, 0, 0}, bin_signed[4] = {0, 0, 0, 0};
   double seconds = 0;
+  int colour_frames = -1;  ///< streaming poses placed with a colour-derived (SFM) scale
+  int fallback_frame = 0, fallback_velocity = 0;  ///< depth tracking fallbacks (icp.pose status)
+  double ate_o3d = -1;  ///< Open3D hybrid RGB-D odometry, frame to frame, same frames
+  int o3d_failures = 0;
+  double o3d_cpu_s = 0;
   std::string params;  ///< the per-sequence overrides, printed under the table
 };
 
@@ -199,6 +215,9 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
                        if (q->valid) taps.icp.push_back({q->stamp_s, q->T_world_camera});
+                       if (q->status.find("fallback frame-to-frame") != std::string::npos)
+                         ++taps.fallback_frame;
+                       if (q->status.find("constant velocity") != std::string::npos) ++taps.fallback_velocity;
                        taps.icp_by_seq[p.header().seq] = q->T_world_camera;
                      }});
   const auto t0 = std::chrono::steady_clock::now();
@@ -223,6 +242,11 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   if (const auto a = eval::evaluate_ate(gt, taps.est); a.ok) fig.ate = a.stats.rmse;
   if (const auto a = eval::evaluate_ate(gt, taps.icp); a.ok) fig.ate_icp = a.stats.rmse;
   if (const auto a = eval::evaluate_ate(gt, taps.final_est); a.ok) fig.ate_final = a.stats.rmse;
+  fig.fallback_frame = taps.fallback_frame;
+  fig.fallback_velocity = taps.fallback_velocity;
+  fig.colour_frames = 0;
+  for (const auto& [seq, e] : taps.est_by_seq)
+    if (e.second.rfind("sfm:", 0) == 0) ++fig.colour_frames;
   write_per_frame(taps, out_dir + "/per_frame.csv");
 
   for (const auto& [seq, r] : taps.regs) {
@@ -335,6 +359,92 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   return fig;
 }
 
+#ifdef RGBDFLOW_HAVE_OPEN3D
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The peer on the same frames: Open3D's hybrid (photometric + geometric) RGB-D odometry,
+// frame to frame (ComputeRGBDOdometry with its default options, identity initial guess),
+// chained from the first frame's ground truth. A graph with the camera alone feeds it.
+void run_open3d(const std::string& camera_block, Figures& fig) {
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  GraphDef graph;
+  try {
+    graph = load_graph_string("graph: open3d_peer\nnodes:\n  camera:\n" + camera_block, registry, lo, "peer");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "open3d peer: %s\n", e.what());
+    return;
+  }
+  std::vector<eval::TimedPose> gt, est;
+  std::shared_ptr<open3d::geometry::RGBDImage> prev;
+  Eigen::Isometry3d T_world = Eigen::Isometry3d::Identity();
+  ExecutorOptions eo;
+  eo.threads = 1;
+  eo.enable_extensions = false;
+  eo.taps.push_back(
+      {"camera.frame", [&](const Packet& p) {
+         const auto f = p.as<RgbdFrame>();
+         if (!f || !f->T_world_camera_gt || f->depth.empty()) return;
+         const PinholeCamera& k = f->depth_camera;
+         open3d::geometry::Image depth, color;
+         depth.Prepare(f->depth.cols, f->depth.rows, 1, 4);
+         for (int y = 0; y < f->depth.rows; ++y)
+           std::memcpy(depth.data_.data() + 4 * static_cast<std::size_t>(y) * f->depth.cols,
+                       f->depth.ptr<float>(y), 4 * static_cast<std::size_t>(f->depth.cols));
+         color.Prepare(f->color.cols, f->color.rows, 3, 1);
+         for (int y = 0; y < f->color.rows; ++y)
+           for (int x = 0; x < f->color.cols; ++x) {
+             const auto& px = f->color.at<cv::Vec3b>(y, x);
+             std::uint8_t* q = color.data_.data() + 3 * (static_cast<std::size_t>(y) * f->color.cols + x);
+             q[0] = px[2];
+             q[1] = px[1];
+             q[2] = px[0];
+           }
+         auto cur = open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, 4.0, true);
+         if (!prev) {
+           T_world = *f->T_world_camera_gt;
+         } else {
+           const open3d::camera::PinholeCameraIntrinsic K(k.width, k.height, k.fx, k.fy, k.cx, k.cy);
+           const double c0 = cpu_seconds();
+           const auto [ok, T, info] = open3d::pipelines::odometry::ComputeRGBDOdometry(
+               *cur, *prev, K, Eigen::Matrix4d::Identity(),
+               open3d::pipelines::odometry::RGBDOdometryJacobianFromHybridTerm(),
+               open3d::pipelines::odometry::OdometryOption());
+           fig.o3d_cpu_s += cpu_seconds() - c0;
+           if (ok) {
+             Eigen::Isometry3d T_prev_cur(T);
+             T_world = T_world * T_prev_cur;
+             T_world.linear() = Eigen::Quaterniond(T_world.linear()).normalized().toRotationMatrix();
+           } else {
+             ++fig.o3d_failures;  // the pose stays (identity motion)
+           }
+         }
+         prev = cur;
+         gt.push_back({f->stamp_s, *f->T_world_camera_gt});
+         est.push_back({f->stamp_s, T_world});
+       }});
+  try {
+    Executor ex(graph, registry, eo);
+    const RunResult rr = ex.run();
+    if (rr.status != RunStatus::kOk) {
+      std::fprintf(stderr, "open3d peer: %s\n", rr.error.c_str());
+      return;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "open3d peer: %s\n", e.what());
+    return;
+  }
+  if (const auto a = eval::evaluate_ate(gt, est); a.ok) fig.ate_o3d = a.stats.rmse;
+}
+#endif
+
 std::string replace_camera(std::string yaml, const std::string& block) {
   const std::string from =
       "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n";
@@ -353,6 +463,7 @@ int main(int argc, char** argv) {
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   std::string only;
   int threads = 2;
+  bool no_peer = false;
   std::vector<std::string> extra;  // --set node.param=value, every sequence
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -361,6 +472,7 @@ int main(int argc, char** argv) {
     if (a == "--only") only = argv[i + 1];
     if (a == "--threads") threads = std::atoi(argv[i + 1]);
     if (a == "--set") extra.push_back(argv[i + 1]);
+    if (a == "--peer") no_peer = std::string(argv[i + 1]) == "off";
   }
   const std::string yaml = read_file(graph_file);
   if (yaml.empty()) {
@@ -377,22 +489,15 @@ int main(int argc, char** argv) {
        {}},
       {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n", {}},
   };
-  if (std::filesystem::exists(data + "/kitchen-50"))
-    cases.push_back(
-        {"kitchen-50",
-         "    type: tum_rgbd\n    params: { path: \"" + data + "/kitchen-50\", depth_max_m: 3.0 }\n",
-         // Real Kinect v1: ~470 SIFT keypoints per frame at the default contrast threshold,
-         // so keyframe pairs shared too few tracks (< 15) to stay one SFM chain and every
-         // pair became its own chain with 13-150 tie points; short baselines (7 mm/frame)
-         // spread the distance ratios beyond sigma/scale 0.1 (measured 0.15-0.36), so no
-         // scale was accepted. Every default stays as it is for the synthetic scenes.
-         // Its keyframe baselines (a few cm at 1-2 m) leave no tie point within the
-         // triangulation's conditioning gate (range sigma 1.2 % of range per px; without
-         // the min_tie_share floor no registration formed), so the gate is off here.
-         {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8", "pauta.max_relative_sigma=0.5",
-          "tri.max_range_sigma=0"}});
-  else
-    std::printf("(kitchen-50 not found under %s: skipped)\n", data.c_str());
+  for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
+    if (std::filesystem::exists(data + "/" + seq))
+      cases.push_back(
+          {seq,
+           "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq + "\", depth_max_m: 3.0 }\n",
+           {}});
+    else
+      std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
+  }
   std::vector<Figures> figs;
   for (const auto& c : cases) {
     if (!only.empty() && c.name != only) continue;
@@ -407,25 +512,43 @@ int main(int argc, char** argv) {
     std::vector<std::string> overrides = c.overrides;
     overrides.insert(overrides.end(), extra.begin(), extra.end());
     figs.push_back(run(c.name, g, overrides, out, threads));
+#ifdef RGBDFLOW_HAVE_OPEN3D
+    if (!no_peer) {
+      std::fprintf(stderr, "running Open3D hybrid odometry on %s ...\n", c.name.c_str());
+      run_open3d(c.camera, figs.back());
+    }
+#endif
     for (const auto& o : overrides) figs.back().params += (figs.back().params.empty() ? "" : ", ") + o;
   }
   std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
   std::printf(
-      "| sequence | frames | keyframe pairs | SFM chains | scale | true scale | scale error %% (< 0.5) | "
-      "reg. mean abs err X / Y / Z mm (< 10) | check points | ATE RMSE mm (eq. 11) | ATE RMSE mm (final "
-      "registrations) | ATE RMSE mm (ICP only) "
-      "| run s |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "| sequence | frames | ATE mm streaming | ATE mm final | ATE mm depth only | ATE mm Open3D hybrid "
+      "(frame to frame) | final / Open3D | depth fallbacks frame / velocity | frames placed with colour "
+      "scale | "
+      "keyframe pairs | SFM chains | scale error %% (< 0.5) | reg. mean abs err X / Y / Z mm (< 10) | check "
+      "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& f : figs) {
     if (!f.ran) {
       std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
       continue;
     }
+    char scale[64] = "no scale accepted", reg[96] = "-", o3d[32] = "-", ratio[32] = "-", o3d_ms[32] = "-";
+    if (f.scale_err >= 0) std::snprintf(scale, sizeof scale, "%.3f", f.scale_err * 100);
+    if (f.reg_err.x() >= 0)
+      std::snprintf(reg, sizeof reg, "%.2f / %.2f / %.2f", f.reg_err.x() * 1e3, f.reg_err.y() * 1e3,
+                    f.reg_err.z() * 1e3);
+    if (f.ate_o3d >= 0) {
+      std::snprintf(o3d, sizeof o3d, "%.1f%s", f.ate_o3d * 1e3,
+                    f.o3d_failures ? (" (" + std::to_string(f.o3d_failures) + " failed)").c_str() : "");
+      std::snprintf(ratio, sizeof ratio, "%.2f", f.ate_final / f.ate_o3d);
+      std::snprintf(o3d_ms, sizeof o3d_ms, "%.0f", f.o3d_cpu_s / std::max(1, f.frames - 1) * 1e3);
+    }
     std::printf(
-        "| %s | %d | %d | %d | %.5f | %.5f | %.3f | %.2f / %.2f / %.2f | %d | %.1f | %.1f | %.1f | %.0f |\n",
-        f.name.c_str(), f.frames, f.keyframes, f.chains, f.scale, f.scale_true, f.scale_err * 100,
-        f.reg_err.x() * 1e3, f.reg_err.y() * 1e3, f.reg_err.z() * 1e3, f.reg_points, f.ate * 1e3,
-        f.ate_final * 1e3, f.ate_icp * 1e3, f.seconds);
+        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %d / %d | %d | %d | %d | %s | %s | %d | %.1f | %s |\n",
+        f.name.c_str(), f.frames, f.ate * 1e3, f.ate_final * 1e3, f.ate_icp * 1e3, o3d, ratio,
+        f.fallback_frame, f.fallback_velocity, f.colour_frames, f.keyframes, f.chains, scale, reg,
+        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
   }
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)
