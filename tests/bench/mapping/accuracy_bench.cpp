@@ -12,7 +12,8 @@
 //                    (ICP) trajectory's ATE side by side
 //
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
-//                          [--only corridor|room|kitchen-50] [--threads N] [--set node.param=value]...
+//                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
+//                          [--set node.param=value]...
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
 // source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
