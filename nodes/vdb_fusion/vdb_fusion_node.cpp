@@ -7,6 +7,9 @@
 //          points  PointCloud   (optional) triangulated colour points (frame "world", or
 //                               "camera" = this step's camera), fused so the map reaches
 //                               past the depth range
+//          stereo  StereoDepth  (optional) dense depth from colour (dense_stereo), fused only
+//                               in (depth_max_m, stereo_far_m] with weight min(1, (sigma_ref /
+//                               sigma_z)^2), never over voxels above stereo_max_voxel_weight
 // Outputs: map     TsdfMap      snapshot every `map_every` frames (deep copy) and at the end
 //          update   MapUpdate   leaf blocks changed since the previous update, every `update_every` frames
 //          mesh    TriangleMesh  zero level set at the end (openvdb::tools::volumeToMesh)
@@ -41,6 +44,7 @@
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/types/quality.hpp"
 #include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/types/stereo.hpp"
 #include "rgbdflow/types/tsdf.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
@@ -52,6 +56,8 @@ class VdbFusionNode : public Node {
   static constexpr Input<PoseStamped> kPose{"pose", "T_world_camera (default: frame ground truth)", true};
   static constexpr Input<Quality> kQuality{"quality", "per-frame quality score (mode wta)", true};
   static constexpr Input<PointCloud> kPoints{"points", "triangulated points beyond the depth range", true};
+  static constexpr Input<StereoDepth> kStereo{"stereo", "dense depth from colour beyond the depth range",
+                                              true};
   static constexpr Output<TsdfMap> kMap{"map", "TSDF map snapshot"};
   static constexpr Output<MapUpdate> kUpdate{"update", "leaf blocks changed since the previous update"};
   static constexpr Output<TriangleMesh> kMesh{"mesh", "mesh of the zero level set (end of stream)"};
@@ -60,6 +66,7 @@ class VdbFusionNode : public Node {
     s.doc("Sparse OpenVDB TSDF fusion (weighted or winner-take-all); writes .vdb, mesh and preview.")
         .traits(kSink);
     s.input(kFrame).input(kPose).input(kQuality).input(kPoints).output(kMap).output(kUpdate).output(kMesh);
+    s.input(kStereo);
     s.param("voxel_m", 0.01, "voxel edge").range(0.001, 1.0).unit("m");
     s.param("truncation_m", 0.04, "TSDF truncation distance").range(0.002, 2.0).unit("m");
     s.param("mode", "weighted", "fusion rule").choices({"weighted", "wta"});
@@ -72,6 +79,10 @@ class VdbFusionNode : public Node {
     s.param("alloc_stride_px", 4, "allocate blocks from every n-th pixel").range(1, 16).unit("px");
     s.param("points_weight", 1.0, "observation weight of a triangulated point").range(0, 1e3);
     s.param("points_radius_m", 0.02, "a point updates voxels this close to its ray").range(0, 1).unit("m");
+    s.param("stereo_far_m", 8.0, "stereo: farther depth is not fused").min(0).unit("m");
+    s.param("stereo_max_voxel_weight", 1.0,
+            "stereo: voxels above this weight (1 = one sensor frame) are kept")
+        .min(0);
     s.param("map_every", 0, "frames between TsdfMap snapshots (deep copies); 0 = only at the end").min(0);
     s.param("update_every", 10, "frames between MapUpdate messages (changes accumulate); 0 = never").min(0);
     s.param("vdb_file", "map.vdb", "OpenVDB file (\"\" = none; relative: output directory)");
@@ -101,6 +112,9 @@ class VdbFusionNode : public Node {
     o.points_weight = p.get<float>("points_weight");
     o.points_radius_m = p.get<double>("points_radius_m");
     volume_ = std::make_shared<vdb::TsdfVolume>(o);
+    far_.near_m = o.depth_max_m;
+    far_.far_m = p.get<double>("stereo_far_m");
+    far_.max_voxel_weight = p.get<float>("stereo_max_voxel_weight");
     map_every_ = p.get<int>("map_every");
     update_every_ = p.get<int>("update_every");
     const std::vector<double> pose = p.get<std::vector<double>>("preview_pose");
@@ -155,6 +169,13 @@ class VdbFusionNode : public Node {
       }
       volume_->integrate_points(world, pts->colors, last_pose_->translation(),
                                 quality ? std::optional<double>(quality->score) : std::nullopt);
+    }
+    if (const auto st = ctx.get(kStereo)) {
+      const vdb::FarFieldObservation ff{st->depth, st->sigma_m, intrinsics(st->camera), st->color,
+                                        st->T_world_camera};
+      if (const vdb::IntegrateResult r = volume_->integrate_far_field(ff, far_); !r.integrated)
+        ctx.warn("stereo depth of keyframe " + std::to_string(st->ref_seq) + ": " + r.status +
+                 ", nothing fused");
     }
     ++steps_;
     if (update_every_ > 0 && steps_ % update_every_ == 0) emit_update(ctx);
@@ -252,6 +273,7 @@ class VdbFusionNode : public Node {
   std::uint64_t revision_ = 0;
   std::optional<Eigen::Isometry3d> last_pose_;
   std::optional<Eigen::Isometry3d> preview_pose_;
+  vdb::FarFieldOptions far_;
   std::vector<Eigen::Isometry3d> poses_;
 };
 

@@ -146,6 +146,10 @@ struct FrameParams {
   float band;        ///< 1 + wta_band
   bool frame_score;  ///< else range confidence per pixel
   float score;
+  // far field: per-pixel weight (nullptr = 1), its wta score unit, untouchable voxels
+  const cv::Mat* weight = nullptr;
+  float weight_score = 0;
+  float max_voxel_weight = std::numeric_limits<float>::infinity();
 };
 
 inline float range_score(float z) {
@@ -231,6 +235,11 @@ std::int64_t update_leaf(const LeafSlot& s, const FrameParams& fp) {
         if (sdf < -fp.trunc) continue;
         const float tsdf = std::min(sdf, fp.trunc);
         const openvdb::Index n = static_cast<openvdb::Index>((x << 6) | (y << 3) | z);
+        float w_px = 1.0f;
+        if (fp.weight) {
+          w_px = fp.weight->ptr<float>(v)[u];
+          if (!(w_px > 0.0f) || leaf.W[n] > fp.max_voxel_weight) continue;
+        }
         float rgb_buf[3];
         const float* rgb = nullptr;
         if (fp.use_color && sdf < fp.trunc) {
@@ -256,12 +265,12 @@ std::int64_t update_leaf(const LeafSlot& s, const FrameParams& fp) {
             rgb = rgb_buf;
           }
         }
-        float w_obs = 1.0f;
+        float w_obs = w_px;
         if (fp.falloff && sdf < -fp.voxel) {
-          w_obs = (fp.trunc + sdf) / (fp.trunc - fp.voxel);
-          if (!(w_obs > 1e-3f)) continue;
+          w_obs *= (fp.trunc + sdf) / (fp.trunc - fp.voxel);
+          if (!(w_obs > 1e-3f * w_px)) continue;
         }
-        const float score = fp.frame_score ? fp.score : range_score(d);
+        const float score = fp.frame_score ? fp.score : fp.weight ? w_px * fp.weight_score : range_score(d);
         if (fuse_voxel(leaf, n, tsdf, w_obs, score, fp, rgb)) ++changed;
       }
     }
@@ -381,6 +390,7 @@ std::unique_ptr<TsdfVolume> TsdfVolume::clone() const {
   impl->frames_integrated = impl_->frames_integrated;
   impl->frames_skipped = impl_->frames_skipped;
   impl->points_integrated = impl_->points_integrated;
+  impl->far_field_integrated = impl_->far_field_integrated;
   impl->rebuild_slots();
   return std::unique_ptr<TsdfVolume>(new TsdfVolume(std::move(impl)));
 }
@@ -388,6 +398,46 @@ std::unique_ptr<TsdfVolume> TsdfVolume::clone() const {
 const TsdfOptions& TsdfVolume::options() const { return impl_->opt; }
 
 IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
+  return integrate_impl(obs, impl_->opt.depth_min_m, impl_->opt.depth_max_m, nullptr, 0.0f,
+                        std::numeric_limits<float>::infinity());
+}
+
+IntegrateResult TsdfVolume::integrate_far_field(const FarFieldObservation& obs, const FarFieldOptions& o) {
+  IntegrateResult res;
+  if (obs.depth.empty()) {
+    res.status = "empty depth image";
+    return res;
+  }
+  if (obs.depth.type() != CV_32FC1 || obs.sigma_m.type() != CV_32FC1 ||
+      obs.sigma_m.size() != obs.depth.size())
+    throw std::invalid_argument(
+        "TsdfVolume::integrate_far_field: depth and sigma_m must be CV_32FC1 of one size");
+  const double sigma_ref = o.sigma_ref_m > 0 ? o.sigma_ref_m : depth_sigma_m(o.near_m);
+  // w = min(1, (sigma_ref / sigma)^2): the share of one sensor observation
+  cv::Mat weight(obs.depth.size(), CV_32F, cv::Scalar(0));
+  for (int v = 0; v < obs.depth.rows; ++v) {
+    const float* d = obs.depth.ptr<float>(v);
+    const float* s = obs.sigma_m.ptr<float>(v);
+    float* w = weight.ptr<float>(v);
+    for (int u = 0; u < obs.depth.cols; ++u)
+      if (d[u] > o.near_m && d[u] <= o.far_m && s[u] > 0)
+        w[u] = static_cast<float>(std::min(1.0, sigma_ref * sigma_ref / (static_cast<double>(s[u]) * s[u])));
+  }
+  DepthObservation d{obs.depth,          obs.camera,  obs.color, obs.camera, Eigen::Isometry3d::Identity(),
+                     obs.T_world_camera, std::nullopt};
+  // integrate_impl counts frames; a far-field map is counted apart
+  const std::int64_t frames = impl_->frames_integrated, skipped = impl_->frames_skipped;
+  res = integrate_impl(d, o.near_m, o.far_m, &weight, static_cast<float>(1.0 / (sigma_ref * sigma_ref)),
+                       o.max_voxel_weight);
+  impl_->frames_integrated = frames;
+  impl_->frames_skipped = skipped;
+  if (res.integrated) ++impl_->far_field_integrated;
+  return res;
+}
+
+IntegrateResult TsdfVolume::integrate_impl(const DepthObservation& obs, double depth_min_m,
+                                           double depth_max_m, const cv::Mat* weight, float weight_score,
+                                           float max_voxel_weight) {
   Impl& m = *impl_;
   const TsdfOptions& opt = m.opt;
   IntegrateResult res;
@@ -407,7 +457,7 @@ IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
   const Eigen::Isometry3f T_cw = T_wc.inverse();
   const float voxel = static_cast<float>(opt.voxel_m);
   const float trunc = static_cast<float>(opt.truncation_m);
-  const float dmin = static_cast<float>(opt.depth_min_m), dmax = static_cast<float>(opt.depth_max_m);
+  const float dmin = static_cast<float>(depth_min_m), dmax = static_cast<float>(depth_max_m);
 
   // 1. Allocation: leaves crossed by each pixel's ray within +-trunc of its depth.
   const auto t0 = Clock::now();
@@ -430,6 +480,7 @@ IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
           for (int u = 0; u < K.width; u += stride) {
             const float d = row[u];
             if (!(d >= dmin && d <= dmax)) continue;
+            if (weight && !(weight->ptr<float>(v)[u] > 0.0f)) continue;
             ++n_valid;
             const Eigen::Vector3f ray((static_cast<float>(u) - cx) / fx, (static_cast<float>(v) - cy) / fy,
                                       1.0f);
@@ -492,6 +543,9 @@ IntegrateResult TsdfVolume::integrate(const DepthObservation& obs) {
   fp.band = 1.0f + static_cast<float>(opt.wta_band);
   fp.frame_score = obs.score.has_value();
   fp.score = static_cast<float>(obs.score.value_or(0.0));
+  fp.weight = weight;
+  fp.weight_score = weight_score;
+  fp.max_voxel_weight = max_voxel_weight;
 
   std::vector<std::int64_t> changed(touched.size(), 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, touched.size(), 4),
@@ -589,6 +643,7 @@ TsdfStats TsdfVolume::stats() const {
   s.frames_integrated = m.frames_integrated;
   s.frames_skipped = m.frames_skipped;
   s.points_integrated = m.points_integrated;
+  s.far_field_integrated = m.far_field_integrated;
   if (s.active_voxels > 0) {
     const openvdb::CoordBBox bb = m.tsdf->evalActiveVoxelBoundingBox();
     for (int i = 0; i < 3; ++i) {

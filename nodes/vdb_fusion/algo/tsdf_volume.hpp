@@ -87,6 +87,29 @@ struct DepthObservation {
   std::optional<double> score;  ///< wta: per-frame quality; nullopt -> range confidence
 };
 
+/// A depth map from another source than the sensor, e.g. dense stereo from colour, with
+/// a per-pixel depth uncertainty: the far field beyond the sensor's range.
+struct FarFieldObservation {
+  cv::Mat depth;    ///< CV_32FC1 [m] along the camera z, 0 / NaN = missing
+  cv::Mat sigma_m;  ///< CV_32FC1 [m] depth standard deviation per pixel (> 0 where depth)
+  Intrinsics camera;
+  cv::Mat color;  ///< CV_8UC3 BGR of the same camera and size, may be empty
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+};
+
+/// How far-field depth enters the map. It never overrides the sensor inside the
+/// sensor's range: pixels at z <= near_m are not used, a voxel whose weight already
+/// exceeds max_voxel_weight (a sensor observation counts 1) is left alone, and each
+/// pixel counts w = min(1, (sigma_ref / sigma)^2) of one sensor observation, with
+/// sigma = z^2 sigma_px / (f b) of the stereo pair (sigma_m). In wta mode its score is
+/// w / sigma_ref^2 (the sensor's 1 / sigma(z)^2 at near_m for sigma_ref = 0).
+struct FarFieldOptions {
+  double near_m = 3.0;            ///< the sensor's range: nearer depth is not fused [m]
+  double far_m = 8.0;             ///< farther depth is not fused [m]
+  double sigma_ref_m = 0.0;       ///< weight reference [m]; 0 = depth_sigma_m(near_m)
+  float max_voxel_weight = 1.0f;  ///< voxels above this weight are not changed
+};
+
 struct IntegrateResult {
   bool integrated = false;  ///< false: nothing changed (see status)
   std::string status;       ///< why not, e.g. "no valid depth pixel"
@@ -105,6 +128,7 @@ struct TsdfStats {
   std::int64_t frames_integrated = 0;
   std::int64_t frames_skipped = 0;  ///< empty / all-invalid frames (changed nothing)
   std::int64_t points_integrated = 0;
+  std::int64_t far_field_integrated = 0;                 ///< far-field depth maps that changed the map
   Eigen::Vector3d bbox_min_m = Eigen::Vector3d::Zero();  ///< of active voxels (world)
   Eigen::Vector3d bbox_max_m = Eigen::Vector3d::Zero();
 };
@@ -164,6 +188,10 @@ class TsdfVolume {
   /// is counted in stats().frames_skipped.
   IntegrateResult integrate(const DepthObservation& obs);
 
+  /// Fuses a far-field depth map (see FarFieldOptions): the projective update of
+  /// integrate() with per-pixel weights, restricted to (near_m, far_m].
+  IntegrateResult integrate_far_field(const FarFieldObservation& obs, const FarFieldOptions& options);
+
   /// Fuses isolated surface points (e.g. triangulated colour points beyond the depth
   /// range): voxels within points_radius_m of the ray origin -> point and within
   /// +-trunc of the point along it get the distance along that ray (a small disc
@@ -209,6 +237,11 @@ class TsdfVolume {
  private:
   struct Impl;
   explicit TsdfVolume(std::unique_ptr<Impl> impl);
+  /// integrate() over [dmin, dmax] with an optional per-pixel weight image (CV_32FC1,
+  /// 0 = skip) whose wta score is weight * weight_score, not changing voxels above
+  /// max_voxel_weight.
+  IntegrateResult integrate_impl(const DepthObservation& obs, double dmin, double dmax, const cv::Mat* weight,
+                                 float weight_score, float max_voxel_weight);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -40,6 +40,7 @@ struct TsdfVolume::Impl {
   std::int64_t frames_integrated = 0;
   std::int64_t frames_skipped = 0;
   std::int64_t points_integrated = 0;
+  std::int64_t far_field_integrated = 0;
 
   explicit Impl(const TsdfOptions& o);
   /// Creates the grids (empty) for the options.
