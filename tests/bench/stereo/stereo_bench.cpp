@@ -199,8 +199,9 @@ struct RunOut {
   std::int64_t warnings = 0;
 };
 
-RunOut run_graph(const std::string& yaml, const std::vector<std::string>& overrides, Taps& taps,
-                 const std::vector<std::string>& mesh_nodes, bool keep_color, bool keep_depth, int threads) {
+RunOut run_graph(const std::string& name, const std::string& yaml, const std::vector<std::string>& overrides,
+                 Taps& taps, const std::vector<std::string>& mesh_nodes, bool keep_color, bool keep_depth,
+                 int threads) {
   RunOut out;
   Registry registry;
   PluginLoader plugins;
@@ -216,7 +217,7 @@ RunOut run_graph(const std::string& yaml, const std::vector<std::string>& overri
   }
   ExecutorOptions eo;
   eo.threads = threads;
-  eo.output_dir = (std::filesystem::temp_directory_path() / "rgbdflow_bench_stereo").string();
+  eo.output_dir = (std::filesystem::temp_directory_path() / ("rgbdflow_bench_stereo_" + name)).string();
   std::filesystem::create_directories(eo.output_dir);
   eo.enable_extensions = false;
   eo.taps.push_back({"camera.frame", [&, keep_color, keep_depth](const Packet& p) {
@@ -410,7 +411,7 @@ int main(int argc, char** argv) {
     Taps taps;
     std::vector<std::string> mesh_nodes;
     for (const auto& cfg : kConfigs) mesh_nodes.push_back(cfg[0]);
-    const RunOut r = run_graph(g, ov, taps, mesh_nodes, true, !c.synthetic, threads);
+    const RunOut r = run_graph(c.name, g, ov, taps, mesh_nodes, true, !c.synthetic, threads);
     if (!r.ok) {
       std::fprintf(stderr, "%s: %s\n", c.name.c_str(), r.error.c_str());
       notes.push_back(c.name + ": run failed: " + r.error);
@@ -452,7 +453,7 @@ int main(int argc, char** argv) {
           "    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 8.0, vdb_file: \"\", "
           "mesh_file: \"\", preview_file: \"\" }\n";
       Taps rt;
-      const RunOut rr = run_graph(ref_yaml, {}, rt, {"ref"}, false, false, threads);
+      const RunOut rr = run_graph(c.name + "_reference", ref_yaml, {}, rt, {"ref"}, false, false, threads);
       if (!rr.ok) {
         notes.push_back(c.name + ": reference failed: " + rr.error);
         continue;
