@@ -464,7 +464,7 @@ int main(int argc, char** argv) {
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   std::string only;
   int threads = 2;
-  bool no_peer = false;
+  [[maybe_unused]] bool no_peer = false;  // read only with Open3D
   std::vector<std::string> extra;  // --set node.param=value, every sequence
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
