@@ -66,14 +66,27 @@ if(RGBDFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installed, exported package: find_package(rgbdflow) + rgbdflow_add_node() out of tree.
+# The package, two ways: find_package(rgbdflow) + rgbdflow_add_node() out of tree,
+# against an install prefix (-DCMAKE_PREFIX_PATH=<prefix>) or against this build
+# tree itself (-DCMAKE_PREFIX_PATH=<build dir>). tests/integration/custom_node builds
+# examples/custom_node both ways.
 include(CMakePackageConfigHelpers)
-install(EXPORT rgbdflowTargets NAMESPACE rgbdflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow)
-configure_package_config_file(cmake/rgbdflowConfig.cmake.in
-  ${CMAKE_BINARY_DIR}/rgbdflowConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow
-  PATH_VARS RGBDFLOW_INSTALL_PLUGIN_DIR)
+set(RGBDFLOW_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/rgbdflowConfigVersion.cmake COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_BINARY_DIR}/rgbdflowConfig.cmake ${CMAKE_BINARY_DIR}/rgbdflowConfigVersion.cmake
-  cmake/RgbdflowHelpers.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rgbdflow)
+# Install prefix: targets from install(EXPORT), helpers next to the config.
+install(EXPORT rgbdflowTargets NAMESPACE rgbdflow:: DESTINATION ${RGBDFLOW_PACKAGE_DIR})
+set(RGBDFLOW_CONFIG_HELPERS_DIR "\${CMAKE_CURRENT_LIST_DIR}")
+set(RGBDFLOW_CONFIG_PLUGIN_DIR "\${PACKAGE_PREFIX_DIR}/${RGBDFLOW_INSTALL_PLUGIN_DIR}")
+configure_package_config_file(cmake/rgbdflowConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/package/install/rgbdflowConfig.cmake
+  INSTALL_DESTINATION ${RGBDFLOW_PACKAGE_DIR})
+install(FILES ${CMAKE_BINARY_DIR}/package/install/rgbdflowConfig.cmake ${CMAKE_BINARY_DIR}/rgbdflowConfigVersion.cmake
+  cmake/RgbdflowHelpers.cmake DESTINATION ${RGBDFLOW_PACKAGE_DIR})
 install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rgbdflow/schemas)
+# Build tree: targets from export(EXPORT) (source include dirs, build-tree
+# libraries), helpers from the source tree, plugins in build/lib/rgbdflow.
+export(EXPORT rgbdflowTargets NAMESPACE rgbdflow:: FILE ${CMAKE_BINARY_DIR}/rgbdflowTargets.cmake)
+set(RGBDFLOW_CONFIG_HELPERS_DIR "${PROJECT_SOURCE_DIR}/cmake")
+set(RGBDFLOW_CONFIG_PLUGIN_DIR "${RGBDFLOW_BUILD_PLUGIN_DIR}")
+configure_package_config_file(cmake/rgbdflowConfig.cmake.in ${CMAKE_BINARY_DIR}/rgbdflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_BINARY_DIR} INSTALL_PREFIX ${CMAKE_BINARY_DIR})

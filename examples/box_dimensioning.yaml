@@ -10,7 +10,9 @@
 #   rgbdflow run examples/box_dimensioning.yaml -o out/boxes
 #
 # Every measurement (valid or with its bad-input status) is also published on the
-# DDS topic rgbdflow/boxes (type rgbdflow::msgs::BoxMeasurement, metres):
+# DDS topic rgbdflow/boxes (type rgbdflow::msgs::BoxMeasurement, metres), reliable and
+# transient local: a subscriber that starts while the line runs first gets the last 50
+# measurements, then the live ones. In a second terminal (exits at the end of stream):
 #   rgbdflow monitor --topic rgbdflow/boxes
 graph: box_dimensioning
 nodes:
@@ -21,7 +23,7 @@ nodes:
     type: box_measure
     inputs: { frame: camera.frame }
     params: { still_time_s: 0.5, height_threshold_m: 0.01, background_frames: 5 }
-    publish: { measurement: { topic: rgbdflow/boxes, reliability: reliable, depth: 50 } }
+    publish: { measurement: { topic: rgbdflow/boxes, reliability: reliable, durability: transient_local, depth: 50 } }
   log:
     type: box_log
     inputs: { measurement: measure.measurement }

@@ -3,7 +3,7 @@
 # triangulation of the inlier tie points, paired with depth points (eq. 1).
 #
 #   rgbdflow run examples/colour_motion.yaml --out out/
-#   rgbdflow run examples/colour_motion.yaml --out out/ --set camera.frames=40
+#   rgbdflow run examples/colour_motion.yaml --out out/ --set camera.max_frames=40   # first 40 frames
 #
 # Writes into --out: sfm_points.ply (every keyframe pair's SFM points, coloured, in
 # the SFM frame of their chain).

@@ -5,10 +5,11 @@
 # (eqs. 6-7), the absolute trajectory of every frame (eq. 11).
 #
 #   rgbdflow run examples/enhanced_rgbd_mapping.yaml --out out/
-#   rgbdflow eval out/groundtruth.txt out/trajectory.txt
+#   rgbdflow eval --gt out/groundtruth.txt --est out/trajectory.txt --plot out/ate.png
 #
 # Default input: the synthetic corridor (300 frames, ~26 m), depth limited to 3 m so
-# that colour sees beyond depth. Short run: --set camera.frames=40
+# that colour sees beyond depth. Short run, the first 40 frames of the same sequence:
+#   rgbdflow run examples/enhanced_rgbd_mapping.yaml --out out/ --set camera.max_frames=40
 # Writes into --out: trajectory.txt (TUM, streaming), trajectory_final.txt (every frame
 # again with the final registrations, at the end), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, registration.json + registration.md (Table 2),

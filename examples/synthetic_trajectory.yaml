@@ -3,7 +3,10 @@
 #   camera --frame--> gt --pose--> traj  (=> <out>/corridor_gt.txt)
 #
 #   rgbdflow run examples/synthetic_trajectory.yaml --out /tmp/run
-#   rgbdflow eval --gt /tmp/run/corridor_gt.txt --est <your estimate> --plot /tmp/run/ate.png
+#
+# The reference for an estimate of the corridor, e.g. the main job's (same seed and
+# frames as examples/enhanced_rgbd_mapping.yaml; `rgbdflow run` of that graph first):
+#   rgbdflow eval --gt /tmp/run/corridor_gt.txt --est out/trajectory.txt --plot /tmp/run/ate.png
 graph: synthetic_trajectory
 nodes:
   camera:

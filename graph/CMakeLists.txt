@@ -12,6 +12,7 @@ add_library(rgbdflow_graph SHARED
   src/harness.cpp
   src/align.cpp
   src/graph_def.cpp
+  src/log.cpp
 )
 add_library(rgbdflow::graph ALIAS rgbdflow_graph)
 set_target_properties(rgbdflow_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME rgbdflow_graph
@@ -24,7 +25,6 @@ target_compile_features(rgbdflow_graph PUBLIC cxx_std_20)
 target_link_libraries(rgbdflow_graph PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json valijson fmt::fmt)
 target_compile_definitions(rgbdflow_graph PRIVATE
-  RGBDFLOW_BUILD_PLUGIN_DIR="${RGBDFLOW_BUILD_PLUGIN_DIR}"
   RGBDFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${RGBDFLOW_INSTALL_PLUGIN_DIR}"
   RGBDFLOW_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schemas/graph.schema.json"
   RGBDFLOW_INSTALL_SCHEMA_FILE="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/rgbdflow/schemas/graph.schema.json")

@@ -25,6 +25,7 @@
 
 #include "align.hpp"
 #include "histogram.hpp"
+#include "rgbdflow/graph/log.hpp"
 
 namespace rgbdflow {
 
@@ -474,9 +475,9 @@ struct Executor::Impl final : WarningSink {
     std::lock_guard lk(mu);
     ++n.warnings;
     if (n.warnings <= kMaxWarningsPrinted) {
-      std::fprintf(stderr, "warning: node '%s': %s\n", n.def->name.c_str(), message.c_str());
+      print_warning("warning: node '" + n.def->name + "': " + message);
       if (n.warnings == kMaxWarningsPrinted)
-        std::fprintf(stderr, "warning: node '%s': further warnings are only counted\n", n.def->name.c_str());
+        print_warning("warning: node '" + n.def->name + "': further warnings are only counted");
     }
   }
 
@@ -537,7 +538,7 @@ struct Executor::Impl final : WarningSink {
       try {
         (*fn)(packet);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "warning: output tap failed: %s\n", e.what());
+        print_warning(std::string("warning: output tap failed: ") + e.what());
       }
     }
     calls.clear();
@@ -895,7 +896,7 @@ struct Executor::Impl final : WarningSink {
       try {
         ext->on_metrics(s);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "warning: extension metrics failed: %s\n", e.what());
+        print_warning(std::string("warning: extension metrics failed: ") + e.what());
       }
     }
   }
@@ -1098,7 +1099,7 @@ RunResult Executor::run() {
     try {
       ext->on_stop();
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "warning: extension stop failed: %s\n", e.what());
+      print_warning(std::string("warning: extension stop failed: ") + e.what());
     }
   }
   result.status = !result.error.empty() ? RunStatus::kFailed

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace rgbdflow {
 
 const char* node_state_name(NodeState s) {
@@ -19,21 +21,32 @@ const char* node_state_name(NodeState s) {
   return "?";
 }
 
+// Fits 100 columns for node and type names up to 34 characters together and edges
+// up to 46 ("node.port -> node.port"; latencies in ms): the name columns are as wide
+// as their longest entry (never cut), the figures take 66 (nodes) and 54 (edges).
 std::string MetricsSnapshot::table() const {
-  std::string out = fmt::format("graph '{}' ran {:.2f} s\n", graph, elapsed_s);
-  out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>6} {:<8}\n", "node", "type",
-                     "steps", "in", "out", "rate/s", "p50 ms", "p99 ms", "warn", "state");
+  std::size_t name_w = 4, type_w = 4, edge_w = 4;
   for (const auto& n : nodes) {
-    out += fmt::format("{:<20} {:<16} {:>8} {:>8} {:>8} {:>9.1f} {:>9.3f} {:>9.3f} {:>6} {:<8}\n", n.name,
-                       n.type, n.steps, n.messages_in, n.messages_out, n.rate_hz, n.proc_p50_ms,
-                       n.proc_p99_ms, n.warnings, node_state_name(n.state));
+    name_w = std::max(name_w, n.name.size());
+    type_w = std::max(type_w, n.type.size());
+  }
+  const std::string edge_title = "edge (latency in ms)";
+  edge_w = edge_title.size();
+  for (const auto& e : edges) edge_w = std::max(edge_w, e.from.size() + 4 + e.to.size());
+  std::string out = fmt::format("graph '{}' ran {:.2f} s\n", graph, elapsed_s);
+  out += fmt::format("{:<{}} {:<{}} {:>7} {:>7} {:>7} {:>8} {:>8} {:>8} {:>4} {:<8}\n", "node", name_w,
+                     "type", type_w, "steps", "in", "out", "rate/s", "p50 ms", "p99 ms", "warn", "state");
+  for (const auto& n : nodes) {
+    out += fmt::format("{:<{}} {:<{}} {:>7} {:>7} {:>7} {:>8.1f} {:>8.3f} {:>8.3f} {:>4} {:<8}\n", n.name,
+                       name_w, n.type, type_w, n.steps, n.messages_in, n.messages_out, n.rate_hz,
+                       n.proc_p50_ms, n.proc_p99_ms, n.warnings, node_state_name(n.state));
   }
   if (!edges.empty()) {
-    out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>7} {:>10} {:>10}\n", "edge", "delivered", "dropped",
-                       "unmatched", "hiwater", "lat p50 ms", "lat p99 ms");
+    out += fmt::format("{:<{}} {:>9} {:>7} {:>9} {:>7} {:>8} {:>8}\n", "edge", edge_w, "delivered", "dropped",
+                       "unmatched", "hiwater", "lat p50", "lat p99");
     for (const auto& e : edges) {
-      out += fmt::format("{:<34} {:>9} {:>8} {:>9} {:>3}/{:<3} {:>10.3f} {:>10.3f}\n", e.from + " -> " + e.to,
-                         e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water, e.capacity,
+      out += fmt::format("{:<{}} {:>9} {:>7} {:>9} {:>3}/{:<3} {:>8.2f} {:>8.2f}\n", e.from + " -> " + e.to,
+                         edge_w, e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water, e.capacity,
                          e.latency_p50_ms, e.latency_p99_ms);
     }
   }

@@ -85,15 +85,17 @@ PluginLoader::PluginLoader(std::vector<std::string> search_path) : search_path_(
 
 std::vector<std::string> PluginLoader::default_search_path() {
   std::vector<std::string> path = split_path(std::getenv("RGBDFLOW_PLUGIN_PATH"));
-  // Next to the runtime library: lib/rgbdflow in both the build tree and an install.
+  // Next to the runtime library: lib/rgbdflow of the tree this library is in (the
+  // build tree, or the prefix it was installed to, wherever that is). Nothing else:
+  // an installed binary never picks up plugins of the tree it was built in.
   const std::string lib_dir = own_library_dir();
-  if (!lib_dir.empty()) path.push_back((fs::path(lib_dir) / "rgbdflow").string());
-#ifdef RGBDFLOW_BUILD_PLUGIN_DIR
-  path.emplace_back(RGBDFLOW_BUILD_PLUGIN_DIR);
-#endif
+  if (!lib_dir.empty()) {
+    path.push_back((fs::path(lib_dir) / "rgbdflow").string());
+  } else {
 #ifdef RGBDFLOW_INSTALL_PLUGIN_DIR
-  path.emplace_back(RGBDFLOW_INSTALL_PLUGIN_DIR);
+    path.emplace_back(RGBDFLOW_INSTALL_PLUGIN_DIR);  // only if dladdr cannot tell
 #endif
+  }
   std::vector<std::string> unique;
   std::set<std::string> seen;
   for (auto& p : path) {

@@ -19,6 +19,9 @@
 //                                            0 = the scene default (a short run is the first `frames`
 //                                            frames of the standard sequence, at its speed), N > 0
 //          start            int     0        first frame index
+//          max_frames       int     0        emit at most this many frames from `start` on, of the
+//                                            sequence `frames` / `path_frames` define (0 = all): a
+//                                            short run that is a prefix of the full one, at its speed
 //          width, height    int     0        depth image [px] (0: 640x480; boxes 1280x720), same FOV
 //          color_width, color_height int 0   colour image [px] (0: 640x480; boxes 1920x1080)
 //          baseline_m       double  -1       depth -> colour offset along x (-1: 0.025; boxes 0.015) [m]
@@ -101,6 +104,10 @@ class SyntheticRgbdNode : public Node {
             "(frames = the first N of the standard sequence)")
         .min(-1);
     s.param("start", 0, "first frame index").min(0);
+    s.param("max_frames", 0,
+            "emit at most this many frames from start on, of the same sequence (the first N of the full "
+            "run); 0 = all")
+        .min(0);
     s.param("width", 0, "depth width, 0: scene default (640; boxes 1280)").range(0, 8192).unit("px");
     s.param("height", 0, "depth height, 0: scene default (480; boxes 720)").range(0, 8192).unit("px");
     s.param("color_width", 0, "colour width, 0: scene default (640; boxes 1920)").range(0, 8192).unit("px");
@@ -194,6 +201,7 @@ class SyntheticRgbdNode : public Node {
     renderer_ = std::make_unique<synth::Renderer>(o);
     fps_ = p.get<double>("fps");
     next_ = p.get<int>("start");
+    if (const int n = p.get<int>("max_frames"); n > 0) end_ = std::min(end_, next_ + n);
     source_ = std::string("synthetic:") + synth::scene_kind_name(so.kind);
   }
 

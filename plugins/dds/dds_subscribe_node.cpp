@@ -13,6 +13,7 @@
 //   domain      (int, -1)           DDS domain id; -1: $RGBDFLOW_DDS_DOMAIN or 0
 //   transport   (string, loopback)  loopback | shm | udp | default | profile
 //   profile     (string, "")        Fast DDS XML profile file
+//   naming      (string, rgbdflow)  rgbdflow | ros2 (topic rt/<topic>, type rgbdflow_msgs::msg::dds_::<T>_)
 //   reliability (string, reliable)  reliable | best_effort (must be compatible with the writer)
 //   depth       (int, 16)           reader KEEP_LAST history depth [samples]
 //   durability  (string, volatile)  volatile | transient_local
@@ -66,6 +67,8 @@ class DdsSubscribe : public Node {
     s.param("transport", "loopback", "DDS transport")
         .choices({"loopback", "shm", "udp", "default", "profile"});
     s.param("profile", "", "Fast DDS XML profile file");
+    s.param("naming", "rgbdflow", "names on the wire: rgbdflow, or ros2 (rt/ topic prefix, ROS 2 type names)")
+        .choices({"rgbdflow", "ros2"});
     s.param("reliability", "reliable", "reader reliability").choices({"reliable", "best_effort"});
     s.param("depth", 16, "reader history depth").range(1, 100000);
     s.param("durability", "volatile", "reader durability").choices({"volatile", "transient_local"});
@@ -79,6 +82,7 @@ class DdsSubscribe : public Node {
     std::map<std::string, std::string> o{{"transport", c.params.get<std::string>("transport")}};
     if (const auto d = c.params.get<std::int64_t>("domain"); d >= 0) o["domain"] = std::to_string(d);
     if (const auto p = c.params.get<std::string>("profile"); !p.empty()) o["profile"] = p;
+    o["naming"] = c.params.get<std::string>("naming");
     dds::ReaderSettings rs;
     rs.reliable = c.params.get<std::string>("reliability") == "reliable";
     rs.depth = static_cast<int>(c.params.get<std::int64_t>("depth"));

@@ -1,6 +1,7 @@
 // The `rgbdflow` binary end to end: exit codes, diagnostics with file:line:col,
 // `run` through real plugins, Ctrl-C.
 #include <gtest/gtest.h>
+#include <pty.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,9 @@
 #include <iterator>
 #include <string>
 #include <thread>
+#include <vector>
+
+#include "rgbdflow/graph/metrics.hpp"
 
 namespace {
 
@@ -151,6 +155,113 @@ TEST_F(CliTest, RunWritesOutputsAndPrintsTable) {
   sum >> value;
   EXPECT_EQ(value, 4950);                                            // 0 + 1 + ... + 99
   EXPECT_NE(r.output.find("count"), std::string::npos) << r.output;  // the metrics table names the nodes
+}
+
+// Runs `rgbdflow <args>` with stdout and stderr on a pseudo-terminal (the progress
+// line only shows on a terminal); returns everything written to it.
+Result rgbdflow_on_tty(const std::vector<std::string>& args) {
+  Result r;
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid < 0) return r;
+  if (pid == 0) {
+    ::setenv("RGBDFLOW_PLUGIN_PATH", RGBDFLOW_TEST_PLUGIN_DIR, 1);
+    std::vector<char*> argv{const_cast<char*>(RGBDFLOW_CLI)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(RGBDFLOW_CLI, argv.data());
+    ::_exit(127);
+  }
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n <= 0) break;  // EIO once the child closed the terminal
+    r.output.append(buf, static_cast<std::size_t>(n));
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(master);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// On a terminal a warning never lands behind the progress line: the line is cleared
+// first ("\r\033[K"), the warning gets a line of its own, and the progress line
+// (frames/s of the source, named) is drawn again after it.
+TEST_F(CliTest, WarningsClearAndRedrawTheProgressLine) {
+  const std::string path = write("warn.yaml", kValidGraph);
+  const fs::path out = dir_ / "out";
+  const Result r = rgbdflow_on_tty({"run", path, "--set", "count.n=30", "--set", "count.period_ms=100",
+                                    "--set", "count.warn_every=12", "--out", out.string(), "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("count "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" frames/s"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("msg/s"), std::string::npos) << r.output;
+  int warnings = 0, redrawn = 0;
+  for (std::size_t at = r.output.find("warning: node 'count'"); at != std::string::npos;
+       at = r.output.find("warning: node 'count'", at + 1)) {
+    ++warnings;
+    // What is on the same terminal line before the warning: after the last \r or \n.
+    const std::size_t line_start = r.output.find_last_of("\r\n", at);
+    const std::string before = r.output.substr(line_start + 1, at - line_start - 1);
+    EXPECT_TRUE(before.empty() || before == "\033[K") << "warning behind '" << before << "'";
+    const std::size_t eol = r.output.find('\n', at);
+    ASSERT_NE(eol, std::string::npos);
+    // The text right after the warning, up to the next \r or \n: the redrawn line.
+    const std::size_t next = r.output.find_first_of("\r\n", eol + 1);
+    if (r.output.substr(eol + 1, next - eol - 1).find("frames/s") != std::string::npos) ++redrawn;
+  }
+  EXPECT_EQ(warnings, 2) << r.output;  // values 12 and 24
+  EXPECT_GE(redrawn, 1) << r.output;
+}
+
+// The end-of-run table fits 100 columns with the longest node and type names of the
+// bundled examples, and prints every type name whole.
+TEST(MetricsTable, FitsOneHundredColumnsWithoutCuttingNames) {
+  rgbdflow::MetricsSnapshot m;
+  m.graph = "enhanced_rgbd_mapping";
+  m.elapsed_s = 51.2;
+  for (const auto& [name, type] : std::vector<std::pair<std::string, std::string>>{
+           {"camera", "synthetic_rgbd"},
+           {"trajectory_out", "trajectory"},  // the longest node name of the bundled examples
+           {"traj_writer", "trajectory_writer"},
+           {"boundary", "plane_boundary"},
+           {"odometry", "plane_odometry"},
+           {"frames", "dds_subscribe"}}) {
+    rgbdflow::NodeMetrics n;
+    n.name = name;
+    n.type = type;
+    n.steps = 300;
+    n.messages_in = 1200;
+    n.messages_out = 300;
+    n.rate_hz = 5.9;
+    n.proc_p50_ms = 123.456;
+    n.proc_p99_ms = 1234.5;
+    n.warnings = 12;
+    m.nodes.push_back(n);
+  }
+  rgbdflow::EdgeMetrics e;
+  e.from = "besl.registration";  // the longest edge of the bundled examples
+  e.to = "trajectory.registration";
+  e.delivered = 300;
+  e.capacity = 4;
+  e.high_water = 4;
+  e.latency_p50_ms = 1234.567;
+  e.latency_p99_ms = 12345.678;
+  m.edges.push_back(e);
+  const std::string t = m.table();
+  std::size_t start = 0, lines = 0;
+  while (start < t.size()) {
+    const std::size_t end = t.find('\n', start);
+    const std::string line = t.substr(start, end - start);
+    EXPECT_LE(line.size(), 100u) << line;
+    ++lines;
+    start = end + 1;
+  }
+  EXPECT_EQ(lines, 1u + 1u + 6u + 1u + 1u);
+  for (const char* type : {"synthetic_rgbd", "trajectory_writer", "plane_boundary", "dds_subscribe"})
+    EXPECT_NE(t.find(std::string(" ") + type + " "), std::string::npos) << t;
+  EXPECT_NE(t.find("besl.registration -> trajectory.registration "), std::string::npos) << t;
 }
 
 TEST_F(CliTest, RunFailureExits3AndNamesTheNode) {

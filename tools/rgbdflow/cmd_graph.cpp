@@ -10,10 +10,14 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 
 #include "commands.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/log.hpp"
+#include "rgbdflow/graph/registry.hpp"
 
 namespace rgbdflow::cli {
 namespace {
@@ -30,48 +34,99 @@ std::string format_duration(double s) {
   return buf;
 }
 
-// "done/total, rate, ETA" on one terminal line, rewritten in place.
+// "done/total, rate, ETA" on one terminal line, rewritten in place. The rate is in
+// frames (steps) per second of one node: the graph's source, or the node named with
+// --rate-node. Warnings go through print_warning(): the line is cleared, the warning
+// printed on its own line and the progress line drawn again below it.
 class ProgressLine {
  public:
+  explicit ProgressLine(std::string rate_node) : rate_node_(std::move(rate_node)) {}
+
   void update(const MetricsSnapshot& m) {
-    const double rate = m.elapsed_s > 0 ? static_cast<double>(m.source_done) / m.elapsed_s : 0.0;
-    char line[160];
+    // ETA from the sources' progress; the rate shown is the rate node's.
+    const double source_rate = m.elapsed_s > 0 ? static_cast<double>(m.source_done) / m.elapsed_s : 0.0;
+    double rate = source_rate;
+    if (!source_) {
+      for (const auto& n : m.nodes)
+        if (n.name == rate_node_) rate = m.elapsed_s > 0 ? static_cast<double>(n.steps) / m.elapsed_s : 0.0;
+    }
+    char line[200];
     if (m.source_total >= 0) {
       const auto total = static_cast<std::uint64_t>(m.source_total);
       const std::uint64_t done = std::min(m.source_done, total);
       const double left = static_cast<double>(total - done);
       const double pct = total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
-      const std::string eta = left <= 0 ? "0:00" : rate > 0 ? format_duration(left / rate) : "?";
-      std::snprintf(line, sizeof line, "%s: %llu/%llu (%.0f%%), %.1f msg/s, elapsed %s, ETA %s",
+      const std::string eta = left <= 0         ? "0:00"
+                              : source_rate > 0 ? format_duration(left / source_rate)
+                                                : "?";
+      std::snprintf(line, sizeof line, "%s: %llu/%llu frames (%.0f%%), %s %.1f frames/s, elapsed %s, ETA %s",
                     m.graph.c_str(), static_cast<unsigned long long>(done),
-                    static_cast<unsigned long long>(total), pct, rate, format_duration(m.elapsed_s).c_str(),
-                    eta.c_str());
+                    static_cast<unsigned long long>(total), pct, rate_node_.c_str(), rate,
+                    format_duration(m.elapsed_s).c_str(), eta.c_str());
     } else {
-      std::snprintf(line, sizeof line, "%s: %llu done, %.1f msg/s, elapsed %s", m.graph.c_str(),
-                    static_cast<unsigned long long>(m.source_done), rate,
+      std::snprintf(line, sizeof line, "%s: %llu frames, %s %.1f frames/s, elapsed %s", m.graph.c_str(),
+                    static_cast<unsigned long long>(m.source_done), rate_node_.c_str(), rate,
                     format_duration(m.elapsed_s).c_str());
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    std::fprintf(stderr, "\r\033[K%s", line);
+    line_ = line;
+    std::fprintf(stderr, "\r\033[K%s", line_.c_str());
     std::fflush(stderr);
     shown_ = true;
+  }
+  /// A warning line: clears the progress line, prints the warning, redraws.
+  void warn(const std::string& warning) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "%s\n", warning.c_str());
+    if (shown_) std::fprintf(stderr, "%s", line_.c_str());
+    std::fflush(stderr);
   }
   void finish() {
     std::lock_guard<std::mutex> lock(mutex_);
     if (shown_) std::fprintf(stderr, "\r\033[K");
     shown_ = false;
   }
+  /// True when the rate node is the graph's only source (its rate = the sources' progress).
+  void set_is_source(bool source) { source_ = source; }
 
  private:
   std::mutex mutex_;
+  std::string rate_node_;
+  std::string line_;
   bool shown_ = false;
+  bool source_ = true;
 };
+
+/// The node the progress rate is measured on: `named` if given (must exist), else
+/// the graph's first source in file order.
+std::string rate_node_of(const GraphDef& graph, const Registry& registry, const std::string& named,
+                         bool& is_only_source) {
+  int sources = 0;
+  std::string first;
+  for (const auto& n : graph.nodes) {
+    const NodeType* t = registry.find(n.type);
+    if (t != nullptr && t->spec.is_source()) {
+      if (sources++ == 0) first = n.name;
+    }
+  }
+  if (!named.empty()) {
+    const bool found = std::any_of(graph.nodes.begin(), graph.nodes.end(),
+                                   [&](const NodeDef& n) { return n.name == named; });
+    if (!found) throw std::invalid_argument("--rate-node: the graph has no node '" + named + "'");
+    is_only_source = sources == 1 && named == first;
+    return named;
+  }
+  is_only_source = sources == 1;
+  return first.empty() ? "sources" : first;
+}
 
 struct RunArgs {
   GraphArgs graph;
   std::string out = ".";
   int threads = 0;
   bool quiet = false;
+  std::string rate_node;  ///< progress rate of this node ("" = the source)
 };
 
 int run_graph(const RunArgs& args) {
@@ -87,9 +142,26 @@ int run_graph(const RunArgs& args) {
   ExecutorOptions options;
   options.threads = args.threads;
   options.output_dir = args.out;
-  auto progress = std::make_shared<ProgressLine>();
+  bool only_source = true;
+  std::string rate_node;
+  try {
+    rate_node = rate_node_of(graph, registry, args.rate_node, only_source);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitUsage;
+  }
+  auto progress = std::make_shared<ProgressLine>(rate_node);
+  progress->set_is_source(only_source);
+  struct RestoreWarnings {
+    bool active = false;
+    ~RestoreWarnings() {
+      if (active) set_warning_handler({});
+    }
+  } restore;
   if (!args.quiet && ::isatty(STDERR_FILENO)) {
     options.on_metrics = [progress](const MetricsSnapshot& m) { progress->update(m); };
+    set_warning_handler([progress](const std::string& line) { progress->warn(line); });
+    restore.active = true;
   }
   Executor executor(graph, registry, std::move(options));
   RunResult result;
@@ -125,6 +197,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->type_name("N")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--rate-node", args->rate_node,
+                  "Node whose frames/s the progress line shows (default: the graph's source)")
+      ->type_name("NODE");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress line and no metrics table");
   cmd->callback([args, &exit_code] {
     try {

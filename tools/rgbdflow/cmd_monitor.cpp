@@ -10,6 +10,7 @@
 #ifdef RGBDFLOW_HAVE_DDS
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -37,6 +38,8 @@ struct MonitorArgs {
   long count = 0;        ///< stop after N updates (0: never)
   double timeout_s = 0;  ///< stop after S seconds (0: never)
   bool lines = false;    ///< line output even on a terminal
+  bool stay = false;     ///< keep running after the end of stream
+  std::string naming = "rgbdflow";
 };
 
 /// Thread-safe hand-over from DDS callbacks to the printing (main) thread.
@@ -64,17 +67,33 @@ class Inbox {
   std::deque<T> q_;
 };
 
+/// Status lines on stderr (stdout stays the data): what is being waited for, so
+/// that the monitor is never silent while nothing arrives.
+void status(const std::string& message, const std::string& where) {
+  std::fprintf(stderr, "rgbdflow monitor: %s (%s)\n", message.c_str(), where.c_str());
+  std::fflush(stderr);
+}
+
 int run_monitor(const MonitorArgs& a) {
   std::map<std::string, std::string> o{{"transport", a.transport}};
   if (a.domain >= 0) o["domain"] = std::to_string(a.domain);
   if (!a.profile.empty()) o["profile"] = a.profile;
+  o["naming"] = a.naming;
   const dds::DdsOptions options = dds::DdsOptions::from_map(o);
+  const std::string where = "domain " + std::to_string(options.domain) + ", transport " + options.transport;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const long limit = a.once ? 1 : a.count;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.timeout_s);
-  auto expired = [&] {
-    return g_interrupted || (a.timeout_s > 0 && std::chrono::steady_clock::now() >= deadline);
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration<double>(a.timeout_s);
+  auto expired = [&] { return g_interrupted || (a.timeout_s > 0 && Clock::now() >= deadline); };
+  // "Nothing yet" is said after 2 s and again every 10 s while it stays true.
+  auto next_notice = start + std::chrono::seconds(2);
+  auto notice_due = [&] {
+    if (Clock::now() < next_notice) return false;
+    next_notice = Clock::now() + std::chrono::seconds(10);
+    return true;
   };
   long updates = 0;
 
@@ -82,13 +101,49 @@ int run_monitor(const MonitorArgs& a) {
     Inbox<std::string> inbox;
     dds::TopicEcho echo(options, a.topic, [&](const std::string& line) { inbox.push(line); });
     std::string line;
+    bool announced = false, eos = false;
     while (!expired() && (limit == 0 || updates < limit)) {
-      if (!inbox.pop(line, std::chrono::milliseconds(50))) continue;
+      if (!inbox.pop(line, std::chrono::milliseconds(50))) {
+        const dds::EchoStatus st = echo.status();
+        if (!announced && st.matched > 0) {
+          announced = true;
+          std::fprintf(stderr,
+                       "rgbdflow monitor: topic '%s': type %s, %s, %s; samples written before this "
+                       "reader matched are %s\n",
+                       a.topic.c_str(), st.type.c_str(), st.reliable ? "reliable" : "best effort",
+                       st.transient_local ? "transient local" : "volatile",
+                       st.transient_local ? "replayed up to the writer's history depth" : "not delivered");
+          std::fflush(stderr);
+        }
+        if (st.end_of_stream || eos) {
+          eos = true;
+          if (!a.stay) break;
+        } else if (!st.type.empty() && st.matched == 0 && st.writers_discovered == 0 && !a.stay) {
+          std::fprintf(stderr, "rgbdflow monitor: every writer of '%s' is gone (no end-of-stream marker)\n",
+                       a.topic.c_str());
+          break;
+        } else if (st.matched == 0 && notice_due()) {
+          if (st.type.empty())
+            status("no writer of topic '" + a.topic + "' discovered yet", where);
+          else
+            status("topic '" + a.topic + "' discovered, waiting for its reader to match", where);
+        }
+        continue;
+      }
       std::printf("%s\n", line.c_str());
       std::fflush(stdout);
-      if (line.rfind('#', 0) != 0) ++updates;
+      if (line.rfind('#', 0) == 0) continue;
+      if (line.find(" END_OF_STREAM") != std::string::npos) {
+        eos = true;
+        if (!a.stay) break;
+        continue;
+      }
+      ++updates;
     }
-    return updates > 0 ? kExitOk : kExitRuntimeFailure;
+    if (eos)
+      std::fprintf(stderr, "rgbdflow monitor: end of stream on '%s' after %ld samples\n", a.topic.c_str(),
+                   updates);
+    return updates > 0 || eos ? kExitOk : kExitRuntimeFailure;
   }
 
   const bool table = !a.lines && isatty(STDOUT_FILENO);
@@ -97,13 +152,21 @@ int run_monitor(const MonitorArgs& a) {
     if (a.graph.empty() || r.graph == a.graph) inbox.push(r);
   });
   std::map<std::string, dds::TelemetryRecord> latest;  // by graph@host:pid
+  std::map<std::string, bool> ended;                   // by graph@host:pid
   if (table) std::printf("\033[H\033[2J%s", dds::format_table({}).c_str());
   dds::TelemetryRecord r;
   while (!expired() && (limit == 0 || updates < limit)) {
-    if (!inbox.pop(r, std::chrono::milliseconds(50))) continue;
+    if (!inbox.pop(r, std::chrono::milliseconds(50))) {
+      if (latest.empty() && notice_due())
+        status(a.graph.empty() ? std::string("no graph's telemetry discovered yet")
+                               : "no telemetry of graph '" + a.graph + "' discovered yet",
+               where + (sub.writers() > 0 ? ", a telemetry writer is matched" : ""));
+      continue;
+    }
     ++updates;
+    latest[r.key()] = r;
+    ended[r.key()] = r.end_of_stream;
     if (table) {
-      latest[r.key()] = r;
       std::vector<dds::TelemetryRecord> all;
       for (const auto& [key, rec] : latest) all.push_back(rec);
       std::printf("\033[H\033[2J%s", dds::format_table(all).c_str());
@@ -111,7 +174,12 @@ int run_monitor(const MonitorArgs& a) {
       for (const auto& line : dds::format_lines(r)) std::printf("%s\n", line.c_str());
     }
     std::fflush(stdout);
-    if (!a.graph.empty() && r.end_of_stream) break;  // the watched graph stopped
+    // Every graph seen so far has stopped: done, unless asked to stay for more.
+    const bool all_ended = std::all_of(ended.begin(), ended.end(), [](const auto& e) { return e.second; });
+    if (all_ended && !a.stay) {
+      std::fprintf(stderr, "rgbdflow monitor: end of stream of %zu graph(s)\n", ended.size());
+      break;
+    }
   }
   return updates > 0 ? kExitOk : kExitRuntimeFailure;
 }
@@ -127,6 +195,9 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--transport", args->transport, "loopback | shm | udp | default | profile")
       ->check(CLI::IsMember({"loopback", "shm", "udp", "default", "profile"}));
   cmd->add_option("--profile", args->profile, "Fast DDS XML profile file");
+  cmd->add_option("--naming", args->naming,
+                  "names on the wire: rgbdflow, or ros2 (as the graph's dds naming)")
+      ->check(CLI::IsMember({"rgbdflow", "ros2"}));
   cmd->add_option("--topic", args->topic, "echo this topic instead (type found by discovery)");
   cmd->add_option("--graph", args->graph, "only telemetry of the graph with this name; exit when it stops");
   cmd->add_flag("--once", args->once, "exit after the first update");
@@ -135,6 +206,9 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--timeout", args->timeout_s, "exit after S seconds (exit code 3 if nothing arrived)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--lines", args->lines, "one line per node/edge/topic even on a terminal");
+  cmd->add_flag("--stay", args->stay,
+                "keep running after the end of stream (default: exit when every graph seen has stopped, or "
+                "when the echoed topic's end-of-stream marker arrived or its writers are gone)");
   cmd->callback([args, &exit_code] { exit_code = run_monitor(*args); });
 }
 

@@ -181,14 +181,30 @@ IoResult write_ply(const std::string& path, const TriangleMesh& mesh) {
     for (int k = 0; k < 3; ++k)
       if (t[k] < 0 || static_cast<std::size_t>(t[k]) >= n)
         return IoResult::failure(where(path, 0, "mesh triangle index out of range"));
+  // Vertex normals: the area-weighted mean of the adjacent faces' normals (the cross
+  // product of two edges has twice the face's area as its length), so viewers shade
+  // exactly the surface drawn, oriented by the winding (counter-clockwise seen from the
+  // front). A vertex of no triangle gets (0, 0, 0).
+  std::vector<Eigen::Vector3f> normals(n, Eigen::Vector3f::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3f& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3f face = (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
+                                     .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a);
+    for (int k = 0; k < 3; ++k) normals[static_cast<std::size_t>(t[k])] += face;
+  }
+  for (auto& v : normals) {
+    const float len = v.norm();
+    v = len > 0 ? Eigen::Vector3f(v / len) : Eigen::Vector3f::Zero();
+  }
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment rgbdflow triangle mesh\n" +
-                       vertex_header(n, false, colors) + "element face " +
+                       vertex_header(n, true, colors) + "element face " +
                        std::to_string(mesh.triangles.size()) +
                        "\nproperty list uchar int vertex_indices\nend_header\n";
   std::string body;
-  body.reserve(n * (12 + (colors ? 3 : 0)) + mesh.triangles.size() * 13);
+  body.reserve(n * (24 + (colors ? 3 : 0)) + mesh.triangles.size() * 13);
   for (std::size_t i = 0; i < n; ++i) {
     for (int k = 0; k < 3; ++k) put<float>(body, mesh.vertices[i][k]);
+    for (int k = 0; k < 3; ++k) put<float>(body, normals[i][k]);
     if (colors)
       for (int k = 0; k < 3; ++k) put<std::uint8_t>(body, mesh.colors[i][k]);
   }

@@ -11,6 +11,7 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/ValueTransformer.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -686,8 +687,19 @@ IoResult TsdfVolume::save(const std::string& path) const {
   IoResult r;
   try {
     openvdb::GridPtrVec grids;
+    // Colour leaves the file as OpenVDB / Houdini expect it: a Vec3f grid "Cd", RGB in
+    // 0-1 (the volume keeps 0-255 while fusing).
+    openvdb::Vec3SGrid::Ptr cd;
+    if (m.color) {
+      cd = m.color->deepCopy();
+      openvdb::tools::foreach (cd->beginValueOn(), [](const openvdb::Vec3SGrid::ValueOnIter& it) {
+        it.setValue(*it * (1.0f / 255.0f));
+      });
+      cd->setName("Cd");
+      cd->setVectorType(openvdb::VEC_INVARIANT);
+    }
     for (openvdb::GridBase::Ptr g :
-         std::initializer_list<openvdb::GridBase::Ptr>{m.tsdf, m.weight, m.score, m.color}) {
+         std::initializer_list<openvdb::GridBase::Ptr>{m.tsdf, m.weight, m.score, cd}) {
       if (!g) continue;
       g->insertMeta("rgbdflow_voxel_m", openvdb::DoubleMetadata(m.opt.voxel_m));
       g->insertMeta("rgbdflow_truncation_m", openvdb::DoubleMetadata(m.opt.truncation_m));
@@ -726,7 +738,8 @@ std::unique_ptr<TsdfVolume> TsdfVolume::load(const std::string& path, IoResult* 
     if (!mode) throw std::runtime_error("unknown rgbdflow_mode");
     opt.mode = *mode;
     opt.max_weight = tsdf->metaValue<float>("rgbdflow_max_weight");
-    opt.color = file.hasGrid("color");
+    const bool cd = file.hasGrid("Cd");  // 0-1; files of older builds: "color", 0-255
+    opt.color = cd || file.hasGrid("color");
     auto impl = std::make_unique<Impl>(opt);
     impl->tsdf = tsdf;
     impl->weight = weight;
@@ -734,7 +747,15 @@ std::unique_ptr<TsdfVolume> TsdfVolume::load(const std::string& path, IoResult* 
       impl->score = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("score"));
       if (!impl->score) throw std::runtime_error("wta map without a 'score' grid");
     }
-    if (opt.color) impl->color = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("color"));
+    if (opt.color) {
+      impl->color = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid(cd ? "Cd" : "color"));
+      if (!impl->color) throw std::runtime_error("colour grid is not a Vec3SGrid");
+      if (cd)
+        openvdb::tools::foreach (impl->color->beginValueOn(), [](const openvdb::Vec3SGrid::ValueOnIter& it) {
+          it.setValue(*it * 255.0f);
+        });
+      impl->color->setName("color");
+    }
     impl->frames_integrated = tsdf->metaValue<std::int64_t>("rgbdflow_frames_integrated");
     file.close();
     impl->rebuild_slots();

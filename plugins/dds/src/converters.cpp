@@ -38,8 +38,12 @@ namespace {
 constexpr bool kLarge = true;
 constexpr bool kSmall = false;
 
+/// Quaternions leave with qw >= 0 (the hemisphere trajectory.txt uses), so that
+/// consecutive poses of a smooth motion are continuous for a consumer that
+/// interpolates or plots their components. q and -q are the same rotation.
 void to_idl(const Eigen::Isometry3d& T, msgs::Transform3& out) {
-  const Eigen::Quaterniond q(T.rotation());
+  Eigen::Quaterniond q(T.rotation());
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
   out.translation({T.translation().x(), T.translation().y(), T.translation().z()});
   out.rotation_xyzw({q.x(), q.y(), q.z(), q.w()});
 }

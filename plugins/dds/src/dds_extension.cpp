@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "participant.hpp"
+#include "rgbdflow/graph/log.hpp"
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow_msgs/Telemetry.h"
 #include "telemetry.hpp"
@@ -230,7 +231,7 @@ void DdsExtension::check(const ExtensionContext& ctx, const std::vector<PublishR
     double d = 0;
     long n = 0;
     if (key == "domain" || key == "transport" || key == "profile" || key == "profile_name" ||
-        key == "intraprocess") {
+        key == "intraprocess" || key == "naming") {
       continue;
     } else if (is_topic_option(key)) {
       continue;  // a default for every topic, merged below
@@ -253,9 +254,10 @@ void DdsExtension::check(const ExtensionContext& ctx, const std::vector<PublishR
         (key == "wait_timeout_s" ? m.wait_timeout_s : m.drain_timeout_s) = d;
     } else {
       diags.push_back(
-          {ctx.loc, where + ": unknown option '" + key +
-                        "' (known: domain, transport, profile, profile_name, intraprocess, telemetry, "
-                        "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
+          {ctx.loc,
+           where + ": unknown option '" + key +
+               "' (known: domain, transport, profile, profile_name, intraprocess, naming, telemetry, "
+               "wait_for_subscribers, wait_timeout_s, drain_timeout_s)"});
     }
   }
   m.entries.clear();
@@ -289,12 +291,17 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
   const std::string where = "extension 'dds'";
   try {
     m.participant = make_participant(m.options, ctx.graph_name.empty() ? "rgbdflow" : ctx.graph_name);
-    for (auto& e : m.entries) e.writer = std::make_shared<TopicWriter>(m.participant, e.settings);
+    for (auto& e : m.entries) {
+      e.settings.naming = m.options.naming;
+      e.writer = std::make_shared<TopicWriter>(m.participant, e.settings);
+    }
     if (telemetry_on) {
       WriterSettings s;
       s.topic = std::string(kTelemetryTopic);
       s.idl = TypeTable::instance().find_idl("rgbdflow::msgs::Telemetry");
       s.reliable = true;
+      s.transient_local = true;  // a late monitor (or any reader) gets the last samples at once
+      s.naming = m.options.naming;
       s.depth = 4;
       s.queue = 2;
       m.telemetry = std::make_unique<TopicWriter>(m.participant, s);
@@ -307,9 +314,8 @@ void DdsExtension::configure(const ExtensionContext& ctx, const std::vector<Publ
   m.identity = {ctx.graph_file, host, static_cast<int>(getpid())};
   if (m.wait_for_subscribers > 0) {
     if (!wait_for_subscribers(m.wait_for_subscribers, m.wait_timeout_s))
-      std::fprintf(stderr,
-                   "rgbdflow dds: not every topic has %d subscriber(s) after %.1f s; publishing anyway\n",
-                   m.wait_for_subscribers, m.wait_timeout_s);
+      print_warning("warning: dds: not every topic has " + std::to_string(m.wait_for_subscribers) +
+                    " subscriber(s) after " + std::to_string(m.wait_timeout_s) + " s; publishing anyway");
     // The writer saw the reader; give the reader a moment to see the writer too, or
     // the first samples wait for a heartbeat (~3 s) to be repaired.
     std::this_thread::sleep_for(std::chrono::milliseconds(250));

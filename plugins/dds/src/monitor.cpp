@@ -1,5 +1,6 @@
 // TelemetrySubscriber and TopicEcho: readers whose listeners turn samples into
 // records or readable lines (callbacks run on Fast DDS's receive thread).
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -22,7 +23,8 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
-/// Takes every available sample of a reader and hands it to `fn`.
+/// Takes every available sample of a reader and hands it to `fn`; counts the
+/// matched writers and notes an end-of-stream marker.
 class TakeAllListener : public fdds::DataReaderListener {
  public:
   TakeAllListener(const IdlType& idl, std::function<void(const void*)> fn) : idl_(idl), fn_(std::move(fn)) {}
@@ -31,11 +33,23 @@ class TakeAllListener : public fdds::DataReaderListener {
     if (!sample_) sample_ = idl_.create();
     fdds::SampleInfo info;
     while (reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) fn_(sample_.get());
+      if (!info.valid_data) continue;
+      if (idl_.header(sample_.get()).end_of_stream()) end_of_stream_ = true;
+      fn_(sample_.get());
     }
   }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& status) override {
+    matched_ = status.current_count;
+    if (status.current_count > 0) ever_matched_ = true;
+  }
+  [[nodiscard]] int matched() const { return matched_; }
+  [[nodiscard]] bool ever_matched() const { return ever_matched_; }
+  [[nodiscard]] bool end_of_stream() const { return end_of_stream_; }
 
  private:
+  std::atomic<int> matched_{0};
+  std::atomic<bool> ever_matched_{false};
+  std::atomic<bool> end_of_stream_{false};
   const IdlType& idl_;
   std::function<void(const void*)> fn_;
   std::mutex mutex_;
@@ -61,12 +75,15 @@ TelemetrySubscriber::TelemetrySubscriber(const DdsOptions& options,
   impl_->participant = make_participant(options, "rgbdflow_monitor");
   ReaderSettings rs;
   rs.reliable = true;
+  rs.transient_local = true;  // a monitor started late still gets the graph's last samples
   rs.depth = 32;
   impl_->entities.create(impl_->participant.get(), std::string(kTelemetryTopic), *idl, rs,
-                         impl_->listener.get());
+                         impl_->listener.get(), nullptr, options.naming);
 }
 
 TelemetrySubscriber::~TelemetrySubscriber() = default;
+
+int TelemetrySubscriber::writers() const { return impl_->listener->matched(); }
 
 namespace {
 
@@ -75,9 +92,15 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
   explicit DiscoveryListener(std::string topic) : topic_(std::move(topic)) {}
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     if (std::string(info.info.topicName().c_str()) != topic_) return;
     std::lock_guard<std::mutex> lock(mutex);
+    if (info.status == Info::REMOVED_WRITER) {
+      alive = std::max(0, alive - 1);
+      return;
+    }
+    if (info.status != Info::DISCOVERED_WRITER) return;
+    ++alive;
     if (type.empty()) {
       type = info.info.typeName().c_str();
       reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
@@ -90,6 +113,7 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
   std::string type;
   bool reliable = false;
   bool transient_local = false;
+  int alive = 0;  ///< writers of the topic discovered and not removed
 
  private:
   std::string topic_;
@@ -99,10 +123,12 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
 
 struct TopicEcho::Impl {
   std::string topic;
+  std::string naming;
   std::function<void(const std::string&)> on_line;
   std::unique_ptr<DiscoveryListener> discovery;
   ParticipantPtr participant;
   std::unique_ptr<TakeAllListener> listener;
+  std::atomic<bool> listener_ready{false};  ///< `listener` set (by `thread`)
   ReaderEntities entities;
   std::thread thread;  // creates the reader once the type is known (not inside a callback)
   bool stop = false;
@@ -123,7 +149,8 @@ TopicEcho::TopicEcho(const DdsOptions& options, std::string topic,
     : impl_(std::make_unique<Impl>()) {
   impl_->topic = std::move(topic);
   impl_->on_line = std::move(on_line);
-  impl_->discovery = std::make_unique<DiscoveryListener>(impl_->topic);
+  impl_->naming = options.naming;
+  impl_->discovery = std::make_unique<DiscoveryListener>(wire_topic_name(options.naming, impl_->topic));
   impl_->participant = make_participant(options, "rgbdflow_monitor_echo", impl_->discovery.get());
   Impl* impl = impl_.get();
   impl_->thread = std::thread([impl] {
@@ -138,19 +165,21 @@ TopicEcho::TopicEcho(const DdsOptions& options, std::string topic,
       reliable = impl->discovery->reliable;
       transient_local = impl->discovery->transient_local;
     }
-    const IdlType* idl = TypeTable::instance().find_idl(type);
+    const IdlType* idl = TypeTable::instance().find_idl(idl_name_of_wire_type(type));
     if (idl == nullptr) {
       impl->on_line("# topic '" + impl->topic + "' has type '" + type + "', unknown to this build");
       return;
     }
     impl->listener =
         std::make_unique<TakeAllListener>(*idl, [impl, idl](const void* s) { impl->on_line(idl->echo(s)); });
+    impl->listener_ready = true;
     ReaderSettings rs;
     rs.reliable = reliable;  // mirror the writer: the strongest QoS it offers
     rs.transient_local = transient_local;
     rs.depth = 16;
     try {
-      impl->entities.create(impl->participant.get(), impl->topic, *idl, rs, impl->listener.get());
+      impl->entities.create(impl->participant.get(), impl->topic, *idl, rs, impl->listener.get(), nullptr,
+                            impl->naming);
     } catch (const std::exception& e) {
       impl->on_line(std::string("# ") + e.what());
     }
@@ -162,6 +191,23 @@ TopicEcho::~TopicEcho() = default;
 std::string TopicEcho::type_name() const {
   std::lock_guard<std::mutex> lock(impl_->discovery->mutex);
   return impl_->discovery->type;
+}
+
+EchoStatus TopicEcho::status() const {
+  EchoStatus st;
+  {
+    std::lock_guard<std::mutex> lock(impl_->discovery->mutex);
+    st.type = impl_->discovery->type;
+    st.reliable = impl_->discovery->reliable;
+    st.transient_local = impl_->discovery->transient_local;
+    st.writers_discovered = impl_->discovery->alive;
+  }
+  if (const TakeAllListener* l = impl_->listener_ready ? impl_->listener.get() : nullptr) {
+    st.matched = l->matched();
+    st.ever_matched = l->ever_matched();
+    st.end_of_stream = l->end_of_stream();
+  }
+  return st;
 }
 
 }  // namespace rgbdflow::dds

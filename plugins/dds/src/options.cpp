@@ -44,7 +44,35 @@ DdsOptions DdsOptions::from_map(const std::map<std::string, std::string>& option
       throw std::invalid_argument("option 'intraprocess': expected off, user or full, got '" + v + "'");
     o.intraprocess = v;
   }
+  if (auto it = options.find("naming"); it != options.end()) {
+    if (it->second != "rgbdflow" && it->second != "ros2")
+      throw std::invalid_argument("option 'naming': expected rgbdflow or ros2, got '" + it->second + "'");
+    o.naming = it->second;
+  }
   return o;
+}
+
+namespace {
+constexpr std::string_view kIdlPrefix = "rgbdflow::msgs::";
+constexpr std::string_view kRos2Prefix = "rgbdflow_msgs::msg::dds_::";
+}  // namespace
+
+std::string wire_topic_name(const std::string& naming, const std::string& topic) {
+  return naming == "ros2" ? "rt/" + topic : topic;
+}
+
+std::string wire_type_name(const std::string& naming, const std::string& idl_name) {
+  if (naming != "ros2" || idl_name.rfind(kIdlPrefix, 0) != 0) return idl_name;
+  return std::string(kRos2Prefix) + idl_name.substr(kIdlPrefix.size()) + "_";
+}
+
+std::string idl_name_of_wire_type(const std::string& wire_type) {
+  if (wire_type.rfind(kIdlPrefix, 0) == 0) return wire_type;
+  if (wire_type.rfind(kRos2Prefix, 0) == 0 && wire_type.size() > kRos2Prefix.size() + 1 &&
+      wire_type.back() == '_')
+    return std::string(kIdlPrefix) +
+           wire_type.substr(kRos2Prefix.size(), wire_type.size() - kRos2Prefix.size() - 1);
+  return "";
 }
 
 int default_domain() {

@@ -18,18 +18,21 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 void ReaderEntities::create(fdds::DomainParticipant* p, const std::string& topic_name, const IdlType& idl,
                             const ReaderSettings& settings, fdds::DataReaderListener* listener,
-                            const DirectType* direct) {
+                            const DirectType* direct, const std::string& naming) {
   participant = p;
+  const std::string type_name = wire_type_name(naming, idl.name);
   fdds::TypeSupport type(direct ? direct->make_pubsub() : idl.make_pubsub());
-  const fdds::TypeSupport registered = p->find_type(idl.name);
+  type->setName(type_name.c_str());
+  const fdds::TypeSupport registered = p->find_type(type_name);
   if (registered.empty()) {
     if (type.register_type(p) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: cannot register type " + idl.name);
+      throw std::runtime_error("DDS: cannot register type " + type_name);
   } else if (typeid(*registered.get()) != typeid(*type.get())) {
     // take() deserialises with the registered type: the caller's samples must match it.
-    throw std::runtime_error("DDS: type " + idl.name + " is registered by another class in this participant");
+    throw std::runtime_error("DDS: type " + type_name +
+                             " is registered by another class in this participant");
   }
-  topic = p->create_topic(topic_name, idl.name, fdds::TOPIC_QOS_DEFAULT);
+  topic = p->create_topic(wire_topic_name(naming, topic_name), type_name, fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("DDS: cannot create topic '" + topic_name + "'");
   subscriber = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber == nullptr) throw std::runtime_error("DDS: cannot create a subscriber");
@@ -85,7 +88,7 @@ PacketReader::PacketReader(const DdsOptions& options, const std::string& topic, 
   impl_->direct = impl_->converter->direct.get();
   impl_->participant = make_participant(options, "rgbdflow_subscribe");
   impl_->entities.create(impl_->participant.get(), topic, *impl_->converter->idl, settings, nullptr,
-                         impl_->direct);
+                         impl_->direct, options.naming);
   impl_->sample = impl_->direct ? impl_->direct->create() : impl_->converter->idl->create();
 }
 

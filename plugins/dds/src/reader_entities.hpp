@@ -22,9 +22,10 @@ struct ReaderEntities {
 
   /// Registers the type if needed and creates the reader; throws std::runtime_error.
   /// `direct` (optional): read samples of this direct type (same name and CDR as `idl`).
+  /// `naming`: names on the wire (DdsOptions::naming) for the rgbdflow topic name.
   void create(eprosima::fastdds::dds::DomainParticipant* p, const std::string& topic_name, const IdlType& idl,
               const ReaderSettings& settings, eprosima::fastdds::dds::DataReaderListener* listener = nullptr,
-              const DirectType* direct = nullptr);
+              const DirectType* direct = nullptr, const std::string& naming = "rgbdflow");
   void destroy();
 };
 

@@ -32,23 +32,27 @@ TopicWriter::TopicWriter(ParticipantPtr participant, WriterSettings settings)
   if (settings_.queue == 0) settings_.queue = 1;
   if (settings_.converter != nullptr && settings_.converter->direct)
     direct_ = settings_.converter->direct.get();
+  // The name on the wire (ROS 2 naming renames the type; the CDR stays the same).
+  const std::string type_name = wire_type_name(settings_.naming, settings_.idl->name);
   type_ = fdds::TypeSupport(direct_ ? direct_->make_pubsub() : settings_.idl->make_pubsub());
+  type_->setName(type_name.c_str());
   // A participant registers a type once; a second topic of the same type reuses it.
   // write() serialises with the registered type, so the samples of this writer must be
   // of that class: fall back to the IDL type if another class holds the name already.
-  const fdds::TypeSupport registered = participant_->find_type(settings_.idl->name);
+  const fdds::TypeSupport registered = participant_->find_type(type_name);
   if (registered.empty()) {
     if (type_.register_type(participant_.get()) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: cannot register type " + settings_.idl->name);
+      throw std::runtime_error("DDS: cannot register type " + type_name);
   } else if (typeid(*registered.get()) != typeid(*type_.get())) {
-    if (!direct_)
-      throw std::runtime_error("DDS: type " + settings_.idl->name + " registered by another class");
+    if (!direct_) throw std::runtime_error("DDS: type " + type_name + " registered by another class");
     direct_ = nullptr;
     type_ = fdds::TypeSupport(settings_.idl->make_pubsub());
+    type_->setName(type_name.c_str());
     if (typeid(*registered.get()) != typeid(*type_.get()))
-      throw std::runtime_error("DDS: type " + settings_.idl->name + " registered by another class");
+      throw std::runtime_error("DDS: type " + type_name + " registered by another class");
   }
-  topic_ = participant_->create_topic(settings_.topic, settings_.idl->name, fdds::TOPIC_QOS_DEFAULT);
+  topic_ = participant_->create_topic(wire_topic_name(settings_.naming, settings_.topic), type_name,
+                                      fdds::TOPIC_QOS_DEFAULT);
   if (topic_ == nullptr) throw std::runtime_error("DDS: cannot create topic '" + settings_.topic + "'");
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   if (publisher_ == nullptr) throw std::runtime_error("DDS: cannot create a publisher");
@@ -113,8 +117,13 @@ void TopicWriter::write_item(Item& item) {
       sample = direct_ ? direct_->to_sample(item.packet, settings_.convert)
                        : settings_.converter->to_idl(item.packet, settings_.convert);
       fill_header(item.packet.header(), header_of(sample.get()));
-      last_seq_ = item.packet.header().seq;
-      last_frame_ = item.packet.header().frame_id;
+      // The marker follows the highest seq written: taps of a node whose steps run
+      // concurrently may hand packets over out of seq order.
+      if (!have_seq_ || item.packet.header().seq >= last_seq_) {
+        have_seq_ = true;
+        last_seq_ = item.packet.header().seq;
+        last_frame_ = item.packet.header().frame_id;
+      }
     }
     header_of(sample.get()).publish_ns(realtime_ns());
     bool ok = writer_->write(sample.get());

@@ -32,8 +32,9 @@ struct WriterSettings {
   int depth = 1;          ///< KEEP_LAST depth
   bool keep_all = false;  ///< KEEP_ALL history (reliable: the writer thread may wait)
   bool transient_local = false;
-  bool async = false;     ///< ASYNCHRONOUS_PUBLISH_MODE (fragmented large samples)
-  std::size_t queue = 4;  ///< bounded queue between taps and the writer thread
+  bool async = false;               ///< ASYNCHRONOUS_PUBLISH_MODE (fragmented large samples)
+  std::size_t queue = 4;            ///< bounded queue between taps and the writer thread
+  std::string naming = "rgbdflow";  ///< names on the wire (DdsOptions::naming)
 };
 
 class TopicWriter {
@@ -86,7 +87,8 @@ class TopicWriter {
   bool stopping_ = false;
   bool busy_ = false;
   std::thread thread_;
-  std::uint64_t last_seq_ = 0;
+  std::uint64_t last_seq_ = 0;  ///< highest seq written (the end-of-stream marker is +1)
+  bool have_seq_ = false;
   std::string last_frame_;
   std::atomic<std::uint64_t> offered_{0}, published_{0}, dropped_{0}, errors_{0};
   std::atomic<std::int64_t> thread_cpu_ns_{0};

@@ -19,11 +19,13 @@ class Count : public rgbdflow::Node {
     s.param("n", 10, "how many").range(0, 1000000);
     s.param("period_ms", 0.0, "pause before each value (tests of Ctrl-C only)").min(0).unit("ms");
     s.param("started_file", "", "created on the first step, so a test knows the graph runs");
+    s.param("warn_every", 0, "warn on every k-th value (0: never; tests of the progress line)").min(0);
   }
   explicit Count(const rgbdflow::NodeConfig& c)
       : n_(c.params.get<std::int64_t>("n")),
         period_ms_(c.params.get<double>("period_ms")),
-        started_file_(c.params.get<std::string>("started_file")) {}
+        started_file_(c.params.get<std::string>("started_file")),
+        warn_every_(c.params.get<std::int64_t>("warn_every")) {}
   void process(rgbdflow::Context& ctx) override {
     ctx.set_total(n_);
     if (i_ == 0 && !started_file_.empty()) std::ofstream(started_file_) << "started\n";
@@ -32,6 +34,7 @@ class Count : public rgbdflow::Node {
       return;
     }
     if (period_ms_ > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(period_ms_));
+    if (warn_every_ > 0 && i_ > 0 && i_ % warn_every_ == 0) ctx.warn("value " + std::to_string(i_));
     ctx.emit(kOut, i_++);
   }
 
@@ -39,6 +42,7 @@ class Count : public rgbdflow::Node {
   std::int64_t n_;
   double period_ms_;
   std::string started_file_;
+  std::int64_t warn_every_;
   std::int64_t i_ = 0;
 };
 

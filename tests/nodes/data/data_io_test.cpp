@@ -63,6 +63,36 @@ TEST(Ply, MeshRoundTrip) {
   EXPECT_NE(w.error.find("bad.ply"), std::string::npos);
 }
 
+// Meshes are written with vertex normals: unit length, the area-weighted mean of the
+// adjacent faces, oriented by the winding (counter-clockwise seen from the front).
+TEST(Ply, MeshHasVertexNormalsFromItsFaces) {
+  TempDir tmp;
+  rgbdflow::TriangleMesh m;
+  // A unit square in z = 0 (two triangles, counter-clockwise seen from +z) and one
+  // triangle in the plane x = 2, counter-clockwise seen from +x.
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}, {2, 0, 1}, {2, 1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}};
+  ASSERT_TRUE(rgbdflow::io::write_ply(tmp.file("n.ply"), m).ok);
+  const auto r = rgbdflow::io::read_ply(tmp.file("n.ply"));
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.cloud.normals.size(), m.vertices.size());
+  for (int i = 0; i < 4; ++i)
+    EXPECT_LT((r.cloud.normals[i] - Eigen::Vector3f(0, 0, 1)).norm(), 1e-6f) << "vertex " << i;
+  for (int i = 4; i < 7; ++i)
+    EXPECT_LT((r.cloud.normals[i] - Eigen::Vector3f(1, 0, 0)).norm(), 1e-6f) << "vertex " << i;
+  // A vertex shared by two faces of unequal area: the mean is weighted by area,
+  // (0, 0, 4) + (0, 2, 0) -> (0, 1, 2) / sqrt(5), not (0, 1, 1) / sqrt(2).
+  rgbdflow::TriangleMesh w;
+  w.vertices = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}};
+  w.triangles = {{0, 1, 2}, {0, 3, 1}};  // area 2 facing +z, area 1 facing +y
+  ASSERT_TRUE(rgbdflow::io::write_ply(tmp.file("w.ply"), w).ok);
+  const auto rw = rgbdflow::io::read_ply(tmp.file("w.ply"));
+  ASSERT_TRUE(rw.ok) << rw.error;
+  EXPECT_LT((rw.cloud.normals[0] - Eigen::Vector3f(0, 1, 2).normalized()).norm(), 1e-6f);
+  EXPECT_NEAR(rw.cloud.normals[0].norm(), 1.0f, 1e-6f);
+  EXPECT_EQ(rw.mesh.triangles, w.triangles);
+}
+
 TEST(Ply, ReadsAsciiQuadsAndRejectsGarbage) {
   TempDir tmp;
   write_text(

@@ -35,3 +35,31 @@ endif()
 
 rgbdflow_add_gtest(NAME dds_wire_test SOURCES dds_wire_test.cpp
   LIBS rgbdflow_dds_internal opencv_core LABELS dds TIMEOUT 60)
+
+# Interoperability with Eclipse Cyclone DDS (cyclonedds-dev, tools/setup): a plain
+# Cyclone C reader with the IDL compiled by Cyclone's idlc. Without Cyclone the test
+# is still built and skips itself, saying why.
+if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose
+   AND TARGET rgbdflow_node_trajectory_writer)
+  find_package(CycloneDDS QUIET CONFIG)
+  set(cyclone_reader "")
+  if(CycloneDDS_FOUND AND COMMAND idlc_generate)
+    get_filename_component(msgs_dir ${PROJECT_SOURCE_DIR}/schemas/msgs ABSOLUTE)
+    idlc_generate(TARGET rgbdflow_cyclone_msgs
+      FILES ${msgs_dir}/Common.idl ${msgs_dir}/Pose.idl ${msgs_dir}/Telemetry.idl
+      INCLUDES ${msgs_dir})
+    add_executable(cyclone_reader cyclone_reader.c)
+    target_link_libraries(cyclone_reader PRIVATE rgbdflow_cyclone_msgs CycloneDDS::ddsc)
+    set(cyclone_reader $<TARGET_FILE:cyclone_reader>)
+  else()
+    message(STATUS "Cyclone DDS not found: dds_interop_test will skip (apt-get install cyclonedds-dev)")
+  endif()
+  rgbdflow_add_gtest(NAME dds_interop_test SOURCES dds_interop_test.cpp LABELS dds TIMEOUT 240)
+  target_compile_definitions(dds_interop_test PRIVATE RGBDFLOW_BIN="$<TARGET_FILE:rgbdflow>"
+    CYCLONE_READER="${cyclone_reader}")
+  add_dependencies(dds_interop_test rgbdflow rgbdflow_ext_dds rgbdflow_node_synthetic_rgbd
+    rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer)
+  if(TARGET cyclone_reader)
+    add_dependencies(dds_interop_test cyclone_reader)
+  endif()
+endif()

@@ -17,6 +17,7 @@
 #include "rgbdflow/types/box.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow_msgs/Image.h"
+#include "rgbdflow_msgs/Pose.h"
 #include "types.hpp"
 
 using namespace rgbdflow;
@@ -161,6 +162,34 @@ TEST(DdsConvert, PoseCloudMesh) {
   ASSERT_TRUE(m);
   ASSERT_EQ(m->triangles.size(), 1u);
   EXPECT_EQ(m->triangles[0], Eigen::Vector3i(0, 1, 2));
+}
+
+// Whatever hemisphere the quaternion of a rotation matrix lands in, it leaves with
+// qw >= 0, like trajectory.txt, and round-trips to the same rotation; consecutive
+// 10-degree steps stay continuous (the convention's only jump is at a half turn).
+TEST(DdsConvert, QuaternionsLeaveWithNonNegativeW) {
+  const auto* c = dds::TypeTable::instance().find_payload("PoseStamped");
+  ASSERT_NE(c, nullptr);
+  double prev_x = 0, prev_y = 0, prev_z = 0, prev_w = 1;
+  for (int deg = 5; deg < 360; deg += 10) {
+    PoseStamped p;
+    p.T_world_camera =
+        Eigen::Isometry3d(Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d(0.3, 0.2, 1).normalized()));
+    // Eigen's matrix -> quaternion may land in either hemisphere; force the bad one.
+    Eigen::Quaterniond q(p.T_world_camera.rotation());
+    if (q.w() > 0) q.coeffs() = -q.coeffs();
+    p.T_world_camera.linear() = q.toRotationMatrix();
+    auto sample = c->to_idl(make_packet<PoseStamped>(header(1), std::make_shared<const PoseStamped>(p)), {});
+    const auto& r = static_cast<const msgs::Pose*>(sample.get())->T_world_camera().rotation_xyzw();
+    EXPECT_GE(r[3], 0.0) << deg << " deg";
+    if (deg > 5 && deg != 185) {  // continuity of consecutive 10-degree steps
+      const double dot = prev_x * r[0] + prev_y * r[1] + prev_z * r[2] + prev_w * r[3];
+      EXPECT_GT(dot, 0.9) << deg << " deg";
+    }
+    prev_x = r[0], prev_y = r[1], prev_z = r[2], prev_w = r[3];
+    const Eigen::Quaterniond back(r[3], r[0], r[1], r[2]);
+    EXPECT_TRUE(back.toRotationMatrix().isApprox(p.T_world_camera.rotation(), 1e-12)) << deg << " deg";
+  }
 }
 
 TEST(DdsConvert, BoxMeasurementInMetresOnTheWire) {

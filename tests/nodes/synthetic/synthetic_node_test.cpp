@@ -82,6 +82,36 @@ TEST(SyntheticRgbdNode, PathFramesKeepsTheStandardPath) {
   }
 }
 
+// max_frames N: the first N frames of the very sequence the same parameters give
+// without it (same poses, same pixels, same seq and stamps), `frames` unchanged.
+TEST(SyntheticRgbdNode, MaxFramesIsAPrefixOfTheFullRun) {
+  const std::map<std::string, rgbdflow::ParamValue> common{
+      {"scene", std::string("corridor")}, {"start", std::int64_t{2}},
+      {"width", std::int64_t{64}},        {"height", std::int64_t{48}},
+      {"color_width", std::int64_t{64}},  {"color_height", std::int64_t{48}},
+      {"frames", std::int64_t{12}}};
+  Harness full("synthetic_rgbd", common);
+  full.run();
+  auto limited_params = common;
+  limited_params["max_frames"] = std::int64_t{4};
+  Harness limited("synthetic_rgbd", limited_params);
+  limited.run();
+  EXPECT_TRUE(limited.finished());
+  const auto a = full.packets("frame");
+  const auto b = limited.packets("frame");
+  ASSERT_EQ(a.size(), 10u);  // frames 2..11
+  ASSERT_EQ(b.size(), 4u);   // frames 2..5
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    EXPECT_EQ(b[k].header().seq, a[k].header().seq);
+    EXPECT_EQ(b[k].header().stamp_ns, a[k].header().stamp_ns);
+    const auto fa = a[k].as<RgbdFrame>();
+    const auto fb = b[k].as<RgbdFrame>();
+    EXPECT_LT((fa->T_world_camera_gt->matrix() - fb->T_world_camera_gt->matrix()).norm(), 1e-15);
+    EXPECT_EQ(cv::norm(fa->depth, fb->depth, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(fa->color, fb->color, cv::NORM_INF), 0.0);
+  }
+}
+
 TEST(SyntheticRgbdNode, BoxesSceneReportsTruth) {
   Harness h("synthetic_rgbd", {{"scene", std::string("boxes")},
                                {"frames", std::int64_t{40}},

@@ -1,7 +1,7 @@
 // Binary little-endian PLY for point clouds (x y z [nx ny nz] [red green blue]) and
-// triangle meshes (vertices [colours] + faces). The reader also accepts ASCII PLY,
-// any scalar property types, extra properties/elements (skipped) and polygons
-// (triangulated as fans).
+// triangle meshes (vertices with area-weighted vertex normals [colours] + faces). The reader also accepts
+// ASCII PLY, any scalar property types, extra properties/elements (skipped) and polygons (triangulated as
+// fans).
 #pragma once
 
 #include <string>

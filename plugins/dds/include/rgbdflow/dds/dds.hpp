@@ -33,8 +33,12 @@ struct DdsOptions {
   /// Intra-process delivery (process-wide Fast DDS setting, applied when set):
   /// "" leaves the library default (full), "off" forces every sample through a transport.
   std::string intraprocess;
+  /// Names on the wire: "rgbdflow" (topic and IDL type names as they are) or "ros2"
+  /// (the ROS 2 DDS mapping: topic "rt/<topic>", type "rgbdflow_msgs::msg::dds_::<T>_"
+  /// for rgbdflow::msgs::<T>; same CDR), so that ROS 2 tools discover the topics.
+  std::string naming = "rgbdflow";
 
-  /// Parses domain/transport/profile/profile_name/intraprocess from string options;
+  /// Parses domain/transport/profile/profile_name/intraprocess/naming from string options;
   /// other keys are ignored. Throws std::invalid_argument naming the bad key.
   static DdsOptions from_map(const std::map<std::string, std::string>& options);
 };
@@ -46,6 +50,14 @@ int default_domain();
 /// Rules: 1-200 characters of [A-Za-z0-9_/], starts with a letter, no "//", no
 /// trailing '/', and not the reserved telemetry topic.
 std::string check_topic_name(std::string_view topic, bool allow_reserved = false);
+
+/// The topic name on the wire for `naming` ("rgbdflow": unchanged; "ros2": "rt/" + topic).
+std::string wire_topic_name(const std::string& naming, const std::string& topic);
+/// The type name on the wire for `naming` ("ros2": rgbdflow::msgs::Pose ->
+/// rgbdflow_msgs::msg::dds_::Pose_).
+std::string wire_type_name(const std::string& naming, const std::string& idl_name);
+/// The IDL type name behind a wire type name of either naming ("" if neither).
+std::string idl_name_of_wire_type(const std::string& wire_type);
 
 /// Payload types that can be published (have a converter to an IDL type), sorted.
 std::vector<std::string> publishable_payloads();

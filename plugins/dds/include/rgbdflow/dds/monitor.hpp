@@ -52,6 +52,8 @@ class TelemetrySubscriber {
   ~TelemetrySubscriber();
   TelemetrySubscriber(const TelemetrySubscriber&) = delete;
   TelemetrySubscriber& operator=(const TelemetrySubscriber&) = delete;
+  /// Telemetry writers (graphs) matched now.
+  [[nodiscard]] int writers() const;
 
  private:
   struct Impl;
@@ -61,6 +63,17 @@ class TelemetrySubscriber {
 /// Echoes any topic in readable form, one line per sample. The topic's type is
 /// taken from DDS discovery of its writers (standard built-in topics), so no type
 /// needs to be given; a type this build has no IDL for is reported once.
+/// What an echo has found so far (for `monitor` to say why nothing is printed).
+struct EchoStatus {
+  std::string type;              ///< IDL type of the discovered writer, "" before discovery
+  bool reliable = false;         ///< the writer's reliability ...
+  bool transient_local = false;  ///< ... and durability (the reader mirrors both)
+  int writers_discovered = 0;    ///< writers of the topic known to discovery now
+  int matched = 0;               ///< writers matched by the echo's reader now
+  bool ever_matched = false;     ///< matched at least one writer at some point
+  bool end_of_stream = false;    ///< an end-of-stream marker arrived
+};
+
 class TopicEcho {
  public:
   TopicEcho(const DdsOptions& options, std::string topic,
@@ -70,6 +83,7 @@ class TopicEcho {
   TopicEcho& operator=(const TopicEcho&) = delete;
   /// IDL type name once a writer was discovered, "" before.
   [[nodiscard]] std::string type_name() const;
+  [[nodiscard]] EchoStatus status() const;
 
  private:
   struct Impl;

@@ -20,7 +20,8 @@ std::string to_json(const EvalReport& report, bool per_pose = true);
 /// Human-readable lines, one figure per line (what the CLI prints).
 std::string to_text(const EvalReport& report);
 /// Top view (the two axes of largest ground-truth extent) of ground truth vs the
-/// aligned estimate, error segments and a legend with the ATE figures. PNG.
+/// aligned estimate (thin, coloured by pose error, drawn over a wide pale ground-truth
+/// band), error segments, a grid on both axes and a legend with the ATE figures. PNG.
 io::IoResult plot_top_view(const std::string& path, const AteResult& ate, const std::string& title,
                            int width_px = 1000, int height_px = 800);
 

@@ -1,0 +1,9 @@
+# Every command in the header comments of examples/*.yaml, run as written (with a
+# small frame count on the graph's synthetic_rgbd / tum_rgbd source).
+if(TARGET rgbdflow)
+  rgbdflow_add_gtest(NAME integration_example_headers_test SOURCES example_headers_test.cpp
+    LIBS yaml-cpp TIMEOUT 900 LABELS integration)
+  target_compile_definitions(integration_example_headers_test PRIVATE RGBDFLOW_BIN="$<TARGET_FILE:rgbdflow>"
+    RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+  add_dependencies(integration_example_headers_test rgbdflow)
+endif()
