@@ -38,7 +38,10 @@ std::vector<std::string> split_path(const char* value) {
 std::string own_library_dir() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<const void*>(&split_path), &info) != 0 && info.dli_fname != nullptr) {
-    return fs::path(info.dli_fname).parent_path().string();
+    return fs::path(info.dli_fname)
+        .parent_path()
+        .lexically_normal()
+        .string();  // prefix/bin/../lib -> prefix/lib
   }
   return {};
 }

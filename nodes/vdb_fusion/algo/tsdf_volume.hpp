@@ -201,7 +201,9 @@ class TsdfVolume {
   [[nodiscard]] RenderResult render(const RenderOptions& options) const;
 
   /// Writes all grids to a .vdb file (openvdb::io::File) with metadata
-  /// rgbdflow_voxel_m, rgbdflow_truncation_m, rgbdflow_mode.
+  /// rgbdflow_voxel_m, rgbdflow_truncation_m, rgbdflow_mode: "tsdf" (level set, m),
+  /// "weight", "score" (wta) and the colour as "Cd" (Vec3f, RGB in 0-1, the OpenVDB /
+  /// Houdini convention; load() also reads the 0-255 "color" grid of older files).
   IoResult save(const std::string& path) const;
   /// Reads a file written by save(); nullptr and `error` filled on failure.
   static std::unique_ptr<TsdfVolume> load(const std::string& path, IoResult* result = nullptr);

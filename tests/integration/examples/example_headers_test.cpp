@@ -4,7 +4,7 @@
 // looks like the repository root (examples/ and ../shared/ are links), with:
 //   - `rgbdflow` replaced by the built binary;
 //   - `run` commands given `--set <source>.max_frames=N` for every synthetic_rgbd /
-//     tum_rgbd source of the graph (a value already given is lowered to N): a short
+//     tum_rgbd source of the graph it runs (a value already given is lowered to N): a short
 //     run that is the prefix of the documented one;
 //   - absolute /tmp/ paths moved into the scratch directory;
 //   - a DDS domain of its own ($RGBDFLOW_DDS_DOMAIN).
@@ -78,8 +78,18 @@ std::vector<std::string> frame_sources(const fs::path& yaml) {
   return out;
 }
 
-std::string rewrite(const Command& c, const std::vector<std::string>& sources, const fs::path& scratch) {
+/// The graph file a `rgbdflow run GRAPH ...` command runs ("" for other commands).
+std::string run_graph_of(const std::string& command) {
+  static const std::regex run(R"(^rgbdflow\s+run\s+(\S+))");
+  std::smatch m;
+  return std::regex_search(command, m, run) ? std::string(m[1]) : std::string();
+}
+
+std::string rewrite(const Command& c, const fs::path& scratch) {
   std::string t = c.text;
+  std::vector<std::string> sources;
+  if (const std::string graph = run_graph_of(c.text); !graph.empty())
+    sources = frame_sources(source_dir() / graph);  // examples/x.yaml, relative to the root
   t.replace(0, std::string("rgbdflow").size(), std::string("'") + RGBDFLOW_BIN + "'");
   t = std::regex_replace(t, std::regex(R"((^|\s)/tmp/)"), "$1" + (scratch / "tmp").string() + "/");
   if (t.find(" run ") != std::string::npos) {
@@ -178,21 +188,20 @@ TEST_P(ExampleHeaders, EveryCommandWorksAsWritten) {
       std::to_string(1 + (::getpid() + static_cast<int>(yaml.stem().string().size()) * 7) % 200);
   ::setenv("RGBDFLOW_DDS_DOMAIN", domain.c_str(), 1);
 
-  const auto sources = frame_sources(yaml);
   std::vector<Process> background;
   int k = 0;
   auto log_of = [&] { return base / ("cmd" + std::to_string(k++) + ".log"); };
   for (const auto& c : commands)
-    if (c.monitor) background.push_back(start(rewrite(c, sources, base), root, log_of()));
+    if (c.monitor) background.push_back(start(rewrite(c, base), root, log_of()));
   if (!background.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   for (const auto& c : commands) {
     if (c.monitor || !c.terminal) continue;
-    background.push_back(start(rewrite(c, sources, base), root, log_of()));
+    background.push_back(start(rewrite(c, base), root, log_of()));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   for (const auto& c : commands) {
     if (c.monitor || c.terminal) continue;
-    Process p = start(rewrite(c, sources, base), root, log_of());
+    Process p = start(rewrite(c, base), root, log_of());
     const bool finished = wait(p, kTimeoutS);
     EXPECT_TRUE(finished && p.status == 0) << c.text << "\n  ran as: " << p.command << "\n  exit " << p.status
                                            << (finished ? "" : " (timed out)") << "\n"

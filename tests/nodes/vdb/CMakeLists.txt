@@ -7,3 +7,5 @@ find_package(TBB REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
 rgbdflow_add_gtest(NAME vdb_file_test SOURCES vdb_file_test.cpp LIBS rgbdflow_vdb_algo OpenVDB::openvdb TBB::tbb)
+# OpenVDB's header-instantiated type registries need default visibility (as rgbdflow_vdb_algo).
+set_target_properties(vdb_file_test PROPERTIES CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)

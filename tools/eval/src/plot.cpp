@@ -137,7 +137,7 @@ io::IoResult plot_top_view(const std::string& path, const AteResult& ate, const 
   entry(170, err_colour(0.0), 2, "estimate (aligned)");
   entry(370, kErr, 1, "error");
   // Colour bar of the estimate: 0 .. max error.
-  const int bar_x = 470, bar_w = 200;
+  const int bar_x = 520, bar_w = 180;
   for (int i = 0; i < bar_w; ++i)
     cv::line(img, {bar_x + i, 72}, {bar_x + i, 88}, err_colour(err_max * i / (bar_w - 1)), 1);
   cv::rectangle(img, {bar_x, 72}, {bar_x + bar_w, 88}, cv::Scalar(120, 120, 120), 1);
