@@ -33,6 +33,10 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kFrames = 8;
+/// Graphs that publish over DDS run long enough for the monitors to discover them
+/// (a few seconds) even on a loaded machine.
+constexpr int kPublishFrames = 90;
+int g_frames = kFrames;
 constexpr double kTimeoutS = 300;
 
 fs::path source_dir() {
@@ -97,10 +101,10 @@ std::string rewrite(const Command& c, const fs::path& scratch) {
       const std::regex given("--set " + s + R"(\.max_frames=(\d+))");
       std::smatch m;
       if (std::regex_search(t, m, given)) {
-        const int n = std::min(std::stoi(m[1]), kFrames);
+        const int n = std::min(std::stoi(m[1]), g_frames);
         t = std::regex_replace(t, given, "--set " + s + ".max_frames=" + std::to_string(n));
       } else {
-        t += " --set " + s + ".max_frames=" + std::to_string(kFrames);
+        t += " --set " + s + ".max_frames=" + std::to_string(g_frames);
       }
     }
     t += " --quiet";
@@ -162,6 +166,7 @@ TEST_P(ExampleHeaders, EveryCommandWorksAsWritten) {
   const auto commands = header_commands(yaml);
   if (commands.empty()) GTEST_SKIP() << GetParam() << " documents no rgbdflow command";
   const std::string text = read(yaml);
+  g_frames = text.find("publish:") != std::string::npos ? kPublishFrames : kFrames;
   if (text.find("kitchen-50") != std::string::npos) {
     const char* data = std::getenv("RGBDFLOW_TEST_DATA");
     if (data == nullptr || !fs::exists(fs::path(data) / "kitchen-50"))
