@@ -25,6 +25,12 @@ fs::path source_dir() {
   return src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT;
 }
 
+/// Where the tests read real frames (as the examples do: $RGBDFLOW_TEST_DATA).
+fs::path data_dir() {
+  const char* data = std::getenv("RGBDFLOW_TEST_DATA");
+  return data ? data : "../shared/data";
+}
+
 std::vector<std::string> example_files() {
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(source_dir() / "examples"))
@@ -34,6 +40,7 @@ std::vector<std::string> example_files() {
 }
 
 struct ExampleRun {
+  bool skipped = false;  ///< it reads real frames and kitchen-50 is absent
   RunResult result;
   fs::path out;
 };
@@ -46,8 +53,14 @@ ExampleRun run_example(const std::string& file, int frames) {
   LoadOptions lo;
   lo.loader = &plugins;
   const GraphDef probe = load_graph_file(path.string(), registry, lo);
-  for (const auto& n : probe.nodes)
+  for (const auto& n : probe.nodes) {
     if (n.type == "synthetic_rgbd") lo.overrides.push_back(n.name + ".frames=" + std::to_string(frames));
+    if (n.type == "tum_rgbd") {  // real frames: the first `frames` of kitchen-50
+      if (!fs::exists(data_dir() / "kitchen-50")) return {true, {}, {}};
+      lo.overrides.push_back(n.name + ".path=" + (data_dir() / "kitchen-50").string());
+      lo.overrides.push_back(n.name + ".max_frames=" + std::to_string(frames));
+    }
+  }
   const GraphDef graph = load_graph_file(path.string(), registry, lo);
   ExampleRun run;
   run.out = fs::temp_directory_path() / ("rgbdflow_examples_test_" + path.stem().string());
@@ -67,10 +80,8 @@ class ExampleGraph : public ::testing::TestWithParam<std::string> {};
 TEST_P(ExampleGraph, RunsWithEveryQueueWithinItsCapacity) {
   const std::string file = GetParam();
   if (file == "split_fusion.yaml") GTEST_SKIP() << "its source is another process (split_capture.yaml)";
-  const char* data = std::getenv("RGBDFLOW_TEST_DATA");  // what the example reads
-  if (file == "tum_trajectory.yaml" && !fs::exists(fs::path(data ? data : "../shared/data") / "kitchen-50"))
-    GTEST_SKIP() << "kitchen-50 is absent";
   const ExampleRun run = run_example(file, 24);
+  if (run.skipped) GTEST_SKIP() << "it reads real frames and kitchen-50 is absent";
   ASSERT_EQ(run.result.status, RunStatus::kOk) << file << ": " << run.result.error;
   for (const auto& e : run.result.metrics.edges) {
     EXPECT_LE(e.high_water, e.capacity) << file << ": " << e.from << " -> " << e.to;

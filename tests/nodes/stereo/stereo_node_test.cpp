@@ -135,7 +135,8 @@ TEST(DenseStereoNode, EvenWindowIsRejected) {
 
 /// vdb_fusion's stereo input: the far field enters the map, the sensor's range does not.
 TEST(VdbFusionStereo, FarFieldIsFusedBeyondTheSensorRangeOnly) {
-  Harness h("vdb_fusion", {{"voxel_m", 0.04},
+  Harness h("vdb_fusion", {{"pose_source", std::string("ground_truth")},
+                           {"voxel_m", 0.04},
                            {"truncation_m", 0.16},
                            {"depth_max_m", 3.0},
                            {"vdb_file", std::string()},
