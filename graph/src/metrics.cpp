@@ -44,8 +44,8 @@ std::string MetricsSnapshot::table() const {
   if (!edges.empty()) {
     // Queue latency and source lag: p99 only, so that the table fits 100 columns (p50s
     // are in the snapshot, telemetry and `rgbdflow monitor`).
-    out += fmt::format("{:<{}} {:>9} {:>7} {:>9} {:>7} {:>8} {:>8}\n", edge_title, edge_w, "delivered", "dropped",
-                       "unmatched", "hiwater", "lat p99", "lag p99");
+    out += fmt::format("{:<{}} {:>9} {:>7} {:>9} {:>7} {:>8} {:>8}\n", edge_title, edge_w, "delivered",
+                       "dropped", "unmatched", "hiwater", "lat p99", "lag p99");
     for (const auto& e : edges) {
       out += fmt::format("{:<{}} {:>9} {:>7} {:>9} {:>3}/{:<3} {:>8.2f} {:>8.2f}\n", e.from + " -> " + e.to,
                          edge_w, e.delivered, e.dropped_full, e.dropped_unmatched, e.high_water, e.capacity,
@@ -53,8 +53,8 @@ std::string MetricsSnapshot::table() const {
     }
     for (const auto& e : edges) {
       if (e.late > 0)
-        out += fmt::format("{} -> {}: {} steps went without it (it lagged beyond a full queue)\n", e.from, e.to,
-                           e.late);
+        out += fmt::format("{} -> {}: {} steps went without it (it lagged beyond a full queue)\n", e.from,
+                           e.to, e.late);
       if (e.backlog_high_water > 0)
         out += fmt::format("{} -> {}: bursts of up to {} held behind the full queue\n", e.from, e.to,
                            e.backlog_high_water);

@@ -465,7 +465,7 @@ int main(int argc, char** argv) {
   std::string only;
   int threads = 2;
   [[maybe_unused]] bool no_peer = false;  // read only with Open3D
-  std::vector<std::string> extra;  // --set node.param=value, every sequence
+  std::vector<std::string> extra;         // --set node.param=value, every sequence
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--graph") graph_file = argv[i + 1];
