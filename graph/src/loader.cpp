@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -200,6 +201,43 @@ std::string describe_yaml(const YAML::Node& n) {
 
 using Path = std::vector<std::string>;
 
+/// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+/// The schema validator measures string lengths in code points and reads past the
+/// end of a malformed sequence, so malformed text never reaches it.
+bool valid_utf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const unsigned char* end = p + text.size();
+  while (p < end) {
+    const unsigned char c = *p;
+    int n = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++p;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (end - p <= n) return false;
+    for (int k = 1; k <= n; ++k) {
+      if ((p[k] & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (p[k] & 0x3F);
+    }
+    static constexpr std::uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    p += n + 1;
+  }
+  return true;
+}
+
 struct PathMarks {
   YAML::Mark key;    // mark of the mapping key naming this element (null for root / items)
   YAML::Mark value;  // mark of the value
@@ -222,6 +260,10 @@ class JsonBuilder {
             continue;
           }
           const std::string key = it->first.Scalar();
+          if (!valid_utf8(key)) {
+            diags_.error(it->first.Mark(), "a mapping key is not valid UTF-8 text");
+            continue;
+          }
           if (auto s = seen.find(key); s != seen.end()) {
             const std::string first = std::to_string(s->second.line + 1);
             if (path.size() == 1 && path[0] == "nodes") {
@@ -263,6 +305,10 @@ class JsonBuilder {
           case Scalar::kDouble:
             return s.d;
           case Scalar::kString:
+            if (!valid_utf8(s.s)) {
+              diags_.error(n.Mark(), "a string is not valid UTF-8 text");
+              return nullptr;
+            }
             return s.s;
         }
         return nullptr;

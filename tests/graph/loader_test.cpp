@@ -408,6 +408,15 @@ nodes:
       "node 'sift' (type feat) has no input 'frames' (did you mean 'frame'?); inputs: frame (RgbdFrame)");
 }
 
+// Found by the loader fuzzer: malformed UTF-8 made the schema validator read past the
+// end of the string (ASan); such text is refused and never reaches the validator.
+TEST_F(LoaderTest, MalformedUtf8IsRefusedWithoutReachingTheSchemaValidator) {
+  EXPECT_THROW(load("graph: \"g\xa3\xa3\xa3\xa3\"\nnodes:\n  camera:\n    type: cam\n"), GraphError);
+  EXPECT_THROW(load("graph: g\nnodes:\n  camera:\n    type: cam\n    params: { x: \"\xa3\xa3\" }\n"),
+               GraphError);
+  EXPECT_NO_THROW(load("graph: g\nnodes:\n  camera:\n    type: cam\n# caf\xc3\xa9\n"));
+}
+
 TEST_F(LoaderTest, InputOnASourceNode) {
   const Diagnostic d = error("graph: g\nnodes:\n  camera:\n    type: cam\n    inputs: { x: camera.frame }\n");
   EXPECT_EQ(d.loc.line, 5);
