@@ -70,12 +70,12 @@ AlignOutcome align_seq(std::vector<InputView>& inputs, std::vector<Packet>& take
     }
     bool complete = true;
     bool required_full = false;
-    std::vector<InputView*> lagging;  // optional partners that may still come
+    bool lagging = false;  // an optional partner may still come
     for (auto& in : inputs) {
       if (in.queue == nullptr) continue;
       while (!in.queue->empty() && head_seq(in) < target) drop_front(in);
       if (in.optional) {
-        if (in.queue->empty() && !in.ended && in.bound_seq < target) lagging.push_back(&in);
+        if (in.queue->empty() && !in.ended && in.bound_seq < target) lagging = true;
       } else if (in.queue->empty() || head_seq(in) != target) {
         complete = false;
       } else if (in.full) {
@@ -84,10 +84,11 @@ AlignOutcome align_seq(std::vector<InputView>& inputs, std::vector<Packet>& take
     }
     // Wait for an optional partner while it may still come, unless a full required
     // queue says the graph stalled on it.
-    if (!lagging.empty()) {
+    if (lagging) {
       if (complete && required_full) {
-        for (InputView* in : lagging)
-          if (in->late) ++*in->late;
+        for (auto& in : inputs)  // the lagging partners, counted once
+          if (in.queue && in.optional && in.queue->empty() && !in.ended && in.bound_seq < target && in.late)
+            ++*in.late;
       } else {
         complete = false;
       }
