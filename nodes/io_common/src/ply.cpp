@@ -283,6 +283,11 @@ PlyReadResult read_ply(const std::string& path) {
       ls >> e.name >> count;
       if (!ls || count < 0) return fail(line_no, "malformed element line");
       e.count = static_cast<std::size_t>(count);
+      // One vertex list and one face list: a second would give points without the
+      // first one's normals or colours, and faces indexing an ambiguous list.
+      if (e.name == "vertex" || e.name == "face")
+        for (const Element& prev : elements)
+          if (prev.name == e.name) return fail(line_no, "second '" + e.name + "' element");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) return fail(line_no, "property before any element");

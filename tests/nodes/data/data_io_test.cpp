@@ -144,6 +144,21 @@ TEST(Ply, ValuesOutsideTheirTypeAreErrorsNotUndefinedConversions) {
   EXPECT_NE(r.error.find("face index out of range"), std::string::npos) << r.error;
 }
 
+TEST(Ply, ASecondVertexElementIsRefused) {
+  // Found by fuzz_ply_reader in CI (tests/fuzz/corpus/ply/two-vertex-elements.ply): a
+  // second vertex element without normals gave a cloud with fewer normals than points.
+  TempDir tmp;
+  write_text(tmp.file("v.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+             "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+             "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+             "end_header\n0 0 0 0 0 1\n1 1 1\n");
+  const auto r = rgbdflow::io::read_ply(tmp.file("v.ply"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("v.ply:10"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("second 'vertex' element"), std::string::npos) << r.error;
+}
+
 TEST(Trajectory, RoundTripKeepsPosesToNanometres) {
   TempDir tmp;
   std::vector<rgbdflow::io::TimedPose> poses;
