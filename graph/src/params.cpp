@@ -72,7 +72,8 @@ std::string format_number(double v) {
 std::string ParamSpec::check(const ParamValue& value) const {
   const ParamType given = param_value_type(value);
   const bool numeric_ok = type == ParamType::kDouble && given == ParamType::kInt;
-  std::string expected = std::string("a value of type ") + param_type_name(type);
+  std::string expected = integer_list ? std::string("a list of integers")
+                                      : std::string("a value of type ") + param_type_name(type);
   if (min || max) {
     expected += " in [" + (min ? format_number(*min) : std::string("-inf")) + ", " +
                 (max ? format_number(*max) : std::string("inf")) + "]";
@@ -104,6 +105,8 @@ std::string ParamSpec::check(const ParamValue& value) const {
   if (const auto* list = std::get_if<std::vector<double>>(&value)) {
     for (double x : *list) {
       if ((min && x < *min) || (max && x > *max)) return expected + " (every element)";
+      if (integer_list && (x != std::floor(x) || std::abs(x) > std::numeric_limits<int>::max()))
+        return expected;
     }
   }
   if (const auto* str = std::get_if<std::string>(&value); str && !choices.empty()) {
@@ -118,6 +121,20 @@ const ParamValue& Params::at(const std::string& name) const {
   auto it = values_.find(name);
   if (it == values_.end()) throw std::out_of_range("parameter '" + name + "' is not declared");
   return it->second;
+}
+
+void Params::bind_into(std::type_index owner, void* object) const {
+  bool any = false;
+  if (bindings_) {
+    for (const ParamBinding& b : *bindings_) {
+      if (b.owner != owner) continue;
+      b.assign(*this, object);
+      any = true;
+    }
+  }
+  if (!any)
+    throw std::logic_error(
+        std::string("Params::bind: no parameter of this node is declared on a member of ") + owner.name());
 }
 
 }  // namespace rgbdflow

@@ -185,7 +185,9 @@ void Registry::add(NodeType type) {
   type.plugin_path = current_plugin_;
   // The static parameter checks run before every construction, however the node is built.
   if (type.create) {
-    type.create = [inner = std::move(type.create), spec = type.spec](const NodeConfig& c) {
+    type.create = [inner = std::move(type.create), spec = type.spec](const NodeConfig& config) {
+      NodeConfig c = config;
+      c.params.attach(spec.bindings());  // what Params::bind<Options>() uses
       const ParamErrors errors = spec.check_params(c);
       if (!errors.empty()) {
         std::string msg;

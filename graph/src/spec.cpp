@@ -28,6 +28,29 @@ ParamBuilder& ParamBuilder::choices(std::vector<std::string> c) {
   p().choices = std::move(c);
   return *this;
 }
+ParamBuilder& ParamBuilder::integer_list() {
+  p().integer_list = true;
+  return *this;
+}
+
+void NodeSpec::add_binding(std::type_index owner, const std::string& name,
+                           std::function<void(const Params&, void*)> assign) {
+  // Redeclaring a name replaces its binding, as add_param replaces its spec.
+  std::erase_if(*bindings_, [&](const ParamBinding& b) { return b.name == name; });
+  bindings_->push_back({owner, name, std::move(assign)});
+}
+
+ParamBuilder NodeSpec::int_param(const std::string& name, std::int64_t def, std::int64_t lo, std::int64_t hi,
+                                 std::string doc) {
+  ParamSpec p;
+  p.name = name;
+  p.type = ParamType::kInt;
+  p.default_value = def;
+  p.doc = std::move(doc);
+  p.int_min = lo;
+  p.int_max = hi;
+  return add_param(std::move(p));
+}
 
 ParamBuilder NodeSpec::add_param(ParamSpec p) {
   for (auto& existing : params_) {
@@ -113,9 +136,12 @@ int NodeSpec::output_index(const PortDecl* decl) const {
 
 ParamErrors NodeSpec::check_params(const NodeConfig& config) const {
   ParamErrors errors;
+  if (checks_.empty()) return errors;
+  NodeConfig bound = config;
+  bound.params.attach(bindings_);
   for (const auto& fn : checks_) {
     try {
-      fn(config, errors);
+      fn(bound, errors);
     } catch (const std::exception& e) {
       errors.error("", std::string("parameter check failed: ") + e.what());
     }

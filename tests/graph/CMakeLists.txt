@@ -17,6 +17,9 @@ rgbdflow_add_gtest(NAME graph_runtime_test
 target_compile_definitions(graph_runtime_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
 add_dependencies(graph_runtime_test rgbdflow_node_test_scale rgbdflow_node_test_bad_abi rgbdflow_node_test_no_entry)
 
+# Parameters bound to options structs (type, default, limits from the member; bind<O>()).
+rgbdflow_add_gtest(NAME graph_params_test SOURCES params_test.cpp)
+
 # YAML loader: every loader error with its message and place; valid graphs round-trip.
 rgbdflow_add_gtest(NAME graph_loader_test SOURCES loader_test.cpp)
 # Hostile input: alias bombs, odd names, integers past their C++ type, static

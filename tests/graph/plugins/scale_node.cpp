@@ -10,13 +10,16 @@ class Scale : public rgbdflow::Node {
   static void describe(rgbdflow::NodeSpec& s) {
     s.doc("Multiplies every value by a factor.").traits(rgbdflow::kStateless);
     s.input(kIn).output(kOut);
-    s.param("factor", 2.0, "multiplier").range(-10, 10);
+    s.param(&Options::factor, "factor", "multiplier").range(-10, 10);
   }
-  explicit Scale(const rgbdflow::NodeConfig& c) : factor_(c.params.get<double>("factor")) {}
-  void process(rgbdflow::Context& ctx) override { ctx.emit(kOut, *ctx.get(kIn) * factor_); }
+  explicit Scale(const rgbdflow::NodeConfig& c) : o_(c.params.bind<Options>()) {}
+  void process(rgbdflow::Context& ctx) override { ctx.emit(kOut, *ctx.get(kIn) * o_.factor); }
 
  private:
-  double factor_;
+  struct Options {
+    double factor = 2.0;
+  };
+  Options o_;
 };
 
 }  // namespace

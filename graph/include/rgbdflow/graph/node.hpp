@@ -8,16 +8,20 @@
 //     static void describe(rgbdflow::NodeSpec& s) {
 //       s.doc("Multiplies every value by a factor.").traits(rgbdflow::kStateless);
 //       s.input(kIn).output(kOut);
-//       s.param("factor", 2.0, "multiplier").range(-10, 10);
+//       s.param(&ScaleOptions::factor, "factor", "multiplier").range(-10, 10);
 //     }
-//     explicit Scale(const rgbdflow::NodeConfig& c) : f_(c.params.get<double>("factor")) {}
+//     explicit Scale(const rgbdflow::NodeConfig& c) : o_(c.params.bind<ScaleOptions>()) {}
 //     void process(rgbdflow::Context& ctx) override {
-//       ctx.emit(kOut, *ctx.get(kIn) * f_);
+//       ctx.emit(kOut, *ctx.get(kIn) * o_.factor);
 //     }
 //    private:
-//     double f_;
+//     ScaleOptions o_;  // struct ScaleOptions { double factor = 2.0; };
 //   };
 //   RGBDFLOW_NODE(Scale, "scale")
+//
+// A parameter is declared once, on the member of an options struct (usually the
+// algorithm's own): its type is the member's, its default the member's initialiser,
+// and bind<Options>() gives the struct with the instance's values.
 //
 // Rules: process() never blocks on a queue, never owns threads, never touches
 // process-global state; ports are typed constants, never looked up by string.
@@ -25,9 +29,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <typeindex>
+#include <utility>
 #include <vector>
 
 #include "rgbdflow/graph/error.hpp"
@@ -37,7 +45,7 @@
 namespace rgbdflow {
 
 /// Bumped whenever a change to the headers breaks binary compatibility of plugins.
-inline constexpr int kAbiVersion = 2;
+inline constexpr int kAbiVersion = 3;
 
 enum Traits : unsigned {
   kNoTraits = 0,
@@ -100,6 +108,8 @@ class ParamBuilder {
   ParamBuilder& max(double max);
   ParamBuilder& unit(std::string unit);
   ParamBuilder& choices(std::vector<std::string> choices);
+  /// A list<double> parameter whose elements must be whole numbers.
+  ParamBuilder& integer_list();
 
  private:
   ParamSpec& p();
@@ -166,6 +176,20 @@ class NodeSpec {
     return *this;
   }
 
+  /// Declares a parameter bound to a member of an options struct `O`: its type is the
+  /// member's (bool, any integer, float/double, std::string, std::vector of
+  /// double/float/int), its default the member's value in `O{}`; Params::bind<O>()
+  /// returns an `O` holding the instance's values.
+  ///   s.param(&TsdfOptions::voxel_m, "voxel_m", "voxel edge").range(1e-3, 1).unit("m");
+  template <class O, class T>
+  ParamBuilder param(T O::*member, const std::string& name, std::string doc);
+  /// The same for an enum member; `names` gives each value's YAML name (the choices).
+  ///   s.param(&IcpOptions::kernel, "kernel", {{"huber", Kernel::kHuber}, {"none", Kernel::kNone}}, "...");
+  template <class O, class E>
+  requires std::is_enum_v<E> ParamBuilder param(E O::*member, const std::string& name,
+                                                std::vector<std::pair<std::string, E>> names,
+                                                std::string doc);
+
   /// Declares a parameter with a default. The C++ type of `def` gives its type.
   ParamBuilder param(const std::string& name, bool def, std::string doc);
   ParamBuilder param(const std::string& name, int def, std::string doc);
@@ -197,12 +221,19 @@ class NodeSpec {
   [[nodiscard]] const PortSpec* find_input(std::string_view name) const;
   [[nodiscard]] const PortSpec* find_output(std::string_view name) const;
   [[nodiscard]] const ParamSpec* find_param(std::string_view name) const;
+  /// What Params::bind uses; attached to the parameters of every instance.
+  [[nodiscard]] std::shared_ptr<const ParamBindings> bindings() const { return bindings_; }
   [[nodiscard]] int input_index(const PortDecl* decl) const;
   [[nodiscard]] int output_index(const PortDecl* decl) const;
 
  private:
   friend class ParamBuilder;
   ParamBuilder add_param(ParamSpec p);
+  ParamBuilder int_param(const std::string& name, std::int64_t def, std::int64_t lo, std::int64_t hi,
+                         std::string doc);
+  void add_binding(std::type_index owner, const std::string& name,
+                   std::function<void(const Params&, void*)> assign);
+  std::shared_ptr<ParamBindings> bindings_ = std::make_shared<ParamBindings>();
   std::string doc_;
   unsigned traits_ = kNoTraits;
   std::vector<PortSpec> inputs_;
@@ -227,6 +258,79 @@ struct NodeConfig {
   /// Resolves a path parameter against output_dir (absolute paths unchanged).
   [[nodiscard]] std::string output_path(const std::string& path) const;
 };
+
+namespace detail {
+template <class T>
+struct ParamList : std::false_type {};
+template <class T>
+struct ParamList<std::vector<T>> : std::bool_constant<std::is_arithmetic_v<T> && !std::is_same_v<T, bool>> {
+  using element = T;
+};
+template <class T>
+inline constexpr bool kUnsupportedParam = false;
+}  // namespace detail
+
+template <class O, class T>
+ParamBuilder NodeSpec::param(T O::*member, const std::string& name, std::string doc) {
+  static_assert(!std::is_enum_v<T>, "an enum parameter needs the names of its values");
+  const O defaults{};
+  const T& def = defaults.*member;
+  auto assign = [member, name](const Params& p, void* o) {
+    auto& field = static_cast<O*>(o)->*member;
+    if constexpr (detail::ParamList<T>::value) {
+      const auto list = p.get<std::vector<double>>(name);
+      field.clear();
+      for (const double x : list) field.push_back(static_cast<typename T::value_type>(x));
+    } else {
+      field = p.get<T>(name);
+    }
+  };
+  add_binding(typeid(O), name, std::move(assign));
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) {
+    return param(name, def, std::move(doc));
+  } else if constexpr (std::is_integral_v<T>) {
+    // Limits of the member's type: a value outside them is an error, never wrapped.
+    constexpr auto kHi = std::numeric_limits<std::int64_t>::max();
+    const std::int64_t lo =
+        std::is_signed_v<T> ? static_cast<std::int64_t>(std::numeric_limits<T>::min()) : 0;
+    const std::int64_t hi =
+        static_cast<std::uint64_t>(std::numeric_limits<T>::max()) > static_cast<std::uint64_t>(kHi)
+            ? kHi
+            : static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    return int_param(name, static_cast<std::int64_t>(def), lo, hi, std::move(doc));
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return param(name, static_cast<double>(def), std::move(doc));
+  } else if constexpr (detail::ParamList<T>::value) {
+    ParamBuilder b = param(name, std::vector<double>(def.begin(), def.end()), std::move(doc));
+    if constexpr (std::is_integral_v<typename detail::ParamList<T>::element>) b.integer_list();
+    return b;
+  } else {
+    static_assert(detail::kUnsupportedParam<T>, "unsupported parameter member type");
+  }
+}
+
+template <class O, class E>
+requires std::is_enum_v<E> ParamBuilder NodeSpec::param(E O::*member, const std::string& name,
+                                                        std::vector<std::pair<std::string, E>> names,
+                                                        std::string doc) {
+  const E def = O{}.*member;
+  std::string def_name;
+  std::vector<std::string> choices;
+  for (const auto& [n, v] : names) {
+    choices.push_back(n);
+    if (v == def && def_name.empty()) def_name = n;
+  }
+  if (def_name.empty())
+    throw std::logic_error("parameter '" + name + "': the member's default value has no name in the list");
+  add_binding(typeid(O), name, [member, name, names](const Params& p, void* o) {
+    const auto value = p.get<std::string>(name);
+    for (const auto& [n, v] : names)
+      if (n == value) static_cast<O*>(o)->*member = v;
+  });
+  ParamBuilder b = param(name, def_name, std::move(doc));
+  b.choices(std::move(choices));
+  return b;
+}
 
 /// The inputs of one step and the place to emit outputs. Owned by the runtime.
 class Context {

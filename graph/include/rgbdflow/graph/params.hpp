@@ -3,11 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <typeindex>
 #include <variant>
 #include <vector>
 
@@ -36,10 +39,23 @@ struct ParamSpec {
   /// 32 bits, `std::int64_t`: 64 bits). A value outside them is an error, never wrapped.
   std::int64_t int_min = std::numeric_limits<std::int64_t>::min();
   std::int64_t int_max = std::numeric_limits<std::int64_t>::max();
+  /// list<double> parameters bound to a list of integers: every element must be whole.
+  bool integer_list = false;
 
   /// Empty when `value` is acceptable, else what was expected ("a double in [0, 1]").
   [[nodiscard]] std::string check(const ParamValue& value) const;
 };
+
+class Params;
+
+/// How one parameter reaches the member of an options struct it was declared with
+/// (NodeSpec::param(&Options::member, ...)); made by NodeSpec, used by Params::bind.
+struct ParamBinding {
+  std::type_index owner;  ///< the options struct
+  std::string name;
+  std::function<void(const Params& params, void* owner)> assign;
+};
+using ParamBindings = std::vector<ParamBinding>;
 
 /// The validated parameter values of one node instance (defaults filled in).
 class Params {
@@ -50,13 +66,29 @@ class Params {
   template <class T>
   [[nodiscard]] T get(const std::string& name) const;
 
+  /// The options struct `O` with every parameter declared on one of its members set
+  /// to this instance's value; members no parameter binds keep their defaults. A node
+  /// type that declared no parameter of `O` gets a std::logic_error (a programming
+  /// error, found by the node's first test).
+  template <class O>
+  [[nodiscard]] O bind() const {
+    O o{};
+    bind_into(typeid(O), &o);
+    return o;
+  }
+  /// Sets the bindings bind() uses (the runtime does, from the node type's spec,
+  /// before its checks and its constructor see the parameters).
+  void attach(std::shared_ptr<const ParamBindings> bindings) { bindings_ = std::move(bindings); }
+
   [[nodiscard]] bool has(const std::string& name) const { return values_.count(name) != 0; }
   void set(const std::string& name, ParamValue value) { values_[name] = std::move(value); }
   [[nodiscard]] const std::map<std::string, ParamValue>& values() const { return values_; }
 
  private:
   [[nodiscard]] const ParamValue& at(const std::string& name) const;
+  void bind_into(std::type_index owner, void* object) const;
   std::map<std::string, ParamValue> values_;
+  std::shared_ptr<const ParamBindings> bindings_;
 };
 
 template <class T>
