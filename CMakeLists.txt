@@ -34,6 +34,7 @@ include(GNUInstallDirs)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/..;$ORIGIN")
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RgbdflowHelpers)
+include(RgbdflowInternal)
 
 # Where plugins land in the build tree and in the install prefix; the loader
 # searches both (plus $RGBDFLOW_PLUGIN_PATH).
@@ -68,12 +69,16 @@ if(RGBDFLOW_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
+add_subdirectory(algo)
 add_subdirectory(graph)
 add_subdirectory(nodes)
 add_subdirectory(plugins)
 add_subdirectory(tools)
 if(RGBDFLOW_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(RGBDFLOW_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()
 
 # The package, two ways: find_package(rgbdflow) + rgbdflow_add_node() out of tree,

@@ -30,19 +30,17 @@ target_compile_definitions(rgbdflow_graph PRIVATE
   RGBDFLOW_INSTALL_SCHEMA_FILE="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/rgbdflow/schemas/graph.schema.json")
 rgbdflow_set_warnings(rgbdflow_graph)
 
-# Payload types shared by nodes (RGB-D frames, poses, point sets...): header-only,
-# Eigen and OpenCV core only.
-add_library(rgbdflow_types INTERFACE)
-add_library(rgbdflow::types ALIAS rgbdflow_types)
-set_target_properties(rgbdflow_types PROPERTIES EXPORT_NAME types)
-target_include_directories(rgbdflow_types INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/types/include>
+# Payload registration (rgbdflow/payloads.hpp): the edge names of the plain data
+# types of algo/types. Node adapters link it; algorithms link rgbdflow::types only.
+add_library(rgbdflow_payloads INTERFACE)
+add_library(rgbdflow::payloads ALIAS rgbdflow_payloads)
+set_target_properties(rgbdflow_payloads PROPERTIES EXPORT_NAME payloads)
+target_include_directories(rgbdflow_payloads INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/payloads/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core)
-target_link_libraries(rgbdflow_types INTERFACE rgbdflow_graph Eigen3::Eigen opencv_core)
-target_include_directories(rgbdflow_types SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(rgbdflow_payloads INTERFACE rgbdflow_graph rgbdflow_types)
 
-install(TARGETS rgbdflow_graph rgbdflow_types EXPORT rgbdflowTargets
+install(TARGETS rgbdflow_graph rgbdflow_payloads EXPORT rgbdflowTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ types/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/ payloads/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,24 +1,8 @@
-# Test tiers: graph/ (runtime), nodes/ (one folder per area, through the harness),
-# integration (whole graphs), bench/ (benchmark programs, not run by ctest).
+# Tests that are not one node's or one algorithm library's (those live beside their
+# code, nodes/<type>/ and algo/<lib>/tests/): graph/ (runtime), integration (whole
+# graphs), reliability, fuzz.
 
-# rgbdflow_add_gtest(NAME <name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>])
-function(rgbdflow_add_gtest)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
-  add_executable(${ARG_NAME} ${ARG_SOURCES})
-  target_link_libraries(${ARG_NAME} PRIVATE rgbdflow_graph GTest::gtest GTest::gtest_main ${ARG_LIBS})
-  rgbdflow_set_warnings(${ARG_NAME})
-  add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
-  if(NOT ARG_TIMEOUT)
-    set(ARG_TIMEOUT 300)
-  endif()
-  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
-    ENVIRONMENT "RGBDFLOW_TEST_DATA=${PROJECT_SOURCE_DIR}/../shared/data;RGBDFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-  if(ARG_LABELS)
-    set_tests_properties(${ARG_NAME} PROPERTIES LABELS "${ARG_LABELS}")
-  endif()
-endfunction()
-
-# Folders with a CMakeLists.txt under nodes/, integration/ and bench/ are added.
+# Folders with a CMakeLists.txt under nodes/ and integration/ are added.
 function(rgbdflow_add_subfolders dir)
   file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
   list(SORT children)
@@ -37,7 +21,3 @@ rgbdflow_add_subfolders(nodes)
 rgbdflow_add_subfolders(integration)
 add_subdirectory(reliability)
 add_subdirectory(fuzz)
-if(RGBDFLOW_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  rgbdflow_add_subfolders(bench)
-endif()

@@ -10,4 +10,4 @@ find_package(rgbdflow 0.1 REQUIRED)
 
 # Builds rgbdflow_node_depth_gain.so in this project's build directory.
 set(RGBDFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR})
-rgbdflow_add_node(NAME depth_gain SOURCES depth_gain_node.cpp LIBS rgbdflow::types)
+rgbdflow_add_node(NAME depth_gain SOURCES depth_gain_node.cpp LIBS rgbdflow::payloads)

@@ -12,7 +12,7 @@
 //     params: { gain: 1.02 }
 //     inputs: { frame: camera.frame }
 #include <rgbdflow/graph/registry.hpp>
-#include <rgbdflow/types/rgbd.hpp>
+#include <rgbdflow/payloads.hpp>
 
 namespace {
 

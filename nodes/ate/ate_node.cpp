@@ -23,7 +23,7 @@
 
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -6,4 +6,4 @@ rgbdflow_set_warnings(rgbdflow_besl_algo)
 
 find_package(nlohmann_json 3.11 REQUIRED)
 rgbdflow_add_node(NAME besl SOURCES besl_node.cpp
-  LIBS rgbdflow::types rgbdflow_besl_algo nlohmann_json::nlohmann_json)
+  LIBS rgbdflow::payloads rgbdflow_besl_algo nlohmann_json::nlohmann_json)

@@ -30,8 +30,7 @@
 
 #include "besl/algo/besl.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -27,7 +27,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
-#include "rgbdflow/types/box.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

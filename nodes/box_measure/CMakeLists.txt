@@ -8,4 +8,4 @@ target_include_directories(rgbdflow_box_algo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_include_directories(rgbdflow_box_algo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(rgbdflow_box_algo PUBLIC Eigen3::Eigen opencv_core opencv_imgproc)
 rgbdflow_set_warnings(rgbdflow_box_algo)
-rgbdflow_add_node(NAME box_measure SOURCES box_measure_node.cpp LIBS rgbdflow::types rgbdflow_box_algo)
+rgbdflow_add_node(NAME box_measure SOURCES box_measure_node.cpp LIBS rgbdflow::payloads rgbdflow_box_algo)

@@ -42,8 +42,7 @@
 
 #include "box_measure.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/box.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -12,4 +12,4 @@ set_target_properties(rgbdflow_stereo_algo PROPERTIES POSITION_INDEPENDENT_CODE 
 rgbdflow_set_warnings(rgbdflow_stereo_algo)
 
 rgbdflow_add_node(NAME dense_stereo SOURCES dense_stereo_node.cpp
-  LIBS rgbdflow::types rgbdflow_stereo_algo)
+  LIBS rgbdflow::payloads rgbdflow_stereo_algo)

@@ -26,8 +26,7 @@
 #include "dense_stereo/algo/keyframes.hpp"
 #include "dense_stereo/algo/plane_sweep.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/stereo.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

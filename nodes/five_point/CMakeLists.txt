@@ -10,5 +10,5 @@ rgbdflow_set_warnings(rgbdflow_five_point_algo)
 
 # The depth lookup (colour pixel -> depth point) lives in the triangulation node's algo.
 rgbdflow_add_node(NAME five_point SOURCES five_point_node.cpp
-  LIBS rgbdflow::types rgbdflow_five_point_algo rgbdflow_colour_geometry
+  LIBS rgbdflow::payloads rgbdflow_five_point_algo rgbdflow_colour_geometry
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/../triangulation)

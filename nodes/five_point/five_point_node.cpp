@@ -37,7 +37,7 @@
 #include "colour_adapters.hpp"
 #include "five_point.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/features.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -1,2 +1,2 @@
 # gt_pose: the ground-truth pose carried by each RgbdFrame, as a PoseStamped.
-rgbdflow_add_node(NAME gt_pose SOURCES gt_pose_node.cpp LIBS rgbdflow::types)
+rgbdflow_add_node(NAME gt_pose SOURCES gt_pose_node.cpp LIBS rgbdflow::payloads)

@@ -12,7 +12,7 @@
 //     type: gt_pose
 //     inputs: { frame: camera.frame }
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

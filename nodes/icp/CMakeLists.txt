@@ -30,4 +30,4 @@ target_link_libraries(rgbdflow_icp_tracker PUBLIC rgbdflow_icp_algo rgbdflow_vdb
 set_target_properties(rgbdflow_icp_tracker PROPERTIES POSITION_INDEPENDENT_CODE ON)
 rgbdflow_set_warnings(rgbdflow_icp_tracker)
 
-rgbdflow_add_node(NAME icp SOURCES icp_node.cpp LIBS rgbdflow::types rgbdflow_icp_tracker ${icp_pcl})
+rgbdflow_add_node(NAME icp SOURCES icp_node.cpp LIBS rgbdflow::payloads rgbdflow_icp_tracker ${icp_pcl})

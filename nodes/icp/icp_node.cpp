@@ -52,7 +52,7 @@
 #include "icp/algo/pcl_registration.hpp"
 #endif
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -26,7 +26,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
-#include "rgbdflow/types/image.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

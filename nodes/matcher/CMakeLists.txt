@@ -7,4 +7,4 @@ target_include_directories(rgbdflow_matcher_algo SYSTEM PUBLIC ${OpenCV_INCLUDE_
 target_link_libraries(rgbdflow_matcher_algo PUBLIC opencv_core opencv_features2d opencv_flann)
 rgbdflow_set_warnings(rgbdflow_matcher_algo)
 
-rgbdflow_add_node(NAME matcher SOURCES matcher_node.cpp LIBS rgbdflow::types rgbdflow_matcher_algo)
+rgbdflow_add_node(NAME matcher SOURCES matcher_node.cpp LIBS rgbdflow::payloads rgbdflow_matcher_algo)

@@ -29,7 +29,7 @@
 
 #include "descriptor_matching.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/features.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -34,8 +34,7 @@
 
 #include "pauta/algo/pauta.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

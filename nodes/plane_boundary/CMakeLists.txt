@@ -9,4 +9,4 @@ target_compile_features(rgbdflow_boundary_algo PUBLIC cxx_std_20)
 set_target_properties(rgbdflow_boundary_algo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 rgbdflow_set_warnings(rgbdflow_boundary_algo)
 
-rgbdflow_add_node(NAME plane_boundary SOURCES plane_boundary_node.cpp LIBS rgbdflow::types rgbdflow_boundary_algo)
+rgbdflow_add_node(NAME plane_boundary SOURCES plane_boundary_node.cpp LIBS rgbdflow::payloads rgbdflow_boundary_algo)

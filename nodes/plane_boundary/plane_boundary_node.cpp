@@ -22,8 +22,7 @@
 // Implements X_c = (-d_c / (n_c . r)) r, r = K_c^-1 (u, v, 1), n_c = R n, d_c = d - n_c . t.
 #include "plane_boundary/algo/plane_boundary.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/planes.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

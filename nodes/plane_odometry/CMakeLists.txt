@@ -13,4 +13,4 @@ set_target_properties(rgbdflow_plane_points_algo PROPERTIES POSITION_INDEPENDENT
 rgbdflow_set_warnings(rgbdflow_plane_points_algo)
 
 rgbdflow_add_node(NAME plane_odometry SOURCES plane_odometry_node.cpp
-  LIBS rgbdflow::types rgbdflow_planes_algo rgbdflow_plane_points_algo)
+  LIBS rgbdflow::payloads rgbdflow_planes_algo rgbdflow_plane_points_algo)

@@ -45,10 +45,7 @@
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/plane_motion.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/planes.hpp"
-#include "rgbdflow/types/quality.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

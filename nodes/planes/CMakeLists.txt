@@ -16,4 +16,4 @@ target_compile_features(rgbdflow_planes_algo PUBLIC cxx_std_20)
 set_target_properties(rgbdflow_planes_algo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 rgbdflow_set_warnings(rgbdflow_planes_algo)
 
-rgbdflow_add_node(NAME planes SOURCES planes_node.cpp LIBS rgbdflow::types rgbdflow_planes_algo)
+rgbdflow_add_node(NAME planes SOURCES planes_node.cpp LIBS rgbdflow::payloads rgbdflow_planes_algo)

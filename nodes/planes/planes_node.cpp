@@ -29,7 +29,7 @@
 
 #include "planes/algo/plane_extraction.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/planes.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

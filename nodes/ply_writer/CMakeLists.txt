@@ -1,2 +1,2 @@
 # ply_writer: sink writing point clouds and meshes as binary PLY.
-rgbdflow_add_node(NAME ply_writer SOURCES ply_writer_node.cpp LIBS rgbdflow::types rgbdflow_io)
+rgbdflow_add_node(NAME ply_writer SOURCES ply_writer_node.cpp LIBS rgbdflow::payloads rgbdflow_io)

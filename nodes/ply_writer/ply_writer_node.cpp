@@ -19,7 +19,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/ply.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -1,2 +1,2 @@
 # report_writer: sink writing Report messages as <name>.json and <name>.md.
-rgbdflow_add_node(NAME report_writer SOURCES report_writer_node.cpp LIBS rgbdflow::types rgbdflow_io)
+rgbdflow_add_node(NAME report_writer SOURCES report_writer_node.cpp LIBS rgbdflow::payloads rgbdflow_io)

@@ -15,7 +15,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
-#include "rgbdflow/types/report.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -6,4 +6,4 @@ target_include_directories(rgbdflow_sift_algo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIR
 target_link_libraries(rgbdflow_sift_algo PUBLIC opencv_core opencv_imgproc opencv_features2d)
 rgbdflow_set_warnings(rgbdflow_sift_algo)
 
-rgbdflow_add_node(NAME sift SOURCES sift_node.cpp LIBS rgbdflow::types rgbdflow_sift_algo)
+rgbdflow_add_node(NAME sift SOURCES sift_node.cpp LIBS rgbdflow::payloads rgbdflow_sift_algo)

@@ -24,7 +24,7 @@
 //     inputs: { frame: camera.frame }
 //     params: { n_features: 0, contrast_threshold: 0.04 }
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/features.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "sift_features.hpp"
 
 namespace rgbdflow {

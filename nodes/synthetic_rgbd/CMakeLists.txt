@@ -2,4 +2,4 @@
 # ground truth). The renderer is a static library (rgbdflow_synthetic_algo) that the
 # tests and benchmarks of other areas link for ground-truth geometry.
 add_subdirectory(algo)
-rgbdflow_add_node(NAME synthetic_rgbd SOURCES synthetic_rgbd_node.cpp LIBS rgbdflow::types rgbdflow_synthetic_algo rgbdflow_io)
+rgbdflow_add_node(NAME synthetic_rgbd SOURCES synthetic_rgbd_node.cpp LIBS rgbdflow::payloads rgbdflow_synthetic_algo rgbdflow_io)

@@ -63,8 +63,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/pacer.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_render.hpp"
 
 namespace rgbdflow {

@@ -4,4 +4,4 @@ target_include_directories(rgbdflow_trajectory_algo PUBLIC ${CMAKE_CURRENT_SOURC
 target_link_libraries(rgbdflow_trajectory_algo PUBLIC Eigen3::Eigen)
 rgbdflow_set_warnings(rgbdflow_trajectory_algo)
 
-rgbdflow_add_node(NAME trajectory SOURCES trajectory_node.cpp LIBS rgbdflow::types rgbdflow_trajectory_algo)
+rgbdflow_add_node(NAME trajectory SOURCES trajectory_node.cpp LIBS rgbdflow::payloads rgbdflow_trajectory_algo)

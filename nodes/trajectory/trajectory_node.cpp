@@ -43,8 +43,7 @@
 #include <set>
 
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "trajectory/algo/absolute_trajectory.hpp"
 
 namespace rgbdflow {

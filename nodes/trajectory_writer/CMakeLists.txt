@@ -1,2 +1,2 @@
 # trajectory_writer: sink writing poses as a TUM trajectory file.
-rgbdflow_add_node(NAME trajectory_writer SOURCES trajectory_writer_node.cpp LIBS rgbdflow::types rgbdflow_io)
+rgbdflow_add_node(NAME trajectory_writer SOURCES trajectory_writer_node.cpp LIBS rgbdflow::payloads rgbdflow_io)

@@ -17,7 +17,7 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/trajectory.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

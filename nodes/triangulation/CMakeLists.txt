@@ -9,4 +9,4 @@ target_link_libraries(rgbdflow_colour_geometry PUBLIC Eigen3::Eigen opencv_core)
 rgbdflow_set_warnings(rgbdflow_colour_geometry)
 
 rgbdflow_add_node(NAME triangulation SOURCES triangulation_node.cpp
-  LIBS rgbdflow::types rgbdflow_colour_geometry)
+  LIBS rgbdflow::payloads rgbdflow_colour_geometry)

@@ -60,8 +60,7 @@
 
 #include "colour_adapters.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "triangulation.hpp"
 
 namespace rgbdflow {

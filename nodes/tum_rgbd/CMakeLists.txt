@@ -1,2 +1,2 @@
 # tum_rgbd: source node reading TUM RGB-D directories (reader in rgbdflow_io).
-rgbdflow_add_node(NAME tum_rgbd SOURCES tum_rgbd_node.cpp LIBS rgbdflow::types rgbdflow_io)
+rgbdflow_add_node(NAME tum_rgbd SOURCES tum_rgbd_node.cpp LIBS rgbdflow::payloads rgbdflow_io)

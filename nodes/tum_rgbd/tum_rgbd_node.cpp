@@ -35,7 +35,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/pacer.hpp"
 #include "rgbdflow/io/tum_dataset.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 namespace {

@@ -25,4 +25,4 @@ rgbdflow_set_warnings(rgbdflow_vdb_algo)
 
 rgbdflow_add_node(NAME vdb_fusion
   SOURCES vdb_fusion_node.cpp
-  LIBS rgbdflow::types rgbdflow_vdb_algo rgbdflow_io opencv_imgcodecs)
+  LIBS rgbdflow::payloads rgbdflow_vdb_algo rgbdflow_io opencv_imgcodecs)

@@ -46,10 +46,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/io/ply.hpp"
-#include "rgbdflow/types/quality.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/stereo.hpp"
-#include "rgbdflow/types/tsdf.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
 namespace rgbdflow {

@@ -13,4 +13,4 @@ rgbdflow_set_warnings(rgbdflow_wta_algo)
 # rgbdflow_planes_algo comes from nodes/planes (keep 'planes' in RGBDFLOW_NODES); the
 # target is resolved at generate time, so folder order does not matter.
 rgbdflow_add_node(NAME wta_scorer SOURCES wta_scorer_node.cpp
-  LIBS rgbdflow::types rgbdflow_wta_algo rgbdflow_planes_algo)
+  LIBS rgbdflow::payloads rgbdflow_wta_algo rgbdflow_planes_algo)

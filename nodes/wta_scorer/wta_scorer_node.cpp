@@ -44,9 +44,7 @@
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/wta_plane_map.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/planes.hpp"
-#include "rgbdflow/types/quality.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
 

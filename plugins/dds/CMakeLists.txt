@@ -51,7 +51,7 @@ set_target_properties(rgbdflow_dds PROPERTIES CXX_VISIBILITY_PRESET default VISI
 target_include_directories(rgbdflow_dds
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${gen_dir})
-target_link_libraries(rgbdflow_dds PUBLIC rgbdflow_types PRIVATE fastrtps fastcdr opencv_imgcodecs Threads::Threads)
+target_link_libraries(rgbdflow_dds PUBLIC rgbdflow_payloads PRIVATE fastrtps fastcdr opencv_imgcodecs Threads::Threads)
 rgbdflow_set_warnings(rgbdflow_dds)
 install(TARGETS rgbdflow_dds LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # For tests and benchmarks that use Fast DDS and the generated types directly.

@@ -36,9 +36,7 @@
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow/graph/node.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/image.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace rgbdflow {
 

@@ -155,6 +155,17 @@ TEST(BoundParams, BindingAStructWithNoDeclaredParameterIsAProgrammingError) {
   EXPECT_EQ(p.bind<OutputOptions>().path, "out/x.ply");
 }
 
+TEST(BoundParams, ARequiredMemberHasNoDefault) {
+  NodeSpec s;
+  s.required_param(&OutputOptions::path, "path", "output file");
+  ASSERT_NE(s.find_param("path"), nullptr);
+  EXPECT_EQ(s.find_param("path")->type, ParamType::kString);
+  EXPECT_FALSE(s.find_param("path")->default_value.has_value());
+  Params p({{"path", std::string("b.ply")}});
+  p.attach(s.bindings());
+  EXPECT_EQ(p.bind<OutputOptions>().path, "b.ply");
+}
+
 TEST(BoundParams, AnEnumDefaultWithoutANameIsRefusedAtDeclaration) {
   NodeSpec s;
   EXPECT_THROW(s.param(&SolverOptions::kernel, "kernel", {{"huber", Kernel::kHuber}}, "kernel"),

@@ -7,7 +7,7 @@ endif()
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 
 if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_tum_rgbd)
-  rgbdflow_add_gtest(NAME reliability_live_test SOURCES live_mode_test.cpp LIBS rgbdflow::types TIMEOUT 120)
+  rgbdflow_add_gtest(NAME reliability_live_test SOURCES live_mode_test.cpp LIBS rgbdflow::payloads TIMEOUT 120)
   add_dependencies(reliability_live_test rgbdflow_node_synthetic_rgbd rgbdflow_node_tum_rgbd)
 endif()
 

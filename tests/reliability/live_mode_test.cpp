@@ -13,7 +13,7 @@
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace {
 

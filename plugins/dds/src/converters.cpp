@@ -7,12 +7,7 @@
 
 #include "direct_types.hpp"
 #include "image_codec.hpp"
-#include "rgbdflow/types/box.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/image.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "rgbdflow_msgs/BoxMeasurementPubSubTypes.h"
 #include "rgbdflow_msgs/FeatureStatsPubSubTypes.h"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
@@ -27,7 +22,6 @@
 #include "rgbdflow_msgs/TrajectorySamplePubSubTypes.h"
 #include "types.hpp"
 #if __has_include("rgbdflow/types/tsdf.hpp")
-#include "rgbdflow/types/tsdf.hpp"
 #define RGBDFLOW_DDS_HAVE_MAP_UPDATE 1
 #endif
 

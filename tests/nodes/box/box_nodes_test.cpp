@@ -10,9 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/box.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
+#include "rgbdflow/payloads.hpp"
 
 using rgbdflow::BoxMeasurement;
 using rgbdflow::BoxStatus;

@@ -12,8 +12,7 @@
 
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_correspondences.hpp"
 
 namespace rgbdflow {

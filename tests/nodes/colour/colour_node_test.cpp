@@ -10,8 +10,7 @@
 
 #include "plane_scene.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_correspondences.hpp"
 
 namespace rgbdflow {

@@ -12,7 +12,7 @@
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/io/trajectory.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace {
 

@@ -10,9 +10,7 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/io/trajectory.hpp"
-#include "rgbdflow/types/image.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 
 using namespace rgbdflow;
 using rgbdflow::dds::test::Child;

@@ -24,7 +24,7 @@
 
 #include "participant.hpp"
 #include "rgbdflow/dds/dds.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
 #include "rgbdflow_msgs/PosePubSubTypes.h"
 

@@ -20,8 +20,7 @@
 #include "participant.hpp"
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow/dds/extension.hpp"
-#include "rgbdflow/types/image.hpp"
-#include "rgbdflow/types/rgbd.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
 #include "types.hpp"
 

@@ -9,7 +9,7 @@ rgbdflow_add_gtest(NAME mapping_tracker_determinism_test SOURCES tracker_determi
   LIBS rgbdflow_icp_tracker rgbdflow_io TBB::tbb)
 rgbdflow_add_gtest(NAME mapping_trajectory_test SOURCES trajectory_test.cpp LIBS rgbdflow_trajectory_algo)
 rgbdflow_add_gtest(NAME mapping_nodes_test SOURCES nodes_test.cpp
-  LIBS rgbdflow::types rgbdflow_icp_algo)
+  LIBS rgbdflow::payloads rgbdflow_icp_algo)
 foreach(t mapping_pauta_test mapping_besl_test mapping_icp_test mapping_tracker_test mapping_tracker_determinism_test mapping_trajectory_test mapping_nodes_test)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()

@@ -3,9 +3,7 @@
 
 #include "box_scene.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_sets.hpp"
 
 namespace rgbdflow {

@@ -5,6 +5,6 @@ if(TARGET rgbdflow_stereo_algo AND TARGET rgbdflow_synthetic_algo)
 endif()
 if(TARGET rgbdflow_node_dense_stereo AND TARGET rgbdflow_node_vdb_fusion AND TARGET rgbdflow_synthetic_algo)
   rgbdflow_add_gtest(NAME stereo_node_test SOURCES stereo_node_test.cpp
-    LIBS rgbdflow::types rgbdflow_synthetic_algo rgbdflow_vdb_algo)
+    LIBS rgbdflow::payloads rgbdflow_synthetic_algo rgbdflow_vdb_algo)
   add_dependencies(stereo_node_test rgbdflow_node_dense_stereo rgbdflow_node_vdb_fusion)
 endif()

@@ -7,9 +7,7 @@
 #include <cmath>
 
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/stereo.hpp"
-#include "rgbdflow/types/tsdf.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 

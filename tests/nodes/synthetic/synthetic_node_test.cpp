@@ -5,8 +5,7 @@
 
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_scene.hpp"
 
 namespace {

@@ -1,6 +1,6 @@
 # vdb_fusion: algorithm tests (analytic scenes, exact truth) and node tests (harness).
 rgbdflow_add_gtest(NAME vdb_algo_test SOURCES vdb_algo_test.cpp LIBS rgbdflow_vdb_algo)
-rgbdflow_add_gtest(NAME vdb_node_test SOURCES vdb_node_test.cpp LIBS rgbdflow::types rgbdflow_vdb_algo opencv_imgcodecs)
+rgbdflow_add_gtest(NAME vdb_node_test SOURCES vdb_node_test.cpp LIBS rgbdflow::payloads rgbdflow_vdb_algo opencv_imgcodecs)
 add_dependencies(vdb_node_test rgbdflow_node_vdb_fusion)
 # The .vdb file read with OpenVDB itself (grid names, classes, colour range).
 find_package(TBB REQUIRED)

@@ -10,9 +10,7 @@
 
 #include "analytic_scene.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/quality.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/tsdf.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
 namespace rgbdflow {

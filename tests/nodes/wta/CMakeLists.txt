@@ -7,7 +7,7 @@ rgbdflow_add_gtest(NAME wta_planes_test SOURCES planes_algo_test.cpp
 rgbdflow_add_gtest(NAME wta_scorer_test SOURCES scorer_algo_test.cpp
   LIBS rgbdflow_wta_algo rgbdflow_planes_algo rgbdflow_synthetic_algo opencv_imgproc)
 rgbdflow_add_gtest(NAME wta_nodes_test SOURCES wta_nodes_test.cpp
-  LIBS rgbdflow::types rgbdflow_synthetic_algo opencv_imgproc)
+  LIBS rgbdflow::payloads rgbdflow_synthetic_algo opencv_imgproc)
 add_dependencies(wta_nodes_test rgbdflow_node_planes rgbdflow_node_wta_scorer rgbdflow_node_plane_odometry
   rgbdflow_node_plane_boundary)
 # The point fallback of plane_odometry is fed by the sift node; the flatness gate is

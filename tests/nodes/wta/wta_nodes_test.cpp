@@ -6,11 +6,7 @@
 
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/planes.hpp"
-#include "rgbdflow/types/quality.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "synthetic_render.hpp"
 
 using rgbdflow::Harness;

@@ -309,6 +309,14 @@ ParamBuilder NodeSpec::param(T O::*member, const std::string& name, std::string 
   }
 }
 
+template <class O, class T>
+ParamBuilder NodeSpec::required_param(T O::*member, const std::string& name, std::string doc) {
+  ParamBuilder b = param(member, name, std::move(doc));
+  for (auto& p : params_)
+    if (p.name == name) p.default_value.reset();
+  return b;
+}
+
 template <class O, class E>
 requires std::is_enum_v<E> ParamBuilder NodeSpec::param(E O::*member, const std::string& name,
                                                         std::vector<std::pair<std::string, E>> names,

@@ -1,0 +1,11 @@
+# ICP speed and accuracy against PCL (a program, not a test).
+if(TARGET rgbdflow_icp_pcl AND TARGET rgbdflow_eval)
+  add_executable(bench_mapping_icp icp_bench.cpp)
+  target_include_directories(bench_mapping_icp PRIVATE ${PROJECT_SOURCE_DIR}/tests/nodes/mapping)
+  target_link_libraries(bench_mapping_icp PRIVATE rgbdflow_icp_algo rgbdflow_icp_pcl rgbdflow_eval rgbdflow_io)
+  if(TARGET rgbdflow_synthetic_algo)
+    target_link_libraries(bench_mapping_icp PRIVATE rgbdflow_synthetic_algo)
+    target_compile_definitions(bench_mapping_icp PRIVATE RGBDFLOW_HAVE_SYNTH=1)
+  endif()
+  rgbdflow_set_warnings(bench_mapping_icp)
+endif()

@@ -1,0 +1,276 @@
+// End-to-end benchmark of the main job (examples/enhanced_rgbd_mapping.yaml), in-process
+// with the real plugins, one forked child per input so that peak memory and CPU time are
+// the run's own. Per input it prints, from the same run:
+//   frames/s        source frames / wall time from the first source step to the end
+//   CPU ms/frame    the child's user+system CPU time / frames (all threads)
+//   latency         source emission of frame k -> release of trajectory.pose k [ms], p50/p99
+//   peak RSS        ru_maxrss of the child
+//   ATE RMSE        streaming (trajectory.pose), final (trajectory.final_pose) and
+//                   depth-only (icp.pose) vs ground truth (gt.pose), rigid alignment [mm]
+//   registration    per-axis mean |error| of besl's last iteration of the last registration [mm]
+// and, per node, its wall time inside process() per frame (busy time / source frames; on a
+// loaded machine it includes time the thread waited for a core), so a
+// speed-up that costs accuracy, or work that moved elsewhere, shows in the same table.
+//
+//   bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--set node.param=value]...
+// Inputs default to the synthetic corridor and ../shared/data/kitchen-300 (or
+// $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR replaces the `camera` node by a
+// tum_rgbd source reading that folder.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "rgbdflow/eval/trajectory_eval.hpp"
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/payloads.hpp"
+
+using namespace rgbdflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Args {
+  std::string graph;
+  std::vector<std::string> inputs;
+  std::vector<std::string> overrides;
+  int threads = 2;
+};
+
+struct Taps {
+  std::mutex m;
+  std::map<std::uint64_t, Clock::time_point> emitted, posed;
+  std::vector<eval::TimedPose> gt, est, final_est, icp;
+  Registration last_registration;
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+double ate_mm(const std::vector<eval::TimedPose>& gt, const std::vector<eval::TimedPose>& est) {
+  if (gt.empty() || est.empty()) return -1;
+  const eval::AteResult r = eval::evaluate_ate(gt, est);
+  return r.ok ? r.stats.rmse * 1e3 : -1;
+}
+
+/// The graph text for one input: as written, or with `camera` reading a TUM folder.
+std::string graph_text(const std::string& file, const std::string& input) {
+  YAML::Node root = YAML::LoadFile(file);
+  if (input != "synthetic") {
+    YAML::Node cam;
+    cam["type"] = "tum_rgbd";
+    cam["params"]["path"] = input;
+    root["nodes"]["camera"] = cam;
+  }
+  YAML::Emitter out;
+  out << root;
+  return out.c_str();
+}
+
+/// Runs one input (in the child) and writes "key value" lines to `fd`.
+int run_child(const Args& a, const std::string& input, int fd) {
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  lo.overrides = a.overrides;
+  const GraphDef g = load_graph_string(graph_text(a.graph, input), registry, lo, a.graph);
+  Taps t;
+  ExecutorOptions eo;
+  eo.threads = a.threads;
+  eo.enable_extensions = false;
+  eo.output_dir = (fs::temp_directory_path() / "rgbdflow_main_job_bench").string();
+  fs::create_directories(eo.output_dir);
+  auto pose_tap = [&t](std::vector<eval::TimedPose> Taps::*list, bool posed) {
+    return [&t, list, posed](const Packet& p) {
+      const auto pose = std::static_pointer_cast<const PoseStamped>(p.data());
+      std::lock_guard lk(t.m);
+      if (posed) t.posed.emplace(p.header().seq, Clock::now());
+      if (pose->valid) (t.*list).push_back({pose->stamp_s, pose->T_world_camera});
+    };
+  };
+  eo.taps.emplace_back("camera.frame", [&t](const Packet& p) {
+    std::lock_guard lk(t.m);
+    t.emitted.emplace(p.header().seq, Clock::now());
+  });
+  eo.taps.emplace_back("trajectory.pose", pose_tap(&Taps::est, true));
+  eo.taps.emplace_back("trajectory.final_pose", pose_tap(&Taps::final_est, false));
+  eo.taps.emplace_back("icp.pose", pose_tap(&Taps::icp, false));
+  eo.taps.emplace_back("gt.pose", pose_tap(&Taps::gt, false));
+  eo.taps.emplace_back("besl.registration", [&t](const Packet& p) {
+    const auto r = std::static_pointer_cast<const Registration>(p.data());
+    std::lock_guard lk(t.m);
+    if (r->valid && !r->iterations.empty()) t.last_registration = *r;
+  });
+  Executor ex(g, registry, eo);
+  const RunResult r = ex.run();
+  std::ostringstream o;
+  o << "status " << (r.status == RunStatus::kOk ? "ok" : "failed") << "\n";
+  if (r.status != RunStatus::kOk) o << "error " << r.error.substr(0, r.error.find('\n')) << "\n";
+  o << "frames " << t.emitted.size() << "\n";
+  o << "wall_s " << r.metrics.elapsed_s << "\n";
+  std::vector<double> lat;
+  for (const auto& [seq, when] : t.posed)
+    if (const auto e = t.emitted.find(seq); e != t.emitted.end())
+      lat.push_back(std::chrono::duration<double, std::milli>(when - e->second).count());
+  o << "lat_p50_ms " << quantile(lat, 0.5) << "\nlat_p99_ms " << quantile(lat, 0.99) << "\n";
+  o << "ate_stream_mm " << ate_mm(t.gt, t.est) << "\nate_final_mm " << ate_mm(t.gt, t.final_est) << "\n";
+  o << "ate_icp_mm " << ate_mm(t.gt, t.icp) << "\n";
+  if (!t.last_registration.iterations.empty()) {
+    const Eigen::Vector3d e = t.last_registration.iterations.back().mean_abs_error_m * 1e3;
+    char reg[64];
+    std::snprintf(reg, sizeof reg, "%.1f / %.1f / %.1f", e.x(), e.y(), e.z());
+    o << "reg_mm " << reg << "\n";
+  }
+  const double frames = std::max<double>(1, static_cast<double>(t.emitted.size()));
+  for (const auto& n : r.metrics.nodes)
+    o << "node " << n.name << " " << n.busy_s * 1e3 / frames << " " << n.proc_p50_ms << "\n";
+  const std::string s = o.str();
+  if (write(fd, s.data(), s.size()) < 0) return 3;
+  return r.status == RunStatus::kOk ? 0 : 2;
+}
+
+struct Result {
+  std::map<std::string, std::string> kv;
+  std::vector<std::tuple<std::string, double, double>> nodes;  // name, busy ms/frame, p50 ms
+  double peak_mb = 0, cpu_s = 0;
+};
+
+Result run(const Args& a, const std::string& input) {
+  int fds[2];
+  if (pipe(fds) != 0) std::exit(1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    int rc = 4;
+    try {
+      rc = run_child(a, input, fds[1]);
+    } catch (const std::exception& e) {
+      const std::string s = std::string("status failed\nerror ") + e.what() + "\n";
+      if (write(fds[1], s.data(), s.size()) < 0) rc = 3;
+    }
+    _exit(rc);
+  }
+  close(fds[1]);
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  Result res;
+  res.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  res.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream l(line);
+    std::string key;
+    l >> key;
+    if (key == "node") {
+      std::string name;
+      double busy = 0, p50 = 0;
+      l >> name >> busy >> p50;
+      res.nodes.emplace_back(name, busy, p50);
+    } else {
+      std::string rest;
+      std::getline(l >> std::ws, rest);
+      res.kv[key] = rest;
+    }
+  }
+  return res;
+}
+
+double num(const Result& r, const std::string& key) {
+  const auto it = r.kv.find(key);
+  return it == r.kv.end() ? 0 : std::atof(it->second.c_str());
+}
+
+std::string mm(double v) {
+  char b[32];
+  if (v < 0) return "-";
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  a.graph = std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    const bool more = i + 1 < argc;
+    if (k == "--graph" && more)
+      a.graph = argv[++i];
+    else if (k == "--input" && more)
+      a.inputs.emplace_back(argv[++i]);
+    else if (k == "--threads" && more)
+      a.threads = std::atoi(argv[++i]);
+    else if (k == "--set" && more)
+      a.overrides.emplace_back(argv[++i]);
+    else {
+      std::fprintf(
+          stderr,
+          "usage: bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--set k=v]...\n");
+      return 1;
+    }
+  }
+  if (a.inputs.empty()) {
+    a.inputs.emplace_back("synthetic");
+    const char* data = std::getenv("RGBDFLOW_TEST_DATA");
+    const fs::path k300 = fs::path(data ? data : "../shared/data") / "kitchen-300";
+    if (fs::exists(k300)) a.inputs.push_back(k300.string());
+  }
+  std::printf("main job: %s, %d workers\n\n", a.graph.c_str(), a.threads);
+  std::printf("%-28s %6s %7s %8s %9s %15s %8s %22s %16s\n", "input", "frames", "wall s", "frames/s",
+              "CPU ms/f", "lat p50/p99 ms", "RSS MB", "ATE stream/final/icp", "reg X/Y/Z mm");
+  std::vector<Result> results;
+  for (const auto& input : a.inputs) {
+    Result r = run(a, input);
+    const double frames = std::max(1.0, num(r, "frames"));
+    char lat[32];
+    std::snprintf(lat, sizeof lat, "%.0f / %.0f", num(r, "lat_p50_ms"), num(r, "lat_p99_ms"));
+    const std::string ate =
+        mm(num(r, "ate_stream_mm")) + " / " + mm(num(r, "ate_final_mm")) + " / " + mm(num(r, "ate_icp_mm"));
+    std::printf("%-28s %6.0f %7.1f %8.2f %9.1f %15s %8.0f %22s %16s\n",
+                fs::path(input).filename().string().c_str(), frames, num(r, "wall_s"),
+                frames / num(r, "wall_s"), r.cpu_s * 1e3 / frames, lat, r.peak_mb, ate.c_str(),
+                r.kv.count("reg_mm") ? r.kv["reg_mm"].c_str() : "-");
+    if (r.kv["status"] != "ok") std::printf("  FAILED: %s\n", r.kv["error"].c_str());
+    results.push_back(std::move(r));
+  }
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    auto nodes = results[i].nodes;
+    std::sort(nodes.begin(), nodes.end(),
+              [](const auto& x, const auto& y) { return std::get<1>(x) > std::get<1>(y); });
+    std::printf("\ntime in process() per source frame, %s:\n",
+                fs::path(a.inputs[i]).filename().string().c_str());
+    std::printf("  %-16s %12s %10s\n", "node", "ms / frame", "p50 ms");
+    for (const auto& [name, busy, p50] : nodes)
+      if (busy >= 0.05) std::printf("  %-16s %12.2f %10.2f\n", name.c_str(), busy, p50);
+  }
+  for (const auto& r : results)
+    if (r.kv.at("status") != "ok") return 1;
+  return 0;
+}

@@ -1,0 +1,579 @@
+// Accuracy of the whole enhanced-mapping pipeline against ground truth: runs
+// examples/enhanced_rgbd_mapping.yaml in-process (loader + executor, the real
+// plugins) on the synthetic corridor and room and on ../shared/data/kitchen-50, taps
+// its ports, and prints per sequence:
+//   scale error      |s_pauta - s_true| / s_true, s_true = similarity (Umeyama/Horn)
+//                    between the SFM keyframe centres and the true colour-camera centres
+//                    of the registered SFM chain (target < 0.5 %)
+//   registration     final per-axis mean |error| of Besl's last iteration (Table 2; < 1 cm)
+//   ATE RMSE         absolute trajectory (eq. 11; streaming, and `final_pose`: every frame with
+//                    the final registrations) vs ground truth, rigid Horn alignment
+//                    (TUM evaluate_ate definition; corridor target < 2 cm); the depth-only
+//                    (ICP) trajectory's ATE side by side
+//
+//   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
+//                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
+//                          [--set node.param=value]...
+// Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
+// source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/resource.h>
+
+#include "rgbdflow/eval/trajectory_eval.hpp"
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/payloads.hpp"
+#ifdef RGBDFLOW_HAVE_SYNTH
+#include "synthetic_scene.hpp"
+#endif
+#ifdef RGBDFLOW_HAVE_OPEN3D
+#include <open3d/camera/PinholeCameraIntrinsic.h>
+#include <open3d/geometry/Image.h>
+#include <open3d/geometry/RGBDImage.h>
+#include <open3d/pipelines/odometry/Odometry.h>
+#endif
+
+using namespace rgbdflow;
+
+namespace {
+
+struct Taps {
+  std::mutex m;
+  std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> gt;  // seq -> (stamp, T_world_depth)
+  Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
+  std::map<std::uint64_t, TiePoints> ties;  // header seq -> tie points (no points kept)
+  std::map<std::uint64_t, Registration> regs;
+  std::map<std::uint64_t, ScaleEstimate> scales;
+  std::vector<eval::TimedPose> est, icp, final_est;
+  std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
+  std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
+  int fallback_frame = 0, fallback_velocity = 0;
+};
+
+struct Figures {
+  std::string name;
+  bool ran = false;
+  std::string error;
+  double scale = 0, scale_true = 0, scale_err = -1;
+  Eigen::Vector3d reg_err = Eigen::Vector3d::Constant(-1);
+  int reg_points = 0;
+  double ate = -1, ate_icp = -1, ate_final = -1;
+  int frames = 0, keyframes = 0, chains = 0;
+  // Tie points against the exact synthetic surfaces (mean distance [m]; -1: not measured):
+  // the depth partner (true ref pose) and the SFM point (its pair's ref keyframe, true
+  // pose and true scale), i.e. depth lookup vs triangulation.
+  double tie_depth_err = -1, tie_sfm_err = -1;
+  // SFM points along their ref ray against the ray-cast true range (true pose and scale):
+  // mean |range error| [m], the per-pair median range ratio's spread (|median - 1|, mean
+  // over pairs: scale error of each pair in the chain), and the mean |range error| once
+  // each pair's median ratio is divided out (the per-point triangulation noise).
+  double ray_err = -1, pair_scale_dev = -1, ray_err_pair_scaled = -1;
+  // The same range errors by the pair's ray intersection angle (< 3, 3-6, 6-12, >= 12 deg).
+  long bin_n[4] = {0, 0, 0, 0};
+  double bin_abs[4] = {0, 0, 0, 0}, bin_signed[4] = {0, 0, 0, 0};
+  double seconds = 0;
+  int colour_frames = -1;  ///< streaming poses placed with a colour-derived (SFM) scale
+  int fallback_frame = 0, fallback_velocity = 0;  ///< depth tracking fallbacks (icp.pose status)
+  double ate_o3d = -1;  ///< Open3D hybrid RGB-D odometry, frame to frame, same frames
+  int o3d_failures = 0;
+  double o3d_cpu_s = 0;
+  std::string params;  ///< the per-sequence overrides, printed under the table
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+#ifdef RGBDFLOW_HAVE_SYNTH
+// Distance along the ray c + t d (d unit) to the nearest face seen from its front, or -1.
+double ray_depth(const synth::Scene& scene, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+  double best = -1;
+  for (const auto& f : scene.faces) {
+    const double den = f.normal.dot(d);
+    if (den >= -1e-9) continue;  // back face or parallel
+    const double t = f.normal.dot(f.center - c) / den;
+    if (t <= 0 || (best > 0 && t >= best)) continue;
+    const Eigen::Vector3d q = c + t * d - f.center;
+    if (std::abs(q.dot(f.axis_u)) > f.half_u || std::abs(q.dot(f.axis_v)) > f.half_v) continue;
+    best = t;
+  }
+  return best;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+#endif
+
+// Per-frame diagnosis, unaligned (both trajectories start at the first frame's ground
+// truth): position error of eq. 11 and of ICP, rotation error, keyframe flag, source.
+void write_per_frame(const Taps& taps, const std::string& file) {
+  std::set<std::uint64_t> keyframes;
+  for (const auto& [seq, t] : taps.ties) {
+    keyframes.insert(t.ref_seq);
+    keyframes.insert(t.cur_seq);
+  }
+  std::ofstream f(file);
+  f << "seq,keyframe,source,gt_x,gt_y,gt_z,err_x,err_y,err_z,err_mm,rot_err_deg,icp_err_x,icp_err_y,icp_err_"
+       "z\n";
+  for (const auto& [seq, sp] : taps.gt) {
+    const auto e = taps.est_by_seq.find(seq);
+    const auto i = taps.icp_by_seq.find(seq);
+    if (e == taps.est_by_seq.end() || i == taps.icp_by_seq.end()) continue;
+    const Eigen::Isometry3d& T = sp.second;
+    const Eigen::Vector3d d = e->second.first.translation() - T.translation();
+    const Eigen::Vector3d di = i->second.translation() - T.translation();
+    const double rot =
+        Eigen::AngleAxisd(T.linear().transpose() * e->second.first.linear()).angle() * 180 / M_PI;
+    f << seq << ',' << keyframes.count(seq) << ',' << e->second.second << ',' << T.translation().x() << ','
+      << T.translation().y() << ',' << T.translation().z() << ',' << d.x() << ',' << d.y() << ',' << d.z()
+      << ',' << d.norm() * 1e3 << ',' << rot << ',' << di.x() << ',' << di.y() << ',' << di.z() << '\n';
+  }
+}
+
+Figures run(const std::string& name, std::string yaml, const std::vector<std::string>& overrides,
+            const std::string& out_dir, int threads) {
+  Figures fig;
+  fig.name = name;
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  lo.overrides = overrides;
+  Taps taps;
+  GraphDef graph;
+  try {
+    graph = load_graph_string(yaml, registry, lo, name);
+  } catch (const std::exception& e) {
+    fig.error = e.what();
+    return fig;
+  }
+  ExecutorOptions eo;
+  eo.threads = threads;
+  eo.output_dir = out_dir;
+  eo.enable_extensions = false;
+  eo.taps.push_back({"camera.frame", [&](const Packet& p) {
+                       const auto f = p.as<RgbdFrame>();
+                       if (!f || !f->T_world_camera_gt) return;
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.gt[p.header().seq] = {f->stamp_s, *f->T_world_camera_gt};
+                       taps.T_color_depth = f->T_color_depth;
+                     }});
+  eo.taps.push_back({"tri.tie_points", [&](const Packet& p) {
+                       const auto t = p.as<TiePoints>();
+                       TiePoints light;
+                       light.sfm_frame = t->sfm_frame;
+                       light.ref_seq = t->ref_seq;
+                       light.cur_seq = t->cur_seq;
+                       light.T_sfm_cur = t->T_sfm_cur;
+                       light.sfm = t->sfm;  // for the tie-point errors against the true surfaces
+                       light.depth = t->depth;
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.ties[p.header().seq] = light;
+                     }});
+  eo.taps.push_back({"besl.registration", [&](const Packet& p) {
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.regs[p.header().seq] = *p.as<Registration>();
+                     }});
+  eo.taps.push_back({"pauta.scale", [&](const Packet& p) {
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.scales[p.header().seq] = *p.as<ScaleEstimate>();
+                     }});
+  eo.taps.push_back({"trajectory.pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.est.push_back({q->stamp_s, q->T_world_camera});
+                       taps.est_by_seq[p.header().seq] = {q->T_world_camera, q->status};
+                     }});
+  eo.taps.push_back({"trajectory.final_pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.final_est.push_back({q->stamp_s, q->T_world_camera});
+                     }});
+  eo.taps.push_back({"icp.pose", [&](const Packet& p) {
+                       const auto q = p.as<PoseStamped>();
+                       std::lock_guard<std::mutex> l(taps.m);
+                       if (q->valid) taps.icp.push_back({q->stamp_s, q->T_world_camera});
+                       if (q->status.find("fallback frame-to-frame") != std::string::npos)
+                         ++taps.fallback_frame;
+                       if (q->status.find("constant velocity") != std::string::npos) ++taps.fallback_velocity;
+                       taps.icp_by_seq[p.header().seq] = q->T_world_camera;
+                     }});
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult rr;
+  try {
+    Executor ex(graph, registry, eo);
+    rr = ex.run();
+  } catch (const std::exception& e) {
+    fig.error = e.what();
+    return fig;
+  }
+  fig.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rr.status != RunStatus::kOk) {
+    fig.error = rr.error;
+    return fig;
+  }
+  fig.ran = true;
+  fig.frames = static_cast<int>(taps.gt.size());
+  fig.keyframes = static_cast<int>(taps.ties.size());
+  std::vector<eval::TimedPose> gt;
+  for (const auto& [seq, sp] : taps.gt) gt.push_back({sp.first, sp.second});
+  if (const auto a = eval::evaluate_ate(gt, taps.est); a.ok) fig.ate = a.stats.rmse;
+  if (const auto a = eval::evaluate_ate(gt, taps.icp); a.ok) fig.ate_icp = a.stats.rmse;
+  if (const auto a = eval::evaluate_ate(gt, taps.final_est); a.ok) fig.ate_final = a.stats.rmse;
+  fig.fallback_frame = taps.fallback_frame;
+  fig.fallback_velocity = taps.fallback_velocity;
+  fig.colour_frames = 0;
+  for (const auto& [seq, e] : taps.est_by_seq)
+    if (e.second.rfind("sfm:", 0) == 0) ++fig.colour_frames;
+  write_per_frame(taps, out_dir + "/per_frame.csv");
+
+  for (const auto& [seq, r] : taps.regs) {
+    std::fprintf(
+        stderr,
+        "  registration at keyframe %llu: %s; %s; scale %.5f, T_depth_sfm %.2f deg, %.1f mm, %d points\n",
+        static_cast<unsigned long long>(seq), r.valid ? "valid" : "invalid", r.status.c_str(), r.scale,
+        Eigen::AngleAxisd(r.T_depth_sfm.linear()).angle() * 180 / M_PI,
+        r.T_depth_sfm.translation().norm() * 1e3,
+        r.iterations.empty() ? 0 : r.iterations.back().check_points);
+  }
+  // The last valid registration and the SFM chain it belongs to.
+  const Registration* last = nullptr;
+  std::uint64_t last_seq = 0;
+  for (const auto& [seq, r] : taps.regs)
+    if (r.valid) {
+      last = &r;
+      last_seq = seq;
+    }
+  std::map<std::string, int> chains;
+  for (const auto& [seq, t] : taps.ties) ++chains[t.sfm_frame];
+  fig.chains = static_cast<int>(chains.size());
+  if (!last || !taps.ties.count(last_seq)) return fig;
+  fig.scale = last->scale;
+  if (!last->iterations.empty()) {
+    fig.reg_err = last->iterations.back().mean_abs_error_m;
+    fig.reg_points = last->iterations.back().check_points;
+  }
+  const std::string chain = taps.ties.at(last_seq).sfm_frame;
+  // True scale: SFM keyframe centres (colour camera) vs true colour-camera centres.
+  std::vector<Eigen::Vector3d> sfm, truth;
+  const Eigen::Isometry3d T_depth_color = taps.T_color_depth.inverse();
+  bool origin = false;
+  for (const auto& [seq, t] : taps.ties) {
+    if (t.sfm_frame != chain) continue;
+    if (!origin && taps.gt.count(t.ref_seq)) {  // the chain's first keyframe is its origin
+      sfm.push_back(Eigen::Vector3d::Zero());
+      truth.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
+      origin = true;
+    }
+    if (!taps.gt.count(t.cur_seq)) continue;
+    sfm.push_back(t.T_sfm_cur.translation());
+    truth.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
+  }
+  if (sfm.size() >= 3) {
+    fig.scale_true = eval::align_points(sfm, truth, true).scale;
+    fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
+  }
+#ifdef RGBDFLOW_HAVE_SYNTH
+  if (fig.scale_true > 0 && (name == "corridor" || name == "room")) {
+    synth::SequenceOptions so;
+    so.kind = synth::parse_scene_kind(name);
+    const synth::Sequence seqn(so);
+    const synth::Scene scene = seqn.scene_at(0);
+    std::map<std::uint64_t, Eigen::Isometry3d> T_sfm;  // keyframe -> colour camera, SFM units
+    double sum_d = 0, sum_s = 0, sum_ray = 0, sum_ray_scaled = 0, sum_pair_dev = 0;
+    long n = 0, n_ray = 0, pairs = 0;
+    for (const auto& [seq, t] : taps.ties) {
+      if (t.sfm_frame != chain) continue;
+      if (T_sfm.empty()) T_sfm[t.ref_seq] = Eigen::Isometry3d::Identity();
+      T_sfm[t.cur_seq] = t.T_sfm_cur;
+      if (!T_sfm.count(t.ref_seq) || !taps.gt.count(t.ref_seq)) continue;
+      const Eigen::Isometry3d& T_wd = taps.gt.at(t.ref_seq).second;
+      const Eigen::Isometry3d T_wc = T_wd * T_depth_color;
+      const Eigen::Isometry3d T_ref_sfm = T_sfm.at(t.ref_seq).inverse();
+      for (std::size_t i = 0; i < t.sfm.size() && i < t.depth.size(); i += 7) {
+        sum_d += synth::distance_to_surface(scene, T_wd * t.depth[i]);
+        Eigen::Vector3d x = T_ref_sfm * t.sfm[i];  // ref colour camera, SFM units
+        sum_s += synth::distance_to_surface(scene, T_wc * (fig.scale_true * x));
+        ++n;
+      }
+      std::vector<double> ratio, range, angle;
+      const Eigen::Vector3d c_ref = T_sfm.at(t.ref_seq).translation(), c_cur = t.T_sfm_cur.translation();
+      for (const auto& p : t.sfm) {
+        const Eigen::Vector3d x = fig.scale_true * (T_ref_sfm * p);
+        angle.push_back(
+            std::acos(std::clamp((p - c_ref).normalized().dot((p - c_cur).normalized()), -1.0, 1.0)) * 180 /
+            M_PI);
+        const double r_true = ray_depth(scene, T_wc.translation(), T_wc.linear() * x.normalized());
+        if (r_true <= 0) continue;
+        ratio.push_back(x.norm() / r_true);
+        range.push_back(r_true);
+      }
+      if (ratio.size() >= 5) {
+        const double med = median_of(ratio);
+        sum_pair_dev += std::abs(med - 1);
+        ++pairs;
+        for (std::size_t i = 0; i < ratio.size(); ++i) {
+          sum_ray += std::abs(ratio[i] - 1) * range[i];
+          sum_ray_scaled += std::abs(ratio[i] / med - 1) * range[i];
+          const int b = angle[i] < 3 ? 0 : angle[i] < 6 ? 1 : angle[i] < 12 ? 2 : 3;
+          ++fig.bin_n[b];
+          fig.bin_abs[b] += std::abs(ratio[i] - 1) * range[i];
+          fig.bin_signed[b] += (ratio[i] - 1) * range[i];
+          ++n_ray;
+        }
+      }
+    }
+    if (n > 0) {
+      fig.tie_depth_err = sum_d / n;
+      fig.tie_sfm_err = sum_s / n;
+    }
+    if (n_ray > 0) {
+      fig.ray_err = sum_ray / n_ray;
+      fig.ray_err_pair_scaled = sum_ray_scaled / n_ray;
+      fig.pair_scale_dev = sum_pair_dev / pairs;
+    }
+  }
+#endif
+  return fig;
+}
+
+#ifdef RGBDFLOW_HAVE_OPEN3D
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The peer on the same frames: Open3D's hybrid (photometric + geometric) RGB-D odometry,
+// frame to frame (ComputeRGBDOdometry with its default options, identity initial guess),
+// chained from the first frame's ground truth. A graph with the camera alone feeds it.
+void run_open3d(const std::string& camera_block, Figures& fig) {
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  GraphDef graph;
+  try {
+    graph = load_graph_string("graph: open3d_peer\nnodes:\n  camera:\n" + camera_block, registry, lo, "peer");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "open3d peer: %s\n", e.what());
+    return;
+  }
+  std::vector<eval::TimedPose> gt, est;
+  std::shared_ptr<open3d::geometry::RGBDImage> prev;
+  Eigen::Isometry3d T_world = Eigen::Isometry3d::Identity();
+  ExecutorOptions eo;
+  eo.threads = 1;
+  eo.enable_extensions = false;
+  eo.taps.push_back(
+      {"camera.frame", [&](const Packet& p) {
+         const auto f = p.as<RgbdFrame>();
+         if (!f || !f->T_world_camera_gt || f->depth.empty()) return;
+         const PinholeCamera& k = f->depth_camera;
+         open3d::geometry::Image depth, color;
+         depth.Prepare(f->depth.cols, f->depth.rows, 1, 4);
+         for (int y = 0; y < f->depth.rows; ++y)
+           std::memcpy(depth.data_.data() + 4 * static_cast<std::size_t>(y) * f->depth.cols,
+                       f->depth.ptr<float>(y), 4 * static_cast<std::size_t>(f->depth.cols));
+         color.Prepare(f->color.cols, f->color.rows, 3, 1);
+         for (int y = 0; y < f->color.rows; ++y)
+           for (int x = 0; x < f->color.cols; ++x) {
+             const auto& px = f->color.at<cv::Vec3b>(y, x);
+             std::uint8_t* q = color.data_.data() + 3 * (static_cast<std::size_t>(y) * f->color.cols + x);
+             q[0] = px[2];
+             q[1] = px[1];
+             q[2] = px[0];
+           }
+         auto cur = open3d::geometry::RGBDImage::CreateFromColorAndDepth(color, depth, 1.0, 4.0, true);
+         if (!prev) {
+           T_world = *f->T_world_camera_gt;
+         } else {
+           const open3d::camera::PinholeCameraIntrinsic K(k.width, k.height, k.fx, k.fy, k.cx, k.cy);
+           const double c0 = cpu_seconds();
+           const auto [ok, T, info] = open3d::pipelines::odometry::ComputeRGBDOdometry(
+               *cur, *prev, K, Eigen::Matrix4d::Identity(),
+               open3d::pipelines::odometry::RGBDOdometryJacobianFromHybridTerm(),
+               open3d::pipelines::odometry::OdometryOption());
+           fig.o3d_cpu_s += cpu_seconds() - c0;
+           if (ok) {
+             Eigen::Isometry3d T_prev_cur(T);
+             T_world = T_world * T_prev_cur;
+             T_world.linear() = Eigen::Quaterniond(T_world.linear()).normalized().toRotationMatrix();
+           } else {
+             ++fig.o3d_failures;  // the pose stays (identity motion)
+           }
+         }
+         prev = cur;
+         gt.push_back({f->stamp_s, *f->T_world_camera_gt});
+         est.push_back({f->stamp_s, T_world});
+       }});
+  try {
+    Executor ex(graph, registry, eo);
+    const RunResult rr = ex.run();
+    if (rr.status != RunStatus::kOk) {
+      std::fprintf(stderr, "open3d peer: %s\n", rr.error.c_str());
+      return;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "open3d peer: %s\n", e.what());
+    return;
+  }
+  if (const auto a = eval::evaluate_ate(gt, est); a.ok) fig.ate_o3d = a.stats.rmse;
+}
+#endif
+
+std::string replace_camera(std::string yaml, const std::string& block) {
+  const std::string from =
+      "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n";
+  const auto at = yaml.find(from);
+  if (at == std::string::npos) return {};
+  return yaml.replace(at, from.size(), block);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  std::string graph_file =
+      std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
+  std::string data =
+      std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
+  std::string only;
+  int threads = 2;
+  [[maybe_unused]] bool no_peer = false;  // read only with Open3D
+  std::vector<std::string> extra;         // --set node.param=value, every sequence
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--graph") graph_file = argv[i + 1];
+    if (a == "--data") data = argv[i + 1];
+    if (a == "--only") only = argv[i + 1];
+    if (a == "--threads") threads = std::atoi(argv[i + 1]);
+    if (a == "--set") extra.push_back(argv[i + 1]);
+    if (a == "--peer") no_peer = std::string(argv[i + 1]) == "off";
+  }
+  const std::string yaml = read_file(graph_file);
+  if (yaml.empty()) {
+    std::fprintf(stderr, "cannot read %s\n", graph_file.c_str());
+    return 1;
+  }
+  struct Case {
+    std::string name, camera;
+    std::vector<std::string> overrides;  ///< per-sequence parameters (node.param=value)
+  };
+  std::vector<Case> cases = {
+      {"corridor",
+       "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n",
+       {}},
+      {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n", {}},
+  };
+  for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
+    if (std::filesystem::exists(data + "/" + seq))
+      cases.push_back(
+          {seq,
+           "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq + "\", depth_max_m: 3.0 }\n",
+           {}});
+    else
+      std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
+  }
+  std::vector<Figures> figs;
+  for (const auto& c : cases) {
+    if (!only.empty() && c.name != only) continue;
+    const std::string g = replace_camera(yaml, c.camera);
+    if (g.empty()) {
+      std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
+      return 1;
+    }
+    const std::string out =
+        (std::filesystem::temp_directory_path() / ("rgbdflow_accuracy_" + c.name)).string();
+    std::fprintf(stderr, "running %s ...\n", c.name.c_str());
+    std::vector<std::string> overrides = c.overrides;
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    figs.push_back(run(c.name, g, overrides, out, threads));
+#ifdef RGBDFLOW_HAVE_OPEN3D
+    if (!no_peer) {
+      std::fprintf(stderr, "running Open3D hybrid odometry on %s ...\n", c.name.c_str());
+      run_open3d(c.camera, figs.back());
+    }
+#endif
+    for (const auto& o : overrides) figs.back().params += (figs.back().params.empty() ? "" : ", ") + o;
+  }
+  std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
+  std::printf(
+      "| sequence | frames | ATE mm streaming | ATE mm final | ATE mm depth only | ATE mm Open3D hybrid "
+      "(frame to frame) | final / Open3D | depth fallbacks frame / velocity | frames placed with colour "
+      "scale | "
+      "keyframe pairs | SFM chains | scale error %% (< 0.5) | reg. mean abs err X / Y / Z mm (< 10) | check "
+      "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& f : figs) {
+    if (!f.ran) {
+      std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
+      continue;
+    }
+    char scale[64] = "no scale accepted", reg[96] = "-", o3d[32] = "-", ratio[32] = "-", o3d_ms[32] = "-";
+    if (f.scale_err >= 0) std::snprintf(scale, sizeof scale, "%.3f", f.scale_err * 100);
+    if (f.reg_err.x() >= 0)
+      std::snprintf(reg, sizeof reg, "%.2f / %.2f / %.2f", f.reg_err.x() * 1e3, f.reg_err.y() * 1e3,
+                    f.reg_err.z() * 1e3);
+    if (f.ate_o3d >= 0) {
+      std::snprintf(o3d, sizeof o3d, "%.1f%s", f.ate_o3d * 1e3,
+                    f.o3d_failures ? (" (" + std::to_string(f.o3d_failures) + " failed)").c_str() : "");
+      std::snprintf(ratio, sizeof ratio, "%.2f", f.ate_final / f.ate_o3d);
+      std::snprintf(o3d_ms, sizeof o3d_ms, "%.0f", f.o3d_cpu_s / std::max(1, f.frames - 1) * 1e3);
+    }
+    std::printf(
+        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %d / %d | %d | %d | %d | %s | %s | %d | %.1f | %s |\n",
+        f.name.c_str(), f.frames, f.ate * 1e3, f.ate_final * 1e3, f.ate_icp * 1e3, o3d, ratio,
+        f.fallback_frame, f.fallback_velocity, f.colour_frames, f.keyframes, f.chains, scale, reg,
+        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
+  }
+  for (const auto& f : figs)
+    if (f.tie_depth_err >= 0)
+      std::printf(
+          "\n%s tie points, mean distance to the true surface: depth partner %.2f mm, SFM point "
+          "(true pose and scale of its ref keyframe) %.2f mm",
+          f.name.c_str(), f.tie_depth_err * 1e3, f.tie_sfm_err * 1e3);
+  for (const auto& f : figs)
+    if (f.ray_err >= 0)
+      std::printf(
+          "\n%s SFM tie points along their ray vs the true range: mean |error| %.2f mm; per-pair "
+          "median range ratio off by %.3f %% (mean over pairs); per-point |error| with each pair's "
+          "median divided out %.2f mm",
+          f.name.c_str(), f.ray_err * 1e3, f.pair_scale_dev * 100, f.ray_err_pair_scaled * 1e3);
+  for (const auto& f : figs)
+    if (f.ray_err >= 0) {
+      std::printf("\n%s range error by ray angle (points, mean |err| / mean signed err mm):", f.name.c_str());
+      const char* bins[4] = {"< 3 deg", "3-6", "6-12", ">= 12"};
+      for (int b = 0; b < 4; ++b)
+        std::printf(" %s: %ld, %.2f / %+.2f;", bins[b], f.bin_n[b],
+                    f.bin_n[b] ? f.bin_abs[b] / f.bin_n[b] * 1e3 : 0.0,
+                    f.bin_n[b] ? f.bin_signed[b] / f.bin_n[b] * 1e3 : 0.0);
+    }
+  for (const auto& f : figs)
+    if (!f.params.empty()) std::printf("\n%s parameters: %s", f.name.c_str(), f.params.c_str());
+  std::printf("\n");
+  return 0;
+}

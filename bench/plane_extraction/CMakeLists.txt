@@ -1,0 +1,11 @@
+# AHC planes vs PCL OrganizedMultiPlaneSegmentation (speed and plane-fit RMS).
+find_package(PCL 1.13 QUIET COMPONENTS common features segmentation)
+if(PCL_FOUND)
+  add_executable(wta_planes_bench planes_bench.cpp)
+  target_include_directories(wta_planes_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(wta_planes_bench PRIVATE ${PCL_DEFINITIONS})
+  target_link_libraries(wta_planes_bench PRIVATE rgbdflow_planes_algo rgbdflow_synthetic_algo ${PCL_LIBRARIES})
+  rgbdflow_set_warnings(wta_planes_bench)
+else()
+  message(STATUS "wta: PCL not found, wta_planes_bench not built")
+endif()

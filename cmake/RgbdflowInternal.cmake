@@ -1,0 +1,70 @@
+# CMake helpers of this source tree (not installed): test registration, algorithm
+# libraries, per-node tests. Included by the top-level CMakeLists.txt.
+
+# rgbdflow_add_gtest(NAME <name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>]
+#                    [TIMEOUT <s>])
+# A GoogleTest program registered with ctest; nothing when RGBDFLOW_BUILD_TESTS is OFF.
+function(rgbdflow_add_gtest)
+  if(NOT RGBDFLOW_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE rgbdflow_graph GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  rgbdflow_set_warnings(${ARG_NAME})
+  add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+    ENVIRONMENT "RGBDFLOW_TEST_DATA=${PROJECT_SOURCE_DIR}/../shared/data;RGBDFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(ARG_LABELS)
+    set_tests_properties(${ARG_NAME} PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+endfunction()
+
+# rgbdflow_add_algo(NAME <lib> [SOURCES <files...>] [DEPS <public targets...>]
+#                   [PRIVATE_DEPS <targets...>])
+# One algorithm library, algo/<lib>/: target rgbdflow_<lib> (static, position
+# independent; INTERFACE when it has no sources) with algo/<lib>/include as its public
+# include directory; its tests/ folder is added when tests are built. An algorithm
+# library never links the runtime (rgbdflow_graph).
+function(rgbdflow_add_algo)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target rgbdflow_${ARG_NAME})
+  if(ARG_SOURCES)
+    add_library(${target} STATIC ${ARG_SOURCES})
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${target} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    rgbdflow_set_warnings(${target})
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${target} INTERFACE ${ARG_DEPS})
+  endif()
+  if(RGBDFLOW_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+    add_subdirectory(tests)
+  endif()
+endfunction()
+
+# rgbdflow_add_node_test([NAME <name>] SOURCES <files...> [LIBS <targets...>] [TIMEOUT <s>])
+# The test of the node in this folder (default name <type>_node_test), through the
+# real plugin with rgbdflow::Harness: built after the plugin, linked with the
+# payload registrations. Call after rgbdflow_add_node.
+function(rgbdflow_add_node_test)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT RGBDFLOW_BUILD_TESTS)
+    return()
+  endif()
+  get_filename_component(type ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  if(NOT ARG_NAME)
+    set(ARG_NAME ${type}_node_test)
+  endif()
+  set(timeout_arg)
+  if(ARG_TIMEOUT)
+    set(timeout_arg TIMEOUT ${ARG_TIMEOUT})
+  endif()
+  rgbdflow_add_gtest(NAME ${ARG_NAME} SOURCES ${ARG_SOURCES} LIBS rgbdflow::payloads ${ARG_LIBS} ${timeout_arg})
+  add_dependencies(${ARG_NAME} ${RGBDFLOW_LAST_NODE_TARGET})
+endfunction()
