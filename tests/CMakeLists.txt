@@ -37,6 +37,10 @@ rgbdflow_add_subfolders(nodes)
 rgbdflow_add_subfolders(integration)
 add_subdirectory(reliability)
 add_subdirectory(fuzz)
+# The docs as a reference (tools/check_docs, no build needed): no lab-notebook lines in
+# the benchmark reference, no link outside the repository, no broken link.
+add_test(NAME docs_reference_test COMMAND ${PROJECT_SOURCE_DIR}/tools/check_docs ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_reference_test PROPERTIES TIMEOUT 60)
 if(RGBDFLOW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   rgbdflow_add_subfolders(bench)
