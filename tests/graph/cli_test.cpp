@@ -553,7 +553,7 @@ nodes:
                           "needs input 'pose' connected"),
             std::string::npos)
       << r.output;
-  // The integer repro on the real source.
+  // An integer beyond int's range, on the real source.
   r = rgbdflow("validate '" + example + "' --set camera.frames=4294967297");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("node 'camera' parameter 'frames' is 4294967297, expected a value of type int in"),

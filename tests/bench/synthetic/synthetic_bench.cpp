@@ -1,5 +1,5 @@
 // Benchmark of the synthetic RGB-D renderer: frames/s of depth + colour, one thread,
-// for room and corridor at 640x480 (target >= 60 frames/s, issue 3) and for boxes at
+// for room and corridor at 640x480 (target >= 60 frames/s) and for boxes at
 // its default D435-like resolutions (1280x720 depth, 1920x1080 colour).
 //   usage: synthetic_bench [frames_per_scene=120] [threads=1] [scene=all]
 #include <chrono>

@@ -18,7 +18,7 @@ namespace {
 using rgbdflow::eval::Alignment;
 using rgbdflow::eval::DeltaUnit;
 using rgbdflow::io::TimedPose;
-constexpr double kTol = 1e-9;  // well inside the 1e-6 m the issue asks for
+constexpr double kTol = 1e-9;  // well inside the required 1e-6 m agreement with the TUM reference
 
 Eigen::Isometry3d make_T(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -261,7 +261,7 @@ TEST(EvalPinned, IndependentReferenceImplementation) {
   const auto est = rgbdflow::io::read_tum_trajectory(vector_file("est.txt"));
   ASSERT_TRUE(gt.ok) << gt.error;
   ASSERT_TRUE(est.ok) << est.error;
-  constexpr double kPin = 1e-9;  // the reference prints 12 decimals; the issue asks 1e-6 m
+  constexpr double kPin = 1e-9;  // the reference prints 12 decimals; 1e-6 m is required
 
   auto r = rgbdflow::eval::evaluate_ate(gt.poses, est.poses, {Alignment::kRigid});
   ASSERT_TRUE(r.ok) << r.error;
