@@ -25,3 +25,8 @@ add_subdirectory(fuzz)
 # the benchmark reference, no link outside the repository, no broken link.
 add_test(NAME docs_reference_test COMMAND ${PROJECT_SOURCE_DIR}/tools/check_docs ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_reference_test PROPERTIES TIMEOUT 60)
+# The layout rules (tools/check_layout, no build needed): thin adapters with bound
+# parameters, no node folder reaching into another, algorithms without the runtime,
+# the runtime in small files, a test and an example in every node folder.
+add_test(NAME layout_test COMMAND ${PROJECT_SOURCE_DIR}/tools/check_layout ${PROJECT_SOURCE_DIR})
+set_tests_properties(layout_test PROPERTIES TIMEOUT 60)
