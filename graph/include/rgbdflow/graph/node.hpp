@@ -190,6 +190,10 @@ class NodeSpec {
                                                 std::vector<std::pair<std::string, E>> names,
                                                 std::string doc);
 
+  /// A parameter bound to a member that has no default: the graph must set it.
+  template <class O, class T>
+  ParamBuilder required_param(T O::*member, const std::string& name, std::string doc);
+
   /// Declares a parameter with a default. The C++ type of `def` gives its type.
   ParamBuilder param(const std::string& name, bool def, std::string doc);
   ParamBuilder param(const std::string& name, int def, std::string doc);
