@@ -21,7 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "box_measure.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace bx = rgbdflow::box;

@@ -42,7 +42,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "sift_features.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace {
 

@@ -50,7 +50,7 @@
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 using namespace rgbdflow;
 

@@ -24,8 +24,8 @@
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/io/tum_dataset.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
-#include "synthetic_render.hpp"
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/render.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 #endif
 
 using namespace rgbdflow;

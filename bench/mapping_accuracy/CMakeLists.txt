@@ -3,8 +3,8 @@ if(TARGET rgbdflow_eval)
   add_executable(bench_mapping_accuracy accuracy_bench.cpp)
   target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_eval rgbdflow_io)
   target_compile_definitions(bench_mapping_accuracy PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
-  if(TARGET rgbdflow_synthetic_algo)  # tie-point errors against the exact synthetic surfaces
-    target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_synthetic_algo)
+  if(TARGET rgbdflow_synthetic)  # tie-point errors against the exact synthetic surfaces
+    target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_synthetic)
     target_compile_definitions(bench_mapping_accuracy PRIVATE RGBDFLOW_HAVE_SYNTH=1)
   endif()
   # The peer (Open3D hybrid RGB-D odometry) in the same run; Open3D only in this .cpp.

@@ -39,7 +39,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 #endif
 #ifdef RGBDFLOW_HAVE_OPEN3D
 #include <open3d/camera/PinholeCameraIntrinsic.h>

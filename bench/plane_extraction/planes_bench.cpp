@@ -19,7 +19,7 @@
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 
 #include "planes/algo/plane_extraction.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace rp = rgbdflow::planes;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 using namespace rgbdflow::synth;
 

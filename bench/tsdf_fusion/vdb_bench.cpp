@@ -35,8 +35,8 @@
 #include <opencv2/core.hpp>
 
 #include "rgbdflow/io/tum_dataset.hpp"
-#include "synthetic_render.hpp"
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/render.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
 namespace {

@@ -64,7 +64,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/pacer.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rgbdflow {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "dense_stereo/algo/keyframes.hpp"
 #include "dense_stereo/algo/plane_sweep.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace {
 

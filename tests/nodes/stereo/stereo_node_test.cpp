@@ -8,7 +8,7 @@
 
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
 namespace rgbdflow {

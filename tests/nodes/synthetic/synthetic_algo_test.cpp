@@ -7,7 +7,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 
 #include "plane_boundary/algo/plane_boundary.hpp"
 #include "planes/algo/plane_extraction.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace rb = rgbdflow::boundary;

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "plane_odometry/algo/plane_points.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rp = rgbdflow::planes;
 namespace rs = rgbdflow::synth;

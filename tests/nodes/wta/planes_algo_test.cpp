@@ -9,8 +9,8 @@
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/plane_motion.hpp"
 #include "planes/algo/wta_plane_map.hpp"
-#include "synthetic_render.hpp"
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/render.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 
 namespace rp = rgbdflow::planes;
 namespace rs = rgbdflow::synth;

@@ -4,7 +4,7 @@
 
 #include "planes/algo/plane_extraction.hpp"
 #include "planes/algo/plane_fit.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
 

@@ -7,7 +7,7 @@
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 using rgbdflow::Harness;
 using rgbdflow::Header;

@@ -1,5 +1,5 @@
 // Scene builders (room, corridor, boxes), trajectories and exact geometry queries.
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -17,7 +17,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "synthetic_scene.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 
 namespace rgbdflow::synth {
 

@@ -1,5 +1,5 @@
 // Z-buffer rasteriser, procedural shading and sensor model of the synthetic renderer.
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "synthetic_texture.hpp"
+#include "texture.hpp"
 
 namespace rgbdflow::synth {
 

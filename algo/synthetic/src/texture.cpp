@@ -1,5 +1,5 @@
 // Procedural, tileable texture tables for the synthetic renderer.
-#include "synthetic_texture.hpp"
+#include "texture.hpp"
 
 #include <cmath>
 
