@@ -5,7 +5,8 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 rgbdflow_add_algo(NAME io
   SOURCES src/io_result.cpp src/atomic_file.cpp src/pacer.cpp src/ply.cpp src/trajectory.cpp
-          src/camera_yaml.cpp src/tum_dataset.cpp
+          src/camera_yaml.cpp src/tum_dataset.cpp src/playback.cpp src/env.cpp
+          src/image_file.cpp
   DEPS rgbdflow::types Eigen3::Eigen opencv_core
   PRIVATE_DEPS opencv_imgcodecs yaml-cpp)
 add_library(rgbdflow::io ALIAS rgbdflow_io)

@@ -52,7 +52,7 @@ struct Frame {
 
 // Accumulates the RMS of one plane's pixels (label image == k) about its fit and the true face.
 void account(const Frame& f, const cv::Mat& labels, int k, const Eigen::Vector3d& n, double d,
-             const rs::Camera& cam, Stats& s) {
+             const rgbdflow::PinholeCamera& cam, Stats& s) {
   std::map<int, int> votes;
   std::vector<Eigen::Vector3d> pts;
   for (int v = 0; v < labels.rows; ++v)
@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   rs::Sequence seq(rs::SequenceOptions{});
   const rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
   rs::Renderer r(so);
-  const rs::Camera cam = so.depth_camera;
+  const rgbdflow::PinholeCamera cam = so.depth_camera;
   std::vector<Frame> fs;
   for (int k = 0; k < frames; ++k) {
     const int i = (k * seq.frames()) / frames;

@@ -156,9 +156,9 @@ int main(int argc, char** argv) {
   noisy.noise_c2 *= noise_factor;
   noisy.noisy_share = 0;
   rs::Renderer clean_r(so), noisy_r(noisy);
-  const rs::Camera& cam = so.depth_camera;
+  const rgbdflow::PinholeCamera& cam = so.depth_camera;
 
-  const rs::Camera& ccam = so.color_camera;
+  const rgbdflow::PinholeCamera& ccam = so.color_camera;
   rgbdflow::colour::SiftDetector sift({});
   rw::GateOptions go;
   go.min_sharpness_ratio = 0.85;

@@ -1,23 +1,9 @@
-// box_log: sink writing every BoxMeasurement event as one CSV row and one JSON
-// record, plus the count of each status (ok, no_platform, touching_border,
-// multiple_objects, not_a_box, not_stationary) in the JSON summary. Files are
-// (re)written in flush(): at the end of the stream, on error and on Ctrl-C.
-//
-// Inputs:  measurement  BoxMeasurement  from box_measure
-// Outputs: none (sink)
-// Params:  csv   string  boxes.csv   CSV file ("" = none; relative: against the output dir)
-//          json  string  boxes.json  JSON file ("" = none)
-// Threading: sink, one instance.
-//
-//   log:
-//     type: box_log
-//     inputs: { measurement: measure.measurement }
-//     params: { csv: boxes.csv, json: boxes.json }
-//
-// CSV columns: object,seq,stamp_s,status,length_mm,width_mm,height_mm,sigma_length_mm,
-// sigma_width_mm,sigma_height_mm,depth_length_mm,depth_width_mm,depth_height_mm,
-// depth_sigma_length_mm,depth_sigma_width_mm,depth_sigma_height_mm,colour_refined,
-// frames_averaged,detail. Dimensions are empty unless status is ok.
+// box_log: sink writing every BoxMeasurement event as one CSV row and one JSON record,
+// plus the count of each status (ok, no_platform, touching_border, multiple_objects,
+// not_a_box, not_stationary) in the JSON summary; (re)written atomically in flush(): at
+// the end of the stream, on error and on Ctrl-C. Dimensions are empty unless status is ok.
+// Sink, one instance.
+//   log: { type: box_log, inputs: { measurement: measure.measurement }, params: { csv: boxes.csv } }
 #include <cstdio>
 #include <map>
 #include <string>
@@ -32,6 +18,11 @@
 namespace rgbdflow {
 
 class BoxLogNode : public Node {
+  struct Options {
+    std::string csv = "boxes.csv";
+    std::string json = "boxes.json";
+  };
+
  public:
   static constexpr Input<BoxMeasurement> kIn{"measurement", "box measurements / statuses"};
 
@@ -39,15 +30,14 @@ class BoxLogNode : public Node {
     s.doc("Writes box measurements and status counts as CSV and JSON (in flush: end, error, Ctrl-C).")
         .traits(kSink);
     s.input(kIn);
-    s.param("csv", "boxes.csv", "CSV file; empty: none (relative: against the output directory)");
-    s.param("json", "boxes.json", "JSON file; empty: none");
+    s.param(&Options::csv, "csv", "CSV file; empty: none (relative: against the output directory)");
+    s.param(&Options::json, "json", "JSON file; empty: none");
   }
 
   explicit BoxLogNode(const NodeConfig& c) : name_(c.name) {
-    const auto csv = c.params.get<std::string>("csv");
-    const auto json = c.params.get<std::string>("json");
-    if (!csv.empty()) csv_ = c.output_path(csv);
-    if (!json.empty()) json_ = c.output_path(json);
+    const Options o = c.params.bind<Options>();
+    if (!o.csv.empty()) csv_ = c.output_path(o.csv);
+    if (!o.json.empty()) json_ = c.output_path(o.json);
   }
 
   void process(Context& ctx) override { rows_.push_back(*ctx.get(kIn)); }

@@ -1,3 +1,3 @@
-# image_writer: sink writing one PNG per Image message.
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
-rgbdflow_add_node(NAME image_writer SOURCES image_writer_node.cpp LIBS rgbdflow::payloads rgbdflow_io opencv_imgcodecs)
+# image_writer: sink writing one PNG per Image message (PNG files in rgbdflow_io).
+rgbdflow_add_node(NAME image_writer SOURCES image_writer_node.cpp LIBS rgbdflow::payloads rgbdflow_io)
+rgbdflow_add_node_test(SOURCES image_writer_test.cpp LIBS rgbdflow_io_test_util)

@@ -1,17 +1,9 @@
 // report_writer: keeps the last Report of each name and writes <name>.json and
-// <name>.md in flush() (end of stream, error, Ctrl-C).
-//
-// Inputs:  report Report  name (file stem), complete JSON and Markdown documents
-// Outputs: none (sink)
-// Params:  dir  string  .  directory for the files (relative: against the output dir)
-// Threading: sink, one instance.
-//
-//   report_out:
-//     type: report_writer
-//     inputs: { report: besl.report }
-//     params: { dir: reports }
+// <name>.md (atomically, algo/io) in flush(): end of stream, error, Ctrl-C. Sink, one instance.
+//   report_out: { type: report_writer, inputs: { report: besl.report }, params: { dir: reports } }
 #include <map>
 #include <memory>
+#include <string>
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
@@ -20,16 +12,20 @@
 namespace rgbdflow {
 
 class ReportWriterNode : public Node {
+  struct Options {
+    std::string dir = ".";
+  };
+
  public:
   static constexpr Input<Report> kReport{"report", "report (name, JSON, Markdown)"};
 
   static void describe(NodeSpec& s) {
     s.doc("Writes reports as <name>.json and <name>.md; the last report of each name wins.").traits(kSink);
     s.input(kReport);
-    s.param("dir", ".", "output directory (relative: against the run's output directory)");
+    s.param(&Options::dir, "dir", "output directory (relative: against the run's output directory)");
   }
 
-  explicit ReportWriterNode(const NodeConfig& c) : dir_(c.output_path(c.params.get<std::string>("dir"))) {}
+  explicit ReportWriterNode(const NodeConfig& c) : dir_(c.output_path(c.params.bind<Options>().dir)) {}
 
   void process(Context& ctx) override {
     const auto r = ctx.get(kReport);

@@ -411,4 +411,25 @@ PlyReadResult read_ply(const std::string& path) {
   return r;
 }
 
+void append_cloud(PointCloud& a, const PointCloud& c) {
+  const std::size_t n_old = a.points.size();
+  const bool normals = !a.normals.empty() || !c.normals.empty();
+  const bool colors = !a.colors.empty() || !c.colors.empty();
+  a.points.insert(a.points.end(), c.points.begin(), c.points.end());
+  if (normals) {
+    a.normals.resize(n_old, Eigen::Vector3f::Zero());
+    if (c.normals.empty())
+      a.normals.resize(a.points.size(), Eigen::Vector3f::Zero());
+    else
+      a.normals.insert(a.normals.end(), c.normals.begin(), c.normals.end());
+  }
+  if (colors) {
+    a.colors.resize(n_old, {128, 128, 128});
+    if (c.colors.empty())
+      a.colors.resize(a.points.size(), {128, 128, 128});
+    else
+      a.colors.insert(a.colors.end(), c.colors.begin(), c.colors.end());
+  }
+}
+
 }  // namespace rgbdflow::io

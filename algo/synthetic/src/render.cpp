@@ -59,13 +59,13 @@ Poly clip_near(const Poly& in) {
 }  // namespace
 
 struct RenderBuffers {
-  Camera cam;
+  PinholeCamera cam;
   std::vector<float> xn, yn;  // normalised ray coordinates per column / row
   cv::Mat z;                  // CV_32F, +inf = nothing
   cv::Mat id;                 // CV_32S, -1 = nothing
   std::vector<FaceCam> faces;
 
-  explicit RenderBuffers(const Camera& c) : cam(c) {
+  explicit RenderBuffers(const PinholeCamera& c) : cam(c) {
     if (c.width <= 0 || c.height <= 0 || !(c.fx > 0) || !(c.fy > 0))
       throw std::invalid_argument("synthetic renderer: camera needs a positive size and focal length");
     xn.resize(c.width);
@@ -79,7 +79,7 @@ struct RenderBuffers {
 
 namespace {
 
-void prepare_faces(const Scene& scene, const Eigen::Isometry3d& T_world_camera, const Camera& cam,
+void prepare_faces(const Scene& scene, const Eigen::Isometry3d& T_world_camera, const PinholeCamera& cam,
                    const Eigen::Vector3d& light_gain, double light_strength, std::vector<FaceCam>& fc,
                    std::vector<char>& visible, std::vector<Poly>& polys) {
   const Eigen::Isometry3d T_cw = T_world_camera.inverse();
@@ -254,12 +254,6 @@ inline int floor_log2(float r) {
 
 }  // namespace
 
-Camera Camera::scaled(int new_width, int new_height) const {
-  const double sx = static_cast<double>(new_width) / width;
-  const double sy = static_cast<double>(new_height) / height;
-  return {new_width, new_height, fx * sx, fy * sy, (cx + 0.5) * sx - 0.5, (cy + 0.5) * sy - 0.5};
-}
-
 Quantisation parse_quantisation(const std::string& name) {
   if (name == "none") return Quantisation::kNone;
   if (name == "step") return Quantisation::kStep;
@@ -325,7 +319,7 @@ void Renderer::rasterise(const Scene& scene, const Eigen::Isometry3d& T_world_ca
            [&](int r0, int r1) { raster_rows(scene, b.faces, visible, polys, b, r0, r1); });
 }
 
-cv::Mat Renderer::exact_depth(const Scene& scene, const Camera& camera,
+cv::Mat Renderer::exact_depth(const Scene& scene, const PinholeCamera& camera,
                               const Eigen::Isometry3d& T_world_camera, cv::Mat* face_ids) {
   RenderBuffers b(camera);
   rasterise(scene, T_world_camera, b);
@@ -511,7 +505,8 @@ RenderedFrame Renderer::render(const Scene& scene, const Eigen::Isometry3d& T_wo
   return out;
 }
 
-bool box_fully_visible(const BoxState& box, const Camera& camera, const Eigen::Isometry3d& T_world_camera) {
+bool box_fully_visible(const BoxState& box, const PinholeCamera& camera,
+                       const Eigen::Isometry3d& T_world_camera) {
   const Eigen::Isometry3d T_camera_box = T_world_camera.inverse() * box.T_world_box;
   for (int k = 0; k < 8; ++k) {
     const Eigen::Vector3d corner(((k & 1) ? 0.5 : -0.5) * box.size_m.x(),
@@ -526,7 +521,7 @@ bool box_fully_visible(const BoxState& box, const Camera& camera, const Eigen::I
   return true;
 }
 
-std::vector<Eigen::Vector3d> sample_visible_surface(const Scene& scene, const Camera& camera,
+std::vector<Eigen::Vector3d> sample_visible_surface(const Scene& scene, const PinholeCamera& camera,
                                                     const std::vector<Eigen::Isometry3d>& T_world_cameras,
                                                     double spacing_m, double depth_min_m, double depth_max_m,
                                                     int stride) {

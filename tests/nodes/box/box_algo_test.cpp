@@ -12,7 +12,7 @@ namespace bx = rgbdflow::box;
 
 namespace {
 
-bx::Camera cam(const rs::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+bx::Camera cam(const rgbdflow::PinholeCamera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
 
 struct Line {
   rs::SequenceOptions so;

@@ -36,7 +36,7 @@ synth::Face frontal(double z, double x0, double x1, int material) {
 }
 
 stereo::View view(synth::Renderer& r, const synth::Scene& s, const Eigen::Isometry3d& T, std::uint64_t i) {
-  const synth::Camera& c = r.options().color_camera;
+  const rgbdflow::PinholeCamera& c = r.options().color_camera;
   stereo::View v;
   // The renderer places the depth camera; colour = depth here (identity extrinsics).
   v.image = r.render(s, T, i).color;

@@ -40,7 +40,7 @@ TEST(PlaneBoundary, ColourSegmentsMoveTracedVerticesOntoTheTrueOutline) {
     cv::Mat depth = r.exact_depth(scene, so.depth_camera, T, &face_ids);
     depth.setTo(0, depth > 4.0);
     const cv::Mat color = r.render(scene, T, i).color;
-    const rs::Camera& dc = so.depth_camera;
+    const rgbdflow::PinholeCamera& dc = so.depth_camera;
     rp::ExtractOptions eo;
     eo.rms_c0_m = 0.0005;
     eo.rms_c2 = 0;
@@ -59,7 +59,7 @@ TEST(PlaneBoundary, ColourSegmentsMoveTracedVerticesOntoTheTrueOutline) {
       for (auto [id, c] : votes)
         if (c > best) best = c, face_of[static_cast<int>(k + 1)] = id;
     }
-    const rs::Camera& cc = so.color_camera;
+    const rgbdflow::PinholeCamera& cc = so.color_camera;
     const rb::BoundaryResult res =
         rb::refine_boundaries(e.labels, in, {dc.fx, dc.fy, dc.cx, dc.cy}, rb::detect_segments(color),
                               {cc.fx, cc.fy, cc.cx, cc.cy}, so.T_color_depth);

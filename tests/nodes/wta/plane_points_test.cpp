@@ -15,8 +15,8 @@ TEST(PlanePoints, LiftedKeypointsAreTheTrueSurfacePointsAndMatchThemselves) {
   rs::Sequence seq(rs::SequenceOptions{});
   const rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
   rs::Renderer r(so);
-  const rs::Camera& dc = so.depth_camera;
-  const rs::Camera& cc = so.color_camera;
+  const rgbdflow::PinholeCamera& dc = so.depth_camera;
+  const rgbdflow::PinholeCamera& cc = so.color_camera;
   ASSERT_GT(so.T_color_depth.translation().norm(), 0.01);  // a real baseline to get right
   for (int i : {0, 90}) {
     const Eigen::Isometry3d T_wd = seq.T_world_camera(i);

@@ -48,7 +48,7 @@ void face_plane_camera(const rs::Face& face, const Eigen::Isometry3d& T_wc, Eige
 TEST(Planes, RecoversRoomPlanesFromExactDepthWithin1mmAnd0p1deg) {
   rs::SequenceOptions qo;
   rs::Sequence seq(qo);
-  const rs::Camera cam = rs::default_sensor(rs::SceneKind::kRoom).depth_camera;
+  const rgbdflow::PinholeCamera cam = rs::default_sensor(rs::SceneKind::kRoom).depth_camera;
   int checked = 0;
   for (int i : {0, 60, 130, 200}) {
     const TrueFrame f = render_exact(seq, i);

@@ -147,7 +147,7 @@ TEST(QualityGate, AFrameWithoutAnyPlaneHasZeroFlatnessAndIsGated) {
 TEST(QualityGate, NoisyDepthLowersFrameFlatnessAndScoreOnRoomFrames) {
   rs::Sequence seq(rs::SequenceOptions{});
   const rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
-  const rs::Camera& c = so.depth_camera;
+  const rgbdflow::PinholeCamera& c = so.depth_camera;
   for (double scale : {2.0, 3.0}) {
     rs::SensorOptions no = so;
     no.noise_c0_m *= scale;

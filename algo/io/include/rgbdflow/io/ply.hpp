@@ -21,4 +21,8 @@ struct PlyReadResult : IoResult {
 };
 PlyReadResult read_ply(const std::string& path);
 
+/// Appends `cloud` to `into` so that one file can hold several clouds: an attribute
+/// only one side has is filled on the other (normal 0, colour grey 128).
+void append_cloud(PointCloud& into, const PointCloud& cloud);
+
 }  // namespace rgbdflow::io

@@ -18,28 +18,17 @@
 #include <opencv2/core.hpp>
 
 #include "rgbdflow/synthetic/scene.hpp"
+#include "rgbdflow/types/camera.hpp"
 
 namespace rgbdflow::synth {
-
-/// Pinhole camera, pixel centres at integer coordinates (u = fx x / z + cx).
-struct Camera {
-  int width = 640;    ///< [px]
-  int height = 480;   ///< [px]
-  double fx = 525;    ///< [px]
-  double fy = 525;    ///< [px]
-  double cx = 319.5;  ///< [px]
-  double cy = 239.5;  ///< [px]
-  /// The same field of view at another resolution.
-  [[nodiscard]] Camera scaled(int new_width, int new_height) const;
-};
 
 enum class Quantisation { kNone, kStep, kDisparity };
 /// "none" | "step" | "disparity"; throws std::invalid_argument otherwise.
 Quantisation parse_quantisation(const std::string& name);
 
 struct SensorOptions {
-  Camera depth_camera;
-  Camera color_camera;
+  PinholeCamera depth_camera{640, 480, 525, 525, 319.5, 239.5};  ///< Kinect-like
+  PinholeCamera color_camera{640, 480, 525, 525, 319.5, 239.5};
   /// Depth -> colour extrinsics: p_color = T_color_depth * p_depth.
   Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
 
@@ -108,8 +97,8 @@ class Renderer {
 
   /// Exact depth of `camera` at T_world_camera [m along z], 0 where nothing is hit,
   /// and the index of the face seen at each pixel (-1 none) when `face_ids` is given.
-  cv::Mat exact_depth(const Scene& scene, const Camera& camera, const Eigen::Isometry3d& T_world_camera,
-                      cv::Mat* face_ids = nullptr);
+  cv::Mat exact_depth(const Scene& scene, const PinholeCamera& camera,
+                      const Eigen::Isometry3d& T_world_camera, cv::Mat* face_ids = nullptr);
 
  private:
   void rasterise(const Scene& scene, const Eigen::Isometry3d& T_world_camera, RenderBuffers& b);
@@ -121,12 +110,13 @@ class Renderer {
 };
 
 /// True when all 8 corners of the box are in front of the camera and inside its image.
-bool box_fully_visible(const BoxState& box, const Camera& camera, const Eigen::Isometry3d& T_world_camera);
+bool box_fully_visible(const BoxState& box, const PinholeCamera& camera,
+                       const Eigen::Isometry3d& T_world_camera);
 
 /// Surface samples (spacing_m grid of sample_surface) seen by at least one of the
 /// given depth-camera poses within [depth_min_m, depth_max_m]: the part of the
 /// truth a reconstruction can be complete on. `stride` uses every stride-th pose.
-std::vector<Eigen::Vector3d> sample_visible_surface(const Scene& scene, const Camera& camera,
+std::vector<Eigen::Vector3d> sample_visible_surface(const Scene& scene, const PinholeCamera& camera,
                                                     const std::vector<Eigen::Isometry3d>& T_world_cameras,
                                                     double spacing_m, double depth_min_m, double depth_max_m,
                                                     int stride = 1);
