@@ -343,7 +343,7 @@ bool load_room(Dataset& d, const Config& c) {
   const int total = g_room->frames();
   const int n = std::min(c.frames, total);
   d.name = "synthetic room (Kinect noise model)";
-  const Camera& cam = sensor.depth_camera;
+  const rgbdflow::PinholeCamera& cam = sensor.depth_camera;
   d.K = {cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy};
   for (int k = 0; k < n; ++k) {
     const int i = static_cast<int>(static_cast<long long>(k) * total / n);

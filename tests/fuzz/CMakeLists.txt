@@ -30,7 +30,7 @@ if(NOT RGBDFLOW_FUZZ AND RGBDFLOW_BUILD_TESTS)
   set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
   add_test(NAME fuzz_graph_loader_replay COMMAND fuzz_graph_loader ${seeds}/graph ${PROJECT_SOURCE_DIR}/examples)
   add_test(NAME fuzz_tum_reader_replay
-    COMMAND fuzz_tum_reader ${seeds}/tum ${PROJECT_SOURCE_DIR}/tests/nodes/data/vectors)
+    COMMAND fuzz_tum_reader ${seeds}/tum ${PROJECT_SOURCE_DIR}/tools/eval/tests/vectors)
   add_test(NAME fuzz_ply_reader_replay COMMAND fuzz_ply_reader ${seeds}/ply ${generated})
   set_tests_properties(fuzz_ply_reader_replay PROPERTIES FIXTURES_REQUIRED fuzz_seeds)
 endif()

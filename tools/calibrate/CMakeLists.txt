@@ -9,3 +9,6 @@ target_link_libraries(rgbdflow_calib PUBLIC rgbdflow_io opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(rgbdflow_calib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 rgbdflow_set_warnings(rgbdflow_calib)
+if(RGBDFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -10,3 +10,6 @@ target_link_libraries(rgbdflow_eval PUBLIC rgbdflow_io Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_include_directories(rgbdflow_eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 rgbdflow_set_warnings(rgbdflow_eval)
+if(RGBDFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -78,7 +78,7 @@ TEST(SyntheticRender, TiltedPlaneAtKnownPoseIsExact) {
   o.depth_max_m = 100;
   Renderer r(o);
   const RenderedFrame f = r.render(s, T_world_camera, 0);
-  const Camera& c = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.depth_camera;
   double max_err = 0;
   int valid = 0;
   for (int v = 0; v < c.height; v += 3)
@@ -104,7 +104,7 @@ void expect_points_on_surface(SceneKind kind, int frame) {
   const Scene scene = seq.scene_at(frame);
   const Eigen::Isometry3d T = seq.T_world_camera(frame);
   const RenderedFrame f = r.render(scene, T, static_cast<std::uint64_t>(frame));
-  const Camera& c = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.depth_camera;
   double worst = 0, worst_far = 0;  // within 3 m; beyond, relative to z (float depth)
   int valid = 0;
   for (int v = 1; v < c.height; v += 4)
@@ -213,8 +213,8 @@ TEST(SyntheticRender, ColourCameraFollowsTColorDepth) {
   const RenderedFrame fc = rc.render(scene, T * o.T_color_depth.inverse(), i);
   EXPECT_EQ(cv::norm(f.color, fc.color, cv::NORM_INF), 0.0);
   const cv::Mat& zc = fc.depth;
-  const Camera& d = o.depth_camera;
-  const Camera& c = o.color_camera;
+  const rgbdflow::PinholeCamera& d = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.color_camera;
   int checked = 0, agree = 0;
   for (int v = 5; v < d.height; v += 10)
     for (int u = 5; u < d.width; u += 10) {
@@ -261,7 +261,7 @@ TEST(SyntheticRender, GrazingSurfacesLoseDepth) {
   const Eigen::Vector3d n(std::sin(a), 0, -std::cos(a));
   const Scene s = plane_scene({0, 0, 1.0}, n);
   SensorOptions o = exact_sensor();
-  const Camera& c = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.depth_camera;
   const Eigen::Vector3d ray((320 - c.cx) / c.fx, (240 - c.cy) / c.fy, 1.0);
   const double z = n.dot(Eigen::Vector3d(0, 0, 1.0)) / n.dot(ray);
   o.grazing_deg = 80;
@@ -390,7 +390,7 @@ TEST(SyntheticRender, TexturesAreConsistentAcrossViews) {
   sift->detectAndCompute(gj, cv::noArray(), kj, dj);
   std::vector<std::vector<cv::DMatch>> knn;
   cv::BFMatcher(cv::NORM_L2).knnMatch(di, dj, knn, 2);
-  const Camera& c = o.color_camera;
+  const rgbdflow::PinholeCamera& c = o.color_camera;
   int matches = 0, correct = 0;
   for (const auto& m : knn) {
     if (m.size() < 2 || m[0].distance > 0.7f * m[1].distance) continue;
@@ -428,7 +428,7 @@ TEST(SyntheticBoxes, TruthMatchesRenderedBox) {
   const RenderedFrame f = r.render(seq.scene_at(still), T, still);
   const Eigen::Vector3d top = boxes[0].T_world_box * Eigen::Vector3d(0, 0, 0.5 * boxes[0].size_m.z());
   const Eigen::Vector3d q = T.inverse() * top;
-  const Camera& c = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.depth_camera;
   const int u = static_cast<int>(std::lround(c.fx * q.x() / q.z() + c.cx));
   const int v = static_cast<int>(std::lround(c.fy * q.y() / q.z() + c.cy));
   EXPECT_NEAR(f.depth.at<float>(v, u), 0.4 - boxes[0].size_m.z(), 1e-6);
@@ -449,7 +449,7 @@ TEST(SyntheticBoxes, MixedModeHasPairsBorderAndNonBox) {
   const int cycle = seq.box_cycle_frames();
   const int still = so.box_empty_frames + so.box_move_frames + 10;
   SensorOptions o = exact_sensor(SceneKind::kBoxes);
-  const Camera& c = o.depth_camera;
+  const rgbdflow::PinholeCamera& c = o.depth_camera;
   Renderer r(o);
   // Cycle 1: two boxes side by side, apart, both held still.
   const auto pair = seq.boxes_at(cycle + still);

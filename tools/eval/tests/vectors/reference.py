@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
-"""Independent reference for the pinned eval vectors (tests/nodes/data/vectors).
+"""Independent reference for the pinned eval vectors (tools/eval/tests/vectors).
 
 Writes gt.txt / est.txt (a helix ground truth at 100 Hz, a 30 Hz estimate with clock
 jitter, a rigid + scale misalignment and smooth perturbations) and prints the ATE / RPE
-figures that data_eval_test.cpp pins. Pure Python (no numpy), written from the TUM
+figures that tools/eval/tests/eval_test.cpp pins. Pure Python (no numpy), written from the TUM
 RGB-D benchmark definitions, with a different algorithm than the C++ code where one
 exists: the rotation of the alignment by Horn's quaternion method (largest eigenvector
 of the 4x4 matrix N, Jacobi eigen-solver) instead of an SVD; Umeyama's scale as
 sum(d_c . R m_c) / sum(|m_c|^2). Not run by ctest; rerun by hand:
-    python3 tests/nodes/data/vectors/reference.py tests/nodes/data/vectors
+    python3 tools/eval/tests/vectors/reference.py tools/eval/tests/vectors
 """
 import math
 import sys

@@ -1,6 +1,6 @@
 // Atomic file output (io/atomic_file.hpp) on real files: replace, failure under
 // RLIMIT_FSIZE in a child process (the disk-full case), seeking writers, unwritable
-// directories; and the live-mode pacer's schedule (io/pacer.hpp).
+// directories.
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -14,9 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
-#include "rgbdflow/io/pacer.hpp"
 #include "rgbdflow/io/ply.hpp"
 
 namespace fs = std::filesystem;
@@ -158,34 +157,6 @@ TEST(AtomicFile, UnwritableDirectoryIsReportedWithItsName) {
   rgbdflow::test::write_text(tmp.file("plain"), "x");
   EXPECT_FALSE(rgbdflow::io::check_writable_dir(tmp.file("plain")));
   chmod(ro.c_str(), 0755);
-}
-
-TEST(Pacer, FrameIsDueAtItsStampOffsetOverSpeed) {
-  using namespace std::chrono;
-  rgbdflow::io::Pacer p({/*speed=*/0.5});  // half speed: 1 s of data takes 2 s
-  const auto t0 = rgbdflow::io::Pacer::Clock::now();
-  EXPECT_EQ(p.due_in(100.0, t0), nanoseconds(0)) << "the first frame anchors the schedule";
-  EXPECT_EQ(p.due_in(100.1, t0), milliseconds(200));
-  EXPECT_EQ(p.due_in(100.1, t0 + milliseconds(150)), milliseconds(50));
-  EXPECT_EQ(p.due_in(100.1, t0 + milliseconds(250)), milliseconds(-50)) << "late: due already";
-  EXPECT_EQ(p.due_in(101.0, t0), seconds(2)) << "gaps in the stamps are kept";
-  EXPECT_FALSE(rgbdflow::io::Pacer({0.0}).enabled());
-}
-
-TEST(Pacer, WaitSleepsAtMostMaxSleepAndNeverEmitsEarly) {
-  using namespace std::chrono;
-  rgbdflow::io::Pacer p({/*speed=*/1.0, milliseconds(1)});
-  const auto t0 = steady_clock::now();
-  ASSERT_TRUE(p.wait(0.0));
-  int polls = 0;
-  while (!p.wait(0.030)) {
-    ++polls;
-    ASSERT_LT(steady_clock::now() - t0, seconds(5));
-  }
-  const auto elapsed = steady_clock::now() - t0;
-  EXPECT_GE(elapsed, milliseconds(30)) << "a frame never leaves before its due time";
-  EXPECT_GE(polls, 5) << "the wait is cut into short sleeps";
-  EXPECT_TRUE(rgbdflow::io::Pacer({0.0}).wait(1e9)) << "pacing off: always due";
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 
 namespace {
 
@@ -23,7 +23,7 @@ std::string source_dir() {
 
 TEST(DataCli, EvalWritesJsonAndPlotAndUsesExitCodes) {
   rgbdflow::test::TempDir tmp;
-  const std::string v = source_dir() + "/tests/nodes/data/vectors/";
+  const std::string v = source_dir() + "/tools/eval/tests/vectors/";
   const std::string bin = RGBDFLOW_CLI;
   ASSERT_EQ(sh(bin + " eval --gt " + v + "gt.txt --est " + v + "est.txt --align sim --json " +
                tmp.file("e.json") + " --plot " + tmp.file("e.png")),

@@ -253,7 +253,7 @@ TEST(EvalZero, GroundTruthAgainstItself) {
 // Expected figures as printed by `python3 reference.py` (12 decimals).
 std::string vector_file(const std::string& name) {
   const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
-  return std::string(src ? src : RGBDFLOW_DATA_TEST_SOURCE_DIR) + "/tests/nodes/data/vectors/" + name;
+  return std::string(src ? src : RGBDFLOW_DATA_TEST_SOURCE_DIR) + "/tools/eval/tests/vectors/" + name;
 }
 
 TEST(EvalPinned, IndependentReferenceImplementation) {

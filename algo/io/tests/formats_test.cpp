@@ -1,12 +1,15 @@
-// rgbdflow_io: PLY and TUM trajectory round trips, intrinsics YAML, association and
-// interpolation, and the errors of malformed files.
+// rgbdflow_io: PLY and TUM trajectory round trips, clouds appended into one, intrinsics
+// YAML, association and interpolation, PNG files named by a pattern, and the errors of
+// malformed files.
 #include <cmath>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 #include "rgbdflow/io/camera_yaml.hpp"
+#include "rgbdflow/io/image_file.hpp"
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/io/trajectory.hpp"
 
@@ -291,6 +294,56 @@ TEST(CameraYaml, TumPresets) {
   EXPECT_DOUBLE_EQ(rgbdflow::io::tum_preset("fr1")->fx, 517.3);
   EXPECT_DOUBLE_EQ(rgbdflow::io::tum_preset("fr3")->cy, 247.6);
   EXPECT_FALSE(rgbdflow::io::tum_preset("fr4"));
+}
+
+TEST(Ply, AppendedCloudsFillTheAttributesOnlyOneSideHas) {
+  rgbdflow::PointCloud a, b, c;
+  a.points.assign(2, Eigen::Vector3f(1, 0, 0));
+  b.points.assign(3, Eigen::Vector3f(2, 0, 0));
+  b.colors.assign(3, {255, 0, 0});
+  c.points.assign(1, Eigen::Vector3f(3, 0, 0));
+  c.normals.assign(1, Eigen::Vector3f(0, 0, 1));
+  rgbdflow::io::append_cloud(a, b);
+  ASSERT_EQ(a.points.size(), 5u);
+  ASSERT_EQ(a.colors.size(), 5u);
+  EXPECT_TRUE(a.normals.empty()) << "no side had normals";
+  EXPECT_EQ(a.colors[0][0], 128);  // filled grey
+  EXPECT_EQ(a.colors[2][0], 255);
+  rgbdflow::io::append_cloud(a, c);
+  ASSERT_EQ(a.points.size(), 6u);
+  ASSERT_EQ(a.normals.size(), 6u);
+  ASSERT_EQ(a.colors.size(), 6u);
+  EXPECT_EQ(a.normals[0], Eigen::Vector3f::Zero());
+  EXPECT_EQ(a.normals[5], Eigen::Vector3f(0, 0, 1));
+  EXPECT_EQ(a.colors[5][0], 128);
+}
+
+TEST(ImageFile, PatternNeedsExactlyOneIntegerConversion) {
+  using rgbdflow::io::check_seq_pattern;
+  EXPECT_EQ(check_seq_pattern("img_%06d.png"), "");
+  EXPECT_EQ(check_seq_pattern("{name}/%-4d_100%%.png"), "");
+  EXPECT_NE(check_seq_pattern("img.png"), "");
+  EXPECT_NE(check_seq_pattern("%d_%d.png"), "");
+  EXPECT_NE(check_seq_pattern("%s_%d.png").find("exactly one %d"), std::string::npos);
+  EXPECT_EQ(rgbdflow::io::format_seq_pattern("p/{name}_%04d.png", 42, "depth"), "p/depth_0042.png");
+  EXPECT_EQ(rgbdflow::io::format_seq_pattern("{name}{name}%d", 7, ""), "imageimage7");
+}
+
+TEST(ImageFile, PngKeepsEightAndSixteenBitAndScalesDepth) {
+  TempDir tmp;
+  const cv::Mat c(4, 5, CV_8UC3, cv::Scalar(1, 2, 3));
+  ASSERT_TRUE(rgbdflow::io::write_png(tmp.file("a/c.png"), c, 1000));
+  EXPECT_EQ(cv::imread(tmp.file("a/c.png"), cv::IMREAD_UNCHANGED).at<cv::Vec3b>(0, 0), cv::Vec3b(1, 2, 3));
+  ASSERT_TRUE(rgbdflow::io::write_png(tmp.file("d.png"), cv::Mat(2, 2, CV_32FC1, cv::Scalar(1.5)), 1000));
+  const cv::Mat d = cv::imread(tmp.file("d.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(d.type(), CV_16UC1);
+  EXPECT_EQ(d.at<std::uint16_t>(0, 0), 1500);
+  const auto empty = rgbdflow::io::write_png(tmp.file("e.png"), cv::Mat(), 1000);
+  EXPECT_FALSE(empty);
+  EXPECT_NE(empty.error.find("e.png"), std::string::npos) << empty.error;
+  const auto two = rgbdflow::io::write_png(tmp.file("f.png"), cv::Mat(2, 2, CV_64FC2), 1000);
+  EXPECT_FALSE(two);
+  EXPECT_NE(two.error.find("PNG needs"), std::string::npos) << two.error;
 }
 
 }  // namespace

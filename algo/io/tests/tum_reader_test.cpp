@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 #include "rgbdflow/io/tum_dataset.hpp"
 
 namespace {

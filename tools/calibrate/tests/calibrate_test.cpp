@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "data_test_util.hpp"
+#include "io_test_util.hpp"
 #include "rgbdflow/calib/calibrate.hpp"
 #include "rgbdflow/io/camera_yaml.hpp"
 
