@@ -1,5 +1,6 @@
-// Every example graph in examples/ runs end to end on a short sequence (every
-// synthetic_rgbd source limited to a few frames) with the DDS extension off. For
+// Every example graph in examples/ and every node's example (nodes/<type>/example.yaml)
+// runs end to end on a short sequence (every synthetic_rgbd source limited to a few
+// frames) with the DDS extension off. For
 // each run: no queue ever held more than its capacity, and the main job's map was
 // built from its own trajectory (every pose paired with its frame, none late).
 #include <gtest/gtest.h>
@@ -31,12 +32,26 @@ fs::path data_dir() {
   return data ? data : "../shared/data";
 }
 
+/// examples/*.yaml, then nodes/*/example.yaml, as paths relative to the source tree.
 std::vector<std::string> example_files() {
-  std::vector<std::string> files;
+  std::vector<std::string> files, node_files;
   for (const auto& e : fs::directory_iterator(source_dir() / "examples"))
-    if (e.path().extension() == ".yaml") files.push_back(e.path().filename().string());
+    if (e.path().extension() == ".yaml") files.push_back("examples/" + e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(source_dir() / "nodes"))
+    if (fs::exists(e.path() / "example.yaml"))
+      node_files.push_back("nodes/" + e.path().filename().string() + "/example.yaml");
   std::sort(files.begin(), files.end());
+  std::sort(node_files.begin(), node_files.end());
+  files.insert(files.end(), node_files.begin(), node_files.end());
   return files;
+}
+
+/// "examples/box_dimensioning.yaml" -> "box_dimensioning"; "nodes/ply_writer/example.yaml"
+/// -> "nodes_ply_writer".
+std::string example_name(const std::string& file) {
+  const fs::path p(file);
+  if (p.filename() == "example.yaml") return "nodes_" + p.parent_path().filename().string();
+  return p.stem().string();
 }
 
 struct ExampleRun {
@@ -47,7 +62,7 @@ struct ExampleRun {
 
 /// Loads `file`, limits every synthetic source to `frames`, runs it with two workers.
 ExampleRun run_example(const std::string& file, int frames) {
-  const fs::path path = source_dir() / "examples" / file;
+  const fs::path path = source_dir() / file;
   Registry registry;
   PluginLoader plugins;
   LoadOptions lo;
@@ -63,7 +78,7 @@ ExampleRun run_example(const std::string& file, int frames) {
   }
   const GraphDef graph = load_graph_file(path.string(), registry, lo);
   ExampleRun run;
-  run.out = fs::temp_directory_path() / ("rgbdflow_examples_test_" + path.stem().string());
+  run.out = fs::temp_directory_path() / ("rgbdflow_examples_test_" + example_name(file));
   fs::remove_all(run.out);
   fs::create_directories(run.out);  // as `rgbdflow run --out` does
   ExecutorOptions eo;
@@ -79,7 +94,8 @@ class ExampleGraph : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExampleGraph, RunsWithEveryQueueWithinItsCapacity) {
   const std::string file = GetParam();
-  if (file == "split_fusion.yaml") GTEST_SKIP() << "its source is another process (split_capture.yaml)";
+  if (file == "examples/split_fusion.yaml")
+    GTEST_SKIP() << "its source is another process (split_capture.yaml)";
   const ExampleRun run = run_example(file, 24);
   if (run.skipped) GTEST_SKIP() << "it reads real frames and kitchen-50 is absent";
   ASSERT_EQ(run.result.status, RunStatus::kOk) << file << ": " << run.result.error;
@@ -90,7 +106,7 @@ TEST_P(ExampleGraph, RunsWithEveryQueueWithinItsCapacity) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleGraph, ::testing::ValuesIn(example_files()), [](const auto& info) {
-  std::string name = fs::path(info.param).stem().string();
+  std::string name = example_name(info.param);
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return name;
@@ -100,7 +116,7 @@ INSTANTIATE_TEST_SUITE_P(Examples, ExampleGraph, ::testing::ValuesIn(example_fil
 // (trajectory.pose is a held output), none goes without it, and none is fused at its
 // ground truth.
 TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
-  const ExampleRun run = run_example("enhanced_rgbd_mapping.yaml", 40);
+  const ExampleRun run = run_example("examples/enhanced_rgbd_mapping.yaml", 40);
   ASSERT_EQ(run.result.status, RunStatus::kOk) << run.result.error;
   bool found = false;
   for (const auto& e : run.result.metrics.edges) {
