@@ -16,7 +16,7 @@ const char* node_state_name(NodeState s) {
     case NodeState::kFinished:
       return "finished";
     case NodeState::kFailed:
-      return "FAILED";
+      return "failed";
   }
   return "?";
 }

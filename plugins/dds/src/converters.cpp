@@ -1,11 +1,11 @@
 // The type table: every IDL type with its echo line, and the converters from
-// rgbdflow payload types (graph/types) to IDL types and back. One block per type.
-#include <algorithm>
+// rgbdflow payload types (graph/types) to IDL types and back: one field table per
+// type (fields.hpp), custom code only for the image encodings.
 #include <cstdio>
-#include <sstream>
 #include <stdexcept>
 
 #include "direct_types.hpp"
+#include "fields.hpp"
 #include "image_codec.hpp"
 #include "rgbdflow/types/box.hpp"
 #include "rgbdflow/types/features.hpp"
@@ -25,51 +25,12 @@
 #include "rgbdflow_msgs/ReportTextPubSubTypes.h"
 #include "rgbdflow_msgs/TelemetryPubSubTypes.h"
 #include "rgbdflow_msgs/TrajectorySamplePubSubTypes.h"
-#include "types.hpp"
-#if __has_include("rgbdflow/types/tsdf.hpp")
 #include "rgbdflow/types/tsdf.hpp"
-#define RGBDFLOW_DDS_HAVE_MAP_UPDATE 1
-#endif
+#include "types.hpp"
 
 namespace rgbdflow::dds {
 
 namespace {
-
-constexpr bool kLarge = true;
-constexpr bool kSmall = false;
-
-/// Quaternions leave with qw >= 0 (the hemisphere trajectory.txt uses), so that
-/// consecutive poses of a smooth motion are continuous for a consumer that
-/// interpolates or plots their components. q and -q are the same rotation.
-void to_idl(const Eigen::Isometry3d& T, msgs::Transform3& out) {
-  Eigen::Quaterniond q(T.rotation());
-  if (q.w() < 0) q.coeffs() = -q.coeffs();
-  out.translation({T.translation().x(), T.translation().y(), T.translation().z()});
-  out.rotation_xyzw({q.x(), q.y(), q.z(), q.w()});
-}
-
-Eigen::Isometry3d from_idl(const msgs::Transform3& in) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const auto& r = in.rotation_xyzw();
-  Eigen::Quaterniond q(r[3], r[0], r[1], r[2]);
-  if (q.norm() < 1e-12) q = Eigen::Quaterniond::Identity();
-  T.linear() = q.normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(in.translation()[0], in.translation()[1], in.translation()[2]);
-  return T;
-}
-
-void to_idl(const PinholeCamera& c, msgs::CameraIntrinsics& out) {
-  out.width(c.width);
-  out.height(c.height);
-  out.fx(c.fx);
-  out.fy(c.fy);
-  out.cx(c.cx);
-  out.cy(c.cy);
-}
-
-PinholeCamera from_idl(const msgs::CameraIntrinsics& in) {
-  return {in.width(), in.height(), in.fx(), in.fy(), in.cx(), in.cy()};
-}
 
 std::string fmt_transform(const msgs::Transform3& t) {
   char buf[160];
@@ -77,37 +38,6 @@ std::string fmt_transform(const msgs::Transform3& t) {
                 t.translation()[1], t.translation()[2], t.rotation_xyzw()[0], t.rotation_xyzw()[1],
                 t.rotation_xyzw()[2], t.rotation_xyzw()[3]);
   return buf;
-}
-
-/// Registers payload type P published as Idl. `to` fills the payload part of a new
-/// sample (the header is filled by the caller); `from` (may be null) rebuilds P.
-template <class P, class Idl>
-void add(TypeTable& table, const IdlType& idl, std::vector<std::string> encodings,
-         void (*to)(const P&, const ConvertOptions&, Idl&), void (*from)(const Idl&, P&) = nullptr) {
-  Converter c;
-  c.payload = std::string(PayloadName<P>::value);
-  c.idl = &idl;
-  c.encodings = std::move(encodings);
-  c.fill = [to](const Packet& packet, const ConvertOptions& o, void* out) {
-    auto in = packet.as<P>();
-    if (!in) throw std::invalid_argument("packet is not a " + std::string(PayloadName<P>::value));
-    to(*in, o, *static_cast<Idl*>(out));
-  };
-  c.to_idl = [fill = c.fill](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
-    auto out = std::make_shared<Idl>();
-    fill(packet, o, out.get());
-    return out;
-  };
-
-  if (from != nullptr) {
-    c.from_idl = [from](const void* sample) {
-      const auto& in = *static_cast<const Idl*>(sample);
-      auto out = std::make_shared<P>();
-      from(in, *out);
-      return make_packet<P>(to_header(in.header()), std::shared_ptr<const P>(std::move(out)));
-    };
-  }
-  table.add_converter(std::move(c));
 }
 
 // ---- echo lines (rgbdflow monitor --topic) -------------------------------------------
@@ -180,359 +110,280 @@ std::string echo_telemetry(const msgs::Telemetry& s) {
          " topics=" + std::to_string(s.topics().size());
 }
 
-// ---- images: shared by the IDL converters and the direct types ------------------------------
+// ---- values computed for the statistics topics --------------------------------------------
 
-void image_meta(const Image& in, const ConvertOptions& o, msgs::Image& out, ImageBytes& bytes) {
-  encode_image_view(in.image, o.encoding, o.jpeg_quality, out, bytes);
-  out.name(in.name);
+std::uint32_t u32(std::size_t n) { return static_cast<std::uint32_t>(n); }
+std::uint32_t keypoint_count(const std::shared_ptr<const Features>& f) { return f ? u32(f->size()) : 0u; }
+
+double mean_response(const std::vector<cv::KeyPoint>& keypoints) {
+  double sum = 0;
+  for (const auto& k : keypoints) sum += k.response;
+  return keypoints.empty() ? 0.0 : sum / static_cast<double>(keypoints.size());
 }
 
-/// Every member of the RgbdImage but the two data sequences, whose bytes go to color / depth.
-void rgbd_meta(const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out, ImageBytes& color,
-               ImageBytes& depth) {
-  encode_image_view(in.color, o.encoding, o.jpeg_quality, out.color(), color);
-  const std::string depth_enc =
-      !o.depth_encoding.empty() ? o.depth_encoding : (o.encoding == "raw" ? "raw" : "png");
-  encode_image_view(in.depth, depth_enc, o.jpeg_quality, out.depth(), depth);
-  to_idl(in.color_camera, out.color().camera());
-  to_idl(in.depth_camera, out.depth().camera());
-  to_idl(in.T_color_depth, out.T_color_depth());
-  out.stamp_s(in.stamp_s);
-  out.has_ground_truth(in.T_world_camera_gt.has_value());
-  if (in.T_world_camera_gt) to_idl(*in.T_world_camera_gt, out.T_world_camera_gt());
-  out.source(in.source);
-  out.index(in.index);
+std::vector<float> keypoints_xy(const std::vector<cv::KeyPoint>& keypoints) {
+  std::vector<float> xy;
+  xy.reserve(2 * keypoints.size());
+  for (const auto& k : keypoints) xy.insert(xy.end(), {k.pt.x, k.pt.y});
+  return xy;
 }
 
-/// Every member of the RgbdFrame but the two images.
-void rgbd_from_meta(const msgs::RgbdImage& in, RgbdFrame& out) {
-  out.color_camera = from_idl(in.color().camera());
-  out.depth_camera = from_idl(in.depth().camera());
-  out.T_color_depth = from_idl(in.T_color_depth());
-  out.stamp_s = in.stamp_s();
-  if (in.has_ground_truth()) out.T_world_camera_gt = from_idl(in.T_world_camera_gt());
-  out.source = in.source();
-  out.index = in.index();
+double mean_distance(const std::vector<Match>& matches) {
+  double sum = 0;
+  for (const auto& m : matches) sum += m.distance;
+  return matches.empty() ? 0.0 : sum / static_cast<double>(matches.size());
 }
 
-/// The direct (zero-copy) type of payload P: `to` fills a sample sharing P's buffers,
-/// `from` rebuilds P from a sample just taken (moving its buffers out).
-template <class P, class Sample, class PubSub>
-DirectType direct_type(void (*to)(const P&, const ConvertOptions&, Sample&), void (*from)(Sample&, P&)) {
+BoxStatus box_status_of(const std::string& name, bool valid) {
+  BoxStatus status = valid ? BoxStatus::kOk : BoxStatus::kNotABox;
+  for (BoxStatus s : {BoxStatus::kOk, BoxStatus::kNoPlatform, BoxStatus::kTouchingBorder,
+                      BoxStatus::kMultipleObjects, BoxStatus::kNotABox, BoxStatus::kNotStationary})
+    if (name == box_status_name(s)) status = s;
+  return status;
+}
+
+}  // namespace
+
+// ---- field tables: each payload member named once, with the IDL member it goes to ------------
+
+DDS_TABLE(Header, msgs::MessageHeader, DDS_SAME(seq), DDS_SAME(stamp_ns), DDS_SAME(frame_id));
+DDS_TABLE(PinholeCamera, msgs::CameraIntrinsics, DDS_SAME(width), DDS_SAME(height), DDS_SAME(fx),
+          DDS_SAME(fy), DDS_SAME(cx), DDS_SAME(cy));
+
+DDS_TABLE(PoseStamped, msgs::Pose, DDS_SAME(stamp_s), DDS_SAME(T_world_camera), DDS_SAME(valid),
+          DDS_SAME(status));
+DDS_TABLE(RelativePose, msgs::RelativePose, DDS_SAME(T_ref_cur), DDS_SAME(ref_seq), DDS_SAME(cur_seq),
+          DDS_SAME(up_to_scale), DDS_SAME(valid), DDS_SAME(status), DDS_SAME(inliers), DDS_SAME(residual));
+DDS_TABLE(PointCloud, msgs::PointCloud, DDS_SAME(frame), DDS_OUT(count, u32(p.points.size())),
+          DDS_FIELD(points, xyz), DDS_SAME(normals), DDS_FIELD(colors, rgb));
+DDS_TABLE(TriangleMesh, msgs::Mesh, DDS_SAME(vertices), DDS_SAME(triangles), DDS_FIELD(colors, rgb));
+DDS_TABLE(Report, msgs::ReportText, DDS_SAME(name), DDS_SAME(json), DDS_SAME(markdown));
+
+DDS_TABLE(Registration::Iteration, msgs::RegistrationIteration, DDS_SAME(threshold_m), DDS_SAME(iteration),
+          DDS_SAME(check_points), DDS_SAME(mean_abs_error_m));
+DDS_TABLE(Registration, msgs::RegistrationReport, DDS_OUT(kind, "registration"), DDS_SAME(valid),
+          DDS_SAME(status), DDS_SAME(scale), DDS_OUT(scale_xyz, std::array{p.scale, p.scale, p.scale}),
+          DDS_SAME(T_depth_sfm), DDS_SAME(iterations));
+DDS_TABLE(ScaleEstimate, msgs::RegistrationReport, DDS_OUT(kind, "scale"), DDS_SAME(valid), DDS_SAME(status),
+          DDS_SAME(scale), DDS_SAME(scale_xyz), DDS_SAME(per_axis), DDS_SAME(ratios_used), DDS_SAME(inliers),
+          DDS_SAME(sigma), DDS_OUT(T_depth_sfm, Eigen::Isometry3d::Identity()));
+
+// Keypoint / match statistics: counts and keypoint positions, never descriptors.
+DDS_TABLE(Features, msgs::FeatureStats, DDS_FIELD(seq, cur_seq), DDS_OUT(keypoints, u32(p.keypoints.size())),
+          DDS_OUT(keypoints_xy, keypoints_xy(p.keypoints)),
+          DDS_OUT(mean_response, mean_response(p.keypoints)), DDS_OUT(detector, "sift"));
+DDS_TABLE(Matches, msgs::FeatureStats, DDS_SAME(ref_seq), DDS_SAME(cur_seq),
+          DDS_OUT(keypoints, keypoint_count(p.cur)), DDS_OUT(keypoints_ref, keypoint_count(p.ref)),
+          DDS_OUT(matches, u32(p.matches.size())), DDS_OUT(mean_distance, mean_distance(p.matches)),
+          DDS_OUT(detector, p.keyframe ? "sift keyframe" : "sift"));
+
+// Map updates: the changed 8x8x8 leaf blocks only.
+DDS_TABLE(MapBlock, msgs::LeafBlock, DDS_SAME(origin), DDS_SAME(tsdf), DDS_SAME(weight), DDS_SAME(rgb),
+          DDS_SAME(active_mask));
+DDS_TABLE(MapUpdate, msgs::MapUpdate, DDS_SAME(grid_name), DDS_SAME(voxel_m), DDS_SAME(truncation_m),
+          DDS_SAME(revision), DDS_SAME(full), DDS_SAME(blocks));
+
+// Box dimensioning: millimetres in the payload, metres on the wire (SI, as every
+// other rgbdflow topic); the box pose is in the camera frame.
+DDS_TABLE(BoxMeasurement, msgs::BoxMeasurement, DDS_OUT(label, std::to_string(p.object_index)),
+          DDS_IN(object_index, std::stoi(m.label().empty() ? std::string("0") : m.label())),
+          DDS_OUT(valid, p.valid()), DDS_FIELD(status_name, status),
+          DDS_IN(status, box_status_of(m.status(), m.valid())), DDS_SCALED(dims_mm.x(), length_m, 1e-3),
+          DDS_SCALED(dims_mm.y(), width_m, 1e-3), DDS_SCALED(dims_mm.z(), height_m, 1e-3),
+          DDS_OUT(volume_m3, p.dims_mm.prod() * 1e-9), DDS_FIELD(T_camera_box, T_world_box),
+          DDS_OUT(confidence, p.valid() ? (p.colour_refined ? 1.0 : 0.5) : 0.0),
+          DDS_IN(colour_refined, m.confidence() > 0.75), DDS_SCALED(top_rms_mm, residual_m, 1e-3));
+
+// Images: every member but the pixels, which go through the image codec.
+DDS_TABLE(Image, msgs::Image, DDS_SAME(name));
+DDS_TABLE(RgbdFrame, msgs::RgbdImage, DDS_FIELD(color_camera, color().camera),
+          DDS_FIELD(depth_camera, depth().camera), DDS_SAME(T_color_depth), DDS_SAME(stamp_s),
+          DDS_OPTIONAL(T_world_camera_gt, has_ground_truth, T_world_camera_gt), DDS_SAME(source),
+          DDS_SAME(index));
+
+namespace {
+
+// ---- images: the pixels per the publish options, into the IDL sample or the direct one -------
+
+struct ImageCodec {
+  static void meta(const Image& in, const ConvertOptions& o, msgs::Image& out, ImageBytes& bytes) {
+    encode_image_view(in.image, o.encoding, o.jpeg_quality, out, bytes);
+    kFields<Image, msgs::Image>.to(in, out);
+  }
+  static void to(const Image& in, const ConvertOptions& o, msgs::Image& out) {
+    ImageBytes bytes;
+    meta(in, o, out, bytes);
+    copy_bytes(bytes, out.data());
+  }
+  static void to(const Image& in, const ConvertOptions& o, DirectImage& out) {
+    meta(in, o, out.meta, out.data);
+  }
+  static void from(const msgs::Image& in, Image& out) {
+    out.image = decode_image(in, true);
+    kFields<Image, msgs::Image>.from(in, out);
+  }
+  static void from(DirectImage& in, Image& out) {
+    out.image = decode_image_view(in.meta, in.data, true);
+    kFields<Image, msgs::Image>.from(in.meta, out);
+    in.data = {};
+  }
+};
+
+struct RgbdCodec {
+  static void meta(const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out, ImageBytes& color,
+                   ImageBytes& depth) {
+    encode_image_view(in.color, o.encoding, o.jpeg_quality, out.color(), color);
+    const std::string depth_enc =
+        !o.depth_encoding.empty() ? o.depth_encoding : (o.encoding == "raw" ? "raw" : "png");
+    encode_image_view(in.depth, depth_enc, o.jpeg_quality, out.depth(), depth);
+    kFields<RgbdFrame, msgs::RgbdImage>.to(in, out);
+  }
+  static void to(const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out) {
+    ImageBytes color, depth;
+    meta(in, o, out, color, depth);
+    copy_bytes(color, out.color().data());
+    copy_bytes(depth, out.depth().data());
+  }
+  static void to(const RgbdFrame& in, const ConvertOptions& o, DirectRgbdImage& out) {
+    meta(in, o, out.meta, out.color, out.depth);
+  }
+  static void from(const msgs::RgbdImage& in, RgbdFrame& out) {
+    kFields<RgbdFrame, msgs::RgbdImage>.from(in, out);
+    out.color = decode_image(in.color(), false);
+    out.depth = decode_image(in.depth(), true);
+  }
+  static void from(DirectRgbdImage& in, RgbdFrame& out) {
+    kFields<RgbdFrame, msgs::RgbdImage>.from(in.meta, out);
+    out.color = decode_image_view(in.meta.color(), in.color, false);
+    out.depth = decode_image_view(in.meta.depth(), in.depth, true);
+    in.color = {};
+    in.depth = {};
+  }
+};
+
+// ---- registration -------------------------------------------------------------------------
+
+constexpr bool kLarge = true;
+constexpr bool kSmall = false;
+constexpr std::true_type kSubscribable;
+constexpr std::false_type kPublishOnly;
+
+/// An IDL type in the table, with its C++ type.
+template <class Idl>
+struct IdlRef {
+  const IdlType& type;
+};
+
+template <class Idl, class PubSub>
+IdlRef<Idl> idl(TypeTable& table, bool large, std::string (*echo)(const Idl&)) {
+  IdlType t;
+  t.name = PubSub().getName();
+  t.large = large;
+  t.make_pubsub = [] { return new PubSub(); };
+  t.create = [] { return std::static_pointer_cast<void>(std::make_shared<Idl>()); };
+  t.header = [](void* s) -> msgs::MessageHeader& { return static_cast<Idl*>(s)->header(); };
+  t.echo = [echo](const void* s) { return echo(*static_cast<const Idl*>(s)); };
+  return {table.add_idl(std::move(t))};
+}
+
+template <class P>
+std::shared_ptr<const P> payload_of(const Packet& packet) {
+  auto in = packet.as<P>();
+  if (!in) throw std::invalid_argument("packet is not a " + std::string(PayloadName<P>::value));
+  return in;
+}
+
+/// Registers payload P published as Idl, converted by Codec (default: the field table
+/// of the pair); subscribable ones also convert back.
+template <class P, class Codec = void, class Idl, bool kBack>
+void add(TypeTable& table, IdlRef<Idl> idl, std::bool_constant<kBack>,
+         std::vector<std::string> encodings = {}) {
+  using C = std::conditional_t<std::is_void_v<Codec>, std::remove_cv_t<decltype(kFields<P, Idl>)>, Codec>;
+  Converter c;
+  c.payload = std::string(PayloadName<P>::value);
+  c.idl = &idl.type;
+  c.encodings = std::move(encodings);
+  c.to_idl = [](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
+    auto out = std::make_shared<Idl>();
+    if constexpr (std::is_void_v<Codec>) {
+      C::to(*payload_of<P>(packet), *out);
+    } else {
+      C::to(*payload_of<P>(packet), o, *out);
+    }
+    return out;
+  };
+  if constexpr (kBack) {
+    c.from_idl = [](const void* sample) {
+      const auto& in = *static_cast<const Idl*>(sample);
+      auto out = std::make_shared<P>();
+      C::from(in, *out);
+      return make_packet<P>(to_header(in.header()), std::shared_ptr<const P>(std::move(out)));
+    };
+  }
+  table.add_converter(std::move(c));
+}
+
+/// The direct (zero-copy) type of payload P: Codec::to fills a sample sharing P's
+/// buffers, Codec::from rebuilds P from a sample just taken (moving its buffers out).
+template <class P, class Codec, class Sample, class PubSub>
+void add_direct(TypeTable& table) {
   DirectType d;
   d.make_pubsub = [] { return new PubSub(); };
   d.create = [] { return std::static_pointer_cast<void>(std::make_shared<Sample>()); };
   d.header = [](void* s) -> msgs::MessageHeader& { return static_cast<Sample*>(s)->meta.header(); };
-  d.to_sample = [to](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
-    auto in = packet.as<P>();
-    if (!in) throw std::invalid_argument("packet is not a " + std::string(PayloadName<P>::value));
+  d.to_sample = [](const Packet& packet, const ConvertOptions& o) -> std::shared_ptr<void> {
     auto out = std::make_shared<Sample>();
-    to(*in, o, *out);
+    Codec::to(*payload_of<P>(packet), o, *out);
     return out;
   };
-  d.from_sample = [from](void* sample) {
+  d.from_sample = [](void* sample) {
     auto& in = *static_cast<Sample*>(sample);
     auto out = std::make_shared<P>();
-    from(in, *out);
+    Codec::from(in, *out);
     return make_packet<P>(to_header(in.meta.header()), std::shared_ptr<const P>(std::move(out)));
   };
-  return d;
+  table.set_direct(std::string(PayloadName<P>::value), std::move(d));
 }
 
-// ---- converters ---------------------------------------------------------------------------
-
 void register_all(TypeTable& t) {
-  add<PoseStamped>(
-      t, t.idl<msgs::Pose, msgs::PosePubSubType>(kSmall, echo_pose), {},
-      +[](const PoseStamped& in, const ConvertOptions&, msgs::Pose& out) {
-        out.stamp_s(in.stamp_s);
-        to_idl(in.T_world_camera, out.T_world_camera());
-        out.valid(in.valid);
-        out.status(in.status);
-      },
-      +[](const msgs::Pose& in, PoseStamped& out) {
-        out.stamp_s = in.stamp_s();
-        out.T_world_camera = from_idl(in.T_world_camera());
-        out.valid = in.valid();
-        out.status = in.status();
-      });
-
-  add<RelativePose>(
-      t, t.idl<msgs::RelativePose, msgs::RelativePosePubSubType>(kSmall, echo_relative), {},
-      +[](const RelativePose& in, const ConvertOptions&, msgs::RelativePose& out) {
-        to_idl(in.T_ref_cur, out.T_ref_cur());
-        out.ref_seq(in.ref_seq);
-        out.cur_seq(in.cur_seq);
-        out.up_to_scale(in.up_to_scale);
-        out.valid(in.valid);
-        out.status(in.status);
-        out.inliers(in.inliers);
-        out.residual(in.residual);
-      },
-      +[](const msgs::RelativePose& in, RelativePose& out) {
-        out.T_ref_cur = from_idl(in.T_ref_cur());
-        out.ref_seq = in.ref_seq();
-        out.cur_seq = in.cur_seq();
-        out.up_to_scale = in.up_to_scale();
-        out.valid = in.valid();
-        out.status = in.status();
-        out.inliers = in.inliers();
-        out.residual = in.residual();
-      });
-
-  add<PointCloud>(
-      t, t.idl<msgs::PointCloud, msgs::PointCloudPubSubType>(kLarge, echo_cloud), {},
-      +[](const PointCloud& in, const ConvertOptions&, msgs::PointCloud& out) {
-        out.frame(in.frame);
-        out.count(static_cast<std::uint32_t>(in.points.size()));
-        auto pack = [](const std::vector<Eigen::Vector3f>& v, std::vector<float>& o) {
-          o.resize(v.size() * 3);
-          for (std::size_t i = 0; i < v.size(); ++i)
-            std::copy(v[i].data(), v[i].data() + 3, o.data() + 3 * i);
-        };
-        pack(in.points, out.xyz());
-        pack(in.normals, out.normals());
-        out.rgb().resize(in.colors.size() * 3);
-        for (std::size_t i = 0; i < in.colors.size(); ++i)
-          std::copy(in.colors[i].begin(), in.colors[i].end(), out.rgb().begin() + 3 * i);
-      },
-      +[](const msgs::PointCloud& in, PointCloud& out) {
-        out.frame = in.frame();
-        auto unpack = [](const std::vector<float>& v, std::vector<Eigen::Vector3f>& o) {
-          o.resize(v.size() / 3);
-          for (std::size_t i = 0; i < o.size(); ++i)
-            o[i] = Eigen::Vector3f(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-        };
-        unpack(in.xyz(), out.points);
-        unpack(in.normals(), out.normals);
-        out.colors.resize(in.rgb().size() / 3);
-        for (std::size_t i = 0; i < out.colors.size(); ++i)
-          out.colors[i] = {in.rgb()[3 * i], in.rgb()[3 * i + 1], in.rgb()[3 * i + 2]};
-      });
-
-  add<TriangleMesh>(
-      t, t.idl<msgs::Mesh, msgs::MeshPubSubType>(kLarge, echo_mesh), {},
-      +[](const TriangleMesh& in, const ConvertOptions&, msgs::Mesh& out) {
-        out.vertices().resize(in.vertices.size() * 3);
-        for (std::size_t i = 0; i < in.vertices.size(); ++i)
-          std::copy(in.vertices[i].data(), in.vertices[i].data() + 3, out.vertices().data() + 3 * i);
-        out.triangles().resize(in.triangles.size() * 3);
-        for (std::size_t i = 0; i < in.triangles.size(); ++i)
-          for (int k = 0; k < 3; ++k)
-            out.triangles()[3 * i + k] = static_cast<std::uint32_t>(in.triangles[i][k]);
-        out.rgb().resize(in.colors.size() * 3);
-        for (std::size_t i = 0; i < in.colors.size(); ++i)
-          std::copy(in.colors[i].begin(), in.colors[i].end(), out.rgb().begin() + 3 * i);
-      },
-      +[](const msgs::Mesh& in, TriangleMesh& out) {
-        const auto& v = in.vertices();
-        out.vertices.resize(v.size() / 3);
-        for (std::size_t i = 0; i < out.vertices.size(); ++i)
-          out.vertices[i] = Eigen::Vector3f(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-        const auto& f = in.triangles();
-        out.triangles.resize(f.size() / 3);
-        for (std::size_t i = 0; i < out.triangles.size(); ++i)
-          out.triangles[i] = Eigen::Vector3i(static_cast<int>(f[3 * i]), static_cast<int>(f[3 * i + 1]),
-                                             static_cast<int>(f[3 * i + 2]));
-        out.colors.resize(in.rgb().size() / 3);
-        for (std::size_t i = 0; i < out.colors.size(); ++i)
-          out.colors[i] = {in.rgb()[3 * i], in.rgb()[3 * i + 1], in.rgb()[3 * i + 2]};
-      });
-
-  add<Image>(
-      t, t.idl<msgs::Image, msgs::ImagePubSubType>(kLarge, echo_image), {"raw", "jpeg", "png"},
-      +[](const Image& in, const ConvertOptions& o, msgs::Image& out) {
-        ImageBytes bytes;
-        image_meta(in, o, out, bytes);
-        copy_bytes(bytes, out.data());
-      },
-      +[](const msgs::Image& in, Image& out) {
-        out.image = decode_image(in, true);
-        out.name = in.name();
-      });
-  t.set_direct("Image", direct_type<Image, DirectImage, DirectImagePubSubType>(
-                            +[](const Image& in, const ConvertOptions& o, DirectImage& out) {
-                              image_meta(in, o, out.meta, out.data);
-                            },
-                            +[](DirectImage& in, Image& out) {
-                              out.image = decode_image_view(in.meta, in.data, true);
-                              out.name = in.meta.name();
-                              in.data = {};
-                            }));
-
-  add<RgbdFrame>(
-      t, t.idl<msgs::RgbdImage, msgs::RgbdImagePubSubType>(kLarge, echo_rgbd), {"raw", "jpeg", "png"},
-      +[](const RgbdFrame& in, const ConvertOptions& o, msgs::RgbdImage& out) {
-        ImageBytes color, depth;
-        rgbd_meta(in, o, out, color, depth);
-        copy_bytes(color, out.color().data());
-        copy_bytes(depth, out.depth().data());
-      },
-      +[](const msgs::RgbdImage& in, RgbdFrame& out) {
-        rgbd_from_meta(in, out);
-        out.color = decode_image(in.color(), false);
-        out.depth = decode_image(in.depth(), true);
-      });
-  t.set_direct("RgbdFrame", direct_type<RgbdFrame, DirectRgbdImage, DirectRgbdImagePubSubType>(
-                                +[](const RgbdFrame& in, const ConvertOptions& o, DirectRgbdImage& out) {
-                                  rgbd_meta(in, o, out.meta, out.color, out.depth);
-                                },
-                                +[](DirectRgbdImage& in, RgbdFrame& out) {
-                                  rgbd_from_meta(in.meta, out);
-                                  out.color = decode_image_view(in.meta.color(), in.color, false);
-                                  out.depth = decode_image_view(in.meta.depth(), in.depth, true);
-                                  in.color = {};
-                                  in.depth = {};
-                                }));
-
-  add<Report>(
-      t, t.idl<msgs::ReportText, msgs::ReportTextPubSubType>(kSmall, echo_report), {},
-      +[](const Report& in, const ConvertOptions&, msgs::ReportText& out) {
-        out.name(in.name);
-        out.json(in.json);
-        out.markdown(in.markdown);
-      },
-      +[](const msgs::ReportText& in, Report& out) {
-        out.name = in.name();
-        out.json = in.json();
-        out.markdown = in.markdown();
-      });
-
-  const IdlType& reg =
-      t.idl<msgs::RegistrationReport, msgs::RegistrationReportPubSubType>(kSmall, echo_registration);
-  add<Registration>(
-      t, reg, {}, +[](const Registration& in, const ConvertOptions&, msgs::RegistrationReport& out) {
-        out.kind("registration");
-        out.valid(in.valid);
-        out.status(in.status);
-        out.scale(in.scale);
-        out.scale_xyz({in.scale, in.scale, in.scale});
-        to_idl(in.T_depth_sfm, out.T_depth_sfm());
-        out.iterations().clear();  // the writer reuses its sample
-        for (const auto& it : in.iterations) {
-          msgs::RegistrationIteration r;
-          r.threshold_m(it.threshold_m);
-          r.iteration(it.iteration);
-          r.check_points(it.check_points);
-          r.mean_abs_error_m({it.mean_abs_error_m.x(), it.mean_abs_error_m.y(), it.mean_abs_error_m.z()});
-          out.iterations().push_back(r);
-        }
-      });
-  add<ScaleEstimate>(
-      t, reg, {}, +[](const ScaleEstimate& in, const ConvertOptions&, msgs::RegistrationReport& out) {
-        out.kind("scale");
-        out.valid(in.valid);
-        out.status(in.status);
-        out.scale(in.scale);
-        out.scale_xyz({in.scale_xyz.x(), in.scale_xyz.y(), in.scale_xyz.z()});
-        out.per_axis(in.per_axis);
-        out.ratios_used(in.ratios_used);
-        out.inliers(in.inliers);
-        out.sigma(in.sigma);
-        to_idl(Eigen::Isometry3d::Identity(), out.T_depth_sfm());
-      });
-
-  // Keypoint / match statistics: counts and keypoint positions, never descriptors.
-  const IdlType& stats = t.idl<msgs::FeatureStats, msgs::FeatureStatsPubSubType>(kSmall, echo_features);
-  add<Features>(
-      t, stats, {}, +[](const Features& in, const ConvertOptions&, msgs::FeatureStats& out) {
-        out.cur_seq(in.seq);
-        out.keypoints(static_cast<std::uint32_t>(in.keypoints.size()));
-        double response = 0;
-        out.keypoints_xy().clear();
-        out.keypoints_xy().reserve(2 * in.keypoints.size());
-        for (const auto& k : in.keypoints) {
-          response += k.response;
-          out.keypoints_xy().push_back(k.pt.x);
-          out.keypoints_xy().push_back(k.pt.y);
-        }
-        out.mean_response(in.keypoints.empty() ? 0.0 : response / static_cast<double>(in.keypoints.size()));
-        out.detector("sift");
-      });
-  add<Matches>(
-      t, stats, {}, +[](const Matches& in, const ConvertOptions&, msgs::FeatureStats& out) {
-        out.ref_seq(in.ref_seq);
-        out.cur_seq(in.cur_seq);
-        out.keypoints(in.cur ? static_cast<std::uint32_t>(in.cur->size()) : 0u);
-        out.keypoints_ref(in.ref ? static_cast<std::uint32_t>(in.ref->size()) : 0u);
-        out.matches(static_cast<std::uint32_t>(in.matches.size()));
-        double d = 0;
-        for (const auto& m : in.matches) d += m.distance;
-        out.mean_distance(in.matches.empty() ? 0.0 : d / static_cast<double>(in.matches.size()));
-        out.detector(in.keyframe ? "sift keyframe" : "sift");
-      });
-
-  // Map updates: the changed 8x8x8 leaf blocks only.
-  [[maybe_unused]] const IdlType& map = t.idl<msgs::MapUpdate, msgs::MapUpdatePubSubType>(kLarge, echo_map);
-#ifdef RGBDFLOW_DDS_HAVE_MAP_UPDATE
-  add<MapUpdate>(
-      t, map, {}, +[](const MapUpdate& in, const ConvertOptions&, msgs::MapUpdate& out) {
-        out.grid_name(in.grid_name);
-        out.voxel_m(in.voxel_m);
-        out.truncation_m(in.truncation_m);
-        out.revision(in.revision);
-        out.full(in.full);
-        out.blocks().resize(in.blocks.size());
-        for (std::size_t i = 0; i < in.blocks.size(); ++i) {
-          const MapBlock& b = in.blocks[i];
-          msgs::LeafBlock& o = out.blocks()[i];
-          o.origin({b.origin[0], b.origin[1], b.origin[2]});
-          o.tsdf(b.tsdf);
-          o.weight(b.weight);
-          o.rgb(b.rgb);
-          o.active_mask(b.active_mask);
-        }
-      });
-#endif
-
-  // Box dimensioning: millimetres in the payload, metres on the wire (SI, as every
-  // other rgbdflow topic); the box pose is in the camera frame.
-  add<BoxMeasurement>(
-      t, t.idl<msgs::BoxMeasurement, msgs::BoxMeasurementPubSubType>(kSmall, echo_box), {},
-      +[](const BoxMeasurement& in, const ConvertOptions&, msgs::BoxMeasurement& out) {
-        out.label(std::to_string(in.object_index));
-        out.valid(in.valid());
-        out.status(in.status_name);
-        out.length_m(in.dims_mm.x() * 1e-3);
-        out.width_m(in.dims_mm.y() * 1e-3);
-        out.height_m(in.dims_mm.z() * 1e-3);
-        out.volume_m3(in.dims_mm.prod() * 1e-9);
-        to_idl(in.T_camera_box, out.T_world_box());
-        out.confidence(in.valid() ? (in.colour_refined ? 1.0 : 0.5) : 0.0);
-        out.residual_m(in.top_rms_mm * 1e-3);
-      },
-      +[](const msgs::BoxMeasurement& in, BoxMeasurement& out) {
-        out.object_index = std::stoi(in.label().empty() ? std::string("0") : in.label());
-        out.status_name = in.status();
-        out.status = in.valid() ? BoxStatus::kOk : BoxStatus::kNotABox;
-        for (BoxStatus st : {BoxStatus::kOk, BoxStatus::kNoPlatform, BoxStatus::kTouchingBorder,
-                             BoxStatus::kMultipleObjects, BoxStatus::kNotABox, BoxStatus::kNotStationary})
-          if (in.status() == box_status_name(st)) out.status = st;
-        out.dims_mm = Eigen::Vector3d(in.length_m(), in.width_m(), in.height_m()) * 1e3;
-        out.T_camera_box = from_idl(in.T_world_box());
-        out.colour_refined = in.confidence() > 0.75;
-        out.top_rms_mm = in.residual_m() * 1e3;
-      });
-
+  namespace m = msgs;
+  add<PoseStamped>(t, idl<m::Pose, m::PosePubSubType>(t, kSmall, echo_pose), kSubscribable);
+  add<RelativePose>(t, idl<m::RelativePose, m::RelativePosePubSubType>(t, kSmall, echo_relative),
+                    kSubscribable);
+  add<PointCloud>(t, idl<m::PointCloud, m::PointCloudPubSubType>(t, kLarge, echo_cloud), kSubscribable);
+  add<TriangleMesh>(t, idl<m::Mesh, m::MeshPubSubType>(t, kLarge, echo_mesh), kSubscribable);
+  add<Report>(t, idl<m::ReportText, m::ReportTextPubSubType>(t, kSmall, echo_report), kSubscribable);
+  const std::vector<std::string> encodings = {"raw", "jpeg", "png"};
+  add<Image, ImageCodec>(t, idl<m::Image, m::ImagePubSubType>(t, kLarge, echo_image), kSubscribable,
+                         encodings);
+  add_direct<Image, ImageCodec, DirectImage, DirectImagePubSubType>(t);
+  add<RgbdFrame, RgbdCodec>(t, idl<m::RgbdImage, m::RgbdImagePubSubType>(t, kLarge, echo_rgbd), kSubscribable,
+                            encodings);
+  add_direct<RgbdFrame, RgbdCodec, DirectRgbdImage, DirectRgbdImagePubSubType>(t);
+  const auto reg = idl<m::RegistrationReport, m::RegistrationReportPubSubType>(t, kSmall, echo_registration);
+  add<Registration>(t, reg, kPublishOnly);
+  add<ScaleEstimate>(t, reg, kPublishOnly);
+  const auto stats = idl<m::FeatureStats, m::FeatureStatsPubSubType>(t, kSmall, echo_features);
+  add<Features>(t, stats, kPublishOnly);
+  add<Matches>(t, stats, kPublishOnly);
+  add<MapUpdate>(t, idl<m::MapUpdate, m::MapUpdatePubSubType>(t, kLarge, echo_map), kPublishOnly);
+  add<BoxMeasurement>(t, idl<m::BoxMeasurement, m::BoxMeasurementPubSubType>(t, kSmall, echo_box),
+                      kSubscribable);
   // IDL types without a payload converter yet (other areas add theirs here).
-  t.idl<msgs::TrajectorySample, msgs::TrajectorySamplePubSubType>(kSmall, echo_trajectory);
-  t.idl<msgs::Telemetry, msgs::TelemetryPubSubType>(kSmall, echo_telemetry);
+  idl<m::TrajectorySample, m::TrajectorySamplePubSubType>(t, kSmall, echo_trajectory);
+  idl<m::Telemetry, m::TelemetryPubSubType>(t, kSmall, echo_telemetry);
 }
 
 }  // namespace
 
 Header to_header(const msgs::MessageHeader& h) {
   Header out;
-  out.seq = h.seq();
-  out.stamp_ns = h.stamp_ns();
-  out.frame_id = h.frame_id();
+  kFields<Header, msgs::MessageHeader>.from(h, out);
   return out;
 }
 
 void fill_header(const Header& in, msgs::MessageHeader& out) {
-  out.seq(in.seq);
-  out.stamp_ns(in.stamp_ns);
-  out.frame_id(in.frame_id);
+  kFields<Header, msgs::MessageHeader>.to(in, out);
 }
 
 std::string echo_header(const msgs::MessageHeader& h) {

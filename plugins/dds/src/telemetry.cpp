@@ -5,23 +5,40 @@
 #include <cstdio>
 #include <sstream>
 
+#include "fields.hpp"
+
 namespace rgbdflow::dds {
 
 namespace {
 
-const char* state_str(NodeState s) {
-  switch (s) {
-    case NodeState::kIdle:
-      return "idle";
-    case NodeState::kRunning:
-      return "running";
-    case NodeState::kFinished:
-      return "finished";
-    case NodeState::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
+// The run's figures by the Telemetry.idl member names; the node, edge and topic tables
+// serve both the runtime's metrics (publisher) and the monitor's records (subscriber).
+constexpr auto kNode =
+    fields(DDS_SAME(name), DDS_SAME(type), DDS_SAME(state), DDS_SAME(rate_hz), DDS_SAME(steps),
+           DDS_SAME(messages_in), DDS_SAME(messages_out), DDS_SAME(warnings), DDS_SAME(busy_s));
+constexpr auto kEdge =
+    fields(DDS_SAME(from), DDS_SAME(to), DDS_SAME(depth), DDS_SAME(capacity), DDS_SAME(high_water),
+           DDS_SAME(delivered), DDS_SAME(dropped_full), DDS_SAME(dropped_unmatched), DDS_SAME(latency_p50_ms),
+           DDS_SAME(latency_p99_ms), DDS_SAME(lag_ms), DDS_SAME(lag_p99_ms));
+constexpr auto kTopic = fields(DDS_SAME(topic), DDS_SAME(published), DDS_SAME(dropped_queue_full));
+constexpr auto kRun = fields(DDS_SAME(graph), DDS_SAME(elapsed_s), DDS_SAME(source_done),
+                             DDS_SAME(source_total), DDS_SAME(lag_ms), DDS_SAME(nodes), DDS_SAME(edges));
+constexpr auto kIdentity = fields(DDS_SAME(graph_file), DDS_SAME(host), DDS_SAME(pid));
+
+}  // namespace
+
+DDS_TABLE(NodeMetrics, msgs::NodeTelemetry, kNode, DDS_FIELD(proc_p50_ms, latency_p50_ms),
+          DDS_FIELD(proc_p99_ms, latency_p99_ms));
+DDS_TABLE(TelemetryNode, msgs::NodeTelemetry, kNode, DDS_SAME(latency_p50_ms), DDS_SAME(latency_p99_ms));
+DDS_TABLE(EdgeMetrics, msgs::EdgeTelemetry, kEdge);
+DDS_TABLE(TelemetryEdge, msgs::EdgeTelemetry, kEdge);
+DDS_TABLE(TopicStats, msgs::TopicTelemetry, kTopic, DDS_FIELD(idl_type, type),
+          DDS_OUT(subscribers, static_cast<std::uint32_t>(std::max(p.subscribers, 0))));
+DDS_TABLE(TelemetryTopic, msgs::TopicTelemetry, kTopic, DDS_SAME(type), DDS_SAME(subscribers));
+DDS_TABLE(TelemetryRecord, msgs::Telemetry, kRun, kIdentity, DDS_SAME(topics), DDS_FIELD(seq, header().seq),
+          DDS_FIELD(end_of_stream, header().end_of_stream));
+
+namespace {
 
 std::string num(double v, int decimals = 2) {
   char buf[48];
@@ -41,82 +58,14 @@ std::string word(const std::string& s) {
 
 void to_telemetry(const MetricsSnapshot& snapshot, const std::vector<TopicStats>& topics,
                   const TelemetryIdentity& id, msgs::Telemetry& out) {
-  out.graph(snapshot.graph);
-  out.graph_file(id.graph_file);
-  out.host(id.host);
-  out.pid(id.pid);
-  out.elapsed_s(snapshot.elapsed_s);
-  out.source_done(snapshot.source_done);
-  out.source_total(snapshot.source_total);
-  out.lag_ms(snapshot.lag_ms);
-  out.nodes().resize(snapshot.nodes.size());
-  for (std::size_t i = 0; i < snapshot.nodes.size(); ++i) {
-    const NodeMetrics& n = snapshot.nodes[i];
-    msgs::NodeTelemetry& o = out.nodes()[i];
-    o.name(n.name);
-    o.type(n.type);
-    o.state(state_str(n.state));
-    o.rate_hz(n.rate_hz);
-    o.latency_p50_ms(n.proc_p50_ms);
-    o.latency_p99_ms(n.proc_p99_ms);
-    o.steps(n.steps);
-    o.messages_in(n.messages_in);
-    o.messages_out(n.messages_out);
-    o.warnings(n.warnings);
-    o.busy_s(n.busy_s);
-  }
-  out.edges().resize(snapshot.edges.size());
-  for (std::size_t i = 0; i < snapshot.edges.size(); ++i) {
-    const EdgeMetrics& e = snapshot.edges[i];
-    msgs::EdgeTelemetry& o = out.edges()[i];
-    o.from(e.from);
-    o.to(e.to);
-    o.depth(static_cast<std::uint32_t>(e.depth));
-    o.capacity(static_cast<std::uint32_t>(e.capacity));
-    o.high_water(static_cast<std::uint32_t>(e.high_water));
-    o.delivered(e.delivered);
-    o.dropped_full(e.dropped_full);
-    o.dropped_unmatched(e.dropped_unmatched);
-    o.latency_p50_ms(e.latency_p50_ms);
-    o.latency_p99_ms(e.latency_p99_ms);
-    o.lag_ms(e.lag_ms);
-    o.lag_p99_ms(e.lag_p99_ms);
-  }
-  out.topics().resize(topics.size());
-  for (std::size_t i = 0; i < topics.size(); ++i) {
-    msgs::TopicTelemetry& o = out.topics()[i];
-    o.topic(topics[i].topic);
-    o.type(topics[i].idl_type);
-    o.published(topics[i].published);
-    o.dropped_queue_full(topics[i].dropped_queue_full);
-    o.subscribers(static_cast<std::uint32_t>(std::max(topics[i].subscribers, 0)));
-  }
+  kRun.to(snapshot, out);
+  kIdentity.to(id, out);
+  convert(topics, out.topics());
 }
 
 TelemetryRecord to_record(const msgs::Telemetry& in) {
   TelemetryRecord r;
-  r.graph = in.graph();
-  r.graph_file = in.graph_file();
-  r.host = in.host();
-  r.pid = in.pid();
-  r.elapsed_s = in.elapsed_s();
-  r.seq = in.header().seq();
-  r.source_done = in.source_done();
-  r.source_total = in.source_total();
-  r.lag_ms = in.lag_ms();
-  r.end_of_stream = in.header().end_of_stream();
-  for (const auto& n : in.nodes()) {
-    r.nodes.push_back({n.name(), n.type(), n.state(), n.rate_hz(), n.latency_p50_ms(), n.latency_p99_ms(),
-                       n.busy_s(), n.steps(), n.messages_in(), n.messages_out(), n.warnings()});
-  }
-  for (const auto& e : in.edges()) {
-    r.edges.push_back({e.from(), e.to(), e.depth(), e.capacity(), e.high_water(), e.delivered(),
-                       e.dropped_full(), e.dropped_unmatched(), e.latency_p50_ms(), e.latency_p99_ms(),
-                       e.lag_ms(), e.lag_p99_ms()});
-  }
-  for (const auto& t : in.topics()) {
-    r.topics.push_back({t.topic(), t.type(), t.published(), t.dropped_queue_full(), t.subscribers()});
-  }
+  convert(in, r);
   return r;
 }
 

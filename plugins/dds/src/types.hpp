@@ -1,10 +1,11 @@
 // The topic type table (internal): IDL types by name and converters from rgbdflow
 // payload types to IDL types (and back, where a subscriber can rebuild the payload).
 //
-// Adding a payload type is one call in converters.cpp:
-//   add<MyPayload>(t, t.idl<msgs::MyIdl, msgs::MyIdlPubSubType>(kLarge, echo_my_idl), {},
-//       [](const MyPayload& in, const ConvertOptions& o, msgs::MyIdl& out) { ... },
-//       [](const msgs::MyIdl& in, MyPayload& out) { ... });   // optional: subscribable
+// Adding a payload type is two declarations in converters.cpp: its field table
+//   template <> inline constexpr auto kFields<MyPayload, msgs::MyIdl> =
+//       fields(DDS_SAME(stamp_s), DDS_FIELD(points, xyz), ...);   // fields.hpp
+// and its registration
+//   add<MyPayload>(t, idl<msgs::MyIdl, msgs::MyIdlPubSubType>(t, kLarge, echo_my_idl), kSubscribable);
 // (echo_my_idl: one readable line for `rgbdflow monitor --topic`).
 #pragma once
 
@@ -55,12 +56,9 @@ struct Converter {
   std::string payload;  ///< rgbdflow payload type name
   const IdlType* idl = nullptr;
   std::vector<std::string> encodings;  ///< accepted `encoding` values (empty: option not accepted)
-  /// Packet (of `payload`) -> a new IDL sample; header filled by the caller.
+  /// Packet (of `payload`) -> a new IDL sample; header filled by the caller. The writer
+  /// thread calls it for the types without `direct` (a new sample per packet).
   std::function<std::shared_ptr<void>(const Packet&, const ConvertOptions&)> to_idl;
-  /// Same into an existing sample of the IDL type. Note: the writer thread calls to_idl
-  /// (a new sample per packet) for the types without `direct`; the image types do not
-  /// go through an IDL sample at all.
-  std::function<void(const Packet&, const ConvertOptions&, void*)> fill;
   /// IDL sample -> packet with the original header; empty when not subscribable.
   std::function<Packet(const void*)> from_idl;
   /// Set for the large image types (RgbdFrame, Image): preferred by writers and readers.
@@ -75,9 +73,11 @@ class TypeTable {
   [[nodiscard]] std::vector<std::string> payloads(bool subscribable_only) const;
   [[nodiscard]] std::vector<std::string> idl_names() const;
 
-  // Registration (converters.cpp).
-  template <class Idl, class PubSub>
-  const IdlType& idl(bool large, std::string (*echo)(const Idl&));
+  // Registration (converters.cpp). add_idl keeps the first type of a name.
+  const IdlType& add_idl(IdlType t) {
+    std::string name = t.name;
+    return idl_.try_emplace(std::move(name), std::move(t)).first->second;
+  }
   void add_converter(Converter c) { converters_[c.payload] = std::move(c); }
   void set_direct(const std::string& payload, DirectType d) {
     converters_.at(payload).direct = std::make_shared<const DirectType>(std::move(d));
@@ -94,21 +94,5 @@ void fill_header(const Header& in, msgs::MessageHeader& out);
 
 /// "seq=.. stamp=..s frame=.." prefix of every echoed line.
 std::string echo_header(const msgs::MessageHeader& h);
-
-template <class Idl, class PubSub>
-const IdlType& TypeTable::idl(bool large, std::string (*echo)(const Idl&)) {
-  PubSub probe;
-  std::string name = probe.getName();
-  auto it = idl_.find(name);
-  if (it != idl_.end()) return it->second;
-  IdlType t;
-  t.name = name;
-  t.large = large;
-  t.make_pubsub = [] { return new PubSub(); };
-  t.create = [] { return std::static_pointer_cast<void>(std::make_shared<Idl>()); };
-  t.header = [](void* s) -> msgs::MessageHeader& { return static_cast<Idl*>(s)->header(); };
-  t.echo = [echo](const void* s) { return echo(*static_cast<const Idl*>(s)); };
-  return idl_.emplace(name, std::move(t)).first->second;
-}
 
 }  // namespace rgbdflow::dds
