@@ -1,5 +1,5 @@
 // The type table: every IDL type with its echo line, and the converters from
-// rgbdflow payload types (graph/types) to IDL types and back: one field table per
+// rgbdflow payload types (rgbdflow/payloads.hpp) to IDL types and back: one field table per
 // type (fields.hpp), custom code only for the image encodings.
 #include <cstdio>
 #include <stdexcept>
@@ -7,12 +7,7 @@
 #include "direct_types.hpp"
 #include "fields.hpp"
 #include "image_codec.hpp"
-#include "rgbdflow/types/box.hpp"
-#include "rgbdflow/types/features.hpp"
-#include "rgbdflow/types/image.hpp"
-#include "rgbdflow/types/report.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/sfm.hpp"
+#include "rgbdflow/payloads.hpp"
 #include "rgbdflow_msgs/BoxMeasurementPubSubTypes.h"
 #include "rgbdflow_msgs/FeatureStatsPubSubTypes.h"
 #include "rgbdflow_msgs/ImagePubSubTypes.h"
@@ -25,7 +20,6 @@
 #include "rgbdflow_msgs/ReportTextPubSubTypes.h"
 #include "rgbdflow_msgs/TelemetryPubSubTypes.h"
 #include "rgbdflow_msgs/TrajectorySamplePubSubTypes.h"
-#include "rgbdflow/types/tsdf.hpp"
 #include "types.hpp"
 
 namespace rgbdflow::dds {
