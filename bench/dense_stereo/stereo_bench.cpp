@@ -45,7 +45,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "dense_stereo/algo/plane_sweep.hpp"
+#include "rgbdflow/stereo/plane_sweep.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
@@ -306,8 +306,7 @@ double thread_cpu_pairs_ms(Taps& taps, const stereo::SweepOptions& o, int n_max,
   for (const auto& [r, s] : taps.pairs) {
     if (static_cast<int>(ms.size()) >= n_max) break;
     if (!taps.color.count(r) || !taps.color.count(s) || !taps.pose.count(r) || !taps.pose.count(s)) continue;
-    const PinholeCamera& c = taps.color_camera;
-    const stereo::Camera cam{c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+    const PinholeCamera& cam = taps.color_camera;
     const Eigen::Isometry3d Tdc = taps.T_color_depth.inverse();
     const stereo::View a{taps.color[r], cam, taps.pose[r] * Tdc}, b{taps.color[s], cam, taps.pose[s] * Tdc};
     const stereo::SweepResult res = stereo::plane_sweep(a, b, o);

@@ -5,7 +5,7 @@
 //
 //   bench_mapping_icp [--pcl-pairs N] [--pairs N] [--data DIR]
 //
-// Sequences: a rendered box room (tests/nodes/mapping/box_scene.hpp, Kinect-like noise),
+// Sequences: a rendered box room (algo/depth_tracking/tests/box_scene.hpp, Kinect-like noise),
 // the synthetic corridor (depth <= 3 m), ../shared/data/kitchen-50 (skipped if absent).
 // Single thread. Times: projective = pyramid of the new frame + alignment; PCL =
 // voxel downsampling + kd-trees + registration (normals given from the pyramid).
@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "box_scene.hpp"
-#include "icp/algo/pcl_registration.hpp"
-#include "icp/algo/projective_icp.hpp"
+#include "rgbdflow/depth_tracking/pcl_registration.hpp"
+#include "rgbdflow/depth_tracking/projective_icp.hpp"
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/io/tum_dataset.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
@@ -35,7 +35,7 @@ namespace {
 
 struct Sequence {
   std::string name;
-  DepthIntrinsics k;
+  PinholeCamera k;
   std::vector<cv::Mat> depth;
   std::vector<Eigen::Isometry3d> gt;
   std::vector<double> stamps;
@@ -92,8 +92,7 @@ bool kitchen_sequence(const std::string& dir, int frames, Sequence& s) {
   for (std::size_t i = 0; i < reader.size() && static_cast<int>(i) < frames; ++i) {
     auto f = reader.load(i);
     if (!f.ok || !f.frame.T_world_camera_gt) return false;
-    const auto& c = f.frame.depth_camera;
-    s.k = {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+    s.k = f.frame.depth_camera;
     s.depth.push_back(f.frame.depth);
     s.gt.push_back(*f.frame.T_world_camera_gt);
     s.stamps.push_back(f.frame.stamp_s);

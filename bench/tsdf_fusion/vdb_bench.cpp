@@ -37,12 +37,12 @@
 #include "rgbdflow/io/tum_dataset.hpp"
 #include "synthetic_render.hpp"
 #include "synthetic_scene.hpp"
-#include "vdb_fusion/algo/tsdf_volume.hpp"
+#include "rgbdflow/tsdf/tsdf_volume.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using rgbdflow::vdb::Intrinsics;
+using rgbdflow::PinholeCamera;
 
 struct Config {
   int frames = 60;
@@ -54,7 +54,7 @@ struct Config {
 
 struct Dataset {
   std::string name;
-  Intrinsics K;
+  PinholeCamera K;
   std::vector<cv::Mat> depth;  // CV_32FC1 [m], 0 beyond depth_max
   std::vector<cv::Mat> bgr;    // CV_8UC3
   std::vector<Eigen::Isometry3d> T_world_camera;
@@ -370,8 +370,7 @@ bool load_kitchen(Dataset& d, const Config& c) {
   for (std::size_t i = 0; i < reader.size(); ++i) {
     auto r = reader.load(i);
     if (!r || !r.frame.T_world_camera_gt) return false;
-    const auto& k = r.frame.depth_camera;
-    d.K = {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+    d.K = r.frame.depth_camera;
     cv::Mat color = r.frame.color;
     if (color.size() != r.frame.depth.size()) return false;
     d.depth.push_back(r.frame.depth);

@@ -30,7 +30,7 @@
 #include "planes/algo/plane_motion.hpp"
 #include "sift_features.hpp"
 #include "synthetic_render.hpp"
-#include "vdb_fusion/algo/tsdf_volume.hpp"
+#include "rgbdflow/tsdf/tsdf_volume.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
 

@@ -13,7 +13,7 @@ endif()
 
 if(TARGET rgbdflow AND TARGET rgbdflow_node_vdb_fusion AND TARGET rgbdflow_node_ply_writer)
   rgbdflow_add_gtest(NAME reliability_fault_test SOURCES fault_test.cpp
-    LIBS rgbdflow_io rgbdflow_vdb_algo opencv_imgcodecs TIMEOUT 300)
+    LIBS rgbdflow_io rgbdflow_tsdf opencv_imgcodecs TIMEOUT 300)
   # test_count (tests/graph/plugins) marks the moment the graph runs.
   target_compile_definitions(reliability_fault_test PRIVATE RGBDFLOW_CLI="$<TARGET_FILE:rgbdflow>"
     RGBDFLOW_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/rgbdflow-test")

@@ -21,7 +21,7 @@
 
 #include "rgbdflow/io/ply.hpp"
 #include "rgbdflow/io/trajectory.hpp"
-#include "vdb_fusion/algo/tsdf_volume.hpp"
+#include "rgbdflow/tsdf/tsdf_volume.hpp"
 
 namespace fs = std::filesystem;
 

@@ -14,11 +14,11 @@
 namespace rgbdflow {
 
 namespace vdb {
-class TsdfVolume;  // nodes/vdb_fusion/algo/tsdf_volume.hpp (library rgbdflow_vdb_algo)
+class TsdfVolume;  // rgbdflow/tsdf/tsdf_volume.hpp (library rgbdflow_tsdf, algo/tsdf)
 }
 
 /// A snapshot of the TSDF map. To query it (tsdf_at, extract_mesh, render, save),
-/// include "vdb_fusion/algo/tsdf_volume.hpp" and link rgbdflow_vdb_algo.
+/// include "rgbdflow/tsdf/tsdf_volume.hpp" and link rgbdflow_tsdf.
 struct TsdfMap {
   std::shared_ptr<const vdb::TsdfVolume> volume;  ///< immutable once emitted
   double voxel_m = 0;                             ///< [m]

@@ -1,0 +1,184 @@
+// MapFusion: one stream fused into a TsdfVolume (see map_fusion.hpp).
+#include "rgbdflow/tsdf/map_fusion.hpp"
+
+#include <string_view>
+#include <utility>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "rgbdflow/io/atomic_file.hpp"
+#include "rgbdflow/io/ply.hpp"
+
+namespace rgbdflow::vdb {
+
+MapFusion::MapFusion(const TsdfOptions& tsdf, const MapFusionOptions& options)
+    : opt_(options), volume_(std::make_shared<TsdfVolume>(tsdf)) {
+  far_.near_m = tsdf.depth_max_m;
+  far_.far_m = opt_.stereo_far_m;
+  far_.max_voxel_weight = opt_.stereo_max_voxel_weight;
+}
+
+StepResult MapFusion::step(const FusionStep& in) {
+  StepResult out;
+  const RgbdFrame* frame = in.frame;
+  std::optional<Eigen::Isometry3d> T_wc;
+  std::string no_pose_reason;
+  if (opt_.pose_source == PoseSource::kGroundTruth) {
+    if (frame && frame->T_world_camera_gt) T_wc = *frame->T_world_camera_gt;
+    no_pose_reason = "the frame has no ground truth";
+  } else if (in.pose && in.pose->valid) {
+    T_wc = in.pose->T_world_camera;
+  } else {
+    no_pose_reason = in.pose ? "invalid: " + in.pose->status
+                             : std::string(
+                                   "none arrived for this seq (it lagged more than the frame queue holds, "
+                                   "or its producer skipped the frame)");
+  }
+  if (T_wc) last_pose_ = T_wc;
+  const bool gated = in.quality && in.quality->gated;
+  const std::string seq = std::to_string(in.seq);
+
+  if (frame) {
+    ++frames_in_;
+    if (!T_wc) {
+      ++no_pose_;
+      out.warnings.push_back("frame " + seq + ": no pose (" + no_pose_reason + "), not fused");
+    } else if (gated) {
+      ++gated_;
+    } else {
+      DepthObservation obs{frame->depth,        frame->depth_camera,  frame->color,
+                           frame->color_camera, frame->T_color_depth, *T_wc,
+                           std::nullopt};
+      if (in.quality) obs.score = in.quality->score;
+      const IntegrateResult r = volume_->integrate(obs);
+      if (!r.integrated) out.warnings.push_back("frame " + seq + ": " + r.status + ", nothing fused");
+      if (r.integrated) poses_.push_back(*T_wc);
+    }
+  }
+  if (in.points && last_pose_ && !gated) {
+    std::vector<Eigen::Vector3f> world = in.points->points;
+    if (in.points->frame != "world") {
+      const Eigen::Isometry3f T = last_pose_->cast<float>();
+      for (auto& q : world) q = T * q;
+    }
+    volume_->integrate_points(world, in.points->colors, last_pose_->translation(),
+                              in.quality ? std::optional<double>(in.quality->score) : std::nullopt);
+  }
+  if (const StereoDepth* st = in.stereo) {
+    const FarFieldObservation ff{st->depth, st->sigma_m, st->camera, st->color, st->T_world_camera};
+    if (const IntegrateResult r = volume_->integrate_far_field(ff, far_); !r.integrated)
+      out.warnings.push_back("stereo depth of keyframe " + std::to_string(st->ref_seq) + ": " + r.status +
+                             ", nothing fused");
+  }
+  ++steps_;
+  if (opt_.update_every > 0 && steps_ % opt_.update_every == 0) out.update = take_update();
+  if (opt_.map_every > 0 && steps_ % opt_.map_every == 0)
+    out.map = std::make_shared<TsdfMap>(snapshot(volume_->clone()));
+  return out;
+}
+
+FinishResult MapFusion::finish(double mesh_adaptivity) {
+  FinishResult out;
+  if (no_pose_ > 0)
+    out.warnings.push_back(std::to_string(no_pose_) + " of " + std::to_string(frames_in_) +
+                           " frames had no pose and were not fused");
+  if (opt_.update_every > 0) out.update = take_update();
+  // Nothing writes to the volume again: share it instead of copying.
+  out.map = std::make_shared<TsdfMap>(snapshot(volume_));
+  Mesh m = volume_->extract_mesh({mesh_adaptivity, 0.0f});
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->vertices = std::move(m.vertices);
+  mesh->triangles = std::move(m.triangles);
+  mesh->colors = std::move(m.colors);
+  out.mesh = std::move(mesh);
+  return out;
+}
+
+std::string MapFusion::empty_map_error() const {
+  if (frames_in_ == 0 || volume_->stats().frames_integrated > 0) return {};
+  return "the map is empty: none of " + std::to_string(frames_in_) + " frames was fused (" +
+         std::to_string(no_pose_) + " without a pose, " + std::to_string(gated_) + " gated)";
+}
+
+std::string MapFusion::write_files(const MapFileOptions& files, const TriangleMesh& mesh,
+                                   const std::function<std::string(const std::string&)>& resolve_path) const {
+  std::string errors;
+  auto note = [&errors](const std::string& e) { errors += (errors.empty() ? "" : "; ") + e; };
+  if (!files.vdb_file.empty()) {
+    if (const IoResult r = volume_->save(resolve_path(files.vdb_file)); !r.ok) note(r.error);
+  }
+  if (!files.mesh_file.empty()) {
+    if (const io::IoResult r = io::write_ply(resolve_path(files.mesh_file), mesh); !r) note(r.error);
+  }
+  // The other files are written even when the map is empty (a user looks for them).
+  if (files.preview_file.empty() || !empty_map_error().empty()) return errors;
+  RenderOptions ro;
+  ro.width = files.preview_width;
+  ro.height = files.preview_height;
+  ro.fov_y_deg = files.preview_fov_deg;
+  if (const std::vector<double>& p = files.preview_pose; p.size() == 7) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(p[6], p[3], p[4], p[5]).normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+    ro.T_world_camera = T;
+  } else if (!p.empty()) {
+    note("preview_pose: expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(p.size()));
+    return errors;
+  }
+  if (!poses_.empty()) ro.view_hint = poses_[poses_.size() / 2];
+  const RenderResult img = volume_->render(ro);
+  const std::string path = resolve_path(files.preview_file);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img.image, png)) {
+    note(path + ": cannot encode PNG");
+  } else if (const io::IoResult r = io::write_file_atomic(
+                 path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+             !r) {
+    note(r.error);
+  }
+  return errors;
+}
+
+TsdfMap MapFusion::snapshot(std::shared_ptr<const TsdfVolume> v) const {
+  const TsdfStats s = v->stats();
+  TsdfMap m;
+  m.voxel_m = v->options().voxel_m;
+  m.truncation_m = v->options().truncation_m;
+  m.mode = fusion_mode_name(v->options().mode);
+  m.active_voxels = s.active_voxels;
+  m.leaf_count = s.leaf_count;
+  m.memory_bytes = static_cast<std::int64_t>(s.memory_bytes);
+  m.frames_integrated = s.frames_integrated;
+  m.frames_skipped = s.frames_skipped + no_pose_;
+  m.frames_gated = gated_;
+  m.points_integrated = s.points_integrated;
+  m.bbox_min_m = s.bbox_min_m;
+  m.bbox_max_m = s.bbox_max_m;
+  m.revision = static_cast<std::uint64_t>(s.frames_integrated);
+  m.volume = std::move(v);
+  return m;
+}
+
+std::shared_ptr<const MapUpdate> MapFusion::take_update() {
+  const std::vector<Eigen::Vector3i> origins = volume_->take_dirty_blocks();
+  if (origins.empty()) return nullptr;
+  auto u = std::make_shared<MapUpdate>();
+  u->voxel_m = volume_->options().voxel_m;
+  u->truncation_m = volume_->options().truncation_m;
+  u->revision = ++revision_;
+  const bool color = volume_->options().color;
+  u->blocks.resize(origins.size());
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    MapBlock& b = u->blocks[i];
+    b.origin = {origins[i].x(), origins[i].y(), origins[i].z()};
+    b.tsdf.resize(TsdfVolume::kLeafVoxels);
+    b.weight.resize(TsdfVolume::kLeafVoxels);
+    if (color) b.rgb.resize(3 * TsdfVolume::kLeafVoxels);
+    volume_->read_block(origins[i], b.tsdf.data(), b.weight.data(), color ? b.rgb.data() : nullptr);
+    for (int n = 0; n < TsdfVolume::kLeafVoxels; ++n)
+      if (b.weight[n] > 0) b.active_mask[n / 8] |= static_cast<std::uint8_t>(1u << (n % 8));
+  }
+  return u;
+}
+
+}  // namespace rgbdflow::vdb

@@ -1,0 +1,278 @@
+// Node tests of vdb_fusion through its real plugin (rgbdflow::Harness): outputs,
+// files written in flush, skipped / gated frames counted, map updates, and far-field
+// (stereo) fusion that leaves the sensor's range to the sensor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "analytic_scene.hpp"
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "rgbdflow/tsdf/tsdf_volume.hpp"
+
+namespace rgbdflow {
+namespace {
+
+namespace fs = std::filesystem;
+using vdb::test::look_at;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("rgbdflow_vdb_node_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    if (!std::getenv("RGBDFLOW_KEEP_TEST_OUTPUT")) fs::remove_all(path);
+  }
+};
+
+RgbdFrame make_frame(const vdb::test::Scene& scene, const Eigen::Isometry3d& T, std::uint64_t index) {
+  const PinholeCamera K = vdb::test::test_camera(320, 240);
+  RgbdFrame f;
+  f.depth_camera = K;
+  f.color_camera = f.depth_camera;
+  f.depth = scene.render(K, T);
+  f.color = cv::Mat(K.height, K.width, CV_8UC3, cv::Scalar(30, 160, 60));
+  f.T_world_camera_gt = T;
+  f.index = index;
+  f.stamp_s = static_cast<double>(index) / 30.0;
+  return f;
+}
+
+vdb::test::Scene box_on_floor() {
+  vdb::test::Scene s;
+  s.planes.push_back({Eigen::Vector3d(0, 0, 1), 0.0});
+  s.boxes.push_back({Eigen::Vector3d(-0.2, -0.2, 0.0), Eigen::Vector3d(0.2, 0.2, 0.3)});
+  return s;
+}
+
+Header hdr(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
+  return h;
+}
+
+TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
+  TempDir dir;
+  Harness h("vdb_fusion",
+            {{"pose_source", std::string("ground_truth")},
+             {"voxel_m", 0.02},
+             {"truncation_m", 0.06},
+             {"update_every", std::int64_t{1}},
+             {"preview_width", std::int64_t{160}},
+             {"preview_height", std::int64_t{120}}},
+            dir.path.string());
+  const auto scene = box_on_floor();
+  for (int i = 0; i < 4; ++i) {
+    const double a = 0.4 * i;
+    h.push("frame",
+           make_frame(scene,
+                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
+                              Eigen::Vector3d(0, 0, 0.1)),
+                      static_cast<std::uint64_t>(i)),
+           hdr(static_cast<std::uint64_t>(i)));
+  }
+  h.run();
+  EXPECT_TRUE(h.warnings().empty());
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);  // map_every 0: only the final map
+  const TsdfMap& m = *maps.back();
+  EXPECT_EQ(m.frames_integrated, 4);
+  EXPECT_EQ(m.frames_skipped, 0);
+  EXPECT_EQ(m.mode, "weighted");
+  EXPECT_GT(m.active_voxels, 1000);
+  ASSERT_TRUE(m.volume);
+  EXPECT_EQ(m.volume->stats().active_voxels, m.active_voxels);
+  // the box top is at z = 0.3: the map reads ~0 there
+  const auto d = m.volume->tsdf_at(Eigen::Vector3d(0.0, 0.0, 0.3));
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(*d, 0.0, 0.005);
+
+  const auto meshes = h.outputs<TriangleMesh>("mesh");
+  ASSERT_EQ(meshes.size(), 1u);
+  EXPECT_GT(meshes[0]->triangles.size(), 500u);
+  EXPECT_EQ(meshes[0]->colors.size(), meshes[0]->vertices.size());
+
+  // one MapUpdate per frame with the changed blocks; the union covers the map
+  const auto updates = h.outputs<MapUpdate>("update");
+  ASSERT_EQ(updates.size(), 4u);
+  std::set<std::array<std::int32_t, 3>> blocks;
+  for (const auto& u : updates) {
+    EXPECT_DOUBLE_EQ(u->voxel_m, 0.02);
+    for (const auto& b : u->blocks) {
+      ASSERT_EQ(b.tsdf.size(), 512u);
+      ASSERT_EQ(b.rgb.size(), 3 * 512u);
+      blocks.insert(b.origin);
+    }
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(blocks.size()), m.leaf_count);  // no empty leaf is kept
+
+  // files
+  ASSERT_TRUE(fs::exists(dir.path / "map.vdb"));
+  ASSERT_TRUE(fs::exists(dir.path / "mesh.ply"));
+  ASSERT_TRUE(fs::exists(dir.path / "preview.png"));
+  vdb::IoResult r;
+  auto back = vdb::TsdfVolume::load((dir.path / "map.vdb").string(), &r);
+  ASSERT_TRUE(back) << r.error;
+  EXPECT_EQ(back->stats().active_voxels, m.active_voxels);
+  const cv::Mat png = cv::imread((dir.path / "preview.png").string());
+  ASSERT_EQ(png.cols, 160);
+  ASSERT_EQ(png.rows, 120);
+  cv::Scalar mean = cv::mean(png);
+  EXPECT_GT(mean[1], 40.0);  // something green was hit
+}
+
+TEST(VdbFusionNode, EmptyInvalidAndPoselessFramesAreCountedAndChangeNothing) {
+  TempDir dir;
+  Harness h("vdb_fusion",
+            {{"pose_source", std::string("ground_truth")},
+             {"voxel_m", 0.02},
+             {"vdb_file", std::string()},
+             {"mesh_file", std::string()},
+             {"preview_file", std::string()}},
+            dir.path.string());
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  RgbdFrame empty = make_frame(scene, T, 0);
+  empty.depth.setTo(0.0f);
+  RgbdFrame no_pose = make_frame(scene, T, 1);
+  no_pose.T_world_camera_gt.reset();
+  h.push("frame", empty, hdr(0));
+  h.push("frame", no_pose, hdr(1));
+  // Nothing was fused: the run fails after the (empty) outputs are emitted.
+  try {
+    h.run();
+    ADD_FAILURE() << "an empty map must fail the run";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("the map is empty: none of 2 frames was fused"), std::string::npos)
+        << e.what();
+  }
+  ASSERT_EQ(h.warnings().size(), 3u);  // two frames, and the count at the end
+  EXPECT_NE(h.warnings()[1].find("no ground truth"), std::string::npos) << h.warnings()[1];
+  EXPECT_NE(h.warnings()[2].find("1 of 2 frames had no pose"), std::string::npos) << h.warnings()[2];
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->frames_integrated, 0);
+  EXPECT_EQ(maps[0]->frames_skipped, 2);
+  EXPECT_EQ(maps[0]->active_voxels, 0);
+  EXPECT_TRUE(h.outputs<MapUpdate>("update").empty());
+  EXPECT_TRUE(fs::is_empty(dir.path));
+}
+
+TEST(VdbFusionNode, PoseInputAndGatedQuality) {
+  Harness h("vdb_fusion", {{"mode", std::string("wta")},
+                           {"vdb_file", std::string()},
+                           {"mesh_file", std::string()},
+                           {"preview_file", std::string()}});
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  for (std::uint64_t i = 0; i < 3; ++i) {
+    RgbdFrame f = make_frame(scene, T, i);
+    f.T_world_camera_gt.reset();  // the pose input is what counts
+    h.push("frame", f, hdr(i));
+    PoseStamped p;
+    p.T_world_camera = T;
+    p.valid = i != 1;
+    p.status = "lost";
+    h.push("pose", p, hdr(i));
+    Quality q;
+    q.score = 0.5;
+    q.gated = i == 2;
+    h.push("quality", q, hdr(i));
+  }
+  h.run();
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->mode, "wta");
+  EXPECT_EQ(maps[0]->frames_integrated, 1);
+  EXPECT_EQ(maps[0]->frames_skipped, 1);  // invalid pose
+  EXPECT_EQ(maps[0]->frames_gated, 1);
+  ASSERT_EQ(h.warnings().size(), 2u);  // the invalid pose, and the count at the end
+  EXPECT_NE(h.warnings()[0].find("lost"), std::string::npos);
+}
+
+// With pose_source: input a frame that comes without a pose is not fused at its ground
+// truth (the frames carry one): nothing falls back silently.
+TEST(VdbFusionNode, FramesWithoutPoseAreNotFusedAtTheirGroundTruth) {
+  Harness h("vdb_fusion",
+            {{"vdb_file", std::string()}, {"mesh_file", std::string()}, {"preview_file", std::string()}});
+  const auto scene = box_on_floor();
+  const auto T = look_at(Eigen::Vector3d(1, 0.3, 0.8), Eigen::Vector3d(0, 0, 0.1));
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    h.push("frame", make_frame(scene, T, i), hdr(i));  // with T_world_camera_gt
+    if (i % 2 == 0) {
+      PoseStamped p;
+      p.T_world_camera = T;
+      h.push("pose", p, hdr(i));
+    }
+  }
+  h.close("pose");
+  h.run();
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->frames_integrated, 2);
+  EXPECT_EQ(maps[0]->frames_skipped, 2);
+  ASSERT_EQ(h.warnings().size(), 3u);
+  EXPECT_NE(h.warnings()[0].find("frame 1: no pose (none arrived"), std::string::npos) << h.warnings()[0];
+  EXPECT_NE(h.warnings()[2].find("2 of 4 frames had no pose"), std::string::npos) << h.warnings()[2];
+}
+
+TEST(VdbFusionNode, BadPreviewPoseIsRejected) {
+  EXPECT_ANY_THROW(Harness("vdb_fusion", {{"preview_pose", std::vector<double>{1, 2, 3}}}));
+}
+
+/// vdb_fusion's stereo input: the far field enters the map, the sensor's range does not.
+TEST(VdbFusionStereo, FarFieldIsFusedBeyondTheSensorRangeOnly) {
+  Harness h("vdb_fusion", {{"pose_source", std::string("ground_truth")},
+                           {"voxel_m", 0.04},
+                           {"truncation_m", 0.16},
+                           {"depth_max_m", 3.0},
+                           {"vdb_file", std::string()},
+                           {"mesh_file", std::string()},
+                           {"preview_file", std::string()}});
+  const int W = 160, H = 120;
+  StereoDepth s;
+  s.camera = {W, H, 130.0, 130.0, 79.5, 59.5};
+  s.depth = cv::Mat(H, W, CV_32F, cv::Scalar(5.0f));
+  s.depth.rowRange(0, H / 2).setTo(2.0f);  // upper half: a "stereo" wall at 2 m, inside the sensor range
+  s.sigma_m = cv::Mat(H, W, CV_32F, cv::Scalar(0.05f));
+  s.confidence = cv::Mat(H, W, CV_32F, cv::Scalar(1.0f));
+  s.color = cv::Mat(H, W, CV_8UC3, cv::Scalar(20, 200, 40));
+  // the sensor frame of the same seq sees only a strip at 1 m (bottom rows)
+  RgbdFrame f;
+  f.depth_camera = s.camera;
+  f.color_camera = s.camera;
+  f.depth = cv::Mat(H, W, CV_32F, cv::Scalar(0.0f));
+  f.depth.rowRange(H - 10, H).setTo(1.0f);
+  f.color = s.color.clone();
+  f.T_world_camera_gt = Eigen::Isometry3d::Identity();
+  h.push("frame", f, hdr(0));
+  h.push("stereo", s, hdr(0));
+  h.run();
+  EXPECT_TRUE(h.warnings().empty());
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  const vdb::TsdfVolume& v = *maps[0]->volume;
+  EXPECT_EQ(v.stats().far_field_integrated, 1);
+  EXPECT_EQ(v.stats().frames_integrated, 1);
+  EXPECT_EQ(maps[0]->frames_integrated, 1);
+  // the 5 m part is in the map at weight (sigma(3 m) / 0.05)^2 ~ 0.08
+  const auto d5 = v.tsdf_at(Eigen::Vector3d(0.0, 0.3, 5.0));
+  ASSERT_TRUE(d5.has_value());
+  EXPECT_NEAR(*d5, 0.0, 0.01);
+  const double w_expected = std::pow(vdb::depth_sigma_m(3.0) / 0.05, 2);
+  EXPECT_NEAR(v.weight_at(Eigen::Vector3d(0.0, 0.3, 5.0)), w_expected, 1e-4);
+  // the 2 m part is not
+  EXPECT_EQ(v.weight_at(Eigen::Vector3d(0.0, -0.3, 2.0)), 0.0f);
+}
+
+}  // namespace
+}  // namespace rgbdflow
