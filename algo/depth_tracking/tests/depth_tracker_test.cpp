@@ -181,8 +181,9 @@ TEST(Tracker, RelativePoseOfTheFirstAndOfLaterFrames) {
   const Eigen::Isometry3d truth = path(0).inverse() * path(1);
   EXPECT_LT((rel1.T_ref_cur.translation() - truth.translation()).norm(), 1e-3);
   // The motion is kept on SO(3) (Isometry3d::inverse assumes it).
-  EXPECT_LT((rel1.T_ref_cur.linear() * rel1.T_ref_cur.linear().transpose() - Eigen::Matrix3d::Identity()).norm(),
-            1e-12);
+  EXPECT_LT(
+      (rel1.T_ref_cur.linear() * rel1.T_ref_cur.linear().transpose() - Eigen::Matrix3d::Identity()).norm(),
+      1e-12);
 }
 
 TEST(Tracker, KeyframeRotationLimitInDegrees) {
@@ -198,7 +199,8 @@ TEST(Tracker, KeyframeRotationLimitInDegrees) {
     DepthTracker tracker(o);
     for (int i = 0; i < 5; ++i) {
       const Eigen::Isometry3d T = test::pose(0, 0, 2.0 * M_PI / 180 * i, 0, 0, -0.5);
-      const TrackResult r = tracker.track(test::render_depth(scene, T, k), k, test::pose(0, 0, 0, 0, 0, -0.5));
+      const TrackResult r =
+          tracker.track(test::render_depth(scene, T, k), k, test::pose(0, 0, 0, 0, 0, -0.5));
       ASSERT_TRUE(r.valid) << r.status;
     }
     EXPECT_EQ(tracker.counts().keyframes, limit_deg < 5 ? 3 : 1) << limit_deg;
@@ -213,7 +215,8 @@ TEST(Tracker, MethodAndReferenceNames) {
   EXPECT_EQ(track_method_names()[1].first, "gicp");
   EXPECT_EQ(robust_kernel_names()[0].second, RobustKernel::kHuber);  // the default first
   DepthTracker tracker(TrackerOptions{});
-  EXPECT_EQ(tracker.summary().rfind("tracking summary (reference keyframe): frames 0", 0), 0u) << tracker.summary();
+  EXPECT_EQ(tracker.summary().rfind("tracking summary (reference keyframe): frames 0", 0), 0u)
+      << tracker.summary();
   EXPECT_EQ(tracker.counts().fallbacks(), 0);
 }
 

@@ -168,7 +168,8 @@ TEST(MapFusion, FilesOfAMapAndOfAnEmptyMap) {
     EXPECT_EQ(fusion.write_files(files, *end.mesh, resolve), "");
     EXPECT_TRUE(fs::exists(dir / "map.vdb"));
     EXPECT_FALSE(fs::exists(dir / "preview.png"));
-    EXPECT_EQ(fusion.empty_map_error(), "the map is empty: none of 1 frames was fused (1 without a pose, 0 gated)");
+    EXPECT_EQ(fusion.empty_map_error(),
+              "the map is empty: none of 1 frames was fused (1 without a pose, 0 gated)");
   }
   fs::remove_all(dir);
 }
