@@ -20,7 +20,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "box_measure.hpp"
+#include "rgbdflow/box/box_measure.hpp"
 #include "synthetic_render.hpp"
 
 namespace rs = rgbdflow::synth;
@@ -28,7 +28,7 @@ namespace bx = rgbdflow::box;
 
 namespace {
 
-bx::Camera cam(const rs::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+rgbdflow::PinholeCamera cam(const rs::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
 
 cv::Mat average(const std::vector<cv::Mat>& depths) {
   cv::Mat sum = cv::Mat::zeros(depths[0].size(), CV_64F), cnt = cv::Mat::zeros(depths[0].size(), CV_64F);
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
     rs::SensorOptions sensor = rs::default_sensor(rs::SceneKind::kBoxes);
     sensor.seed = seed;
     rs::Renderer r(sensor);
-    const bx::Camera dc = cam(sensor.depth_camera), cc = cam(sensor.color_camera);
+    const rgbdflow::PinholeCamera dc = cam(sensor.depth_camera), cc = cam(sensor.color_camera);
     bx::Options o;
     std::vector<cv::Mat> bg;
     for (int i = 0; i < o.background_frames; ++i)

@@ -18,7 +18,7 @@
 #include <pcl/point_types.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 
-#include "planes/algo/plane_extraction.hpp"
+#include "rgbdflow/planes/plane_extraction.hpp"
 #include "synthetic_render.hpp"
 
 namespace rs = rgbdflow::synth;
@@ -120,7 +120,8 @@ int main(int argc, char** argv) {
     for (const auto& f : fs) {
       const auto t0 = Clock::now();
       const double c0 = cpu_s();
-      const rp::ExtractResult e = rp::extract_planes(f.depth, {cam.fx, cam.fy, cam.cx, cam.cy}, o);
+      const rp::ExtractResult e =
+          rp::extract_planes(f.depth, {cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy}, o);
       s.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       s.cpu += cpu_s() - c0;
       s.planes += static_cast<double>(e.planes.size());

@@ -24,15 +24,15 @@
 
 #include <Eigen/Geometry>
 
-#include "plane_odometry/algo/plane_points.hpp"
-#include "planes/algo/plane_extraction.hpp"
-#include "planes/algo/plane_fit.hpp"
-#include "planes/algo/plane_motion.hpp"
+#include "rgbdflow/planes/plane_points.hpp"
+#include "rgbdflow/planes/plane_extraction.hpp"
+#include "rgbdflow/planes/plane_fit.hpp"
+#include "rgbdflow/planes/plane_motion.hpp"
 #include "sift_features.hpp"
 #include "synthetic_render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
-#include "wta_scorer/algo/frame_quality.hpp"
-#include "wta_scorer/algo/sharpness.hpp"
+#include "rgbdflow/quality/frame_quality.hpp"
+#include "rgbdflow/quality/sharpness.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace rp = rgbdflow::planes;
@@ -178,7 +178,8 @@ int main(int argc, char** argv) {
     const rs::RenderedFrame rf = r.render(seq.scene_at(i), f.T_world_camera, static_cast<std::uint64_t>(i));
     f.depth = rf.depth;
     f.color = rf.color;
-    const rp::ExtractResult e = rp::extract_planes(f.depth, {cam.fx, cam.fy, cam.cx, cam.cy}, {});
+    const rp::ExtractResult e =
+        rp::extract_planes(f.depth, {cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy}, {});
     std::vector<rw::PlaneArea> areas;
     std::vector<rp::PlaneGeometry> geo;
     for (const auto& p : e.planes) {
@@ -187,8 +188,9 @@ int main(int argc, char** argv) {
       geo.push_back({p.normal, p.d, static_cast<int>(geo.size() + 1)});
     }
     const auto kp = sift.detect(f.color);
-    f.lifted = rp::lift_features(kp.keypoints, kp.descriptors, {ccam.fx, ccam.fy, ccam.cx, ccam.cy},
-                                 so.T_color_depth, geo, e.labels, {cam.fx, cam.fy, cam.cx, cam.cy}, f.depth);
+    f.lifted = rp::lift_features(
+        kp.keypoints, kp.descriptors, {ccam.width, ccam.height, ccam.fx, ccam.fy, ccam.cx, ccam.cy},
+        so.T_color_depth, geo, e.labels, {cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy}, f.depth);
     const double sharpness = rw::spectral_sharpness(f.color);
     f.q = gate.evaluate(sharpness, areas);
     f.q_sharp = gate_sharp.evaluate(sharpness, areas);
@@ -287,6 +289,7 @@ int main(int argc, char** argv) {
               "t err RMS mm", "t max mm", "R RMS deg", "pruned");
   for (bool prune : {false, true}) {
     rp::MotionOptions mo;
+    mo.prior_weight = 0;  // planes alone
     mo.prune_matches = prune;
     int pairs = 0, valid = 0, pruned = 0;
     double st2 = 0, sr2 = 0, tmax = 0;
@@ -327,7 +330,7 @@ int main(int argc, char** argv) {
   for (const OdoVariant& v : odo_variants) {
     rp::MotionOptions mo;
     mo.prior_weight = v.use_prior ? 0.01 : 0.0;
-    rp::PlaneOdometry odo(mo, true, 5, 3);
+    rp::PlaneOdometry odo(mo, {true, 5, 3});
     std::vector<Eigen::Vector3d> gt, est;
     std::map<std::string, int> reasons;
     const Eigen::Isometry3d T0 = fs[0].T_world_camera;

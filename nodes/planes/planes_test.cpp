@@ -1,0 +1,84 @@
+// The planes node through the real plugin (rgbdflow::Harness) on synthetic room frames.
+#include <gtest/gtest.h>
+
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "synthetic_render.hpp"
+
+using rgbdflow::Harness;
+using rgbdflow::Header;
+namespace rs = rgbdflow::synth;
+
+namespace {
+
+// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
+std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
+  rs::Sequence seq(rs::SequenceOptions{});
+  rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
+  rs::Renderer r(so);
+  std::vector<rgbdflow::RgbdFrame> out;
+  for (int k = 0; k < n; ++k) {
+    const int i = k * step;
+    auto f = r.render(seq.scene_at(i), seq.T_world_camera(i), i);
+    rgbdflow::RgbdFrame fr;
+    fr.color = f.color;
+    fr.depth = f.depth;
+    const rs::Camera &c = so.color_camera, &d = so.depth_camera;
+    fr.color_camera = {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+    fr.depth_camera = {d.width, d.height, d.fx, d.fy, d.cx, d.cy};
+    fr.T_color_depth = so.T_color_depth;
+    fr.T_world_camera_gt = seq.T_world_camera(i);
+    fr.index = static_cast<std::uint64_t>(i);
+    fr.stamp_s = i / 30.0;
+    out.push_back(fr);
+  }
+  return out;
+}
+
+Header hdr(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
+  h.frame_id = "camera";
+  return h;
+}
+
+}  // namespace
+
+TEST(PlanesNode, EmitsPlanesWithLabelImage) {
+  const auto frames = room_frames(2);
+  Harness h("planes");
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], hdr(i));
+  h.run();
+  const auto out = h.outputs<rgbdflow::Planes>("planes");
+  ASSERT_EQ(out.size(), 2u);
+  for (const auto& p : out) {
+    ASSERT_GE(p->planes.size(), 3u);
+    EXPECT_EQ(p->labels.type(), CV_16UC1);
+    EXPECT_EQ(p->labels.size(), frames[0].depth.size());
+    std::int64_t labelled = cv::countNonZero(p->labels);
+    std::int64_t sum = 0;
+    for (const auto& pl : p->planes) {
+      sum += pl.inliers;
+      EXPECT_NEAR(pl.normal.norm(), 1.0, 1e-9);
+      EXPECT_GT(pl.d, 0.0);  // faces the camera
+      EXPECT_GT(pl.area_m2, 0.0);
+      EXPECT_FALSE(pl.samples.empty());
+    }
+    EXPECT_EQ(labelled, sum);
+  }
+}
+
+TEST(PlanesNode, ParametersReachTheExtraction) {
+  // A plane needs more pixels than the frame has: nothing is emitted but an empty Planes.
+  const auto frames = room_frames(1);
+  Harness h("planes", {{"min_inliers", std::int64_t{640 * 480 + 1}}, {"sample_stride_px", std::int64_t{8}}});
+  h.push("frame", frames[0], hdr(0));
+  h.run();
+  const auto out = h.outputs<rgbdflow::Planes>("planes");
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0]->planes.empty());
+  EXPECT_EQ(out[0]->sample_stride_px, 8);
+  EXPECT_EQ(cv::countNonZero(out[0]->labels), 0);
+  EXPECT_TRUE(h.warnings().empty());  // "no plane found" is not a warning
+}
