@@ -204,9 +204,6 @@ class NodeSpec {
   ParamBuilder param(const std::string& name, std::vector<double> def, std::string doc);
   /// Declares a parameter that has no default and must be set in the graph.
   ParamBuilder required_param(const std::string& name, ParamType type, std::string doc);
-  /// The same bound to a member of an options struct (its type; no default).
-  template <class O, class T>
-  ParamBuilder required_param(T O::*member, const std::string& name, std::string doc);
   /// Adds a static check of the parameters (see ParamCheck above); may be called repeatedly.
   NodeSpec& check(ParamCheck fn) {
     checks_.push_back(std::move(fn));
