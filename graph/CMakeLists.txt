@@ -6,7 +6,15 @@ add_library(rgbdflow_graph SHARED
   src/params.cpp
   src/spec.cpp
   src/registry.cpp
+  src/yaml_front.cpp
+  src/schema.cpp
+  src/param_values.cpp
+  src/semantic.cpp
   src/loader.cpp
+  src/edge.cpp
+  src/steps.cpp
+  src/worker.cpp
+  src/supervisor.cpp
   src/executor.cpp
   src/metrics.cpp
   src/harness.cpp

@@ -202,8 +202,9 @@ void Registry::add(NodeType type) {
   types_.emplace(std::move(name), std::move(type));
 }
 
-void Registry::add_extension(const std::string& name, ExtensionFactory factory) {
-  extensions_[name] = std::move(factory);
+void Registry::add_extension(const std::string& name, ExtensionFactory factory,
+                             std::vector<NodeKey> node_keys) {
+  extensions_[name] = {name, std::move(factory), std::move(node_keys), current_plugin_};
 }
 
 const NodeType* Registry::find(std::string_view name) const {
@@ -211,9 +212,16 @@ const NodeType* Registry::find(std::string_view name) const {
   return it == types_.end() ? nullptr : &it->second;
 }
 
-const ExtensionFactory* Registry::find_extension(std::string_view name) const {
+const ExtensionType* Registry::find_extension(std::string_view name) const {
   auto it = extensions_.find(name);
   return it == extensions_.end() ? nullptr : &it->second;
+}
+
+const ExtensionType* Registry::extension_owning(std::string_view key) const {
+  for (const auto& [name, ext] : extensions_)
+    for (const auto& k : ext.node_keys)
+      if (k.name == key) return &ext;
+  return nullptr;
 }
 
 std::vector<std::string> Registry::names() const {
@@ -370,7 +378,7 @@ bool PluginLoader::load_extension(std::string_view name, Registry& registry) {
   return true;
 }
 
-std::vector<std::string> PluginLoader::load_all(Registry& registry) {
+std::vector<std::string> PluginLoader::load_all(Registry& registry, bool extensions_only) {
   std::vector<std::string> errors;
   for (const auto& dir : search_path_) {
     std::error_code ec;
@@ -379,7 +387,7 @@ std::vector<std::string> PluginLoader::load_all(Registry& registry) {
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
       if (entry.path().extension() == ".so" &&
-          (name.rfind(kNodePrefix, 0) == 0 || name.rfind(kExtPrefix, 0) == 0))
+          ((!extensions_only && name.rfind(kNodePrefix, 0) == 0) || name.rfind(kExtPrefix, 0) == 0))
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());

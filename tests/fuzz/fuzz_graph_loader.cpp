@@ -86,10 +86,18 @@ class Writer : public rgbdflow::Node {
   void process(rgbdflow::Context&) override {}
 };
 
+// Owns the node key `publish:` with a schema of the real dds extension's shape, so
+// that owned keys go through the schema and into the extension's sections.
 class NullExtension : public rgbdflow::Extension {
  public:
-  void configure(const rgbdflow::ExtensionContext&, const std::vector<rgbdflow::PublishRequest>&) override {}
-  std::shared_ptr<rgbdflow::PortTap> tap(const rgbdflow::PublishRequest&) override { return nullptr; }
+  static std::vector<rgbdflow::NodeKey> node_keys() {
+    return {{"publish", R"({"type": ["object", "null"], "additionalProperties": { "oneOf": [
+      { "type": "string", "minLength": 1 },
+      { "type": "object", "required": ["topic"], "properties": { "topic": { "type": "string", "minLength": 1 },
+        "depth": { "type": "integer", "minimum": 1 } }, "additionalProperties": { "type": ["string", "number", "boolean"] } }
+    ] } })"}};
+  }
+  void configure(const rgbdflow::ExtensionContext&) override {}
 };
 
 rgbdflow::Registry& registry() {
@@ -99,7 +107,7 @@ rgbdflow::Registry& registry() {
     reg->add_node<Feat>("sift");
     reg->add_node<Matcher>("matcher");
     reg->add_node<Writer>("trajectory_writer");
-    reg->add_extension("dds", [] { return std::make_unique<NullExtension>(); });
+    reg->add_extension<NullExtension>("dds");
     return reg;
   }();
   return *r;

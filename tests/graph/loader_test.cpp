@@ -103,10 +103,17 @@ std::string dump(const std::vector<Diagnostic>& d) {
   return all;
 }
 
-class NullExtension : public rgbdflow::Extension {
+// An extension that owns the node key `record:` (a mapping from output port to a file
+// name, or { file: f, every: N }); the loader knows nothing else of it.
+class Recorder : public rgbdflow::Extension {
  public:
-  void configure(const rgbdflow::ExtensionContext&, const std::vector<rgbdflow::PublishRequest>&) override {}
-  std::shared_ptr<rgbdflow::PortTap> tap(const rgbdflow::PublishRequest&) override { return nullptr; }
+  static std::vector<rgbdflow::NodeKey> node_keys() {
+    return {{"record", R"({"description": "a mapping from output port to a file or { file: f, every: N }",
+      "type": "object", "additionalProperties": { "oneOf": [ { "type": "string" },
+      { "type": "object", "required": ["file"], "additionalProperties": false,
+        "properties": { "file": { "type": "string" }, "every": { "type": "integer", "minimum": 1 } } } ] } })"}};
+  }
+  void configure(const rgbdflow::ExtensionContext&) override {}
 };
 
 class LoaderTest : public ::testing::Test {
@@ -117,7 +124,7 @@ class LoaderTest : public ::testing::Test {
     registry_.add_node<Matcher>("matcher");
     registry_.add_node<Pass>("pass");
     registry_.add_node<Writer>("writer");
-    registry_.add_extension("dds", [] { return std::make_unique<NullExtension>(); });
+    registry_.add_extension<Recorder>("recorder");
   }
 
   GraphDef load(const std::string& yaml, const LoadOptions& options = {}) {
@@ -193,7 +200,6 @@ TEST_F(LoaderTest, ValidChainFillsDefaults) {
   EXPECT_EQ(g.edges[0].policy, rgbdflow::QueuePolicy::kBlock);
   EXPECT_EQ(g.edges[0].loc.line, 7);
   EXPECT_EQ(g.edges[0].loc.col, 22);
-  EXPECT_TRUE(g.publish.empty());
   EXPECT_TRUE(g.extensions.empty());
   ASSERT_NE(g.find_node("match"), nullptr);
   EXPECT_EQ(g.find_node("nothing"), nullptr);
@@ -215,22 +221,22 @@ nodes:
       sigmas: [0.5, 1, 1.5]
     inputs:
       frame: { from: camera.frame, queue: 8, policy: latest }
-    publish:
-      keypoints: rgbdflow/sift/keypoints
+    record:
+      keypoints: sift.txt
   match:
     type: matcher
     align: { by: stamp, tolerance_ms: 10 }
     inputs:
       keypoints: { from: sift.keypoints, policy: block }
-    publish:
-      matches: { topic: rgbdflow/matches, reliability: reliable, depth: 5, publish_mode: async }
+    record:
+      matches: { file: matches.txt, every: 5 }
   out:
     type: writer
     align: any
     params: { path: "42" }
     inputs: { in: match.matches }
 extensions:
-  dds: { domain: 3, profile: p.xml }
+  recorder: { domain: 3, profile: p.xml }
 )");
   ASSERT_EQ(g.nodes.size(), 4u);
   const auto& cam = g.nodes[0];
@@ -259,34 +265,54 @@ extensions:
   EXPECT_EQ(g.edges[2].queue, 6u);
   EXPECT_EQ(g.edges[2].policy, rgbdflow::QueuePolicy::kDropOldest);
 
-  ASSERT_EQ(g.publish.size(), 2u);
-  EXPECT_EQ(g.publish[0].node, "sift");
-  EXPECT_EQ(g.publish[0].port, "keypoints");
-  EXPECT_EQ(g.publish[0].type, "Keypoints");
-  EXPECT_EQ(g.publish[0].topic, "rgbdflow/sift/keypoints");
-  EXPECT_EQ(g.publish[0].loc.line, 17);
-  EXPECT_EQ(g.publish[1].topic, "rgbdflow/matches");
-  EXPECT_EQ(g.publish[1].type, "Int");
-  EXPECT_EQ(g.publish[1].options.at("reliability"), "reliable");
-  EXPECT_EQ(g.publish[1].options.at("depth"), "5");
-  EXPECT_EQ(g.publish[1].options.at("publish_mode"), "async");  // checked by the extension, not the loader
-  ASSERT_EQ(g.extensions.count("dds"), 1u);
-  EXPECT_EQ(g.extensions.at("dds").options.at("domain"), "3");
-  EXPECT_EQ(g.extensions.at("dds").options.at("profile"), "p.xml");
-  EXPECT_EQ(g.extensions.at("dds").graph_name, "full");
-  EXPECT_EQ(g.extensions.at("dds").loc.line, 31);
+  ASSERT_EQ(g.extensions.count("recorder"), 1u);
+  const auto& rec = g.extensions.at("recorder");
+  EXPECT_EQ(rec.options.at("domain"), "3");
+  EXPECT_EQ(rec.options.at("profile"), "p.xml");
+  EXPECT_EQ(rec.graph_name, "full");
+  EXPECT_EQ(rec.loc.line, 31);
+  // The owned keys, node by node, with their places; the extension checks their meaning.
+  ASSERT_EQ(rec.sections.size(), 2u);
+  EXPECT_EQ(rec.sections[0].node, "sift");
+  EXPECT_EQ(rec.sections[0].type, "feat");
+  EXPECT_EQ(rec.sections[0].key, "record");
+  ASSERT_NE(rec.sections[0].spec, nullptr);
+  EXPECT_NE(rec.sections[0].spec->find_output("keypoints"), nullptr);
+  ASSERT_EQ(rec.sections[0].value.items.size(), 1u);
+  EXPECT_EQ(rec.sections[0].value.items[0].first, "keypoints");
+  EXPECT_EQ(rec.sections[0].value.items[0].second.text, "sift.txt");
+  EXPECT_EQ(rec.sections[0].value.items[0].second.key_loc.line, 17);
+  EXPECT_EQ(rec.sections[0].value.items[0].second.loc.col, 18);
+  const rgbdflow::ConfigValue& matches = rec.sections[1].value.items.at(0).second;
+  ASSERT_NE(matches.find("every"), nullptr);
+  EXPECT_EQ(matches.find("every")->text, "5");
+  EXPECT_EQ(matches.find("file")->text, "matches.txt");
+  EXPECT_EQ(matches.find("every")->loc.line, 24);
 }
 
-TEST_F(LoaderTest, PublishImpliesDdsExtension) {
+TEST_F(LoaderTest, OwnedKeyImpliesItsExtension) {
   const GraphDef g = load(R"(graph: p
 nodes:
   camera:
     type: cam
-    publish: { frame: rgbdflow/frames }
+    record: { frame: frames.txt }
 )");
-  ASSERT_EQ(g.extensions.count("dds"), 1u);
-  EXPECT_EQ(g.extensions.at("dds").loc.line, 5);
-  EXPECT_EQ(g.publish.at(0).type, "RgbdFrame");
+  ASSERT_EQ(g.extensions.count("recorder"), 1u);
+  EXPECT_EQ(g.extensions.at("recorder").loc.line, 5);
+  EXPECT_EQ(g.extensions.at("recorder").sections.at(0).node, "camera");
+}
+
+TEST_F(LoaderTest, OwnedKeyIsCheckedAgainstTheExtensionsSchema) {
+  const Diagnostic d = error(R"(graph: p
+nodes:
+  camera:
+    type: cam
+    record: { frame: { file: f.txt, every: 0 } }
+)");
+  EXPECT_EQ(d.loc.line, 5);
+  EXPECT_EQ(d.loc.col, 44);
+  EXPECT_EQ(d.message.rfind("'nodes.camera.record.frame.every': expected ", 0), 0u) << d.message;
+  EXPECT_NE(d.message.find("got an int 0"), std::string::npos) << d.message;
 }
 
 TEST_F(LoaderTest, OverridesReplaceParams) {
@@ -663,15 +689,16 @@ nodes:
   EXPECT_EQ(d.loc.col, 44);
   EXPECT_EQ(
       d.message,
-      "node 'sift' input 'frame': bad queue policy 'drop_newest': expected one of block, drop_oldest, latest "
-      "(did you mean 'drop_oldest'?)");
+      "'nodes.sift.inputs.frame.policy': expected a queue policy: block, drop_oldest or latest, got a string "
+      "'drop_newest' (did you mean 'drop_oldest'?)");
 }
 
 TEST_F(LoaderTest, BadDefaultPolicy) {
   const Diagnostic d = error("graph: g\ndefaults: { policy: fifo }\nnodes:\n  camera:\n    type: cam\n");
   EXPECT_EQ(d.loc.line, 2);
   EXPECT_EQ(d.loc.col, 21);
-  EXPECT_EQ(d.message, "defaults: bad queue policy 'fifo': expected one of block, drop_oldest, latest");
+  EXPECT_EQ(d.message,
+            "'defaults.policy': expected a queue policy: block, drop_oldest or latest, got a string 'fifo'");
 }
 
 TEST_F(LoaderTest, QueueSizeOutOfRange) {
@@ -686,9 +713,10 @@ nodes:
 )");
   EXPECT_EQ(d.loc.line, 8);
   EXPECT_EQ(d.loc.col, 43);
-  EXPECT_EQ(d.message,
-            "node 'sift' input 'frame': queue size 0 is out of range: expected an integer in [1, 65536] "
-            "(messages)");
+  EXPECT_EQ(
+      d.message,
+      "'nodes.sift.inputs.frame.queue': expected a queue capacity: an integer in [1, 65536] (messages), got "
+      "an int 0");
 }
 
 TEST_F(LoaderTest, ParallelOnAStatefulNode) {
@@ -713,40 +741,27 @@ nodes:
       "instances");
 }
 
-TEST_F(LoaderTest, PublishOfAnUnknownPort) {
-  const Diagnostic d = error(R"(graph: g
-nodes:
-  camera:
-    type: cam
-    publish:
-      frames: rgbdflow/frames
-)");
-  EXPECT_EQ(d.loc.line, 6);
-  EXPECT_EQ(d.loc.col, 7);
-  EXPECT_EQ(
-      d.message,
-      "node 'camera' (type cam) cannot publish 'frames': no such output (did you mean 'frame'?); outputs: "
-      "frame (RgbdFrame)");
-}
-
 TEST_F(LoaderTest, UnknownExtension) {
   const Diagnostic d = error(R"(graph: g
 nodes:
   camera:
     type: cam
 extensions:
-  ddss: { domain: 0 }
+  recordr: { domain: 0 }
 )");
   EXPECT_EQ(d.loc.line, 6);
   EXPECT_EQ(d.loc.col, 3);
-  EXPECT_EQ(d.message, "unknown extension 'ddss' (did you mean 'dds'?)");
+  EXPECT_EQ(d.message, "unknown extension 'recordr' (did you mean 'recorder'?)");
 }
 
 TEST_F(LoaderTest, BadAlign) {
   const Diagnostic d = error("graph: g\nnodes:\n  camera:\n    type: cam\n    align: stmp\n");
   EXPECT_EQ(d.loc.line, 5);
   EXPECT_EQ(d.loc.col, 12);
-  EXPECT_EQ(d.message, "node 'camera' bad align 'stmp': expected seq, stamp or any (did you mean 'stamp'?)");
+  EXPECT_EQ(
+      d.message,
+      "'nodes.camera.align': expected an alignment: seq, stamp, any, or { by: seq|stamp|any, tolerance_ms: T "
+      "}, got a string 'stmp' (did you mean 'stamp'?)");
 }
 
 // ---------------------------------------------------------------------------
@@ -766,7 +781,15 @@ TEST_F(LoaderTest, SchemaUnknownKeySuggestsClosest) {
   EXPECT_EQ(d.loc.col, 5);
   EXPECT_EQ(d.message,
             "unknown key 'parms' in 'nodes.camera' (did you mean 'params'?); expected one of: align, inputs, "
-            "parallel, params, publish, type");
+            "parallel, params, record, type");
+}
+
+TEST_F(LoaderTest, UnknownKeySuggestsAnOwnedOne) {
+  const Diagnostic d = error("graph: g\nnodes:\n  camera:\n    type: cam\n    recrd: { frame: f.txt }\n");
+  EXPECT_EQ(d.loc.line, 5);
+  EXPECT_EQ(d.loc.col, 5);
+  EXPECT_EQ(d.message.rfind("unknown key 'recrd' in 'nodes.camera' (did you mean 'record'?)", 0), 0u)
+      << d.message;
 }
 
 TEST_F(LoaderTest, SchemaWrongValueType) {
@@ -905,35 +928,9 @@ nodes:
   EXPECT_NE(d[1].message.find("did you mean 'feat'?"), std::string::npos);
   EXPECT_NE(d[2].message.find("expects Keypoints, 'camera.frame' gives RgbdFrame"), std::string::npos)
       << d[2].message;
-  EXPECT_NE(d[3].message.find("bad queue policy 'fast'"), std::string::npos) << d[3].message;
-}
-
-// ---------------------------------------------------------------------------
-// DOT
-
-TEST_F(LoaderTest, DotHasNodesEdgesAndPolicies) {
-  const GraphDef g = load(R"(graph: dotted
-nodes:
-  camera:
-    type: cam
-  sift:
-    type: feat
-    parallel: 2
-    inputs: { frame: { from: camera.frame, queue: 8, policy: latest } }
-  match:
-    type: matcher
-    inputs: { keypoints: sift.keypoints }
-)");
-  const std::string dot = rgbdflow::to_dot(g, registry_);
-  EXPECT_EQ(dot.rfind("digraph \"dotted\" {", 0), 0u) << dot;
-  EXPECT_NE(dot.find("\"camera\" [label=\"camera\\n(cam)\""), std::string::npos) << dot;
-  EXPECT_NE(dot.find("\"sift\" [label=\"sift\\n(feat)\\nx2\""), std::string::npos) << dot;
-  EXPECT_NE(dot.find("\"camera\" -> \"sift\" [label=\"frame -> frame\\nlatest, queue 8\"]"),
+  EXPECT_NE(d[3].message.find("expected a queue policy: block, drop_oldest or latest, got a string 'fast'"),
             std::string::npos)
-      << dot;
-  EXPECT_NE(dot.find("\"sift\" -> \"match\" [label=\"keypoints -> keypoints\"]"), std::string::npos) << dot;
-  EXPECT_EQ(dot.back(), '\n');
-  EXPECT_NE(dot.find("}\n"), std::string::npos);
+      << d[3].message;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +25,66 @@
 
 namespace rgbdflow::cli {
 namespace {
+
+std::string dot_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+/// One line for a node key an extension owns: `frame: rgbdflow/frames` or `frame: {topic: t, depth: 2}`.
+std::string flat(const ConfigValue& v) {
+  if (v.kind == ConfigValue::Kind::kScalar) return v.text;
+  std::string out;
+  for (const auto& [k, item] : v.items) out += (out.empty() ? "" : ", ") + k + ": " + flat(item);
+  for (const auto& item : v.list) out += (out.empty() ? "" : ", ") + flat(item);
+  return v.kind == ConfigValue::Kind::kMap    ? "{" + out + "}"
+         : v.kind == ConfigValue::Kind::kList ? "[" + out + "]"
+                                              : out;
+}
+
+/// Graphviz DOT of a validated graph: nodes with types (sources and sinks shaped),
+/// edges with port names and non-default queues, the entries of node keys extensions
+/// own as dashed notes.
+std::string to_dot(const GraphDef& graph, const Registry& registry) {
+  std::ostringstream s;
+  s << "digraph \"" << dot_escape(graph.name.empty() ? "graph" : graph.name) << "\" {\n";
+  s << "  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n  edge [fontname=\"Helvetica\", "
+       "fontsize=10];\n";
+  for (const auto& n : graph.nodes) {
+    std::string label = dot_escape(n.name) + "\\n(" + dot_escape(n.type) + ")";
+    if (n.parallel > 1) label += "\\nx" + std::to_string(n.parallel);
+    const NodeType* t = registry.find(n.type);
+    const char* shape = !t                    ? ""
+                        : t->spec.is_sink()   ? ", shape=house"
+                        : t->spec.is_source() ? ", shape=invhouse"
+                                              : "";
+    s << "  \"" << dot_escape(n.name) << "\" [label=\"" << label << "\"" << shape << "];\n";
+  }
+  const EdgeDef defaults;
+  for (const auto& e : graph.edges) {
+    std::string label = dot_escape(e.from_port + " -> " + e.to_port);
+    std::string extra = e.policy != defaults.policy ? queue_policy_name(e.policy) : "";
+    if (e.queue != defaults.queue) extra += (extra.empty() ? "queue " : ", queue ") + std::to_string(e.queue);
+    if (!extra.empty()) label += "\\n" + dot_escape(extra);
+    s << "  \"" << dot_escape(e.from_node) << "\" -> \"" << dot_escape(e.to_node) << "\" [label=\"" << label
+      << "\"];\n";
+  }
+  std::size_t notes = 0;
+  for (const auto& [ext, ctx] : graph.extensions)
+    for (const auto& section : ctx.sections)
+      for (const auto& [entry, value] : section.value.items) {
+        s << "  \"note_" << notes << "\" [label=\""
+          << dot_escape(ext + " " + section.key + ": " + flat(value)) << "\", shape=note, style=dashed];\n";
+        s << "  \"" << dot_escape(section.node) << "\" -> \"note_" << notes++ << "\" [label=\""
+          << dot_escape(entry) << "\", style=dashed];\n";
+      }
+  s << "}\n";
+  return s.str();
+}
 
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
@@ -246,7 +307,10 @@ void add_validate_command(CLI::App& app, int& exit_code) {
       check_extensions(graph, registry);  // e.g. DDS options, without a participant
       std::cout << args->file << ": ok: graph '" << graph.name << "', " << graph.nodes.size() << " nodes, "
                 << graph.edges.size() << " edges";
-      if (!graph.publish.empty()) std::cout << ", " << graph.publish.size() << " published ports";
+      for (const auto& [name, ctx] : graph.extensions) {
+        std::cout << ", extension '" << name << "'";
+        if (!ctx.sections.empty()) std::cout << " (" << ctx.sections.size() << " node sections)";
+      }
       std::cout << '\n';
       exit_code = kExitOk;
     } catch (...) {

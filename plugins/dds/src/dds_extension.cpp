@@ -1,5 +1,6 @@
-// The `dds` extension: validates every publish request at load time, creates one
-// TopicWriter per request plus the telemetry writer, taps ports without waiting.
+// The `dds` extension: owns the `publish:` node key, validates every publish request at
+// load time, creates one TopicWriter per request plus the telemetry writer, taps ports
+// without waiting.
 #include "rgbdflow/dds/extension.hpp"
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 
 #include "participant.hpp"
 #include "rgbdflow/graph/log.hpp"
+#include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/dds/dds.hpp"
 #include "rgbdflow_msgs/Telemetry.h"
 #include "telemetry.hpp"
@@ -224,6 +226,96 @@ struct DdsExtension::Impl {
 };
 
 DdsExtension::DdsExtension() : impl_(std::make_unique<Impl>()) {}
+
+std::vector<NodeKey> DdsExtension::node_keys() {
+  return {{"publish", R"json({
+    "description": "a mapping from output port to DDS topic",
+    "type": ["object", "null"],
+    "additionalProperties": {
+      "description": "a DDS topic name, or { topic: t, reliability: reliable|best_effort|auto, depth: N, encoding: e, ... } (options are checked by the extension)",
+      "oneOf": [
+        { "type": "string", "minLength": 1 },
+        {
+          "type": "object",
+          "required": ["topic"],
+          "properties": {
+            "topic": { "type": "string", "minLength": 1 },
+            "reliability": { "type": "string", "enum": ["reliable", "best_effort", "auto"] },
+            "depth": { "type": "integer", "minimum": 1 }
+          },
+          "additionalProperties": {
+            "description": "a scalar (string, number or boolean)",
+            "type": ["string", "number", "integer", "boolean"]
+          }
+        }
+      ]
+    }
+  })json"}};
+}
+
+std::vector<PublishRequest> DdsExtension::publish_requests(const ExtensionContext& ctx,
+                                                           std::vector<Diagnostic>& diags) {
+  std::vector<PublishRequest> out;
+  for (const NodeSection& section : ctx.sections) {
+    if (section.key != "publish") continue;
+    const auto& outputs = section.spec->outputs();
+    for (const auto& [port, value] : section.value.items) {
+      const PortSpec* spec = section.spec->find_output(port);
+      if (spec == nullptr) {
+        std::vector<std::string> names;
+        std::string list;
+        for (const auto& o : outputs) {
+          names.push_back(o.name);
+          list += (list.empty() ? "" : ", ") + o.name + " (" + o.type + ")";
+        }
+        const std::string best = closest_match(port, names);
+        diags.push_back({value.key_loc,
+                         "node '" + section.node + "' (type " + section.type + ") cannot publish '" + port +
+                             "': no such output" + (best.empty() ? "" : " (did you mean '" + best + "'?)") +
+                             (outputs.empty() ? "; it has no outputs" : "; outputs: " + list)});
+        continue;
+      }
+      PublishRequest r{section.node, port, spec->type, value.text, {}, value.key_loc, {}};
+      for (const auto& [key, option] : value.items) {
+        if (key == "topic") {
+          r.topic = option.text;
+        } else {
+          r.options[key] = option.text;
+          r.option_locs[key] = option.loc;
+        }
+      }
+      out.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+void DdsExtension::check(const ExtensionContext& ctx) {
+  std::vector<Diagnostic> diags;
+  const auto requests = publish_requests(ctx, diags);
+  try {
+    check(ctx, requests);
+  } catch (const GraphError& e) {
+    diags.insert(diags.end(), e.diagnostics().begin(), e.diagnostics().end());
+  }
+  std::stable_sort(diags.begin(), diags.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    return std::make_pair(a.loc.line, a.loc.col) < std::make_pair(b.loc.line, b.loc.col);
+  });
+  if (!diags.empty()) throw GraphError(std::move(diags));
+}
+
+void DdsExtension::configure(const ExtensionContext& ctx) {
+  check(ctx);
+  std::vector<Diagnostic> unused;
+  configure(ctx, publish_requests(ctx, unused));
+}
+
+std::vector<PortTapRequest> DdsExtension::taps() {
+  std::vector<PortTapRequest> out;
+  for (const auto& e : impl_->entries)
+    out.push_back({e.request.node, e.request.port, std::make_shared<Tap>(e.writer), e.request.loc});
+  return out;
+}
 
 DdsExtension::~DdsExtension() { on_stop(); }
 

@@ -267,7 +267,7 @@ StepResult run_step(const std::string& mode, int domain, double rate_hz, double 
                    {"telemetry", "off"},
                    {"wait_for_subscribers", "1"},
                    {"wait_timeout_s", "20"}};
-    PublishRequest rq;
+    rdds::PublishRequest rq;
     rq.node = "camera";
     rq.port = "frame";
     rq.type = "RgbdFrame";
@@ -458,7 +458,7 @@ void telemetry_cost(int domain) {
   ExtensionContext ctx;
   ctx.graph_name = "enhanced_rgbd_mapping";
   ctx.options = {{"domain", std::to_string(domain)}};
-  PublishRequest rq;
+  rdds::PublishRequest rq;
   rq.node = "trajectory";
   rq.port = "pose";
   rq.type = "PoseStamped";

@@ -82,6 +82,31 @@ TEST(DdsGraph, PortTypeWithoutIdlIsALoadTimeErrorNamingThePort) {
   EXPECT_NE(d[0].message.find("'SyntheticTruth' has no DDS IDL type"), std::string::npos) << d[0].message;
 }
 
+// `publish:` is the extension's key: it is found by asking the extension plugins which
+// keys they own (no `extensions:` section here), and the extension names a wrong port.
+TEST(DdsGraph, PublishOfAnUnknownPortIsReportedByTheExtensionAtTheEntry) {
+  Loaded l;
+  const GraphDef g = l.load(
+      "graph: p\nnodes:\n  camera:\n    type: synthetic_rgbd\n    publish:\n      frames: rgbdflow/frames\n");
+  ASSERT_EQ(g.extensions.count("dds"), 1u);
+  EXPECT_EQ(g.extensions.at("dds").loc.line, 5);
+  try {
+    check_extensions(g, l.registry);
+    ADD_FAILURE() << "no error for an unknown port";
+  } catch (const GraphError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    const Diagnostic& d = e.diagnostics()[0];
+    EXPECT_EQ(d.loc.line, 6);
+    EXPECT_EQ(d.loc.col, 7);
+    EXPECT_EQ(d.message.rfind(
+                  "node 'camera' (type synthetic_rgbd) cannot publish 'frames': no such output (did you "
+                  "mean 'frame'?); outputs: frame (RgbdFrame)",
+                  0),
+              0u)
+        << d.message;
+  }
+}
+
 TEST(DdsGraph, ValidateChecksTheDdsSectionWithoutRunning) {
   // `rgbdflow validate` calls check_extensions: the same diagnostics as at run time.
   {
@@ -150,7 +175,7 @@ TEST(DdsSubscribeNode, EmitsPublishedPosesWithTheirHeadersAndEndsOnEndOfStream) 
   dds::DdsExtension ext;
   ExtensionContext ctx;
   ctx.options = {{"domain", std::to_string(domain)}, {"telemetry", "off"}, {"wait_for_subscribers", "1"}};
-  PublishRequest rq;
+  dds::PublishRequest rq;
   rq.node = "est";
   rq.port = "pose";
   rq.type = "PoseStamped";

@@ -75,9 +75,9 @@ std::map<std::string, std::string> ext_options() {
   return {{"domain", std::to_string(dds::test::unique_domain())}, {"intraprocess", "off"}};
 }
 
-PublishRequest request(const std::string& node, const std::string& port, const std::string& type,
-                       const std::string& topic, std::map<std::string, std::string> o = {}) {
-  PublishRequest r;
+dds::PublishRequest request(const std::string& node, const std::string& port, const std::string& type,
+                            const std::string& topic, std::map<std::string, std::string> o = {}) {
+  dds::PublishRequest r;
   r.node = node;
   r.port = port;
   r.type = type;

@@ -307,7 +307,7 @@ TEST(DdsWire, ImageTopicThroughTheExtensionAndPacketReader) {
   rdds::DdsExtension ext;
   ExtensionContext ctx;
   ctx.options = {{"domain", std::to_string(domain)}, {"intraprocess", "off"}, {"telemetry", "off"}};
-  PublishRequest raw_rq, png_rq;
+  rdds::PublishRequest raw_rq, png_rq;
   raw_rq.node = png_rq.node = "viz";
   raw_rq.port = png_rq.port = "image";
   raw_rq.type = png_rq.type = "Image";
@@ -352,7 +352,7 @@ TEST(DdsWire, DirectWriterToDirectReaderWithIntraProcessDelivery) {
   rdds::DdsExtension ext;
   ExtensionContext ctx;
   ctx.options = {{"domain", std::to_string(domain)}, {"intraprocess", "full"}, {"telemetry", "off"}};
-  PublishRequest rq;
+  rdds::PublishRequest rq;
   rq.node = "cam";
   rq.port = "frame";
   rq.type = "RgbdFrame";

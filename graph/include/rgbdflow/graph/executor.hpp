@@ -58,7 +58,7 @@ class Executor {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Checks the graph's extension sections and publish requests without creating
+/// Checks the graph's extension sections and the node keys they own without creating
 /// anything (Extension::check); throws GraphError. `rgbdflow validate` calls it.
 void check_extensions(const GraphDef& graph, const Registry& registry);
 

@@ -52,8 +52,9 @@ struct GraphDef {
   std::string file;            ///< the YAML file, "" for inline text
   std::vector<NodeDef> nodes;  ///< in file order
   std::vector<EdgeDef> edges;
-  std::vector<PublishRequest> publish;
-  std::map<std::string, ExtensionContext> extensions;  ///< extension name -> its section
+  /// Extension name -> its section and the node keys it owns; an extension whose keys a
+  /// node uses is here even when the graph has no section for it.
+  std::map<std::string, ExtensionContext> extensions;
 
   [[nodiscard]] const NodeDef* find_node(const std::string& name) const;
 };

@@ -1,6 +1,7 @@
 // YAML graph loader: parses a graph file, validates it against
-// schemas/graph.schema.json, then semantically against the node registry. Every
-// problem becomes a Diagnostic with file:line:col; nothing is constructed.
+// schemas/graph.schema.json (with the node keys extensions own), then semantically
+// against the node registry. Every problem becomes a Diagnostic with file:line:col;
+// nothing is constructed.
 #pragma once
 
 #include <string>
@@ -23,8 +24,5 @@ GraphDef load_graph_file(const std::string& path, Registry& registry, const Load
 /// Same for YAML text; `name` stands for the file in diagnostics.
 GraphDef load_graph_string(const std::string& yaml, Registry& registry, const LoadOptions& options = {},
                            const std::string& name = "<inline>");
-
-/// Graphviz DOT of a validated graph (nodes with types, edges with port names and policies).
-std::string to_dot(const GraphDef& graph, const Registry& registry);
 
 }  // namespace rgbdflow

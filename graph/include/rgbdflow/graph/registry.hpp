@@ -25,10 +25,20 @@ class Registry {
     t.create = [](const NodeConfig& c) -> std::unique_ptr<Node> { return std::make_unique<N>(c); };
     add(std::move(t));
   }
-  void add_extension(const std::string& name, ExtensionFactory factory);
+  /// Adds an extension type; `node_keys` are the keys of a node's mapping it owns.
+  void add_extension(const std::string& name, ExtensionFactory factory, std::vector<NodeKey> node_keys = {});
+  template <class E>
+  void add_extension(const std::string& name) {
+    std::vector<NodeKey> keys;
+    if constexpr (requires { E::node_keys(); }) keys = E::node_keys();
+    add_extension(
+        name, [] { return std::make_unique<E>(); }, std::move(keys));
+  }
 
   [[nodiscard]] const NodeType* find(std::string_view name) const;
-  [[nodiscard]] const ExtensionFactory* find_extension(std::string_view name) const;
+  [[nodiscard]] const ExtensionType* find_extension(std::string_view name) const;
+  /// The extension that owns node key `key`, or nullptr.
+  [[nodiscard]] const ExtensionType* extension_owning(std::string_view key) const;
   [[nodiscard]] std::vector<std::string> names() const;
   [[nodiscard]] std::vector<std::string> extension_names() const;
 
@@ -37,7 +47,7 @@ class Registry {
 
  private:
   std::map<std::string, NodeType, std::less<>> types_;
-  std::map<std::string, ExtensionFactory, std::less<>> extensions_;
+  std::map<std::string, ExtensionType, std::less<>> extensions_;
   std::string current_plugin_;
 };
 
@@ -64,9 +74,10 @@ class PluginLoader {
   /// PluginError when the plugin fails to load or does not register `type`.
   bool load_node_type(std::string_view type, Registry& registry);
   bool load_extension(std::string_view name, Registry& registry);
-  /// Loads every plugin on the search path (for `rgbdflow nodes`). Errors of single
-  /// plugins are collected, not thrown.
-  std::vector<std::string> load_all(Registry& registry);
+  /// Loads every plugin on the search path (for `rgbdflow nodes`), or only the
+  /// extension plugins (to learn which node keys they own). Errors of single plugins
+  /// are collected, not thrown.
+  std::vector<std::string> load_all(Registry& registry, bool extensions_only = false);
   /// Node type names available on the search path, from file names (no dlopen).
   [[nodiscard]] std::vector<std::string> available_node_types() const;
 

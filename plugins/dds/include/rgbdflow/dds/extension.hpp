@@ -1,6 +1,7 @@
-// The `dds` runtime extension: publishes the ports named under `publish:` and the
-// graph's telemetry. Registered by plugins/dds/ext_dds.cpp (rgbdflow_ext_dds.so);
-// declared here so tests and benchmarks can drive the exact production path.
+// The `dds` runtime extension: publishes the ports named under `publish:` (a node key
+// it owns: it declares its schema and checks its entries) and the graph's telemetry.
+// Registered by plugins/dds/ext_dds.cpp (rgbdflow_ext_dds.so); declared here so tests
+// and benchmarks can drive the exact production path.
 //
 // YAML:
 //   extensions:
@@ -18,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +27,17 @@
 #include "rgbdflow/graph/extension.hpp"
 
 namespace rgbdflow::dds {
+
+/// One `publish:` entry of a node: port -> topic with options.
+struct PublishRequest {
+  std::string node;
+  std::string port;
+  std::string type;  ///< payload type name of the port
+  std::string topic;
+  std::map<std::string, std::string> options;  ///< e.g. reliability, depth, encoding
+  SourceLoc loc;
+  std::map<std::string, SourceLoc> option_locs;  ///< where each option's value is written
+};
 
 struct TopicStats {
   std::string topic;
@@ -40,10 +53,21 @@ class DdsExtension : public Extension {
  public:
   DdsExtension();
   ~DdsExtension() override;
-  void configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) override;
+  /// `publish:`, with its schema.
+  static std::vector<NodeKey> node_keys();
+  /// The requests of the `publish:` sections of `ctx`; an entry naming no output of
+  /// its node is a diagnostic at the entry.
+  static std::vector<PublishRequest> publish_requests(const ExtensionContext& ctx,
+                                                      std::vector<Diagnostic>& diags);
+
+  void configure(const ExtensionContext& ctx) override;
+  void check(const ExtensionContext& ctx) override;
+  std::vector<PortTapRequest> taps() override;
+  /// The same with the requests given directly (tests, benchmarks).
+  void configure(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish);
   /// Options and publish requests only: no participant is created.
-  void check(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish) override;
-  std::shared_ptr<PortTap> tap(const PublishRequest& request) override;
+  void check(const ExtensionContext& ctx, const std::vector<PublishRequest>& publish);
+  std::shared_ptr<PortTap> tap(const PublishRequest& request);
   void on_metrics(const MetricsSnapshot& snapshot) override;
   void on_stop() override;
 

@@ -1,0 +1,349 @@
+// The graph schema and the structural check (see schema.hpp).
+#include "schema.hpp"
+
+// GCC 12 reports a false -Wrestrict inside std::string::replace inlined from
+// valijson's json_pointer; the location is libstdc++'s, so it is silenced for the TU.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <valijson/adapters/nlohmann_json_adapter.hpp>
+#include <valijson/schema.hpp>
+#include <valijson/schema_parser.hpp>
+#include <valijson/validation_results.hpp>
+#include <valijson/validator.hpp>
+
+namespace rgbdflow::detail {
+
+namespace {
+
+std::string schema_path() {
+  if (const char* env = std::getenv("RGBDFLOW_SCHEMA"); env && *env) return env;
+#ifdef RGBDFLOW_SCHEMA_FILE
+  if (std::ifstream(RGBDFLOW_SCHEMA_FILE).good()) return RGBDFLOW_SCHEMA_FILE;
+#endif
+#ifdef RGBDFLOW_INSTALL_SCHEMA_FILE
+  if (std::ifstream(RGBDFLOW_INSTALL_SCHEMA_FILE).good()) return RGBDFLOW_INSTALL_SCHEMA_FILE;
+#endif
+  return {};
+}
+
+struct LoadedSchema {
+  json document;
+  valijson::Schema schema;
+};
+
+/// The schema document, read once per path.
+const json& schema_document(const std::string& path) {
+  static std::map<std::string, json> documents;  // guarded by the caller's mutex
+  if (auto it = documents.find(path); it != documents.end()) return it->second;
+  SourceLoc where{path.empty() ? "graph.schema.json" : path, 0, 0};
+  if (path.empty()) {
+    std::string looked;
+#ifdef RGBDFLOW_SCHEMA_FILE
+    looked += std::string(" ") + RGBDFLOW_SCHEMA_FILE;
+#endif
+#ifdef RGBDFLOW_INSTALL_SCHEMA_FILE
+    looked += std::string(" ") + RGBDFLOW_INSTALL_SCHEMA_FILE;
+#endif
+    throw GraphError({{where, "graph schema not found (set RGBDFLOW_SCHEMA; looked in:" + looked + ")"}});
+  }
+  std::ifstream in(path);
+  if (!in) throw GraphError({{where, "cannot read the graph schema"}});
+  try {
+    return documents.emplace(path, json::parse(in)).first->second;
+  } catch (const std::exception& e) {
+    throw GraphError({{where, std::string("invalid graph schema: ") + e.what()}});
+  }
+}
+
+/// The schema with `node_keys` added to a node's properties, parsed once per set of keys.
+const LoadedSchema& load_schema(const std::vector<NodeKey>& node_keys) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<LoadedSchema>> cache;
+  const std::string path = schema_path();
+  std::string id = path;
+  for (const auto& k : node_keys) id += '\n' + k.name + '\n' + k.schema;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(id); it != cache.end()) return *it->second;
+  auto loaded = std::make_unique<LoadedSchema>();
+  loaded->document = schema_document(path);
+  for (const auto& k : node_keys) {
+    try {
+      loaded->document["definitions"]["node"]["properties"][k.name] = json::parse(k.schema);
+    } catch (const std::exception& e) {
+      throw GraphError({{SourceLoc{path, 0, 0}, "invalid schema of node key '" + k.name + "': " + e.what()}});
+    }
+  }
+  try {
+    valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
+    valijson::adapters::NlohmannJsonAdapter adapter(loaded->document);
+    parser.populateSchema(adapter, loaded->schema);
+  } catch (const std::exception& e) {
+    throw GraphError({{SourceLoc{path, 0, 0}, std::string("invalid graph schema: ") + e.what()}});
+  }
+  return *cache.emplace(id, std::move(loaded)).first->second;
+}
+
+// The schema node describing `path` (following $ref, properties, additionalProperties,
+// patternProperties, items and the branches of oneOf/anyOf/allOf), or nullptr.
+const json* resolve_ref(const json& root, const json* node) {
+  for (int guard = 0; node && node->is_object() && node->contains("$ref") && guard < 16; ++guard) {
+    const std::string ref = (*node)["$ref"].get<std::string>();
+    if (ref.rfind("#", 0) != 0) return node;
+    try {
+      node = &root.at(json::json_pointer(ref.substr(1)));
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  }
+  return node;
+}
+
+const json* schema_at(const json& root, const json* node, const Path& path, std::size_t i) {
+  if (!node) return nullptr;
+  if (i == path.size()) return node;
+  const json* r = resolve_ref(root, node);
+  if (!r || !r->is_object()) return nullptr;
+  const std::string& key = path[i];
+  if (auto p = r->find("properties"); p != r->end() && p->contains(key)) {
+    if (const json* s = schema_at(root, &(*p)[key], path, i + 1)) return s;
+  }
+  if (auto pp = r->find("patternProperties"); pp != r->end()) {
+    for (auto it = pp->begin(); it != pp->end(); ++it) {
+      if (std::regex_search(key, std::regex(it.key()))) {
+        if (const json* s = schema_at(root, &it.value(), path, i + 1)) return s;
+      }
+    }
+  }
+  if (auto ap = r->find("additionalProperties"); ap != r->end() && ap->is_object()) {
+    if (const json* s = schema_at(root, &*ap, path, i + 1)) return s;
+  }
+  if (auto items = r->find("items"); items != r->end() && items->is_object() && !key.empty() &&
+                                     std::isdigit(static_cast<unsigned char>(key[0]))) {
+    if (const json* s = schema_at(root, &*items, path, i + 1)) return s;
+  }
+  for (const char* combo : {"oneOf", "anyOf", "allOf"}) {
+    if (auto c = r->find(combo); c != r->end() && c->is_array()) {
+      for (const auto& branch : *c) {
+        if (const json* s = schema_at(root, &branch, path, i)) {
+          if (s != &branch || i < path.size()) return s;
+        }
+      }
+    }
+  }
+  return nullptr;
+}
+
+std::string schema_expectation(const json& root, const json* node) {
+  if (!node) return "something else";
+  if (node->contains("description")) return (*node)["description"].get<std::string>();
+  const json* r = resolve_ref(root, node);
+  if (r && r->contains("description")) return (*r)["description"].get<std::string>();
+  if (r && r->contains("enum")) {
+    std::vector<std::string> v;
+    for (const auto& e : (*r)["enum"]) v.push_back(e.is_string() ? e.get<std::string>() : e.dump());
+    return "one of " + join(v);
+  }
+  if (r && r->contains("type")) return "a value of type " + (*r)["type"].dump();
+  return "something else";
+}
+
+std::set<std::string> schema_property_names(const json& root, const json* node) {
+  std::set<std::string> names;
+  const json* r = resolve_ref(root, node);
+  if (!r || !r->is_object()) return names;
+  if (auto p = r->find("properties"); p != r->end()) {
+    for (auto it = p->begin(); it != p->end(); ++it) names.insert(it.key());
+  }
+  for (const char* combo : {"oneOf", "anyOf"}) {
+    if (auto c = r->find(combo); c != r->end()) {
+      for (const auto& branch : *c) {
+        auto sub = schema_property_names(root, &branch);
+        names.insert(sub.begin(), sub.end());
+      }
+    }
+  }
+  return names;
+}
+
+// The strings an `enum` allows at `node`, also through $ref and the branches of oneOf/anyOf.
+std::vector<std::string> schema_choices(const json& root, const json* node) {
+  std::vector<std::string> out;
+  const json* r = resolve_ref(root, node);
+  if (!r || !r->is_object()) return out;
+  if (auto e = r->find("enum"); e != r->end())
+    for (const auto& c : *e)
+      if (c.is_string()) out.push_back(c.get<std::string>());
+  for (const char* combo : {"oneOf", "anyOf"})
+    if (auto c = r->find(combo); c != r->end() && c->is_array())
+      for (const auto& branch : *c)
+        for (auto& s : schema_choices(root, &branch)) out.push_back(std::move(s));
+  return out;
+}
+
+std::string describe_json(const json& v) {
+  switch (v.type()) {
+    case json::value_t::null:
+      return "nothing";
+    case json::value_t::object:
+      return v.empty() ? "an empty mapping" : "a mapping";
+    case json::value_t::array:
+      return "a list";
+    case json::value_t::string:
+      return "a string '" + v.get<std::string>() + "'";
+    case json::value_t::boolean:
+      return std::string("a bool ") + (v.get<bool>() ? "true" : "false");
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      return "an int " + v.dump();
+    case json::value_t::number_float:
+      return "a double " + v.dump();
+    default:
+      return v.dump();
+  }
+}
+
+std::string dotted(const Path& path) {
+  if (path.empty()) return "the graph file";
+  std::string out;
+  for (const auto& p : path) {
+    if (!out.empty()) out += '.';
+    out += p;
+  }
+  return "'" + out + "'";
+}
+
+std::string quoted_tail(const std::string& description) {
+  // valijson puts the offending property name last, in single quotes.
+  const auto end = description.rfind('\'');
+  if (end == std::string::npos || end == 0) return {};
+  const auto begin = description.rfind('\'', end - 1);
+  if (begin == std::string::npos) return {};
+  return description.substr(begin + 1, end - begin - 1);
+}
+
+}  // namespace
+
+std::set<std::string> schema_node_keys() {
+  const json& doc = load_schema({}).document;
+  return schema_property_names(doc, &doc.at("definitions").at("node"));
+}
+
+void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
+                  const std::vector<NodeKey>& node_keys, Diagnostics& diags) {
+  const LoadedSchema& loaded = load_schema(node_keys);
+  valijson::Validator validator;
+  valijson::ValidationResults results;
+  valijson::adapters::NlohmannJsonAdapter target(doc);
+  if (validator.validate(loaded.schema, target, &results)) return;
+
+  struct Err {
+    Path path;
+    std::string description;
+  };
+  std::vector<Err> errors;
+  valijson::ValidationResults::Error e;
+  while (results.popError(e)) {
+    Err err;
+    for (const auto& c : e.context) {
+      if (c == "<root>") continue;
+      std::string part = c;
+      if (part.size() >= 2 && part.front() == '[' && part.back() == ']')
+        part = part.substr(1, part.size() - 2);
+      err.path.push_back(part);
+    }
+    err.description = e.description;
+    errors.push_back(std::move(err));
+  }
+  auto is_required = [](const Err& x) { return x.description.rfind("Missing required property", 0) == 0; };
+  auto is_unknown = [](const Err& x) { return x.description.rfind("Object contains a property", 0) == 0; };
+  auto is_special = [&](const Err& x) { return is_required(x) || is_unknown(x); };
+  auto strict_prefix = [](const Path& a, const Path& b) {
+    return a.size() < b.size() && std::equal(a.begin(), a.end(), b.begin());
+  };
+  auto mark_of = [&](const Path& p, bool prefer_key) {
+    auto it = marks.find(p);
+    if (it == marks.end()) return YAML::Mark::null_mark();
+    return prefer_key && it->second.has_key ? it->second.key : it->second.value;
+  };
+  auto value_at = [&](const Path& p) -> const json* {
+    const json* v = &doc;
+    for (const auto& k : p) {
+      if (v->is_object() && v->contains(k)) {
+        v = &(*v)[k];
+      } else if (v->is_array()) {
+        const std::size_t idx = std::strtoul(k.c_str(), nullptr, 10);
+        if (idx >= v->size()) return nullptr;
+        v = &(*v)[idx];
+      } else {
+        return nullptr;
+      }
+    }
+    return v;
+  };
+
+  std::set<std::pair<Path, std::string>> reported;
+  std::set<Path> generic_done;
+  for (const auto& err : errors) {
+    const json* here = schema_at(loaded.document, &loaded.document, err.path, 0);
+    if (is_required(err)) {
+      const std::string key = quoted_tail(err.description);
+      if (!reported.insert({err.path, "required:" + key}).second) continue;
+      const YAML::Mark m = mark_of(err.path, true);
+      std::string msg = err.path.empty() ? "missing required key '" + key + "'"
+                                         : dotted(err.path) + " is missing required key '" + key + "'";
+      const json* ks = schema_at(
+          loaded.document, &loaded.document,
+          [&] {
+            Path p = err.path;
+            p.push_back(key);
+            return p;
+          }(),
+          0);
+      if (ks) msg += " (" + schema_expectation(loaded.document, ks) + ")";
+      if (err.path.empty()) {
+        SourceLoc l{diags.file(), 1, 1};
+        diags.error(l, msg);
+      } else {
+        diags.error(m, msg);
+      }
+      continue;
+    }
+    if (is_unknown(err)) {
+      const std::string key = quoted_tail(err.description);
+      if (!reported.insert({err.path, "unknown:" + key}).second) continue;
+      Path p = err.path;
+      p.push_back(key);
+      const auto names = schema_property_names(loaded.document, here);
+      const std::vector<std::string> valid(names.begin(), names.end());
+      std::string msg = "unknown key '" + key + "'" + (err.path.empty() ? "" : " in " + dotted(err.path)) +
+                        did_you_mean(key, valid);
+      if (!valid.empty()) msg += "; expected one of: " + join(valid);
+      diags.error(mark_of(p, true), msg);
+      continue;
+    }
+    // Generic: only the deepest, and not where a special error explains the same place.
+    bool deeper = false;
+    for (const auto& other : errors) {
+      if (strict_prefix(err.path, other.path) || (other.path == err.path && is_special(other))) {
+        deeper = true;
+        break;
+      }
+    }
+    if (deeper || !generic_done.insert(err.path).second) continue;
+    const json* v = value_at(err.path);
+    std::string msg = dotted(err.path) + ": expected " + schema_expectation(loaded.document, here);
+    if (v) msg += ", got " + describe_json(*v);
+    if (v && v->is_string())
+      msg += did_you_mean(v->get<std::string>(), schema_choices(loaded.document, here));
+    diags.error(mark_of(err.path, false), msg);
+  }
+}
+
+}  // namespace rgbdflow::detail

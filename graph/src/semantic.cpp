@@ -1,0 +1,460 @@
+// The semantic checks of a graph file (see semantic.hpp).
+#include "semantic.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <regex>
+
+namespace rgbdflow::detail {
+
+namespace {
+
+constexpr std::size_t kDefaultQueue = 4;
+// Graph and node names: printable identifiers of bounded length (metrics, telemetry, DOT).
+constexpr std::size_t kMaxNameLength = 64;
+
+// Why `name` is not a valid graph or node name, or "".
+std::string name_problem(const std::string& name) {
+  static const std::regex kName("^[A-Za-z_][A-Za-z0-9_-]*$");
+  if (name.size() > kMaxNameLength)
+    return "longer than " + std::to_string(kMaxNameLength) + " characters (" + std::to_string(name.size()) +
+           ")";
+  if (!std::regex_match(name, kName))
+    return "expected letters, digits, '_' or '-', starting with a letter or '_' (at most " +
+           std::to_string(kMaxNameLength) + " characters)";
+  return {};
+}
+
+// `s` for a message: control characters escaped, cut after 40 characters.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < 40; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+// Queue settings the schema accepts (the schema reports the others).
+std::optional<std::size_t> queue_of(const YAML::Node& v) {
+  const auto q = as_int(v);
+  return q && *q >= 1 && *q <= 65536 ? std::optional<std::size_t>(static_cast<std::size_t>(*q))
+                                     : std::nullopt;
+}
+std::optional<QueuePolicy> policy_of(const YAML::Node& v) {
+  for (auto p : {QueuePolicy::kBlock, QueuePolicy::kDropOldest, QueuePolicy::kLatest})
+    if (is_string(v) && v.Scalar() == queue_policy_name(p)) return p;
+  return std::nullopt;
+}
+std::optional<AlignBy> align_of(const YAML::Node& v) {
+  for (auto a : {AlignBy::kSeq, AlignBy::kStamp, AlignBy::kAny})
+    if (is_string(v) && v.Scalar() == align_by_name(a)) return a;
+  return std::nullopt;
+}
+
+std::string port_list(const std::vector<PortSpec>& ports) {
+  std::vector<std::string> items;
+  for (const auto& p : ports) items.push_back(p.name + " (" + p.type + ")");
+  return join(items);
+}
+
+std::vector<std::string> port_names(const std::vector<PortSpec>& ports) {
+  std::vector<std::string> names;
+  for (const auto& p : ports) names.push_back(p.name);
+  return names;
+}
+
+struct NodeEntry {
+  std::string name;
+  YAML::Node key;
+  YAML::Node body;
+  std::string type;
+  const NodeType* node_type = nullptr;
+};
+
+class SemanticPass {
+ public:
+  SemanticPass(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+               const std::set<std::string>& node_keys, Diagnostics& diags)
+      : root_(root), registry_(registry), options_(options), node_keys_(node_keys), diags_(diags) {}
+
+  GraphDef run(std::string file) {
+    graph_.file = std::move(file);
+    if (const YAML::Node g = root_["graph"]; g && g.IsScalar()) {
+      graph_.name = g.Scalar();
+      if (const std::string why = name_problem(graph_.name); !why.empty() && !graph_.name.empty())
+        diags_.error(g.Mark(), "bad graph name '" + printable(graph_.name) + "': " + why);
+    }
+    if (const YAML::Node d = root_["defaults"]; d && d.IsMap()) {
+      if (auto q = queue_of(d["queue"])) default_queue_ = *q;
+      if (auto p = policy_of(d["policy"])) default_policy_ = *p;
+    }
+    collect_nodes();
+    parse_overrides();
+    for (auto& entry : nodes_)
+      if (entry.node_type) build_node(entry);
+    for (const auto& [node, list] : overrides_) {
+      const NodeEntry* e = find_entry(node);
+      for (const auto& o : list) {
+        if (o.used || !e->node_type) continue;
+        std::vector<std::string> names;
+        for (const auto& p : e->node_type->spec.params()) names.push_back(p.name);
+        diags_.error(o.loc, "node '" + node + "' (type " + e->type + ") has no parameter '" + o.param + "'" +
+                                did_you_mean(o.param, names) + "; parameters: " + join(names));
+      }
+    }
+    check_required_inputs();
+    run_static_checks();
+    check_cycles();
+    build_extensions();
+    return std::move(graph_);
+  }
+
+ private:
+  const NodeEntry* find_entry(const std::string& name) const {
+    for (const auto& e : nodes_)
+      if (e.name == name) return &e;
+    return nullptr;
+  }
+
+  std::vector<std::string> node_names() const {
+    std::vector<std::string> names;
+    for (const auto& e : nodes_) names.push_back(e.name);
+    return names;
+  }
+
+  void collect_nodes() {
+    const YAML::Node nodes = root_["nodes"];
+    if (!nodes || !nodes.IsMap()) return;
+    std::set<std::string> seen;
+    std::vector<std::string> candidates;
+    for (auto it = nodes.begin(); it != nodes.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      NodeEntry entry{it->first.Scalar(), it->first, it->second, {}, nullptr};
+      if (!seen.insert(entry.name).second) continue;  // duplicate: reported with the schema pass
+      if (const std::string why = name_problem(entry.name); !why.empty())
+        diags_.error(entry.key.Mark(), "bad node name '" + printable(entry.name) + "': " + why);
+      const YAML::Node type = entry.body.IsMap() ? entry.body["type"] : YAML::Node();
+      if (type && is_string(type)) {  // else the schema reports it
+        entry.type = type.Scalar();
+        entry.node_type = registry_.find(entry.type);
+        bool failed = false;
+        if (!entry.node_type && options_.loader) {
+          try {
+            if (options_.loader->load_node_type(entry.type, registry_))
+              entry.node_type = registry_.find(entry.type);
+          } catch (const PluginError& e) {
+            diags_.error(type.Mark(), "node '" + entry.name + "': cannot load node type '" + entry.type +
+                                          "': " + e.what());
+            failed = true;
+          }
+        }
+        if (!entry.node_type && !failed) {
+          if (candidates.empty()) {
+            candidates = registry_.names();
+            if (options_.loader)
+              for (auto& n : options_.loader->available_node_types()) candidates.push_back(std::move(n));
+          }
+          std::string msg = "node '" + entry.name + "': unknown node type '" + entry.type + "'" +
+                            did_you_mean(entry.type, candidates);
+          if (options_.loader)
+            msg += "; plugin rgbdflow_node_" + entry.type +
+                   ".so not found on the search path: " + join(options_.loader->search_path(), ":");
+          diags_.error(type.Mark(), msg);
+        }
+      }
+      nodes_.push_back(std::move(entry));
+    }
+  }
+
+  void parse_overrides() {
+    for (const auto& text : options_.overrides) {
+      SourceLoc loc{"--set " + text, 0, 0};
+      const auto eq = text.find('=');
+      const auto dot = text.find('.');
+      if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+        diags_.error(loc, "bad override '" + text + "': expected node.param=value");
+        continue;
+      }
+      const std::string node = text.substr(0, dot);
+      Override o{text.substr(dot + 1, eq - dot - 1), {}, loc};
+      try {
+        o.value = YAML::Load(text.substr(eq + 1));
+      } catch (const YAML::Exception& e) {
+        diags_.error(loc, "bad override value '" + text.substr(eq + 1) + "': " + e.msg);
+        continue;
+      }
+      if (!find_entry(node)) {
+        diags_.error(loc, "override of unknown node '" + node + "'" + did_you_mean(node, node_names()));
+        continue;
+      }
+      overrides_[node].push_back(std::move(o));
+    }
+  }
+
+  void build_node(const NodeEntry& entry) {
+    const NodeSpec& spec = entry.node_type->spec;
+    NodeDef def;
+    def.name = entry.name;
+    def.type = entry.type;
+    def.loc = diags_.loc(entry.key.Mark());
+    const std::size_t errors_before = diags_.list().size();
+    ParamPlaces places;
+    auto ov = overrides_.find(entry.name);
+    def.params = bind_params(spec, entry.name, entry.type, entry.key, entry.body["params"],
+                             ov == overrides_.end() ? nullptr : &ov->second, diags_, places);
+    // The node type's own static checks run at the end (they see the connected inputs),
+    // on values that passed every check above.
+    if (diags_.list().size() == errors_before) pending_checks_.push_back({&entry, std::move(places)});
+
+    for (auto it = entry.body.begin(); it != entry.body.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string k = it->first.Scalar();
+      const YAML::Node& v = it->second;
+      if (k == "parallel") {
+        const auto n = as_int(v);
+        if (!n || *n < 1 || *n > 256) continue;
+        if (*n > 1 && !spec.is_stateless()) {
+          diags_.error(value_mark(it->first, v),
+                       "node '" + entry.name + "' (type " + entry.type + ") cannot run 'parallel: " +
+                           std::to_string(*n) + "': only stateless node types may run as parallel instances");
+        } else {
+          def.parallel = static_cast<int>(*n);
+        }
+      } else if (k == "align") {
+        if (auto a = align_of(v.IsMap() ? v["by"] : v)) def.align = *a;
+        if (const auto t = v.IsMap() ? as_number(v["tolerance_ms"]) : std::nullopt; t && *t >= 0)
+          def.align_tolerance_s = *t * 1e-3;
+      } else if (k == "inputs" && v.IsMap()) {
+        std::set<std::string> seen;  // a repeated key is reported by the structural pass
+        for (auto in = v.begin(); in != v.end(); ++in)
+          if (in->first.IsScalar() && seen.insert(in->first.Scalar()).second)
+            build_edge(entry, in->first, in->second);
+      } else if (!node_keys_.count(k)) {
+        if (const ExtensionType* ext = registry_.extension_owning(k))  // else the schema reports it
+          add_section(ext->name, it->first.Mark(),
+                      {entry.name, entry.type, &spec, k, to_config(v, diags_, &it->first)});
+      }
+    }
+    graph_.nodes.push_back(std::move(def));
+  }
+
+  void build_edge(const NodeEntry& entry, const YAML::Node& key, const YAML::Node& value) {
+    const NodeSpec& spec = entry.node_type->spec;
+    const std::string port = key.Scalar();
+    const std::string who = "node '" + entry.name + "' input '" + port + "'";
+    const PortSpec* in = spec.find_input(port);
+    if (!in) {
+      // The input the user probably meant counts as connected: one typo, one error.
+      const std::string meant = closest_match(port, port_names(spec.inputs()));
+      if (!meant.empty()) connected_[entry.name].insert(meant);
+      std::string msg = "node '" + entry.name + "' (type " + entry.type + ") has no input '" + port + "'" +
+                        did_you_mean(port, port_names(spec.inputs()));
+      msg += spec.inputs().empty() ? "; it has no inputs" : "; inputs: " + port_list(spec.inputs());
+      diags_.error(key.Mark(), msg);
+      return;
+    }
+    connected_[entry.name].insert(port);  // even if broken: no second "not connected" error
+    EdgeDef edge;
+    edge.to_node = entry.name;
+    edge.to_port = port;
+    edge.queue = value.IsMap() ? queue_of(value["queue"]).value_or(default_queue_) : default_queue_;
+    edge.policy = value.IsMap() ? policy_of(value["policy"]).value_or(default_policy_) : default_policy_;
+    const YAML::Node from = value.IsMap() ? value["from"] : value;
+    if (!from || !is_string(from)) return;  // the schema reports it
+    const std::string ref = from.Scalar();
+    const YAML::Mark m = from.Mark();
+    edge.loc = diags_.loc(m);
+    const auto dot = ref.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == ref.size()) {
+      diags_.error(m, who + ": bad reference '" + ref + "': expected 'node.port'");
+      return;
+    }
+    edge.from_node = ref.substr(0, dot);
+    edge.from_port = ref.substr(dot + 1);
+    const NodeEntry* src = find_entry(edge.from_node);
+    if (!src) {
+      diags_.error(
+          m, who + ": no node named '" + edge.from_node + "'" + did_you_mean(edge.from_node, node_names()));
+      return;
+    }
+    if (!src->node_type) return;  // its type is unknown: reported there
+    const NodeSpec& src_spec = src->node_type->spec;
+    const PortSpec* out = src_spec.find_output(edge.from_port);
+    // Column of the port part inside the reference (quoted scalars start one later).
+    const int port_col = static_cast<int>(dot + 1) + (from.Tag() == "!" ? 1 : 0);
+    if (!out) {
+      std::string msg = who + ": node '" + edge.from_node + "' (type " + src->type + ") has no output '" +
+                        edge.from_port + "'" + did_you_mean(edge.from_port, port_names(src_spec.outputs()));
+      msg +=
+          src_spec.outputs().empty() ? "; it has no outputs" : "; outputs: " + port_list(src_spec.outputs());
+      diags_.error(m, msg, port_col);
+      return;
+    }
+    if (out->type != in->type) {
+      diags_.error(m, who + " expects " + in->type + ", '" + ref + "' gives " + out->type);
+      return;
+    }
+    graph_.edges.push_back(std::move(edge));
+  }
+
+  void check_required_inputs() {
+    for (const auto& entry : nodes_) {
+      if (!entry.node_type) continue;
+      YAML::Mark where = entry.key.Mark();
+      for (auto it = entry.body.begin(); it != entry.body.end(); ++it)
+        if (it->first.IsScalar() && it->first.Scalar() == "inputs") where = it->first.Mark();
+      const auto& connected = connected_[entry.name];
+      for (const auto& in : entry.node_type->spec.inputs()) {
+        if (in.optional || connected.count(in.name)) continue;
+        diags_.error(where, "node '" + entry.name + "' (type " + entry.type + ") input '" + in.name +
+                                "' is not connected: expected an output of type " + in.type + " (inputs: { " +
+                                in.name + ": node.port })");
+      }
+    }
+  }
+
+  // NodeSpec::check() of every node whose parameters are valid, on the NodeConfig it
+  // would be constructed from; each problem at the parameter's place.
+  void run_static_checks() {
+    for (const auto& [entry, places] : pending_checks_) {
+      const NodeDef* def = graph_.find_node(entry->name);
+      NodeConfig c;
+      c.name = def->name;
+      c.type = def->type;
+      c.params = def->params;
+      for (const auto& e : graph_.edges)
+        if (e.to_node == def->name) c.connected_inputs.push_back(e.to_port);
+      const std::string who = "node '" + entry->name + "'";
+      const ParamErrors found = entry->node_type->spec.check_params(c);
+      for (const auto& e : found.list()) {
+        auto at = places.find(e.param);
+        if (at == places.end()) {  // a default (or no parameter): at the node
+          const std::string what = e.param.empty() ? "" : " parameter '" + e.param + "' (its default)";
+          diags_.error(entry->key.Mark(), who + what + ": " + e.message);
+        } else {
+          diags_.error(at->second.first,
+                       who + " parameter '" + e.param + "': " + e.message + at->second.second);
+        }
+      }
+    }
+  }
+
+  void check_cycles() {
+    std::map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < graph_.nodes.size(); ++i) index[graph_.nodes[i].name] = i;
+    std::vector<std::vector<const EdgeDef*>> out(graph_.nodes.size());
+    for (const auto& e : graph_.edges) {
+      auto f = index.find(e.from_node);
+      if (f != index.end() && index.count(e.to_node)) out[f->second].push_back(&e);
+    }
+    enum Color { kWhite, kGray, kBlack };
+    std::vector<Color> color(graph_.nodes.size(), kWhite);
+    std::vector<std::size_t> stack;
+    std::function<void(std::size_t)> visit = [&](std::size_t u) {
+      color[u] = kGray;
+      stack.push_back(u);
+      for (const EdgeDef* e : out[u]) {
+        const std::size_t v = index[e->to_node];
+        if (color[v] == kGray) {
+          std::string path;
+          for (auto it = std::find(stack.begin(), stack.end(), v); it != stack.end(); ++it)
+            path += graph_.nodes[*it].name + " -> ";
+          diags_.error(e->loc, "cycle in the graph: " + path + graph_.nodes[v].name + " (edge " +
+                                   e->from_node + "." + e->from_port + " -> " + e->to_node + "." +
+                                   e->to_port + " closes it)");
+        } else if (color[v] == kWhite) {
+          visit(v);
+        }
+      }
+      stack.pop_back();
+      color[u] = kBlack;
+    };
+    for (std::size_t i = 0; i < graph_.nodes.size(); ++i)
+      if (color[i] == kWhite) visit(i);
+  }
+
+  // An owned node key: the section goes to its extension, which the graph then uses
+  // (declared under `extensions:` or not).
+  void add_section(const std::string& ext, const YAML::Mark& m, NodeSection section) {
+    auto [it, added] = implicit_.try_emplace(ext);
+    if (added) it->second.loc = diags_.loc(m);
+    it->second.sections.push_back(std::move(section));
+  }
+
+  void build_extensions() {
+    std::map<std::string, ExtensionContext> used;
+    if (const YAML::Node ext = root_["extensions"]; ext && ext.IsMap()) {
+      for (auto it = ext.begin(); it != ext.end(); ++it) {
+        if (!it->first.IsScalar() || used.count(it->first.Scalar())) continue;  // the schema reports it
+        ExtensionContext& ctx = used[it->first.Scalar()];
+        ctx.loc = diags_.loc(it->first.Mark());
+        if (!it->second.IsMap()) continue;
+        for (auto o = it->second.begin(); o != it->second.end(); ++o) {
+          if (!o->first.IsScalar() || !o->second.IsScalar()) continue;
+          ctx.options[o->first.Scalar()] = o->second.Scalar();
+          ctx.option_locs[o->first.Scalar()] = diags_.loc(value_mark(o->first, o->second));
+        }
+      }
+    }
+    for (auto& [name, ctx] : implicit_) {
+      auto [it, added] = used.try_emplace(name, std::move(ctx));
+      if (!added) it->second.sections = std::move(ctx.sections);
+    }
+    for (auto& [name, ctx] : used) {
+      if (!registry_.find_extension(name) && options_.loader) {
+        try {
+          options_.loader->load_extension(name, registry_);
+        } catch (const PluginError& e) {
+          diags_.error(ctx.loc, "cannot load extension '" + name + "': " + e.what());
+          continue;
+        }
+      }
+      if (!registry_.find_extension(name)) {
+        std::string msg =
+            "unknown extension '" + name + "'" + did_you_mean(name, registry_.extension_names());
+        if (options_.loader)
+          msg += "; plugin rgbdflow_ext_" + name +
+                 ".so not found on the search path: " + join(options_.loader->search_path(), ":");
+        diags_.error(ctx.loc, msg);
+        continue;
+      }
+      ctx.graph_name = graph_.name;
+      ctx.graph_file = graph_.file;
+      graph_.extensions[name] = std::move(ctx);
+    }
+  }
+
+  const YAML::Node& root_;
+  Registry& registry_;
+  const LoadOptions& options_;
+  const std::set<std::string>& node_keys_;
+  Diagnostics& diags_;
+  GraphDef graph_;
+  std::vector<NodeEntry> nodes_;
+  std::map<std::string, std::vector<Override>> overrides_;
+  std::map<std::string, std::set<std::string>> connected_;
+  std::vector<std::pair<const NodeEntry*, ParamPlaces>> pending_checks_;
+  std::map<std::string, ExtensionContext> implicit_;  // owned keys, by extension
+  std::size_t default_queue_ = kDefaultQueue;
+  QueuePolicy default_policy_ = QueuePolicy::kBlock;
+};
+
+}  // namespace
+
+GraphDef check_semantics(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+                         const std::set<std::string>& node_keys, Diagnostics& diags,
+                         const std::string& file) {
+  return SemanticPass(root, registry, options, node_keys, diags).run(file);
+}
+
+}  // namespace rgbdflow::detail

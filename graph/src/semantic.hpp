@@ -1,0 +1,40 @@
+// The semantic checks of a graph file against the registry (internal header): node
+// types, parameters, edges and their payload types, required inputs, cycles, extension
+// sections and the node keys extensions own. Runs on the YAML tree even when the
+// schema check found problems, so that every problem is reported at once; values the
+// schema refuses are skipped here (the schema reports them).
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "rgbdflow/graph/graph_def.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "yaml_front.hpp"
+
+namespace rgbdflow::detail {
+
+/// A `--set node.param=value` override.
+struct Override {
+  std::string param;
+  YAML::Node value;
+  SourceLoc loc;
+  bool used = false;
+};
+
+/// Where each given parameter is written: place, and " (from --set)" for an override.
+using ParamPlaces = std::map<std::string, std::pair<SourceLoc, std::string>>;
+
+/// The parameter values of node `who` (YAML `params`, then overrides, then defaults),
+/// each checked against `spec`; problems go to `diags`, places to `places`.
+Params bind_params(const NodeSpec& spec, const std::string& name, const std::string& type,
+                   const YAML::Node& key, const YAML::Node& params, std::vector<Override>* overrides,
+                   Diagnostics& diags, ParamPlaces& places);
+
+/// Builds the GraphDef of `root`; every problem goes to `diags`.
+GraphDef check_semantics(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+                         const std::set<std::string>& node_keys, Diagnostics& diags, const std::string& file);
+
+}  // namespace rgbdflow::detail

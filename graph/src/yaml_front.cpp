@@ -1,0 +1,293 @@
+// The YAML front end (see yaml_front.hpp).
+#include "yaml_front.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <regex>
+
+#include "rgbdflow/graph/registry.hpp"
+
+namespace rgbdflow::detail {
+
+namespace {
+// A graph file is small; these bound what aliases can make of it (`a: &a [*b, *b]`...,
+// "billion laughs"): YAML nodes counted with every alias expanded, and nesting depth.
+constexpr std::size_t kMaxYamlNodes = 100000;
+constexpr std::size_t kMaxYamlDepth = 64;
+}  // namespace
+
+SourceLoc Diagnostics::loc(const YAML::Mark& m, int col_offset) const {
+  SourceLoc l;
+  l.file = file_;
+  if (!m.is_null() && m.line >= 0) {
+    l.line = m.line + 1;
+    l.col = m.column + 1 + col_offset;
+  }
+  return l;
+}
+
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
+  const std::string best = closest_match(word, candidates);
+  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+}
+
+std::string join(const std::vector<std::string>& items, const char* sep) {
+  std::string out;
+  for (const auto& s : items) {
+    if (!out.empty()) out += sep;
+    out += s;
+  }
+  return out;
+}
+
+// Mark of a value; null values (`key:` with nothing after it) carry the mark of the
+// next token, so the key's mark is used for them.
+YAML::Mark value_mark(const YAML::Node& key, const YAML::Node& value) {
+  if (!value.IsDefined() || value.IsNull() || value.Mark().is_null()) return key.Mark();
+  return value.Mark();
+}
+
+Scalar classify(const YAML::Node& n) {
+  Scalar out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  out.s = n.Scalar();
+  const std::string& tag = n.Tag();
+  if (tag == "!" || tag == "tag:yaml.org,2002:str" || tag == "!!str") {
+    out.kind = Scalar::kString;
+    return out;
+  }
+  const std::string& t = out.s;
+  static const std::regex kNull("^(~|null|Null|NULL|)$");
+  static const std::regex kTrue("^(true|True|TRUE)$");
+  static const std::regex kFalse("^(false|False|FALSE)$");
+  static const std::regex kInt("^[-+]?[0-9]+$");
+  static const std::regex kHex("^0x[0-9a-fA-F]+$");
+  static const std::regex kFloat("^[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?$");
+  static const std::regex kInf("^[-+]?\\.(inf|Inf|INF)$");
+  static const std::regex kNan("^\\.(nan|NaN|NAN)$");
+  if (std::regex_match(t, kNull)) {
+    out.kind = Scalar::kNull;
+  } else if (std::regex_match(t, kTrue) || std::regex_match(t, kFalse)) {
+    out.kind = Scalar::kBool;
+    out.b = t[0] == 't' || t[0] == 'T';
+  } else if (std::regex_match(t, kInt) || std::regex_match(t, kHex)) {
+    errno = 0;
+    const long long v = std::strtoll(t.c_str(), nullptr, std::regex_match(t, kHex) ? 16 : 10);
+    if (errno == ERANGE) {
+      out.kind = Scalar::kDouble;
+      out.d = std::strtod(t.c_str(), nullptr);
+    } else {
+      out.kind = Scalar::kInt;
+      out.i = v;
+    }
+  } else if (std::regex_match(t, kFloat)) {
+    out.kind = Scalar::kDouble;
+    out.d = std::strtod(t.c_str(), nullptr);
+  } else if (std::regex_match(t, kInf)) {
+    out.kind = Scalar::kDouble;
+    out.d = t[0] == '-' ? -HUGE_VAL : HUGE_VAL;
+  } else if (std::regex_match(t, kNan)) {
+    out.kind = Scalar::kDouble;
+    out.d = std::nan("");
+  } else {
+    out.kind = Scalar::kString;
+  }
+  return out;
+}
+
+bool is_string(const YAML::Node& n) { return n && n.IsScalar() && classify(n).kind == Scalar::kString; }
+
+std::optional<std::int64_t> as_int(const YAML::Node& n) {
+  if (!n || !n.IsScalar()) return std::nullopt;
+  const Scalar s = classify(n);
+  if (s.kind != Scalar::kInt) return std::nullopt;
+  return s.i;
+}
+
+std::optional<double> as_number(const YAML::Node& n) {
+  if (!n || !n.IsScalar()) return std::nullopt;
+  const Scalar s = classify(n);
+  if (s.kind == Scalar::kInt) return static_cast<double>(s.i);
+  if (s.kind == Scalar::kDouble) return s.d;
+  return std::nullopt;
+}
+
+// "a string 'x'", "an int 5", "a mapping"... for "got ..." parts of messages.
+std::string describe_yaml(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing";
+  if (n.IsMap()) return "a mapping";
+  if (n.IsSequence()) return "a list";
+  const Scalar s = classify(n);
+  switch (s.kind) {
+    case Scalar::kNull:
+      return "nothing";
+    case Scalar::kBool:
+      return "a bool " + s.s;
+    case Scalar::kInt:
+      return "an int " + s.s;
+    case Scalar::kDouble:
+      return "a double " + s.s;
+    case Scalar::kString:
+      return "a string '" + s.s + "'";
+  }
+  return "?";
+}
+
+namespace {
+/// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+/// The schema validator measures string lengths in code points and reads past the
+/// end of a malformed sequence, so malformed text never reaches it.
+bool valid_utf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const unsigned char* end = p + text.size();
+  while (p < end) {
+    const unsigned char c = *p;
+    int n = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++p;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (end - p <= n) return false;
+    for (int k = 1; k <= n; ++k) {
+      if ((p[k] & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (p[k] & 0x3F);
+    }
+    static constexpr std::uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    p += n + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
+json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnostics& diags) {
+  Path path;
+  std::function<json(const YAML::Node&)> convert = [&](const YAML::Node& n) -> json {
+    if (n.IsMap()) {
+      json obj = json::object();
+      std::map<std::string, YAML::Mark> seen;
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const YAML::Mark km = it->first.Mark();
+        if (!it->first.IsScalar()) {
+          diags.error(km, "a mapping key must be a plain name, got " + describe_yaml(it->first));
+          continue;
+        }
+        const std::string key = it->first.Scalar();
+        if (!valid_utf8(key)) {
+          diags.error(km, "a mapping key is not valid UTF-8 text");
+          continue;
+        }
+        if (auto s = seen.find(key); s != seen.end()) {
+          const std::string first = std::to_string(s->second.line + 1);
+          diags.error(km, path == Path{"nodes"}
+                              ? "duplicate node name '" + key + "' (first defined at line " + first + ")"
+                              : "duplicate key '" + key + "' (first at line " + first + ")");
+          continue;
+        }
+        seen.emplace(key, km);
+        path.push_back(key);
+        marks[path] = {km, value_mark(it->first, it->second), true};
+        obj[key] = convert(it->second);
+        path.pop_back();
+      }
+      return obj;
+    }
+    if (n.IsSequence()) {
+      json arr = json::array();
+      for (const auto& item : n) {
+        path.push_back(std::to_string(arr.size()));
+        marks[path] = {YAML::Mark::null_mark(), item.Mark(), false};
+        arr.push_back(convert(item));
+        path.pop_back();
+      }
+      return arr;
+    }
+    const Scalar s = classify(n);
+    switch (s.kind) {
+      case Scalar::kBool:
+        return s.b;
+      case Scalar::kInt:
+        return s.i;
+      case Scalar::kDouble:
+        return s.d;
+      case Scalar::kString:
+        if (valid_utf8(s.s)) return s.s;
+        diags.error(n.Mark(), "a string is not valid UTF-8 text");
+        return nullptr;
+      case Scalar::kNull:
+        break;
+    }
+    return nullptr;
+  };
+  return convert(root);
+}
+
+ConfigValue to_config(const YAML::Node& value, const Diagnostics& diags, const YAML::Node* key) {
+  ConfigValue c;
+  c.loc = diags.loc(key ? value_mark(*key, value) : value.Mark());
+  c.key_loc = key ? diags.loc(key->Mark()) : c.loc;
+  if (value.IsMap()) {
+    c.kind = ConfigValue::Kind::kMap;
+    for (auto it = value.begin(); it != value.end(); ++it)
+      if (it->first.IsScalar())
+        c.items.emplace_back(it->first.Scalar(), to_config(it->second, diags, &it->first));
+  } else if (value.IsSequence()) {
+    c.kind = ConfigValue::Kind::kList;
+    for (const auto& item : value) c.list.push_back(to_config(item, diags));
+  } else if (value.IsScalar() && classify(value).kind != Scalar::kNull) {
+    c.kind = ConfigValue::Kind::kScalar;
+    c.text = value.Scalar();
+  }
+  return c;
+}
+
+// Walks the document as everything after it will (aliases expanded) and stops at the
+// first node past kMaxYamlNodes or kMaxYamlDepth, before anything is built from it.
+void check_yaml_limits(const YAML::Node& root, const std::string& file) {
+  struct Item {
+    YAML::Node node;
+    std::size_t depth;
+  };
+  std::vector<Item> stack{{root, 1}};
+  std::size_t count = 0;
+  while (!stack.empty()) {
+    Item item = std::move(stack.back());
+    stack.pop_back();
+    const YAML::Node& n = item.node;
+    if (++count > kMaxYamlNodes || item.depth > kMaxYamlDepth) {
+      Diagnostics d(file);
+      const std::string msg =
+          count > kMaxYamlNodes
+              ? "the graph file expands to more than " + std::to_string(kMaxYamlNodes) +
+                    " YAML nodes (aliases counted at every use); an alias of the node here is used too often"
+              : "the graph file nests deeper than " + std::to_string(kMaxYamlDepth) +
+                    " levels (aliases counted at every use)";
+      throw GraphError({{d.loc(n.Mark()), msg}});
+    }
+    if (n.IsMap()) {
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        stack.push_back({it->second, item.depth + 1});
+        stack.push_back({it->first, item.depth + 1});
+      }
+    } else if (n.IsSequence()) {
+      for (const auto& child : n) stack.push_back({child, item.depth + 1});
+    }
+  }
+}
+
+}  // namespace rgbdflow::detail
