@@ -63,9 +63,8 @@
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/io/pacer.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rgbdflow {
 namespace {

@@ -7,10 +7,8 @@
 #include <cmath>
 
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/stereo.hpp"
-#include "rgbdflow/types/tsdf.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 
 namespace rgbdflow {

@@ -5,9 +5,8 @@
 
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
-#include "rgbdflow/types/rgbd.hpp"
-#include "rgbdflow/types/synthetic.hpp"
-#include "synthetic_scene.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "rgbdflow/synthetic/scene.hpp"
 
 namespace {
 
