@@ -1,22 +1,10 @@
 // ate: absolute trajectory error (TUM evaluate_ate definition, rigid Horn alignment) of
 // up to three estimated trajectories against a reference (e.g. gt_pose), printed on
 // stdout and written as a small Markdown table at the end of the stream. Invalid
-// reference poses (frames without ground truth) are left out; with none at all the run
-// prints that no ground truth was given and succeeds.
+// reference poses are left out; with none at all the run says so and succeeds.
+// Threading: sink, one instance; use `align: any`.
 //
-// Inputs:  reference PoseStamped  ground truth (gt.pose)
-//          pose      PoseStamped  an estimate (e.g. trajectory.pose)
-//          final     PoseStamped  optional, a second estimate (e.g. trajectory.final_pose)
-//          depth     PoseStamped  optional, a third estimate (e.g. icp.pose)
-// Outputs: none (sink)
-// Params:  file  string  ate.md  the table ("" = none; relative: against the output dir)
-// Threading: sink, one instance. Use `align: any`: the inputs arrive at different times.
-//
-//   ate:
-//     type: ate
-//     align: any
-//     inputs: { reference: gt.pose, pose: trajectory.pose, final: trajectory.final_pose,
-//               depth: icp.pose }
+//   ate: { type: ate, align: any, inputs: { reference: gt.pose, pose: trajectory.pose } }
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -38,13 +26,13 @@ class AteNode : public Node {
     s.doc("ATE RMSE of estimated trajectories against a reference, printed at the end of the run.")
         .traits(kSink);
     s.input(kReference).input(kPose).input(kFinal).input(kDepth);
-    s.param("file", "ate.md", "Markdown table of the figures (\"\" = none)");
+    s.param(&Options::file, "file", "Markdown table of the figures (\"\" = none; relative: the output dir)");
   }
 
-  explicit AteNode(const NodeConfig& c)
-      : path_(c.params.get<std::string>("file").empty() ? std::string()
-                                                        : c.output_path(c.params.get<std::string>("file"))),
-        name_(c.name) {}
+  explicit AteNode(const NodeConfig& c) : name_(c.name) {
+    const std::string file = c.params.bind<Options>().file;
+    if (!file.empty()) path_ = c.output_path(file);
+  }
 
   void process(Context& ctx) override {
     auto take = [&](const Input<PoseStamped>& port, std::vector<eval::TimedPose>& into) {
@@ -85,6 +73,9 @@ class AteNode : public Node {
   }
 
  private:
+  struct Options {
+    std::string file = "ate.md";
+  };
   std::string path_, name_;
   std::vector<eval::TimedPose> ref_;
   std::vector<eval::TimedPose> est_[3];

@@ -1,16 +1,9 @@
-// gt_pose: turns the ground truth of each RgbdFrame (T_world_camera_gt, from the
-// dataset or the synthetic renderer) into a PoseStamped, e.g. for trajectory_writer
-// and `rgbdflow eval` checks, or as a reference pose for downstream nodes.
-//
-// Inputs:  frame RgbdFrame
-// Outputs: pose  PoseStamped  T_world_camera = T_world_camera_gt, stamp = frame stamp;
-//                             valid = false ("no ground truth") when the frame has none
-// Params:  none
+// gt_pose: the ground truth of each RgbdFrame (T_world_camera_gt, from the dataset or
+// the synthetic renderer) as a PoseStamped, e.g. for trajectory_writer, `ate` or
+// `rgbdflow eval`; valid = false ("no ground truth") when the frame has none.
 // Threading: stateless (may run as `parallel: N`).
 //
-//   gt:
-//     type: gt_pose
-//     inputs: { frame: camera.frame }
+//   gt: { type: gt_pose, inputs: { frame: camera.frame } }
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
 

@@ -1,10 +1,9 @@
-// The icp, pauta, besl and trajectory nodes through their real plugins (Harness).
+// The icp node through its real plugin (Harness).
 #include <gtest/gtest.h>
 
 #include "box_scene.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "synthetic_sets.hpp"
 
 namespace rgbdflow {
 namespace {
@@ -56,138 +55,6 @@ TEST(IcpNode, TrajectoryFollowsKnownMotionAnchoredAtGroundTruth) {
   EXPECT_EQ(rel[3]->ref_seq, 2u);
   const Eigen::Isometry3d truth = gt[2].inverse() * gt[3];
   EXPECT_LT((rel[3]->T_ref_cur.translation() - truth.translation()).norm(), 1e-3);
-}
-
-TEST(PautaBeslNodes, ScaleAndRegistrationThroughThePlugins) {
-  const Eigen::Isometry3d T = mapping::test::some_transform();
-  const auto s = mapping::test::make_sets(400, 0.3, 1.8, T, 31);
-  // Keyframe pair (0, 5), the chain's first: depth in keyframe 0's camera = the chain's
-  // metric frame (no extrinsics: no frame input).
-  TiePoints tp;
-  tp.sfm = s.sfm;
-  tp.depth = s.depth;
-  tp.ref_seq = 0;
-  tp.cur_seq = 5;
-  tp.sfm_frame = "sfm/0";
-
-  Harness pauta("pauta");
-  pauta.push("tie_points", tp, header(5));
-  pauta.run();
-  const auto scales = pauta.outputs<ScaleEstimate>("scale");
-  const auto windows = pauta.outputs<TiePoints>("tie_points");
-  ASSERT_EQ(scales.size(), 1u);
-  ASSERT_EQ(windows.size(), 1u);
-  ASSERT_TRUE(scales[0]->valid) << scales[0]->status;
-  EXPECT_LT(std::abs(scales[0]->scale - 1.8) / 1.8, 1e-6);
-  EXPECT_EQ(pauta.packets("scale")[0].header().seq, 5u);
-  EXPECT_EQ(windows[0]->depth_frame, "sfm_metric");
-
-  Harness besl("besl", {{"thresholds_m", std::vector<double>{0.2, 0.05}}});
-  besl.push("tie_points", windows[0], header(5));
-  besl.push("scale", scales[0], header(5));
-  besl.run();
-  const auto regs = besl.outputs<Registration>("registration");
-  ASSERT_EQ(regs.size(), 1u);
-  ASSERT_TRUE(regs[0]->valid) << regs[0]->status;
-  const Eigen::Isometry3d truth = T;
-  EXPECT_LT((regs[0]->T_depth_sfm.translation() - truth.translation()).norm(), 1e-6);
-  const auto reports = besl.outputs<Report>("report");
-  ASSERT_EQ(reports.size(), 1u);
-  EXPECT_EQ(reports[0]->name, "registration");
-  EXPECT_NE(reports[0]->markdown.find("| Threshold (m) | Iteration | Check points |"), std::string::npos);
-  EXPECT_NE(reports[0]->json.find("\"iterations\""), std::string::npos);
-}
-
-TEST(PautaNode, DegenerateInputComesBackExplained) {
-  Harness pauta("pauta", {{"window", std::int64_t{1}}});
-  TiePoints tp;
-  tp.sfm = {{0, 0, 1}, {1, 0, 1}};
-  tp.depth = tp.sfm;
-  pauta.push("tie_points", tp, header(3));
-  pauta.run();
-  const auto scales = pauta.outputs<ScaleEstimate>("scale");
-  ASSERT_EQ(scales.size(), 1u);
-  EXPECT_FALSE(scales[0]->valid);
-  EXPECT_NE(scales[0]->status.find("at least 3"), std::string::npos) << scales[0]->status;
-}
-
-TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
-  Harness h("trajectory");
-  h.set_align(AlignBy::kAny);
-  // Depth world = SFM world scaled by 2 (identity rotation), keyframes 0 and 3.
-  std::vector<Eigen::Isometry3d> gt;
-  for (int i = 0; i < 6; ++i) {
-    gt.push_back(mapping::test::pose(0, 0.05 * i, 0, 0.1 * i, 0, 0.02 * i));
-    PoseStamped p;
-    p.T_world_camera = gt.back();
-    h.push("pose", p, header(static_cast<std::uint64_t>(i)));
-  }
-  TiePoints tp;
-  tp.ref_seq = 0;
-  tp.cur_seq = 3;
-  tp.sfm_frame = "sfm/0";
-  tp.T_sfm_cur = gt[3];
-  tp.T_sfm_cur.translation() /= 2.0;
-  tp.sfm_only = {{0, 0, 5}};
-  h.push("tie_points", tp, header(3));
-  Registration r;
-  r.valid = true;
-  r.scale = 2.0;
-  h.push("registration", r, header(3));
-  h.run();
-  const auto out = h.outputs<PoseStamped>("pose");
-  ASSERT_EQ(out.size(), 6u);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    EXPECT_EQ(h.packets("pose")[i].header().seq, i);
-    EXPECT_LT((out[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
-  }
-  const auto final_poses = h.outputs<PoseStamped>("final_pose");  // at end of stream, every frame
-  ASSERT_EQ(final_poses.size(), 6u);
-  for (std::size_t i = 0; i < final_poses.size(); ++i)
-    EXPECT_LT((final_poses[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
-  const auto far = h.outputs<PointCloud>("sfm_points");
-  ASSERT_EQ(far.size(), 1u);
-  ASSERT_EQ(far[0]->points.size(), 1u);
-  EXPECT_NEAR(far[0]->points[0].z(), 10.0f, 1e-5f);
-}
-
-// The ICP poses slip by 1 cm per frame along x; the SFM keyframes 0 and 3 are exact.
-// between_keyframes: bracket (default) removes the slip on frames 1-2, forward keeps it.
-TEST(TrajectoryNode, BracketsFramesBetweenKeyframes) {
-  for (const std::string mode : {"bracket", "forward"}) {
-    Harness h("trajectory", {{"between_keyframes", mode}});
-    h.set_align(AlignBy::kAny);
-    std::vector<Eigen::Isometry3d> gt;
-    for (int i = 0; i < 4; ++i) {
-      gt.push_back(mapping::test::pose(0, 0.05 * i, 0, 0.1 * i, 0, 0.02 * i));
-      PoseStamped p;
-      p.T_world_camera = gt.back();
-      p.T_world_camera.translation().x() -= 0.01 * i;
-      p.stamp_s = 0.1 * i;
-      h.push("pose", p, header(static_cast<std::uint64_t>(i)));
-    }
-    TiePoints tp;
-    tp.ref_seq = 0;
-    tp.cur_seq = 3;
-    tp.sfm_frame = "sfm/0";
-    tp.T_sfm_cur = gt[0].inverse() * gt[3];  // SFM frame = the first keyframe's camera, scale 1
-    h.push("tie_points", tp, header(3));
-    Registration r;
-    r.valid = true;
-    h.push("registration", r, header(3));
-    h.run();
-    const auto out = h.outputs<PoseStamped>("pose");
-    ASSERT_EQ(out.size(), 4u) << mode;
-    const double err2 = (out[2]->T_world_camera.translation() - gt[2].translation()).norm();
-    if (mode == "bracket") {
-      for (std::size_t i = 0; i < out.size(); ++i)
-        EXPECT_LT((out[i]->T_world_camera.matrix() - gt[i].matrix()).norm(), 1e-9) << i;
-      EXPECT_EQ(out[1]->status, "sfm:0-3");
-    } else {
-      EXPECT_NEAR(err2, 0.02, 1e-9);
-      EXPECT_EQ(out[1]->status, "sfm:0");
-    }
-  }
 }
 
 }  // namespace

@@ -1,0 +1,123 @@
+// Streams -> eq. 11 poses and the output clouds (see trajectory_builder.hpp).
+#include "rgbdflow/trajectory/trajectory_builder.hpp"
+
+#include <cmath>
+#include <iterator>
+
+namespace rgbdflow::mapping {
+
+TrajectoryBuilder::TrajectoryBuilder(const TrajectoryOptions& trajectory, const CloudOptions& cloud)
+    : traj_(trajectory), cloud_(cloud), sfm_cloud_(cloud.cloud_voxel_m), depth_cloud_(cloud.cloud_voxel_m) {}
+
+void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> f) {
+  traj_.set_camera_offset(f->T_color_depth);  // SFM tracks the colour camera
+  T_color_depth_ = f->T_color_depth;
+  if (const auto done = emitted_.find(seq); done != emitted_.end())
+    add_depth(*f, done->second);  // its pose left already
+  else
+    frames_[seq] = std::move(f);
+}
+
+void TrajectoryBuilder::add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T) {
+  traj_.add_depth_pose(seq, stamp_s, T);
+}
+
+void TrajectoryBuilder::add_tie_points(std::uint64_t seq, const TiePoints& t) {
+  // The chain's origin keyframe is the colour camera of its first keyframe.
+  if (chains_.insert(t.sfm_frame).second) {
+    origin_[t.sfm_frame] = t.ref_seq;
+    if (!traj_.has_keyframe(t.ref_seq))
+      traj_.add_keyframe(t.ref_seq, Eigen::Isometry3d::Identity(), t.sfm_frame);
+  }
+  traj_.add_keyframe(t.cur_seq, t.T_sfm_cur, t.sfm_frame);
+  chain_of_[seq] = t.sfm_frame;
+  auto& far = far_points_[t.sfm_frame];
+  far.insert(far.end(), t.sfm_only.begin(), t.sfm_only.end());
+}
+
+void TrajectoryBuilder::add_registration(std::uint64_t seq, const Registration& r) { pending_reg_[seq] = r; }
+
+void TrajectoryBuilder::resolve_registrations() {
+  for (auto it = pending_reg_.begin(); it != pending_reg_.end();) {
+    const auto chain = chain_of_.find(it->first);
+    if (chain == chain_of_.end()) {
+      ++it;  // its tie points have not arrived yet
+      continue;
+    }
+    // besl registers into the chain's metric frame (colour camera of its first keyframe);
+    // the world pose of that keyframe comes from the depth trajectory.
+    const auto origin_pose = traj_.depth_pose(origin_.at(chain->second));
+    if (!origin_pose) {
+      ++it;  // the origin's depth pose has not arrived yet
+      continue;
+    }
+    if (it->second.valid) {
+      SfmToWorld s;
+      s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second.T_depth_sfm;
+      s.scale_xyz = Eigen::Vector3d::Constant(it->second.scale);
+      traj_.set_registration(it->first, chain->second, s);
+    }
+    it = pending_reg_.erase(it);
+  }
+}
+
+std::vector<TrajectorySample> TrajectoryBuilder::take_ready(bool flush) {
+  resolve_registrations();
+  std::vector<TrajectorySample> ready = traj_.take_ready(flush);
+  for (const auto& s : ready) {
+    if (const auto f = frames_.find(s.seq); f != frames_.end()) {
+      add_depth(*f->second, s.T_world_camera);
+      frames_.erase(frames_.begin(), std::next(f));
+    }
+    emitted_[s.seq] = s.T_world_camera;
+  }
+  return ready;
+}
+
+PointCloud TrajectoryBuilder::sfm_points() {
+  PointCloud sfm;
+  for (const auto& [chain, pts] : far_points_) {
+    const SfmToWorld* s = traj_.registration(chain);
+    if (!s) continue;
+    for (const auto& p : pts) sfm_cloud_.add(s->point(p));
+  }
+  sfm_cloud_.points(sfm.points, sfm.colors);
+  sfm.colors.clear();
+  return sfm;
+}
+
+PointCloud TrajectoryBuilder::depth_points() const {
+  PointCloud depth;
+  depth_cloud_.points(depth.points, depth.colors);
+  return depth;
+}
+
+// Eq. 1 back-projection of a subsampled depth image, eq. 2 into the world.
+void TrajectoryBuilder::add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera) {
+  if (f.depth.empty() || f.depth.type() != CV_32FC1) return;
+  const bool has_colour = !f.color.empty() && f.color.type() == CV_8UC3;
+  const int stride = cloud_.depth_stride;
+  for (int v = 0; v < f.depth.rows; v += stride) {
+    const float* row = f.depth.ptr<float>(v);
+    for (int u = 0; u < f.depth.cols; u += stride) {
+      const double z = row[u];
+      if (!(z > 0) || z > cloud_.depth_max_m) continue;
+      const Eigen::Vector3d p = f.depth_camera.back_project(u, v, z);
+      std::array<std::uint8_t, 3> rgb{128, 128, 128};
+      if (has_colour) {
+        const Eigen::Vector3d pc = f.T_color_depth * p;
+        if (pc.z() > 0) {
+          const Eigen::Vector2d px = f.color_camera.project(pc);
+          const int cu = static_cast<int>(std::lround(px.x())), cv = static_cast<int>(std::lround(px.y()));
+          if (cu >= 0 && cv >= 0 && cu < f.color.cols && cv < f.color.rows) {
+            const cv::Vec3b bgr = f.color.at<cv::Vec3b>(cv, cu);
+            rgb = {bgr[2], bgr[1], bgr[0]};
+          }
+        }
+      }
+      depth_cloud_.add(T_world_camera * p, &rgb);
+    }
+  }
+}
+
+}  // namespace rgbdflow::mapping

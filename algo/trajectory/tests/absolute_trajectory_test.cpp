@@ -1,0 +1,191 @@
+// Eq. 11 composition: keyframe SFM poses through a known similarity + ICP motion
+// reproduce the ground-truth trajectory; readiness and ordering of the stream.
+#include "rgbdflow/trajectory/absolute_trajectory.hpp"
+
+#include <gtest/gtest.h>
+
+namespace rgbdflow::mapping {
+namespace {
+
+Eigen::Isometry3d gt_pose(int i) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(0.02 * i, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(0.01 * std::sin(0.3 * i), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(0.05 * i, 0.01 * std::sin(0.2 * i), 0.03 * i);
+  return t;
+}
+
+struct World {
+  SfmToWorld s;
+  World() {
+    s.T_world_sfm.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    s.T_world_sfm.translation() = Eigen::Vector3d(0.3, -0.2, 1.0);
+    s.scale_xyz.setConstant(2.5);
+  }
+  // The SFM pose of a camera whose world pose is T (inverse of eq. 11).
+  [[nodiscard]] Eigen::Isometry3d sfm_pose(const Eigen::Isometry3d& T) const {
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.linear() = s.T_world_sfm.linear().transpose() * T.linear();
+    out.translation() = (s.T_world_sfm.inverse() * T.translation()) / s.scale_xyz.x();
+    return out;
+  }
+};
+
+TEST(Trajectory, Eq11ReproducesGroundTruth) {
+  const World w;
+  AbsoluteTrajectory traj;
+  for (int i = 0; i < 40; ++i) {
+    traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+    if (i % 5 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  traj.set_registration(39, "sfm/0", w.s);
+  const auto out = traj.take_ready();
+  ASSERT_EQ(out.size(), 40u);
+  for (const auto& s : out) {
+    EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-9) << s.seq;
+    EXPECT_EQ(s.source.rfind("sfm:", 0), 0u);
+  }
+}
+
+TEST(Trajectory, KeyframesRemoveDepthDrift) {
+  const World w;
+  AbsoluteTrajectory traj;
+  Eigen::Isometry3d drift = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.translation() = Eigen::Vector3d(0.002, 0, 0.001);
+  for (int i = 0; i < 30; ++i) {
+    traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, drift * gt_pose(i));
+    drift = step * drift;
+    if (i % 10 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  traj.set_registration(29, "sfm/0", w.s);
+  const auto out = traj.take_ready();
+  ASSERT_EQ(out.size(), 30u);
+  for (int k : {0, 10, 20})
+    EXPECT_LT(
+        (out[static_cast<std::size_t>(k)].T_world_camera.translation() - gt_pose(k).translation()).norm(),
+        1e-9);
+  // Between keyframes only the drift accumulated since the keyframe remains (< 10 steps).
+  EXPECT_LT((out[9].T_world_camera.translation() - gt_pose(9).translation()).norm(), 0.025);
+}
+
+// The ICP slips along x (a corridor's degenerate direction) by 'slip' per frame; the
+// keyframes 0, 10, 20 come from SFM. Forward composition keeps the slip since the last
+// keyframe, bracketing removes it (it is uniform in time here, so exactly).
+TEST(Trajectory, BracketingSpreadsTheKeyframeDiscrepancy) {
+  const World w;
+  const auto run = [&](TrajectoryOptions::Between between) {
+    TrajectoryOptions o;
+    o.between = between;
+    AbsoluteTrajectory traj(o);
+    Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+    for (int i = 0; i <= 20; ++i) {
+      slip.translation() = Eigen::Vector3d(-0.03 * i, 0, 0);
+      traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, slip * gt_pose(i));
+      if (i % 10 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+    }
+    traj.set_registration(20, "sfm/0", w.s);
+    return traj.take_ready();
+  };
+  const auto fwd = run(TrajectoryOptions::Between::kForward);
+  const auto br = run(TrajectoryOptions::Between::kBracket);
+  ASSERT_EQ(fwd.size(), 21u);
+  ASSERT_EQ(br.size(), 21u);
+  const auto err = [](const TrajectorySample& s) {
+    return (s.T_world_camera.translation() - gt_pose(static_cast<int>(s.seq)).translation()).norm();
+  };
+  EXPECT_GT(err(fwd[9]), 0.2);  // 9 frames of slip: 0.27 m, rotated by the motion
+  for (const auto& s : br) {
+    EXPECT_LT(err(s), 1e-9) << s.seq;
+    EXPECT_LT((s.T_world_camera.linear() - gt_pose(static_cast<int>(s.seq)).linear()).norm(), 1e-9) << s.seq;
+  }
+  EXPECT_EQ(br[5].source, "sfm:0-10");
+  EXPECT_EQ(br[10].source, "sfm:10");  // a keyframe is its own SFM pose
+  EXPECT_EQ(br[15].source, "sfm:10-20");
+  EXPECT_EQ(fwd[5].source, "sfm:0");
+}
+
+// Frames leave with the registration current at the time; recompose_all() places them
+// again with the latest one (a chain's later registrations use more tie points).
+TEST(Trajectory, RecomposeAllUsesTheLatestRegistration) {
+  const World w;
+  AbsoluteTrajectory traj;
+  for (int i = 0; i <= 10; ++i) {
+    traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+    if (i % 5 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  SfmToWorld off = w.s;
+  off.T_world_sfm.translation() += Eigen::Vector3d(0.1, 0, 0);  // an early, poor registration
+  traj.set_registration(5, "sfm/0", off);
+  const auto early = traj.take_ready();
+  ASSERT_EQ(early.size(), 6u);
+  EXPECT_NEAR((early[0].T_world_camera.translation() - gt_pose(0).translation()).norm(), 0.1, 1e-9);
+  traj.set_registration(10, "sfm/0", w.s);
+  const auto all = traj.recompose_all();
+  ASSERT_EQ(all.size(), 11u);
+  for (const auto& s : all)
+    EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-9) << s.seq;
+}
+
+TEST(Trajectory, FramesWaitForRegistrationThenLeaveInOrder) {
+  const World w;
+  TrajectoryOptions o;
+  o.max_lag_frames = 100;
+  AbsoluteTrajectory traj(o);
+  for (int i = 0; i < 10; ++i) traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, gt_pose(i));
+  EXPECT_TRUE(traj.take_ready().empty());  // no registered keyframe yet
+  traj.add_keyframe(0, w.sfm_pose(gt_pose(0)), "sfm/0");
+  traj.add_keyframe(5, w.sfm_pose(gt_pose(5)), "sfm/0");
+  traj.set_registration(5, "sfm/0", w.s);
+  auto out = traj.take_ready();
+  ASSERT_EQ(out.size(), 6u);
+  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].seq, i);
+  out = traj.take_ready(true);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out.front().seq, 6u);
+}
+
+TEST(Trajectory, LagBoundReleasesUnregisteredFramesAsIcp) {
+  TrajectoryOptions o;
+  o.max_lag_frames = 3;
+  AbsoluteTrajectory traj(o);
+  for (int i = 0; i < 10; ++i) traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, gt_pose(i));
+  const auto out = traj.take_ready();
+  ASSERT_EQ(out.size(), 7u);  // frames 0..6 are >= 3 frames behind frame 9
+  EXPECT_EQ(out[0].source, "icp");
+  EXPECT_LT((out[6].T_world_camera.matrix() - gt_pose(6).matrix()).norm(), 1e-12);
+}
+
+TEST(Trajectory, CameraOffsetAppliedAfterTheSimilarity) {
+  World w;
+  Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
+  T_color_depth.translation() = Eigen::Vector3d(0.025, 0, 0);  // metric: must not be scaled
+  AbsoluteTrajectory traj;
+  traj.set_camera_offset(T_color_depth);
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Isometry3d depth_cam = gt_pose(i);
+    traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, depth_cam);
+    traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(depth_cam * T_color_depth.inverse()),
+                      "sfm/0");
+  }
+  traj.set_registration(4, "sfm/0", w.s);
+  for (const auto& s : traj.take_ready())
+    EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-9);
+}
+
+TEST(VoxelCloud, AveragesWithinAVoxel) {
+  VoxelCloud c(0.1);
+  const std::array<std::uint8_t, 3> red{255, 0, 0};
+  c.add({0.01, 0.01, 0.01}, &red);
+  c.add({0.03, 0.05, 0.07}, &red);
+  c.add({0.51, 0.0, 0.0}, &red);
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<std::array<std::uint8_t, 3>> rgb;
+  c.points(xyz, rgb);
+  ASSERT_EQ(xyz.size(), 2u);
+  EXPECT_EQ(rgb[0][0], 255);
+}
+
+}  // namespace
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,71 @@
+// The sift node through its plugin: features per frame of ray-cast frames, the
+// process-wide OpenCV thread setting, and texture-less frames.
+#include <gtest/gtest.h>
+
+#include <opencv2/core/utility.hpp>
+
+#include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/payloads.hpp"
+#include "rgbdflow/sfm/testing/colour_frames.hpp"
+
+namespace rgbdflow {
+namespace {
+
+Header header_of(std::uint64_t seq) {
+  Header h;
+  h.seq = seq;
+  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
+  h.frame_id = "camera";
+  return h;
+}
+
+void run(Harness& h, const std::vector<RgbdFrame>& frames) {
+  for (const auto& f : frames) h.push("frame", f, header_of(f.index));
+  h.run();
+}
+
+TEST(SiftNode, GivesFeaturesPerFrame) {
+  const auto frames = colour::testing::render(7);
+  Harness h("sift");
+  run(h, frames);
+  const auto features = h.outputs<Features>("features");
+  ASSERT_EQ(features.size(), frames.size());
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const auto& f = features[i];
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->seq, i);
+    EXPECT_EQ(h.packets("features")[i].header().seq, i);
+    EXPECT_GT(f->size(), 500u);
+    EXPECT_EQ(f->descriptors.rows, static_cast<int>(f->size()));
+    EXPECT_EQ(f->descriptors.type(), CV_32F);
+    EXPECT_EQ(f->image_width, 640);
+    ASSERT_TRUE(f->frame);
+    EXPECT_EQ(f->frame->index, i);
+    EXPECT_DOUBLE_EQ(f->camera.fx, 525.0);
+  }
+}
+
+TEST(SiftNode, CvThreadsParam) {
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(2);
+  { Harness h("sift"); }  // one instance, cv_threads 0 (auto): OpenCV's setting is left alone
+  EXPECT_EQ(cv::getNumThreads(), 2);
+  { Harness h("sift", {{"cv_threads", 1}}); }
+  EXPECT_EQ(cv::getNumThreads(), 1);
+  cv::setNumThreads(2);
+  { Harness h("sift", {{"cv_threads", -1}}); }
+  EXPECT_EQ(cv::getNumThreads(), 2);
+  cv::setNumThreads(before);
+}
+
+TEST(SiftNode, NoTextureGivesEmptyFeaturesAndAWarningPerFrame) {
+  Harness h("sift");
+  run(h, colour::testing::render(3, true, /*textured=*/false));
+  EXPECT_EQ(h.warnings().size(), 3u);
+  const auto features = h.outputs<Features>("features");
+  ASSERT_EQ(features.size(), 3u);
+  for (const auto& f : features) EXPECT_EQ(f->size(), 0u);
+}
+
+}  // namespace
+}  // namespace rgbdflow
