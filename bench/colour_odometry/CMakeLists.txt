@@ -2,8 +2,8 @@
 # overhead, parallel throughput. A program, not a test.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 add_executable(colour_bench colour_bench.cpp)
-target_link_libraries(colour_bench PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_sift_algo rgbdflow_matcher_algo
-  rgbdflow_five_point_algo rgbdflow_synthetic_algo opencv_imgcodecs)
+target_link_libraries(colour_bench PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_features rgbdflow_sfm
+  rgbdflow_synthetic_algo opencv_imgcodecs)
 rgbdflow_set_warnings(colour_bench)
 add_dependencies(colour_bench rgbdflow_node_sift rgbdflow_node_matcher rgbdflow_node_five_point
   rgbdflow_node_triangulation)

@@ -34,14 +34,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "descriptor_matching.hpp"
-#include "five_point.hpp"
+#include "rgbdflow/features/matching.hpp"
+#include "rgbdflow/sfm/five_point.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "sift_features.hpp"
+#include "rgbdflow/features/sift.hpp"
 #include "synthetic_render.hpp"
 
 namespace {

@@ -28,7 +28,7 @@
 #include "planes/algo/plane_extraction.hpp"
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/plane_motion.hpp"
-#include "sift_features.hpp"
+#include "rgbdflow/features/sift.hpp"
 #include "synthetic_render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"

@@ -19,7 +19,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "descriptor_matching.hpp"
+#include "rgbdflow/features/matching.hpp"
 #include "planes/algo/plane_extraction.hpp"
 #include "planes/algo/plane_motion.hpp"
 

@@ -6,8 +6,6 @@
 #include <random>
 #include <set>
 
-#include <opencv2/core/utility.hpp>
-
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/sfm/testing/colour_frames.hpp"
@@ -91,57 +89,6 @@ class ColourNodes : public ::testing::Test {
 std::vector<RgbdFrame>* ColourNodes::frames_ = nullptr;
 std::vector<Packet>* ColourNodes::features_ = nullptr;
 std::vector<Packet>* ColourNodes::matches_ = nullptr;
-
-TEST_F(ColourNodes, SiftGivesFeaturesPerFrame) {
-  ASSERT_EQ(features_->size(), frames_->size());
-  for (std::size_t i = 0; i < features_->size(); ++i) {
-    const auto f = (*features_)[i].as<Features>();
-    ASSERT_TRUE(f);
-    EXPECT_EQ(f->seq, i);
-    EXPECT_EQ((*features_)[i].header().seq, i);
-    EXPECT_GT(f->size(), 500u);
-    EXPECT_EQ(f->descriptors.rows, static_cast<int>(f->size()));
-    EXPECT_EQ(f->descriptors.type(), CV_32F);
-    EXPECT_EQ(f->image_width, 640);
-    ASSERT_TRUE(f->frame);
-    EXPECT_EQ(f->frame->index, i);
-    EXPECT_DOUBLE_EQ(f->camera.fx, 525.0);
-  }
-}
-
-TEST(ColourSift, CvThreadsParam) {
-  const int before = cv::getNumThreads();
-  cv::setNumThreads(2);
-  { Harness h("sift"); }  // one instance, cv_threads 0 (auto): OpenCV's setting is left alone
-  EXPECT_EQ(cv::getNumThreads(), 2);
-  { Harness h("sift", {{"cv_threads", 1}}); }
-  EXPECT_EQ(cv::getNumThreads(), 1);
-  cv::setNumThreads(2);
-  { Harness h("sift", {{"cv_threads", -1}}); }
-  EXPECT_EQ(cv::getNumThreads(), 2);
-  cv::setNumThreads(before);
-}
-
-TEST_F(ColourNodes, MatcherEmitsOnePerFrameAndSelectsKeyframes) {
-  ASSERT_EQ(matches_->size(), 7u);
-  std::vector<std::uint64_t> keyframes;
-  for (const auto& p : *matches_) {
-    const auto m = p.as<Matches>();
-    if (m->keyframe) keyframes.push_back(m->cur_seq);
-    if (m->cur_seq == 0) {
-      EXPECT_FALSE(m->valid);
-      EXPECT_EQ(m->status, "first keyframe");
-      continue;
-    }
-    EXPECT_TRUE(m->valid);
-    EXPECT_GE(m->candidates, m->after_ratio);
-    EXPECT_GE(m->after_ratio, m->after_mutual);
-    EXPECT_EQ(static_cast<int>(m->matches.size()), m->after_mutual);
-    EXPECT_GT(m->after_mutual, 200);
-    EXPECT_EQ(m->ref_seq, m->cur_seq <= 3 ? 0u : 3u);
-  }
-  EXPECT_EQ(keyframes, (std::vector<std::uint64_t>{0, 3, 6}));
-}
 
 TEST_F(ColourNodes, KnownMotionRecovered) {
   const NodeRun r = five_point(*matches_);

@@ -1,0 +1,18 @@
+# five_point: keyframe motion (up to scale) of a few synthetic frames.
+#
+#   rgbdflow run nodes/five_point/example.yaml --out out/
+graph: five_point_example
+nodes:
+  camera:
+    type: synthetic_rgbd
+    params: { scene: room, frames: 9, width: 320, height: 240, color_width: 320, color_height: 240, seed: 7 }
+  sift:
+    type: sift
+    inputs: { frame: camera.frame }
+  match:
+    type: matcher
+    inputs: { features: sift.features }
+    params: { keyframe_max_gap: 4, keyframe_share: 0.05 }
+  motion:
+    type: five_point
+    inputs: { matches: match.matches }
