@@ -29,7 +29,7 @@
 #include "planes/algo/plane_fit.hpp"
 #include "planes/algo/plane_motion.hpp"
 #include "rgbdflow/features/sift.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 #include "vdb_fusion/algo/tsdf_volume.hpp"
 #include "wta_scorer/algo/frame_quality.hpp"
 #include "wta_scorer/algo/sharpness.hpp"
@@ -156,9 +156,9 @@ int main(int argc, char** argv) {
   noisy.noise_c2 *= noise_factor;
   noisy.noisy_share = 0;
   rs::Renderer clean_r(so), noisy_r(noisy);
-  const rs::Camera& cam = so.depth_camera;
+  const rgbdflow::PinholeCamera& cam = so.depth_camera;
 
-  const rs::Camera& ccam = so.color_camera;
+  const rgbdflow::PinholeCamera& ccam = so.color_camera;
   rgbdflow::colour::SiftDetector sift({});
   rw::GateOptions go;
   go.min_sharpness_ratio = 0.85;

@@ -5,14 +5,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "box_measure.hpp"
-#include "synthetic_render.hpp"
+#include "rgbdflow/synthetic/render.hpp"
 
 namespace rs = rgbdflow::synth;
 namespace bx = rgbdflow::box;
 
 namespace {
 
-bx::Camera cam(const rs::Camera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+bx::Camera cam(const rgbdflow::PinholeCamera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
 
 struct Line {
   rs::SequenceOptions so;
