@@ -98,7 +98,6 @@ std::vector<std::shared_ptr<const RgbdFrame>> synthetic_frames(const std::string
   const Sequence seq(so);
   const SensorOptions opt = default_sensor(so.kind);
   Renderer renderer(opt);
-  const auto pin = [](const Camera& c) { return PinholeCamera{c.width, c.height, c.fx, c.fy, c.cx, c.cy}; };
   std::vector<std::shared_ptr<const RgbdFrame>> out;
   for (int i = 0; i < std::min(n, seq.frames()); ++i) {
     const Eigen::Isometry3d T = seq.T_world_camera(i);
@@ -106,8 +105,8 @@ std::vector<std::shared_ptr<const RgbdFrame>> synthetic_frames(const std::string
     auto f = std::make_shared<RgbdFrame>();
     f->color = r.color;
     f->depth = r.depth;
-    f->color_camera = pin(opt.color_camera);
-    f->depth_camera = pin(opt.depth_camera);
+    f->color_camera = opt.color_camera;
+    f->depth_camera = opt.depth_camera;
     f->T_color_depth = opt.T_color_depth;
     f->T_world_camera_gt = T;
     f->index = static_cast<std::uint64_t>(i);
