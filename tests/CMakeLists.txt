@@ -2,7 +2,7 @@
 # code, nodes/<type>/ and algo/<lib>/tests/): graph/ (runtime), integration (whole
 # graphs), reliability, fuzz.
 
-# Folders with a CMakeLists.txt under nodes/ and integration/ are added.
+# Folders with a CMakeLists.txt under integration/ are added.
 function(rgbdflow_add_subfolders dir)
   file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
   list(SORT children)
@@ -17,7 +17,6 @@ function(rgbdflow_add_subfolders dir)
 endfunction()
 
 add_subdirectory(graph)
-rgbdflow_add_subfolders(nodes)
 rgbdflow_add_subfolders(integration)
 add_subdirectory(reliability)
 add_subdirectory(fuzz)

@@ -28,7 +28,7 @@
 #include "rgbdflow/planes/plane_extraction.hpp"
 #include "rgbdflow/planes/plane_fit.hpp"
 #include "rgbdflow/planes/plane_motion.hpp"
-#include "sift_features.hpp"
+#include "rgbdflow/features/sift.hpp"
 #include "rgbdflow/synthetic/render.hpp"
 #include "rgbdflow/tsdf/tsdf_volume.hpp"
 #include "rgbdflow/quality/frame_quality.hpp"

@@ -1,15 +1,15 @@
-# gt_pose: the ground-truth pose each synthetic frame carries, as PoseStamped, written
-# as a TUM trajectory (=> <out>/room_gt.txt).
-#   rgbdflow run nodes/gt_pose/example.yaml --out /tmp/run
+# gt_pose: the ground truth of synthetic frames, checked by ate (0 mm); writes ate.md into --out.
+#
+#   rgbdflow run nodes/gt_pose/example.yaml --out out/
 graph: gt_pose_example
 nodes:
   camera:
     type: synthetic_rgbd
-    params: { scene: room, frames: 30, width: 160, height: 120, color_width: 160, color_height: 120 }
+    params: { scene: room, frames: 9, width: 320, height: 240, color_width: 320, color_height: 240, seed: 7 }
   gt:
     type: gt_pose
     inputs: { frame: camera.frame }
-  traj:
-    type: trajectory_writer
-    inputs: { pose: gt.pose }
-    params: { file: room_gt.txt }
+  ate:
+    type: ate
+    align: any
+    inputs: { reference: gt.pose, pose: gt.pose }

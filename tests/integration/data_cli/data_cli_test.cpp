@@ -23,7 +23,7 @@ std::string source_dir() {
 
 TEST(DataCli, EvalWritesJsonAndPlotAndUsesExitCodes) {
   rgbdflow::test::TempDir tmp;
-  const std::string v = source_dir() + "/tools/eval/tests/vectors/";
+  const std::string v = source_dir() + "/algo/eval/tests/vectors/";
   const std::string bin = RGBDFLOW_CLI;
   ASSERT_EQ(sh(bin + " eval --gt " + v + "gt.txt --est " + v + "est.txt --align sim --json " +
                tmp.file("e.json") + " --plot " + tmp.file("e.png")),
