@@ -3,7 +3,7 @@
 // DirectRgbdImagePubSubType and DirectImagePubSubType register under the IDL names
 // "rgbdflow::msgs::RgbdImage" / "rgbdflow::msgs::Image" and write exactly the standard
 // CDR (XCDR1, DDS_CDR encapsulation) that the fastddsgen types of schemas/msgs/Image.idl
-// write, so any subscriber built from the IDL reads them (tests/nodes/dds/dds_wire_test
+// write, so any subscriber built from the IDL reads them (tests/integration/dds/dds_wire_test
 // compares the bytes). The difference is where the pixels live: a sample keeps every
 // member except the two `data` sequences in the generated struct and holds the pixel
 // bytes in an ImageBytes beside it (a cv::Mat sharing the frame's buffer). serialize()
