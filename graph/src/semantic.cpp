@@ -219,7 +219,7 @@ class SemanticPass {
     for (auto it = entry.body.begin(); it != entry.body.end(); ++it) {
       if (!it->first.IsScalar()) continue;
       const std::string k = it->first.Scalar();
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> yields a temporary
       if (k == "parallel") {
         const auto n = as_int(v);
         if (!n || *n < 1 || *n > 256) continue;
