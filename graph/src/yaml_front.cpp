@@ -245,7 +245,7 @@ ConfigValue to_config(const YAML::Node& value, const Diagnostics& diags, const Y
     c.kind = ConfigValue::Kind::kMap;
     for (auto it = value.begin(); it != value.end(); ++it)
       if (it->first.IsScalar())
-        c.items.emplace_back(it->first.Scalar(), to_config(it->second, diags, &it->first));
+        c.items.push_back({it->first.Scalar(), to_config(it->second, diags, &it->first)});
   } else if (value.IsSequence()) {
     c.kind = ConfigValue::Kind::kList;
     for (const auto& item : value) c.list.push_back(to_config(item, diags));

@@ -24,21 +24,32 @@ class NodeSpec;
 
 /// A value as written in the graph file: scalars keep their text; every part knows
 /// where it is written.
+struct ConfigEntry;
+
 struct ConfigValue {
   enum class Kind { kNull, kScalar, kMap, kList };
   Kind kind = Kind::kNull;
-  std::string text;                                        ///< kScalar
-  std::vector<std::pair<std::string, ConfigValue>> items;  ///< kMap, in file order
-  std::vector<ConfigValue> list;                           ///< kList
-  SourceLoc loc;                                           ///< of the value
-  SourceLoc key_loc;  ///< of the key naming it (a mapping entry), else the value's
+  std::string text;                ///< kScalar
+  std::vector<ConfigEntry> items;  ///< kMap, in file order
+  std::vector<ConfigValue> list;   ///< kList
+  SourceLoc loc;                   ///< of the value
+  SourceLoc key_loc;               ///< of the key naming it (a mapping entry), else the value's
 
-  [[nodiscard]] const ConfigValue* find(std::string_view key) const {
-    for (const auto& [k, v] : items)
-      if (k == key) return &v;
-    return nullptr;
-  }
+  [[nodiscard]] const ConfigValue* find(std::string_view key) const;
 };
+
+/// One entry of a mapping: its key (first) and value (second). A struct, not a
+/// std::pair, so that ConfigValue may hold a vector of them while still incomplete.
+struct ConfigEntry {
+  std::string first;
+  ConfigValue second;
+};
+
+inline const ConfigValue* ConfigValue::find(std::string_view key) const {
+  for (const auto& [k, v] : items)
+    if (k == key) return &v;
+  return nullptr;
+}
 
 /// A key of a node's mapping an extension owns, e.g. `publish:`.
 struct NodeKey {
