@@ -28,7 +28,9 @@ namespace bx = rgbdflow::box;
 
 namespace {
 
-rgbdflow::PinholeCamera cam(const rgbdflow::PinholeCamera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+rgbdflow::PinholeCamera cam(const rgbdflow::PinholeCamera& c) {
+  return {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+}
 
 cv::Mat average(const std::vector<cv::Mat>& depths) {
   cv::Mat sum = cv::Mat::zeros(depths[0].size(), CV_64F), cnt = cv::Mat::zeros(depths[0].size(), CV_64F);

@@ -12,7 +12,9 @@ namespace bx = rgbdflow::box;
 
 namespace {
 
-rgbdflow::PinholeCamera cam(const rgbdflow::PinholeCamera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+rgbdflow::PinholeCamera cam(const rgbdflow::PinholeCamera& c) {
+  return {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+}
 
 struct Line {
   rs::SequenceOptions so;

@@ -17,7 +17,9 @@ namespace rs = rgbdflow::synth;
 
 namespace {
 
-rgbdflow::PinholeCamera pinhole(const rgbdflow::PinholeCamera& c) { return {c.width, c.height, c.fx, c.fy, c.cx, c.cy}; }
+rgbdflow::PinholeCamera pinhole(const rgbdflow::PinholeCamera& c) {
+  return {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
+}
 
 // Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
 std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
