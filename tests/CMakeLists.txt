@@ -2,14 +2,13 @@
 # code, nodes/<type>/ and algo/<lib>/tests/): graph/ (runtime), integration (whole
 # graphs), reliability, fuzz.
 
-# Folders with a CMakeLists.txt under integration/ are added.
+# Folders with a CMakeLists.txt under integration/ are added; each says which node
+# types it needs (rgbdflow_requires_nodes), so a subset build (RGBDFLOW_NODES) names
+# the tests it leaves out.
 function(rgbdflow_add_subfolders dir)
   file(GLOB children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*)
   list(SORT children)
   foreach(child ${children})
-    if(RGBDFLOW_NODES AND NOT child IN_LIST RGBDFLOW_NODES)
-      continue()
-    endif()
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${child}/CMakeLists.txt)
       add_subdirectory(${dir}/${child})
     endif()

@@ -6,12 +6,14 @@ if(NOT TARGET rgbdflow_graph)
 endif()
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 
-if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_tum_rgbd)
+rgbdflow_have_nodes(live_ok reliability_live_test synthetic_rgbd tum_rgbd)
+if(live_ok)
   rgbdflow_add_gtest(NAME reliability_live_test SOURCES live_mode_test.cpp LIBS rgbdflow::payloads TIMEOUT 120)
   add_dependencies(reliability_live_test rgbdflow_node_synthetic_rgbd rgbdflow_node_tum_rgbd)
 endif()
 
-if(TARGET rgbdflow AND TARGET rgbdflow_node_vdb_fusion AND TARGET rgbdflow_node_ply_writer)
+rgbdflow_have_nodes(fault_ok reliability_fault_test synthetic_rgbd gt_pose trajectory_writer vdb_fusion ply_writer)
+if(TARGET rgbdflow AND fault_ok)
   rgbdflow_add_gtest(NAME reliability_fault_test SOURCES fault_test.cpp
     LIBS rgbdflow_io rgbdflow_tsdf opencv_imgcodecs TIMEOUT 300)
   # test_count (tests/graph/plugins) marks the moment the graph runs.
@@ -21,7 +23,8 @@ if(TARGET rgbdflow AND TARGET rgbdflow_node_vdb_fusion AND TARGET rgbdflow_node_
     rgbdflow_node_trajectory_writer rgbdflow_node_vdb_fusion rgbdflow_node_ply_writer rgbdflow_node_test_count)
 endif()
 
-if(TARGET rgbdflow AND TARGET rgbdflow_ext_dds AND TARGET rgbdflow_node_dds_subscribe)
+rgbdflow_have_nodes(dds_ok reliability_dds_test synthetic_rgbd gt_pose trajectory_writer)
+if(TARGET rgbdflow AND TARGET rgbdflow_ext_dds AND TARGET rgbdflow_node_dds_subscribe AND dds_ok)
   rgbdflow_add_gtest(NAME reliability_dds_test SOURCES dds_fault_test.cpp LABELS dds TIMEOUT 180)
   target_compile_definitions(reliability_dds_test PRIVATE RGBDFLOW_CLI="$<TARGET_FILE:rgbdflow>"
     RGBDFLOW_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")

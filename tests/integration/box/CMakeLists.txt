@@ -1,20 +1,8 @@
 # Box dimensioning end to end: synthetic_rgbd (boxes scene) -> box_measure -> box_log
 # through the real plugins, and examples/box_dimensioning.yaml through the CLI.
-set(box_nodes synthetic_rgbd box_measure box_log)
-set(box_missing)
-foreach(node ${box_nodes})
-  if(NOT TARGET rgbdflow_node_${node})
-    list(APPEND box_missing ${node})
-  endif()
-endforeach()
-if(box_missing)
-  message(STATUS "integration/box: not built (nodes not in the build: ${box_missing})")
-  return()
-endif()
+rgbdflow_requires_nodes(synthetic_rgbd box_measure box_log)
 rgbdflow_add_gtest(NAME integration_box_test SOURCES box_line_test.cpp LIBS rgbdflow::payloads LABELS integration)
-foreach(node ${box_nodes})
-  add_dependencies(integration_box_test rgbdflow_node_${node})
-endforeach()
+add_dependencies(integration_box_test ${required_node_targets})
 
 # Graph tier: the example at a small resolution (5 mixed cycles: single, pair, single,
 # border, single); the log must hold them in order.

@@ -1,10 +1,15 @@
 # DDS tests: converters, load-time errors, pub/sub in one process (intra-process
 # delivery off) and across processes, killed subscriber, telemetry, echo; with the
 # executor: the two-process split example and `rgbdflow monitor`.
-if(NOT RGBDFLOW_BUILD_DDS OR NOT TARGET rgbdflow_dds)
+if(NOT RGBDFLOW_BUILD_DDS)
+  return()
+endif()
+if(NOT TARGET rgbdflow_dds)
+  message(STATUS "tests/integration/dds: not built: it needs the dds plugin (plugins/dds), not in this build")
   return()
 endif()
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core)
+rgbdflow_have_nodes(dds_nodes_ok "the DDS graph tests" synthetic_rgbd gt_pose trajectory_writer)
 
 add_executable(dds_peer dds_peer.cpp)
 target_link_libraries(dds_peer PRIVATE rgbdflow_dds_internal)
@@ -17,8 +22,7 @@ target_compile_definitions(dds_pubsub_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:
 add_dependencies(dds_pubsub_test dds_peer)
 
 # Needs the rgbdflow CLI (with `monitor`) and the example's node plugins.
-if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose
-   AND TARGET rgbdflow_node_trajectory_writer)
+if(TARGET rgbdflow AND dds_nodes_ok)
   rgbdflow_add_gtest(NAME dds_split_test SOURCES dds_split_test.cpp LABELS dds TIMEOUT 180)
   target_compile_definitions(dds_split_test PRIVATE RGBDFLOW_BIN="$<TARGET_FILE:rgbdflow>"
     RGBDFLOW_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
@@ -26,7 +30,7 @@ if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_n
     rgbdflow_node_synthetic_rgbd rgbdflow_node_gt_pose rgbdflow_node_trajectory_writer)
 endif()
 
-if(TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose)
+if(dds_nodes_ok)
   rgbdflow_add_gtest(NAME dds_graph_test SOURCES dds_graph_test.cpp LIBS rgbdflow_dds LABELS dds TIMEOUT 120)
   target_compile_definitions(dds_graph_test PRIVATE DDS_PEER_PATH="$<TARGET_FILE:dds_peer>")
   add_dependencies(dds_graph_test dds_peer rgbdflow_ext_dds rgbdflow_node_dds_subscribe rgbdflow_node_synthetic_rgbd
@@ -39,8 +43,7 @@ rgbdflow_add_gtest(NAME dds_wire_test SOURCES dds_wire_test.cpp
 # Interoperability with Eclipse Cyclone DDS (cyclonedds-dev, tools/setup): a plain
 # Cyclone C reader with the IDL compiled by Cyclone's idlc. Without Cyclone the test
 # is still built and skips itself, saying why.
-if(TARGET rgbdflow AND TARGET rgbdflow_node_synthetic_rgbd AND TARGET rgbdflow_node_gt_pose
-   AND TARGET rgbdflow_node_trajectory_writer)
+if(TARGET rgbdflow AND dds_nodes_ok)
   find_package(CycloneDDS QUIET CONFIG)
   set(cyclone_reader "")
   if(CycloneDDS_FOUND AND COMMAND idlc_generate)
