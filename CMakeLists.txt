@@ -74,6 +74,23 @@ add_subdirectory(graph)
 add_subdirectory(nodes)
 add_subdirectory(plugins)
 add_subdirectory(tools)
+
+# `main_job`: what the README's first command builds, the CLI and the node plugins of
+# examples/enhanced_rgbd_mapping.yaml (read from the graph file, so the list follows it).
+file(STRINGS examples/enhanced_rgbd_mapping.yaml main_job_lines REGEX "^ +type: [a-z0-9_]+")
+set(main_job_targets rgbdflow)
+foreach(line ${main_job_lines})
+  string(REGEX REPLACE "^ +type: ([a-z0-9_]+).*" "\\1" type "${line}")
+  if(TARGET rgbdflow_node_${type})
+    list(APPEND main_job_targets rgbdflow_node_${type})
+  else()
+    message(STATUS "main_job: node type '${type}' of examples/enhanced_rgbd_mapping.yaml is not in this build")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES main_job_targets)
+add_custom_target(main_job)
+add_dependencies(main_job ${main_job_targets})
+
 if(RGBDFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
