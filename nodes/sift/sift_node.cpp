@@ -3,6 +3,8 @@
 // Threading: stateless (`parallel: N`); with N > 1 and cv_threads 0 OpenCV is made
 // single-threaded so the instances do not queue on its shared TBB arena.
 // A frame without texture gives an empty Features and a counted warning, not an error.
+// `stride: N` detects on every N-th frame only (the matcher makes keyframes of those);
+// the others pass through at once with detected = false.
 //
 //   sift: { type: sift, parallel: 2, inputs: { frame: camera.frame } }
 #include "rgbdflow/features/sift.hpp"
@@ -19,6 +21,9 @@ class SiftNode : public Node {
   struct Threads {
     int cv_threads = 0;  ///< process-wide OpenCV threads: 0 = auto, -1 = never set
   };
+  struct Stride {
+    int stride = 1;  ///< detect on frames whose seq is a multiple of this [frames]
+  };
 
   static void describe(NodeSpec& s) {
     using O = colour::SiftOptions;
@@ -31,13 +36,21 @@ class SiftNode : public Node {
         .range(0, 1);
     s.param(&O::edge_threshold, "edge_threshold", "principal-curvature ratio limit").range(1, 100);
     s.param(&O::sigma, "sigma", "Gaussian sigma of the first octave").range(0.1, 10).unit("px");
+    s.param(&O::image_scale, "image_scale",
+            "detect on the colour image resized by this factor; keypoints in full-resolution pixels")
+        .range(0.05, 1);
     s.param(
          &Threads::cv_threads, "cv_threads",
          "OpenCV threads (process-wide): 0 = 1 when parallel instances run, else unchanged; -1 = never set")
         .range(-1, 256);
+    s.param(&Stride::stride, "stride",
+            "detect on every N-th frame (seq % N == 0); the others pass with detected = false, no keypoints")
+        .range(1, 1000)
+        .unit("frames");
   }
 
-  explicit SiftNode(const NodeConfig& c) : sift_(c.params.bind<colour::SiftOptions>()) {
+  explicit SiftNode(const NodeConfig& c)
+      : sift_(c.params.bind<colour::SiftOptions>()), stride_(c.params.bind<Stride>().stride) {
     const int n = c.params.bind<Threads>().cv_threads;
     if (n > 0) {
       colour::set_opencv_threads(n);
@@ -48,8 +61,14 @@ class SiftNode : public Node {
 
   void process(Context& ctx) override {
     const auto frame = ctx.get(kFrame);
-    colour::SiftResult r = sift_.detect(frame->color);
     auto f = std::make_shared<Features>();
+    f->detected = ctx.header().seq % static_cast<std::uint64_t>(stride_) == 0;
+    colour::SiftResult r;
+    if (f->detected) {
+      r = sift_.detect(frame->color);
+    } else {
+      r.descriptors.create(0, 128, CV_32F);
+    }
     f->keypoints = std::move(r.keypoints);
     f->descriptors = r.descriptors;
     f->image_width = frame->color.cols;
@@ -63,6 +82,7 @@ class SiftNode : public Node {
 
  private:
   colour::SiftDetector sift_;
+  int stride_;
 };
 
 }  // namespace rgbdflow

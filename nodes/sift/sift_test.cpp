@@ -45,6 +45,26 @@ TEST(SiftNode, GivesFeaturesPerFrame) {
   }
 }
 
+TEST(SiftNode, StrideDetectsEveryNthFrameAndPassesTheOthers) {
+  const auto frames = colour::testing::render(7);
+  Harness h("sift", {{"stride", std::int64_t{3}}});
+  run(h, frames);
+  const auto features = h.outputs<Features>("features");
+  ASSERT_EQ(features.size(), frames.size());
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    EXPECT_EQ(features[i]->seq, i);
+    EXPECT_EQ(features[i]->detected, i % 3 == 0) << i;
+    if (i % 3 == 0) {
+      EXPECT_GT(features[i]->size(), 500u) << i;
+    } else {
+      EXPECT_EQ(features[i]->size(), 0u) << i;
+      EXPECT_EQ(features[i]->descriptors.cols, 128) << i;
+    }
+    ASSERT_TRUE(features[i]->frame);
+  }
+  EXPECT_TRUE(h.warnings().empty()) << "a skipped frame is not a texture-less one";
+}
+
 TEST(SiftNode, CvThreadsParam) {
   const int before = cv::getNumThreads();
   cv::setNumThreads(2);

@@ -15,6 +15,13 @@ Matches KeyframeMatcher::add(const std::shared_ptr<const Features>& cur) {
   m.cur = cur;
   m.cur_seq = cur->seq;
   m.candidates = static_cast<int>(cur->size());
+  if (!cur->detected) {  // skipped by the detector (sift stride): nothing to match, never a keyframe
+    m.ref = ref_;
+    m.ref_seq = ref_ ? ref_->seq : cur->seq;
+    m.valid = false;
+    m.status = "not detected (sift stride)";
+    return m;
+  }
   if (!ref_) {
     m.ref_seq = cur->seq;
     m.keyframe = true;

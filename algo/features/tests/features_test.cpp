@@ -2,6 +2,7 @@
 // of a shifted image, the keyframe rule and the keyframe matcher.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -146,6 +147,79 @@ TEST(KeyframeMatcher, FirstFrameThenMatchesAgainstTheKeyframeUntilTheRuleFires) 
     EXPECT_GT(consistent, 0.97 * out[i].matches.size()) << i;
   }
   EXPECT_EQ(matcher.keyframe()->seq, 4u);
+}
+
+// Frames the detector skipped (sift stride) pass as invalid, never become a keyframe and
+// leave the keyframe and its match baseline alone: the detected frames give the same
+// matches and keyframes as a run without the skipped ones.
+TEST(KeyframeMatcher, SkippedFramesAreInvalidAndNeverKeyframes) {
+  const cv::Mat base = textured_image(4);
+  SiftDetector sift({});
+  KeyframeOptions k;
+  k.min_tracked_share = 0.0;
+  k.max_gap = 4;
+  KeyframeMatcher matcher({}, k);
+  std::vector<Matches> out;
+  for (int i = 0; i < 9; ++i) {
+    if (i % 2 == 0) {
+      cv::Mat img;
+      const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 2.0 * i, 0, 1, 0);
+      cv::warpAffine(base, img, M, base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+      out.push_back(matcher.add(features_of(sift, img, static_cast<std::uint64_t>(i))));
+    } else {
+      auto f = std::make_shared<Features>();
+      f->seq = static_cast<std::uint64_t>(i);
+      f->detected = false;
+      out.push_back(matcher.add(f));
+    }
+  }
+  const std::vector<std::uint64_t> ref = {0, 0, 0, 0, 0, 4, 4, 4, 4};
+  const std::vector<bool> keyframe = {true, false, false, false, true, false, false, false, true};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].ref_seq, ref[i]) << i;
+    EXPECT_EQ(out[i].keyframe, keyframe[i]) << i << " " << out[i].status;
+    if (i % 2 == 1) {
+      EXPECT_FALSE(out[i].valid) << i;
+      EXPECT_EQ(out[i].status, "not detected (sift stride)");
+      EXPECT_TRUE(out[i].matches.empty());
+    } else if (i > 0) {
+      EXPECT_TRUE(out[i].valid) << i;
+      EXPECT_GT(out[i].matches.size(), 300u) << i;
+    }
+  }
+  EXPECT_EQ(matcher.keyframe()->seq, 8u);
+}
+
+// Detecting on a half-size image gives keypoints in full-resolution pixels: the same
+// shifted-image matches move by the full-resolution shift.
+TEST(Sift, ImageScaleGivesFullResolutionKeypoints) {
+  const cv::Mat a = textured_image(2);
+  cv::Mat b;
+  const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 8.0, 0, 1, -6.0);
+  cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  SiftOptions half;
+  half.image_scale = 0.5;
+  const SiftDetector sift(half);
+  const auto fa = sift.detect(a), fb = sift.detect(b);
+  const auto full = SiftDetector({}).detect(a);
+  EXPECT_LT(fa.keypoints.size(), full.keypoints.size());
+  ASSERT_GT(fa.keypoints.size(), 200u);
+  float max_x = 0;
+  for (const auto& k : fa.keypoints) max_x = std::max(max_x, k.pt.x);
+  EXPECT_GT(max_x, 600.f) << "keypoints span the full-resolution image";
+  MatchOptions o;
+  DescriptorIndex ia(fa.descriptors, o), ib(fb.descriptors, o);
+  const auto m = match_descriptors(ia, fb.descriptors, &ib, fa.descriptors, o);
+  ASSERT_GT(m.matches.size(), 100u);
+  int consistent = 0;
+  for (const auto& d : m.matches) {
+    const cv::Point2f delta = fb.keypoints[d.queryIdx].pt - fa.keypoints[d.trainIdx].pt;
+    consistent += std::hypot(delta.x - 8.0, delta.y + 6.0) < 1.0;
+  }
+  EXPECT_GT(consistent, 0.95 * m.matches.size());
+  SiftOptions bad;
+  bad.image_scale = 1.5;
+  EXPECT_THROW(SiftDetector{bad}, std::invalid_argument);
 }
 
 }  // namespace

@@ -20,6 +20,9 @@ struct SiftOptions {
   double contrast_threshold = 0.04;  ///< DoG contrast threshold (OpenCV default 0.04)
   double edge_threshold = 10.0;      ///< principal-curvature ratio threshold
   double sigma = 1.6;                ///< Gaussian sigma of octave 0 [px]
+  /// Detect on the image resized by this factor (area interpolation); keypoints are
+  /// returned in full-resolution pixels (x_full = (x + 0.5) / scale - 0.5, size / scale).
+  double image_scale = 1.0;
 };
 
 struct SiftResult {
@@ -36,6 +39,7 @@ void set_opencv_threads(int n);
 /// Holds one configured OpenCV SIFT instance (creation is not free; one per thread).
 class SiftDetector {
  public:
+  /// Throws std::invalid_argument when options.image_scale is not in (0, 1].
   explicit SiftDetector(const SiftOptions& options);
   ~SiftDetector();
   SiftDetector(const SiftDetector&) = delete;
@@ -45,6 +49,7 @@ class SiftDetector {
   [[nodiscard]] SiftResult detect(const cv::Mat& image) const;
 
  private:
+  double scale_;
   cv::Ptr<cv::SIFT> sift_;
 };
 

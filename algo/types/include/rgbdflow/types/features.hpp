@@ -26,6 +26,9 @@ struct Features {
   /// The source frame, shared (not copied), so later stages reach the depth image of
   /// a keyframe without keeping their own copy. May be null (e.g. features from a file).
   std::shared_ptr<const RgbdFrame> frame;
+  /// false: the detector skipped this frame on purpose (sift `stride`), so it has no
+  /// keypoints and cannot become a keyframe; true: detected (possibly zero keypoints).
+  bool detected = true;
 
   [[nodiscard]] std::size_t size() const { return keypoints.size(); }
 };
