@@ -1,8 +1,8 @@
 // vdb_fusion: fuses RGB-D frames (and optional triangulated points and far-field stereo
 // depth) into a sparse OpenVDB TSDF, weighted (Curless & Levoy 1996) or winner-take-all
 // by a Quality score (vdb::MapFusion, algo/tsdf); at end of stream (flush: also on
-// error and Ctrl-C) writes map.vdb, mesh.ply and preview.png. Threading: one instance
-// (stateful sink); integration runs on TBB's shared arena (no own threads).
+// error and Ctrl-C) writes map.vdb, mesh.ply and preview.png; `frame_stride` fuses every
+// n-th frame's depth. Threading: one instance (stateful sink); integration on TBB's arena.
 //
 //   fuse: { type: vdb_fusion, inputs: { frame: camera.frame, pose: trajectory.pose }, params: { mode: wta } }
 #include "rgbdflow/graph/registry.hpp"
@@ -23,6 +23,9 @@ class VdbFusionNode : public Node {
   static constexpr Output<MapUpdate> kUpdate{"update", "leaf blocks changed since the previous update"};
   static constexpr Output<TriangleMesh> kMesh{"mesh", "mesh of the zero level set (end of stream)"};
 
+  struct Stride {
+    int frame_stride = 1;  ///< fuse the depth of frames whose seq is a multiple of this
+  };
   static void describe(NodeSpec& s) {
     using T = vdb::TsdfOptions;
     using F = vdb::MapFusionOptions;
@@ -51,6 +54,9 @@ class VdbFusionNode : public Node {
         .unit("m");
     s.param(&F::stereo_far_m, "stereo_far_m", "stereo: farther depth is not fused").min(0).unit("m");
     s.param(&F::stereo_max_voxel_weight, "stereo_max_voxel_weight", "stereo: heavier voxels are kept").min(0);
+    s.param(&Stride::frame_stride, "frame_stride", "fuse the depth of every n-th frame (seq % n == 0)")
+        .range(1, 1000)
+        .unit("frames");
     s.param(&F::map_every, "map_every", "frames between TsdfMap snapshots (copies); 0 = at the end").min(0);
     s.param(&F::update_every, "update_every", "frames between MapUpdate messages; 0 = never").min(0);
     s.param(&W::vdb_file, "vdb_file", "OpenVDB file (\"\" = none; relative: output directory)");
@@ -74,16 +80,14 @@ class VdbFusionNode : public Node {
   explicit VdbFusionNode(const NodeConfig& c)
       : config_(c),
         files_(c.params.bind<vdb::MapFileOptions>()),
-        fusion_(c.params.bind<vdb::TsdfOptions>(), c.params.bind<vdb::MapFusionOptions>()) {}
+        fusion_(c.params.bind<vdb::TsdfOptions>(), c.params.bind<vdb::MapFusionOptions>()),
+        stride_(static_cast<std::uint64_t>(c.params.bind<Stride>().frame_stride)) {}
 
   void process(Context& ctx) override {
-    const auto frame = ctx.get(kFrame);
-    const auto pose = ctx.get(kPose);
-    const auto quality = ctx.get(kQuality);
-    const auto points = ctx.get(kPoints);
-    const auto stereo = ctx.get(kStereo);
-    const vdb::StepResult r =
-        fusion_.step({ctx.header().seq, frame.get(), pose.get(), quality.get(), points.get(), stereo.get()});
+    const std::uint64_t seq = ctx.header().seq;  // frames off the stride: points and pose only
+    const auto frame = seq % stride_ == 0 ? ctx.get(kFrame) : nullptr;
+    const vdb::StepResult r = fusion_.step({seq, frame.get(), ctx.get(kPose).get(), ctx.get(kQuality).get(),
+                                            ctx.get(kPoints).get(), ctx.get(kStereo).get()});
     for (const std::string& w : r.warnings) ctx.warn(w);
     if (r.update) ctx.emit(kUpdate, r.update);
     if (r.map) ctx.emit(kMap, r.map);
@@ -106,6 +110,7 @@ class VdbFusionNode : public Node {
   NodeConfig config_;
   vdb::MapFileOptions files_;
   vdb::MapFusion fusion_;
+  std::uint64_t stride_;
 };
 
 }  // namespace rgbdflow

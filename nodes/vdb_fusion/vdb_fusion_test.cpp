@@ -130,6 +130,32 @@ TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
   EXPECT_GT(mean[1], 40.0);  // something green was hit
 }
 
+TEST(VdbFusionNode, FrameStrideFusesEveryNthFrame) {
+  TempDir dir;
+  Harness h("vdb_fusion",
+            {{"pose_source", std::string("ground_truth")},
+             {"frame_stride", std::int64_t{2}},
+             {"preview_width", std::int64_t{32}},
+             {"preview_height", std::int64_t{24}}},
+            dir.path.string());
+  const auto scene = box_on_floor();
+  for (int i = 0; i < 5; ++i) {
+    const double a = 0.4 * i;
+    h.push("frame",
+           make_frame(scene,
+                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
+                              Eigen::Vector3d(0, 0, 0.1)),
+                      static_cast<std::uint64_t>(i)),
+           hdr(static_cast<std::uint64_t>(i)));
+  }
+  h.run();
+  EXPECT_TRUE(h.warnings().empty());
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps.back()->frames_integrated, 3);  // seq 0, 2, 4
+  EXPECT_GT(maps.back()->active_voxels, 1000);
+}
+
 TEST(VdbFusionNode, EmptyInvalidAndPoselessFramesAreCountedAndChangeNothing) {
   TempDir dir;
   Harness h("vdb_fusion",
