@@ -8,20 +8,26 @@
 //   ATE RMSE        streaming (trajectory.pose), final (trajectory.final_pose) and
 //                   depth-only (icp.pose) vs ground truth (gt.pose), rigid alignment [mm]
 //   registration    per-axis mean |error| of besl's last iteration of the last registration [mm]
-// and, per node, its wall time inside process() per frame (busy time / source frames; on a
-// loaded machine it includes time the thread waited for a core), so a
-// speed-up that costs accuracy, or work that moved elsewhere, shows in the same table.
+// and, per node, its CPU time per frame (the calling thread's CLOCK_THREAD_CPUTIME_ID
+// around process() and flush(), summed over parallel instances, / source frames: what
+// adds up on a shared machine; work a node hands to TBB helper threads is not in it but
+// in "other", the child's CPU time less the nodes') and its wall time inside process()
+// per frame (busy time / source frames; on a loaded machine it includes time the thread
+// waited for a core), so a speed-up that costs accuracy, or work that moved elsewhere,
+// shows in the same table.
 //
 //   bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--set node.param=value]...
 // Inputs default to the synthetic corridor and ../shared/data/kitchen-300 (or
 // $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR replaces the `camera` node by a
 // tum_rgbd source reading that folder.
 #include <sys/resource.h>
+#include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +77,62 @@ double ate_mm(const std::vector<eval::TimedPose>& gt, const std::vector<eval::Ti
   return r.ok ? r.stats.rmse * 1e3 : -1;
 }
 
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// CPU seconds per node instance name, summed over its parallel instances.
+struct NodeCpu {
+  std::mutex m;
+  std::map<std::string, double> seconds;
+  void add(const std::string& node, double s) {
+    std::lock_guard lk(m);
+    seconds[node] += s;
+  }
+};
+
+/// A node whose process() and flush() are timed on the calling thread's CPU clock.
+class CpuTimed : public Node {
+ public:
+  CpuTimed(std::unique_ptr<Node> inner, std::string name, NodeCpu& cpu)
+      : inner_(std::move(inner)), name_(std::move(name)), cpu_(cpu) {}
+  void process(Context& ctx) override {
+    timed([&] { inner_->process(ctx); });
+  }
+  void flush(Context& ctx) override {
+    timed([&] { inner_->flush(ctx); });
+  }
+
+ private:
+  template <class F>
+  void timed(F&& f) {
+    const double t0 = thread_cpu_s();
+    try {
+      f();
+    } catch (...) {
+      cpu_.add(name_, thread_cpu_s() - t0);
+      throw;
+    }
+    cpu_.add(name_, thread_cpu_s() - t0);
+  }
+  std::unique_ptr<Node> inner_;
+  std::string name_;
+  NodeCpu& cpu_;
+};
+
+/// Every node type of `from` again, each instance wrapped in CpuTimed.
+void add_timed_types(const Registry& from, Registry& to, NodeCpu& cpu) {
+  for (const std::string& name : from.names()) {
+    NodeType t = *from.find(name);
+    t.create = [inner = t.create, &cpu](const NodeConfig& c) -> std::unique_ptr<Node> {
+      return std::make_unique<CpuTimed>(inner(c), c.name, cpu);
+    };
+    to.add(std::move(t));
+  }
+}
+
 /// The graph text for one input: as written, or with `camera` reading a TUM folder.
 std::string graph_text(const std::string& file, const std::string& input) {
   YAML::Node root = YAML::LoadFile(file);
@@ -93,6 +155,9 @@ int run_child(const Args& a, const std::string& input, int fd) {
   lo.loader = &plugins;
   lo.overrides = a.overrides;
   const GraphDef g = load_graph_string(graph_text(a.graph, input), registry, lo, a.graph);
+  Registry timed;
+  NodeCpu cpu;
+  add_timed_types(registry, timed, cpu);
   Taps t;
   ExecutorOptions eo;
   eo.threads = a.threads;
@@ -120,7 +185,7 @@ int run_child(const Args& a, const std::string& input, int fd) {
     std::lock_guard lk(t.m);
     if (r->valid && !r->iterations.empty()) t.last_registration = *r;
   });
-  Executor ex(g, registry, eo);
+  Executor ex(g, timed, eo);
   const RunResult r = ex.run();
   std::ostringstream o;
   o << "status " << (r.status == RunStatus::kOk ? "ok" : "failed") << "\n";
@@ -142,7 +207,8 @@ int run_child(const Args& a, const std::string& input, int fd) {
   }
   const double frames = std::max<double>(1, static_cast<double>(t.emitted.size()));
   for (const auto& n : r.metrics.nodes)
-    o << "node " << n.name << " " << n.busy_s * 1e3 / frames << " " << n.proc_p50_ms << "\n";
+    o << "node " << n.name << " " << n.busy_s * 1e3 / frames << " " << n.proc_p50_ms << " "
+      << cpu.seconds[n.name] * 1e3 / frames << "\n";
   const std::string s = o.str();
   if (write(fd, s.data(), s.size()) < 0) return 3;
   return r.status == RunStatus::kOk ? 0 : 2;
@@ -150,7 +216,7 @@ int run_child(const Args& a, const std::string& input, int fd) {
 
 struct Result {
   std::map<std::string, std::string> kv;
-  std::vector<std::tuple<std::string, double, double>> nodes;  // name, busy ms/frame, p50 ms
+  std::vector<std::tuple<std::string, double, double, double>> nodes;  // name, busy ms/f, p50 ms, CPU ms/f
   double peak_mb = 0, cpu_s = 0;
 };
 
@@ -188,9 +254,9 @@ Result run(const Args& a, const std::string& input) {
     l >> key;
     if (key == "node") {
       std::string name;
-      double busy = 0, p50 = 0;
-      l >> name >> busy >> p50;
-      res.nodes.emplace_back(name, busy, p50);
+      double busy = 0, p50 = 0, cpu = 0;
+      l >> name >> busy >> p50 >> cpu;
+      res.nodes.emplace_back(name, busy, p50, cpu);
     } else {
       std::string rest;
       std::getline(l >> std::ws, rest);
@@ -263,12 +329,18 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < results.size(); ++i) {
     auto nodes = results[i].nodes;
     std::sort(nodes.begin(), nodes.end(),
-              [](const auto& x, const auto& y) { return std::get<1>(x) > std::get<1>(y); });
-    std::printf("\ntime in process() per source frame, %s:\n",
-                fs::path(a.inputs[i]).filename().string().c_str());
-    std::printf("  %-16s %12s %10s\n", "node", "ms / frame", "p50 ms");
-    for (const auto& [name, busy, p50] : nodes)
-      if (busy >= 0.05) std::printf("  %-16s %12.2f %10.2f\n", name.c_str(), busy, p50);
+              [](const auto& x, const auto& y) { return std::get<3>(x) > std::get<3>(y); });
+    const double frames = std::max(1.0, num(results[i], "frames"));
+    std::printf("\nper node and source frame, %s:\n", fs::path(a.inputs[i]).filename().string().c_str());
+    std::printf("  %-16s %12s %14s %12s\n", "node", "CPU ms/f", "wall ms/f", "wall p50 ms");
+    double sum = 0;
+    for (const auto& [name, busy, p50, cpu] : nodes) {
+      sum += cpu;
+      if (busy >= 0.05 || cpu >= 0.05)
+        std::printf("  %-16s %12.2f %14.2f %12.2f\n", name.c_str(), cpu, busy, p50);
+    }
+    std::printf("  %-16s %12.2f   (the child's CPU less the nodes': framework, TBB helper threads)\n",
+                "other", results[i].cpu_s * 1e3 / frames - sum);
   }
   for (const auto& r : results)
     if (r.kv.at("status") != "ok") return 1;
