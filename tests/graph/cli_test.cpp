@@ -196,6 +196,8 @@ TEST_F(CliTest, WarningsClearAndRedrawTheProgressLine) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("count "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(" frames/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" frames/s, lag "), std::string::npos)
+      << "the source lag is on the line: " << r.output;
   EXPECT_EQ(r.output.find("msg/s"), std::string::npos) << r.output;
   int warnings = 0, redrawn = 0;
   for (std::size_t at = r.output.find("warning: node 'count'"); at != std::string::npos;

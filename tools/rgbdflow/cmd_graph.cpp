@@ -98,10 +98,11 @@ std::string format_duration(double s) {
   return buf;
 }
 
-// "done/total, rate, ETA" on one terminal line, rewritten in place. The rate is in
+// "done/total, rate, lag, ETA" on one terminal line, rewritten in place. The rate is in
 // frames (steps) per second of one node: the graph's source, or the node named with
-// --rate-node. Warnings go through print_warning(): the line is cleared, the warning
-// printed on its own line and the progress line drawn again below it.
+// --rate-node; the lag is the graph's source lag (MetricsSnapshot::lag_ms: how far
+// behind its source frame the latest consumed message is). Warnings go through print_warning(): the line is
+// cleared, the warning printed on its own line and the progress line drawn again below it.
 class ProgressLine {
  public:
   explicit ProgressLine(std::string rate_node) : rate_node_(std::move(rate_node)) {}
@@ -123,14 +124,15 @@ class ProgressLine {
       const std::string eta = left <= 0         ? "0:00"
                               : source_rate > 0 ? format_duration(left / source_rate)
                                                 : "?";
-      std::snprintf(line, sizeof line, "%s: %llu/%llu frames (%.0f%%), %s %.1f frames/s, elapsed %s, ETA %s",
+      std::snprintf(line, sizeof line,
+                    "%s: %llu/%llu frames (%.0f%%), %s %.1f frames/s, lag %.0f ms, elapsed %s, ETA %s",
                     m.graph.c_str(), static_cast<unsigned long long>(done),
-                    static_cast<unsigned long long>(total), pct, rate_node_.c_str(), rate,
+                    static_cast<unsigned long long>(total), pct, rate_node_.c_str(), rate, m.lag_ms,
                     format_duration(m.elapsed_s).c_str(), eta.c_str());
     } else {
-      std::snprintf(line, sizeof line, "%s: %llu frames, %s %.1f frames/s, elapsed %s", m.graph.c_str(),
-                    static_cast<unsigned long long>(m.source_done), rate_node_.c_str(), rate,
-                    format_duration(m.elapsed_s).c_str());
+      std::snprintf(line, sizeof line, "%s: %llu frames, %s %.1f frames/s, lag %.0f ms, elapsed %s",
+                    m.graph.c_str(), static_cast<unsigned long long>(m.source_done), rate_node_.c_str(), rate,
+                    m.lag_ms, format_duration(m.elapsed_s).c_str());
     }
     std::lock_guard<std::mutex> lock(mutex_);
     line_ = line;
