@@ -210,5 +210,10 @@ int main(int argc, char** argv) {
   std::printf("%-22s %12zu %12zu\n", "queue depth max", first.depth_max, last.depth_max);
   std::printf("slope after 10 s: RSS %+.3f MB/min, lag %+.2f ms/min (%zu samples)\n", slope(t, rss),
               slope(t, lag), t.size());
+  for (const auto& e : r.metrics.edges)
+    if (e.to == "slow.frame")
+      std::printf(
+          "source lag of every frame consumed (%llu): p50 %.1f ms, p99 %.1f ms (target p50 <= 100 ms)\n",
+          static_cast<unsigned long long>(e.delivered - e.dropped_full), e.lag_p50_ms, e.lag_p99_ms);
   return 0;
 }
