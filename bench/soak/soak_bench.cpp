@@ -128,6 +128,8 @@ int main(int argc, char** argv) {
       work_ms = std::atof(argv[i + 1]);
     else if (a == "--policy")
       policy = argv[i + 1];
+    else if (a == "--consumer")
+      consumer = argv[i + 1];
     else if (a == "--width")
       width = std::atoi(argv[i + 1]);
     else if (a == "--height")
@@ -138,6 +140,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
     }
+  }
+  if (consumer != "spin" && consumer != "sleep") {
+    std::fprintf(stderr, "--consumer: expected spin or sleep, got '%s'\n", consumer.c_str());
+    return 2;
   }
   const int frames = static_cast<int>(minutes * 60 * rate);
   const std::string yaml =
