@@ -223,6 +223,7 @@ struct Result {
 Result run(const Args& a, const std::string& input) {
   int fds[2];
   if (pipe(fds) != 0) std::exit(1);
+  std::fflush(stdout);  // else the child (whose nodes print and flush) repeats what is buffered
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
