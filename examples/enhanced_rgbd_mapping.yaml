@@ -38,11 +38,14 @@ nodes:
     inputs: { frame: camera.frame }
     params: { method: projective, reference: keyframe, anchor: ground_truth }
 
-  # Colour: relative motion up to scale (section 3.3).
+  # Colour: relative motion up to scale (section 3.3). SIFT detects on every second
+  # frame only (stride 2; the matcher makes its keyframes of those): ~half the CPU of
+  # SIFT and matching at the same registration error (docs/benchmarks/main-job.md).
   sift:
     type: sift
     parallel: 2
     inputs: { frame: camera.frame }
+    params: { stride: 2 }
   match:
     type: matcher
     inputs:
@@ -118,7 +121,8 @@ nodes:
     params: { file: depth_points.ply }
 
   # The map: depth frames at their absolute poses (never at the ground truth) plus the
-  # registered colour points beyond the depth range, in a sparse OpenVDB TSDF. A frame
+  # registered colour points beyond the depth range, in a sparse OpenVDB TSDF; the depth
+  # of every second frame (frame_stride 2: consecutive frames at 30 Hz overlap). A frame
   # waits for its pose: `trajectory` emits it up to max_lag_frames (30) later, so the
   # lossless frame queue holds more than that.
   fuse:
@@ -127,4 +131,4 @@ nodes:
       frame: { from: camera.frame, queue: 40 }
       pose: trajectory.pose
       points: trajectory.sfm_points
-    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0 }
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2 }

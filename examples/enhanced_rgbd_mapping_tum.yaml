@@ -28,6 +28,7 @@ nodes:
     type: sift
     parallel: 2
     inputs: { frame: camera.frame }
+    params: { stride: 2 }  # detect on every second frame, as in enhanced_rgbd_mapping.yaml
   match:
     type: matcher
     inputs:
@@ -111,4 +112,4 @@ nodes:
       frame: { from: camera.frame, queue: 40 }
       pose: trajectory.pose
       points: trajectory.sfm_points
-    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0 }
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2 }
