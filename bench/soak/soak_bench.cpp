@@ -128,6 +128,8 @@ int main(int argc, char** argv) {
       work_ms = std::atof(argv[i + 1]);
     else if (a == "--policy")
       policy = argv[i + 1];
+    else if (a == "--consumer")
+      consumer = argv[i + 1];
     else if (a == "--width")
       width = std::atoi(argv[i + 1]);
     else if (a == "--height")
@@ -138,6 +140,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
     }
+  }
+  if (consumer != "spin" && consumer != "sleep") {
+    std::fprintf(stderr, "--consumer: expected spin or sleep, got '%s'\n", consumer.c_str());
+    return 2;
   }
   const int frames = static_cast<int>(minutes * 60 * rate);
   const std::string yaml =
@@ -210,5 +216,10 @@ int main(int argc, char** argv) {
   std::printf("%-22s %12zu %12zu\n", "queue depth max", first.depth_max, last.depth_max);
   std::printf("slope after 10 s: RSS %+.3f MB/min, lag %+.2f ms/min (%zu samples)\n", slope(t, rss),
               slope(t, lag), t.size());
+  for (const auto& e : r.metrics.edges)
+    if (e.to == "slow.frame")
+      std::printf(
+          "source lag of every frame consumed (%llu): p50 %.1f ms, p99 %.1f ms (target p50 <= 100 ms)\n",
+          static_cast<unsigned long long>(e.delivered - e.dropped_full), e.lag_p50_ms, e.lag_p99_ms);
   return 0;
 }
