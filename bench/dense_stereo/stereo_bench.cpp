@@ -1,13 +1,25 @@
 // The far field of the enhanced-mapping map: sensor depth only, + sparse SFM points
-// (the main job today), + dense stereo (dense_stereo -> vdb_fusion `stereo`), measured
-// on one run of examples/enhanced_rgbd_mapping.yaml per sequence (in-process, the real
-// plugins) with extra fusion nodes side by side, each fed the same frames and poses:
-//   depth      vdb_fusion { frame, pose: trajectory.pose }
-//   sparse     the main job's `fuse` (+ trajectory.sfm_points)
-//   dense      + stereo.depth (dense_stereo on camera.frame + trajectory.pose)
-//   dense_only frame, pose, stereo.depth (no sparse points)
-//   gt_depth / gt_dense   the same with ground-truth poses (gt.pose): the stereo method
-//                         without the trajectory's error
+// (the main job today), + dense stereo (dense_stereo -> the far-field fusion of
+// vdb_fusion), per sequence in two stages:
+//   1. one run of examples/enhanced_rgbd_mapping.yaml (in-process, the real plugins)
+//      with two dense_stereo nodes added: `stereo` on camera.frame + trajectory.pose and
+//      `stereo_gt` on gt.pose. Taps keep the frames, both pose streams, the stereo depth
+//      maps, the SFM points and the main job's own `fuse` mesh.
+//   2. the maps side by side, each fused from the same frames and poses by
+//      vdb::MapFusion (the library behind vdb_fusion, with the main job's `fuse`
+//      parameters bound from the loaded graph), in seq order as vdb_fusion's seq join
+//      pairs them:
+//        depth      frames at trajectory.pose
+//        sparse     + trajectory.sfm_points (the main job's map; its own `fuse` mesh is
+//                   measured too, the check that stage 2 fuses like the node)
+//        dense      + sparse + stereo.depth
+//        dense_only + stereo.depth (no sparse points)
+//        gt_depth / gt_dense   the same at ground-truth poses with stereo_gt.depth: the
+//                   stereo method without the trajectory's error
+//      (--in-graph instead adds these maps as vdb_fusion nodes to the graph of stage 1.)
+// --gt-only: stage 1 is camera, gt_pose, stereo_gt and a `fuse` at gt.pose, for the
+// gt_* maps only (no colour front end: quick, for the stereo method alone).
+//
 // Band beyond the depth range (synthetic: 3-8 m along the depth camera's z; kitchen: 2-8 m):
 // the true surface seen by some frame within [0.1, 8] m but by none within the depth
 // range. Truth: synthetic exact (sample_visible_surface at 2 cm, distance_to_surface);
@@ -22,10 +34,11 @@
 //   within the depth range: the same two figures and Chamfer = their mean (the
 //                 "no loss" check).
 // Time per keyframe pair: thread CPU time of plane_sweep with OpenCV on one thread,
-// re-run after the graph on up to 12 of the pairs the node formed (same images, poses).
+// re-run after the graph on up to 12 of the pairs the `stereo` node formed (same images,
+// poses and parameters, bound from the loaded graph).
 //
 //   bench_stereo [--only corridor|room|kitchen-50|kitchen-300] [--data DIR] [--threads N]
-//                [--set node.param=value]...
+//                [--gt-only] [--in-graph] [--set node.param=value]...
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -37,6 +50,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unordered_map>
@@ -44,6 +58,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "rgbdflow/stereo/plane_sweep.hpp"
 #include "rgbdflow/graph/executor.hpp"
@@ -51,6 +66,7 @@
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/synthetic/render.hpp"
+#include "rgbdflow/tsdf/map_fusion.hpp"
 
 using namespace rgbdflow;
 
@@ -178,29 +194,26 @@ Figures measure(const TriangleMesh& mesh, const Truth& truth) {
   return f;
 }
 
-struct Taps {
+/// What stage 1 keeps of one run (shared payloads, no copies).
+struct Stage1 {
   std::mutex m;
-  std::map<std::uint64_t, cv::Mat> color;  ///< seq -> colour image (kept for the timing pass)
-  std::map<std::uint64_t, Eigen::Isometry3d> gt;
-  std::map<std::uint64_t, Eigen::Isometry3d> pose;  ///< trajectory.pose (valid only)
-  std::map<std::uint64_t, cv::Mat> small_depth;     ///< quarter-res depth (kitchen visibility)
-  PinholeCamera depth_camera, color_camera;
-  Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
-  std::map<std::string, TriangleMesh> meshes;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> pairs;  ///< stereo (ref, src)
+  std::map<std::uint64_t, std::shared_ptr<const RgbdFrame>> frames;
+  std::map<std::uint64_t, std::shared_ptr<const PoseStamped>> pose;  ///< trajectory.pose
+  std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> stereo, stereo_gt;
+  std::vector<std::shared_ptr<const PointCloud>> sfm_points;
+  std::map<std::string, TriangleMesh> meshes;  ///< of the graph's vdb_fusion nodes
+  vdb::TsdfOptions tsdf;                       ///< the `fuse` node's, bound from the graph
+  stereo::SweepOptions sweep;                  ///< the `stereo` (or `stereo_gt`) node's
 };
 
 struct RunOut {
   bool ok = false;
   std::string error;
   double seconds = 0;
-  std::size_t stereo_pairs = 0;
-  std::int64_t warnings = 0;
 };
 
 RunOut run_graph(const std::string& name, const std::string& yaml, const std::vector<std::string>& overrides,
-                 Taps& taps, const std::vector<std::string>& mesh_nodes, bool keep_color, bool keep_depth,
-                 int threads) {
+                 Stage1& s, const std::vector<std::string>& mesh_nodes, int threads) {
   RunOut out;
   Registry registry;
   PluginLoader plugins;
@@ -210,6 +223,19 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
   GraphDef graph;
   try {
     graph = load_graph_string(yaml, registry, lo, "bench_stereo");
+    // the parameters as the nodes bind them (the type's bindings, as the runtime attaches them)
+    auto bound = [&](const char* name) -> std::optional<Params> {
+      const NodeDef* n = graph.find_node(name);
+      if (!n) return std::nullopt;
+      Params p = n->params;
+      p.attach(registry.find(n->type)->spec.bindings());
+      return p;
+    };
+    if (const auto p = bound("fuse")) s.tsdf = p->bind<vdb::TsdfOptions>();
+    if (const auto p = bound("stereo"))
+      s.sweep = p->bind<stereo::SweepOptions>();
+    else if (const auto g = bound("stereo_gt"))
+      s.sweep = g->bind<stereo::SweepOptions>();
   } catch (const std::exception& e) {
     out.error = e.what();
     return out;
@@ -219,40 +245,34 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
   eo.output_dir = (std::filesystem::temp_directory_path() / ("rgbdflow_bench_stereo_" + name)).string();
   std::filesystem::create_directories(eo.output_dir);
   eo.enable_extensions = false;
-  eo.taps.push_back({"camera.frame", [&, keep_color, keep_depth](const Packet& p) {
-                       const auto f = p.as<RgbdFrame>();
-                       std::lock_guard<std::mutex> l(taps.m);
-                       const std::uint64_t s = p.header().seq;
-                       if (f->T_world_camera_gt) taps.gt[s] = *f->T_world_camera_gt;
-                       taps.depth_camera = f->depth_camera;
-                       taps.color_camera = f->color_camera;
-                       taps.T_color_depth = f->T_color_depth;
-                       if (keep_color) taps.color[s] = f->color;
-                       if (keep_depth) {
-                         cv::Mat q(f->depth.rows / 4, f->depth.cols / 4, CV_32F);
-                         for (int v = 0; v < q.rows; ++v)
-                           for (int u = 0; u < q.cols; ++u)
-                             q.at<float>(v, u) = f->depth.at<float>(4 * v, 4 * u);
-                         taps.small_depth[s] = q;
-                       }
-                     }});
+  auto tap = [&](const std::string& port, std::function<void(const Packet&)> f) {
+    if (graph.find_node(port.substr(0, port.find('.')))) eo.taps.push_back({port, std::move(f)});
+  };
+  tap("camera.frame", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.frames[p.header().seq] = p.as<RgbdFrame>();
+  });
+  tap("trajectory.pose", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.pose[p.header().seq] = p.as<PoseStamped>();
+  });
+  tap("trajectory.sfm_points", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.sfm_points.push_back(p.as<PointCloud>());
+  });
+  tap("stereo.depth", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.stereo[p.header().seq] = p.as<StereoDepth>();
+  });
+  tap("stereo_gt.depth", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.stereo_gt[p.header().seq] = p.as<StereoDepth>();
+  });
   for (const auto& n : mesh_nodes)
-    eo.taps.push_back({n + ".mesh", [&taps, n](const Packet& p) {
-                         std::lock_guard<std::mutex> l(taps.m);
-                         taps.meshes[n] = *p.as<TriangleMesh>();
-                       }});
-  if (keep_color) {
-    eo.taps.push_back({"trajectory.pose", [&](const Packet& p) {
-                         const auto q = p.as<PoseStamped>();
-                         std::lock_guard<std::mutex> l(taps.m);
-                         if (q->valid) taps.pose[p.header().seq] = q->T_world_camera;
-                       }});
-    eo.taps.push_back({"stereo.depth", [&](const Packet& p) {
-                         const auto d = p.as<StereoDepth>();
-                         std::lock_guard<std::mutex> l(taps.m);
-                         taps.pairs.emplace_back(d->ref_seq, d->src_seq);
-                       }});
-  }
+    tap(n + ".mesh", [&s, n](const Packet& p) {
+      std::lock_guard<std::mutex> l(s.m);
+      s.meshes[n] = *p.as<TriangleMesh>();
+    });
   const auto t0 = std::chrono::steady_clock::now();
   RunResult rr;
   try {
@@ -268,54 +288,189 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
     return out;
   }
   out.ok = true;
-  out.stereo_pairs = taps.pairs.size();
   return out;
 }
 
-/// Extra nodes appended to the main job (the `nodes:` map is the last block of the file).
-std::string extra_nodes(double depth_max_m) {
-  const std::string fuse_params =
-      "    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: " + std::to_string(depth_max_m) +
-      ", vdb_file: \"\", mesh_file: \"\", preview_file: \"\" }\n";
-  return "\n  stereo:\n    type: dense_stereo\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: trajectory.pose }\n"
-         "  stereo_gt:\n    type: dense_stereo\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n"
-         "  fuse_depth:\n    type: vdb_fusion\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: trajectory.pose }\n" +
-         fuse_params +
-         "  fuse_dense:\n    type: vdb_fusion\n"
-         "    inputs:\n      frame: { from: camera.frame, queue: 40 }\n      pose: trajectory.pose\n"
-         "      points: trajectory.sfm_points\n      stereo: stereo.depth\n" +
-         fuse_params +
-         "  fuse_dense_only:\n    type: vdb_fusion\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: trajectory.pose, stereo: "
-         "stereo.depth }\n" +
-         fuse_params +
-         "  fuse_gt_depth:\n    type: vdb_fusion\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n" +
-         fuse_params +
-         "  fuse_gt_dense:\n    type: vdb_fusion\n"
-         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose, stereo: stereo_gt.depth "
-         "}\n" +
-         fuse_params;
+/// The maps of the benchmark (stage 2, or vdb_fusion nodes with --in-graph).
+struct MapConfig {
+  const char* node;   ///< vdb_fusion node name (--in-graph; "fuse" is the main job's)
+  const char* label;  ///< row label
+  bool gt_poses, points;
+  const char* stereo;  ///< "", "stereo" or "stereo_gt"
+};
+const MapConfig kMaps[] = {
+    {"fuse_depth", "sensor depth only", false, false, ""},
+    {"fuse_sparse", "+ sparse SFM points (main job)", false, true, ""},
+    {"fuse_dense", "+ sparse + dense stereo", false, true, "stereo"},
+    {"fuse_dense_only", "sensor + dense stereo (no sparse)", false, false, "stereo"},
+    {"fuse_gt_depth", "GT poses: sensor depth only", true, false, ""},
+    {"fuse_gt_dense", "GT poses: sensor + dense stereo", true, false, "stereo_gt"},
+};
+
+/// Stage 2: one map fused by vdb::MapFusion from what stage 1 kept.
+TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* stereo_maps, double* cpu_s) {
+  const std::clock_t c0 = std::clock();
+  vdb::MapFusionOptions fo;
+  fo.pose_source = c.gt_poses ? vdb::PoseSource::kGroundTruth : vdb::PoseSource::kInput;
+  fo.update_every = 0;  // no MapUpdates (they do not change the map)
+  vdb::MapFusion fusion(s.tsdf, fo);
+  const auto& st = std::string(c.stereo) == "stereo" ? s.stereo : s.stereo_gt;
+  std::uint64_t last = 0;
+  for (const auto& [seq, frame] : s.frames) {
+    vdb::FusionStep step;
+    step.seq = last = seq;
+    step.frame = frame.get();
+    if (const auto p = s.pose.find(seq); p != s.pose.end()) step.pose = p->second.get();
+    if (c.stereo[0] != '\0')
+      if (const auto d = st.find(seq); d != st.end()) step.stereo = d->second.get();
+    fusion.step(step);
+  }
+  if (c.points)
+    for (const auto& pc : s.sfm_points) {
+      vdb::FusionStep step;
+      step.seq = ++last;
+      step.points = pc.get();
+      fusion.step(step);
+    }
+  const vdb::FinishResult r = fusion.finish(0.0);
+  *stereo_maps = fusion.volume().stats().far_field_integrated;
+  *cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  return *r.mesh;
 }
 
-double thread_cpu_pairs_ms(Taps& taps, const stereo::SweepOptions& o, int n_max, int* n_timed) {
+/// Extra nodes appended to the main job (the `nodes:` map is the last block of the file).
+std::string stereo_nodes(bool main_job) {
+  std::string y =
+      "\n  stereo_gt:\n    type: dense_stereo\n"
+      "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n";
+  if (main_job)
+    y += "  stereo:\n    type: dense_stereo\n"
+         "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: trajectory.pose }\n";
+  return y;
+}
+
+/// --in-graph: the maps as vdb_fusion nodes of the stage-1 graph.
+std::string fusion_nodes() {
+  std::string y;
+  for (const MapConfig& c : kMaps) {
+    y += "  " + std::string(c.node) + ":\n    type: vdb_fusion\n    inputs:\n" +
+         "      frame: { from: camera.frame, queue: 40 }\n      pose: " +
+         (c.gt_poses ? "gt.pose" : "trajectory.pose") + "\n";
+    if (c.points) y += "      points: trajectory.sfm_points\n";
+    if (c.stereo[0] != '\0') y += "      stereo: " + std::string(c.stereo) + ".depth\n";
+    y += "    params: { voxel_m: 0.02, truncation_m: 0.08, vdb_file: \"\", mesh_file: \"\", preview_file: "
+         "\"\" }\n";
+  }
+  return y;
+}
+
+double thread_cpu_pairs_ms(const Stage1& s,
+                           const std::map<std::uint64_t, std::shared_ptr<const StereoDepth>>& st,
+                           const std::map<std::uint64_t, Eigen::Isometry3d>& poses, int n_max, int* n_timed,
+                           double* max_ms, std::string* counts = nullptr) {
   std::vector<double> ms;
-  for (const auto& [r, s] : taps.pairs) {
+  std::int64_t px = 0, valid = 0, sensor = 0, tex = 0, amb = 0, beyond = 0, lr = 0, unc = 0, planes = 0;
+  for (const auto& [seq, d] : st) {
     if (static_cast<int>(ms.size()) >= n_max) break;
-    if (!taps.color.count(r) || !taps.color.count(s) || !taps.pose.count(r) || !taps.pose.count(s)) continue;
-    const PinholeCamera& cam = taps.color_camera;
-    const Eigen::Isometry3d Tdc = taps.T_color_depth.inverse();
-    const stereo::View a{taps.color[r], cam, taps.pose[r] * Tdc}, b{taps.color[s], cam, taps.pose[s] * Tdc};
-    const stereo::SweepResult res = stereo::plane_sweep(a, b, o);
-    if (res.ok) ms.push_back(res.cpu_ms);
+    const auto fr = s.frames.find(d->ref_seq), fs = s.frames.find(d->src_seq);
+    const auto ps = poses.find(d->src_seq);
+    if (fr == s.frames.end() || fs == s.frames.end() || ps == poses.end()) continue;
+    const RgbdFrame& a = *fr->second;
+    const RgbdFrame& b = *fs->second;
+    const stereo::View ra{a.color, a.color_camera, d->T_world_camera,
+                          a.depth, a.depth_camera, a.T_color_depth};
+    const stereo::View sb{b.color, b.color_camera, ps->second * b.T_color_depth.inverse(),
+                          b.depth, b.depth_camera, b.T_color_depth};
+    const stereo::SweepResult res = stereo::plane_sweep(ra, sb, s.sweep);
+    if (!res.ok) continue;
+    ms.push_back(res.cpu_ms);
+    px += res.pixels;
+    valid += res.valid_pixels;
+    sensor += res.sensor_covered;
+    tex += res.low_texture;
+    amb += res.ambiguous;
+    beyond += res.beyond;
+    lr += res.inconsistent;
+    unc += res.uncertain;
+    planes += res.planes;
+  }
+  if (counts && !ms.empty()) {
+    char buf[400];
+    const double n = std::max<double>(1.0, static_cast<double>(px)) / 100.0;
+    std::snprintf(buf, sizeof buf,
+                  "pixels: %.1f %% with depth, %.1f %% left to the sensor, %.1f %% low texture, %.1f %% "
+                  "ambiguous, %.1f %% beyond max_depth_m, %.1f %% left-right inconsistent, %.1f %% too "
+                  "uncertain; %.0f planes per sweep",
+                  valid / n, sensor / n, tex / n, amb / n, beyond / n, lr / n, unc / n,
+                  static_cast<double>(planes) / static_cast<double>(ms.size()));
+    *counts = buf;
   }
   *n_timed = static_cast<int>(ms.size());
   if (ms.empty()) return -1;
   std::sort(ms.begin(), ms.end());
+  *max_ms = ms.back();
   return ms[ms.size() / 2];
+}
+
+/// Per-pixel check of stereo depth maps against the exact synthetic depth of the same
+/// camera (the fused far field only: true depth in (near_m, far_m]).
+struct PixelFigures {
+  std::int64_t maps = 0, far_truth = 0, valid = 0, within_1 = 0, within_3 = 0, gross = 0, gross_beyond = 0;
+  std::vector<double> rel;
+};
+
+PixelFigures check_pixels(const std::map<std::uint64_t, std::shared_ptr<const StereoDepth>>& st,
+                          synth::SceneKind kind, double near_m, double far_m) {
+  PixelFigures f;
+  synth::SequenceOptions so;
+  so.kind = kind;
+  const synth::Sequence seq(so);
+  synth::Renderer r(synth::default_sensor(kind));
+  for (const auto& [k, d] : st) {
+    const cv::Mat truth = r.exact_depth(seq.static_scene(), d->camera, d->T_world_camera);
+    ++f.maps;
+    cv::Mat dump;
+    const char* dump_dir = std::getenv("BENCH_STEREO_DUMP");
+    if (dump_dir && f.maps % 5 == 0) dump = d->color.clone();
+    for (int v = 0; v < truth.rows; ++v)
+      for (int u = 0; u < truth.cols; ++u) {
+        const double zt = truth.at<float>(v, u), z = d->depth.at<float>(v, u);
+        const bool far_t = zt > near_m && zt <= far_m;
+        f.far_truth += far_t;
+        if (!(z > near_m && z <= far_m)) continue;
+        ++f.valid;
+        const double e = zt > 0 ? std::abs(z - zt) / zt : 1.0;
+        f.rel.push_back(e);
+        f.within_1 += e <= 0.01;
+        f.within_3 += e <= 0.03;
+        f.gross += e > 0.1;
+        f.gross_beyond += e > 0.1 && !(zt > 0 && zt <= far_m);
+        if (!dump.empty())
+          dump.at<cv::Vec3b>(v, u) = e > 0.1    ? cv::Vec3b(0, 0, 255)
+                                     : e > 0.03 ? cv::Vec3b(0, 255, 255)
+                                                : cv::Vec3b(0, 255, 0);
+      }
+    if (!dump.empty()) cv::imwrite(std::string(dump_dir) + "/stereo_" + std::to_string(k) + ".png", dump);
+  }
+  std::sort(f.rel.begin(), f.rel.end());
+  return f;
+}
+
+std::string pixel_note(const std::string& what, const PixelFigures& f) {
+  char buf[512];
+  const double n = std::max<double>(1.0, static_cast<double>(f.valid));
+  std::snprintf(
+      buf, sizeof buf,
+      "%s: %lld maps; far-field pixels with a depth %.1f %% of those whose true depth is in the "
+      "band; of them within 1 %% %.1f %%, within 3 %% %.1f %%, gross (> 10 %%) %.2f %% (truly beyond the "
+      "band: %.2f %%), "
+      "median error %.2f %%",
+      what.c_str(), static_cast<long long>(f.maps),
+      100.0 * static_cast<double>(f.valid) / std::max<double>(1.0, static_cast<double>(f.far_truth)),
+      100.0 * static_cast<double>(f.within_1) / n, 100.0 * static_cast<double>(f.within_3) / n,
+      100.0 * static_cast<double>(f.gross) / n, 100.0 * static_cast<double>(f.gross_beyond) / n,
+      f.rel.empty() ? 0.0 : 100.0 * f.rel[f.rel.size() / 2]);
+  return buf;
 }
 
 struct Case {
@@ -328,13 +483,6 @@ struct Case {
   std::string path;
 };
 
-const char* kConfigs[][2] = {{"fuse_depth", "sensor depth only"},
-                             {"fuse", "+ sparse SFM points (main job)"},
-                             {"fuse_dense", "+ sparse + dense stereo"},
-                             {"fuse_dense_only", "sensor + dense stereo (no sparse)"},
-                             {"fuse_gt_depth", "GT poses: sensor depth only"},
-                             {"fuse_gt_dense", "GT poses: sensor + dense stereo"}};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -345,13 +493,34 @@ int main(int argc, char** argv) {
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   std::string only;
   int threads = 2;
+  bool gt_only = false, in_graph = false, stereo_only = false;
   std::vector<std::string> extra;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--data") data = argv[i + 1];
-    if (a == "--only") only = argv[i + 1];
-    if (a == "--threads") threads = std::atoi(argv[i + 1]);
-    if (a == "--set") extra.push_back(argv[i + 1]);
+    const bool has_value = i + 1 < argc;
+    if (a == "--gt-only") {
+      gt_only = true;
+    } else if (a == "--stereo-only") {
+      stereo_only = true;
+    } else if (a == "--in-graph") {
+      in_graph = true;
+    } else if (has_value && a == "--data") {
+      data = argv[++i];
+    } else if (has_value && a == "--only") {
+      only = argv[++i];
+    } else if (has_value && a == "--threads") {
+      threads = std::atoi(argv[++i]);
+    } else if (has_value && a == "--set") {
+      extra.push_back(argv[++i]);
+    } else {
+      std::fprintf(
+          stderr,
+          "usage: bench_stereo [--only corridor|room|kitchen-50|kitchen-300] [--data DIR] "
+          "[--threads N] [--gt-only] [--stereo-only] [--in-graph] [--set node.param=value]...\n(unknown or "
+          "incomplete argument '%s')\n",
+          a.c_str());
+      return 2;
+    }
   }
   const std::string yaml = read_file(graph_file);
   const std::string cam_block =
@@ -362,11 +531,16 @@ int main(int argc, char** argv) {
   }
   // kitchen: the parameters bench_mapping_accuracy uses for kitchen-50 (colour front end),
   // the depth range at 2 m, and stereo pairs within the short kitchen paths.
-  const std::vector<std::string> kitchen = {
-      "sift.contrast_threshold=0.02", "tri.min_common_tracks=8",     "pauta.max_relative_sigma=0.5",
-      "tri.max_range_sigma=0",        "fuse.depth_max_m=2.0",        "stereo.min_baseline_m=0.2",
-      "stereo.max_depth_m=5.0",       "stereo.max_rel_sigma=0.03",   "stereo_gt.min_baseline_m=0.2",
-      "stereo_gt.max_depth_m=5.0",    "stereo_gt.max_rel_sigma=0.03"};
+  const std::vector<std::string> kitchen_stereo = {"min_baseline_m=0.2", "max_depth_m=5.0",
+                                                   "max_rel_sigma=0.03"};
+  std::vector<std::string> kitchen = {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8",
+                                      "pauta.max_relative_sigma=0.5", "tri.max_range_sigma=0",
+                                      "fuse.depth_max_m=2.0"};
+  if (gt_only) kitchen = {"fuse.depth_max_m=2.0"};
+  for (const char* node : {"stereo", "stereo_gt"}) {
+    if (gt_only && std::string(node) == "stereo") continue;
+    for (const auto& p : kitchen_stereo) kitchen.push_back(std::string(node) + "." + p);
+  }
   std::vector<Case> cases = {
       {"corridor",
        "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n",
@@ -400,25 +574,65 @@ int main(int argc, char** argv) {
   std::vector<std::string> notes;
   for (const Case& c : cases) {
     if (!only.empty() && c.name != only) continue;
-    std::string g = yaml;
-    g.replace(g.find(cam_block), cam_block.size(), c.camera);
-    g += extra_nodes(c.depth_max_m);
+    std::string g;
+    if (gt_only) {
+      g = "graph: bench_stereo_gt\nnodes:\n  camera:\n" + c.camera +
+          "  gt:\n    type: gt_pose\n    inputs: { frame: camera.frame }\n"
+          "  fuse:\n    type: vdb_fusion\n"
+          "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n"
+          "    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: " +
+          std::to_string(c.depth_max_m) + ", vdb_file: \"\", mesh_file: \"\", preview_file: \"\" }\n" +
+          stereo_nodes(false);
+    } else {
+      g = yaml;
+      g.replace(g.find(cam_block), cam_block.size(), c.camera);
+      g += stereo_nodes(true);
+      if (in_graph) g += fusion_nodes();
+    }
     std::vector<std::string> ov = c.overrides;
+    if (in_graph && !gt_only)
+      for (const MapConfig& m : kMaps)
+        ov.push_back(std::string(m.node) + ".depth_max_m=" + std::to_string(c.depth_max_m));
     ov.insert(ov.end(), extra.begin(), extra.end());
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
-    Taps taps;
-    std::vector<std::string> mesh_nodes;
-    for (const auto& cfg : kConfigs) mesh_nodes.push_back(cfg[0]);
-    const RunOut r = run_graph(c.name, g, ov, taps, mesh_nodes, true, !c.synthetic, threads);
+    Stage1 s;
+    std::vector<std::string> mesh_nodes = {"fuse"};
+    if (in_graph)
+      for (const MapConfig& m : kMaps) mesh_nodes.push_back(m.node);
+    const RunOut r = run_graph(c.name, g, ov, s, mesh_nodes, threads);
     if (!r.ok) {
       std::fprintf(stderr, "%s: %s\n", c.name.c_str(), r.error.c_str());
       notes.push_back(c.name + ": run failed: " + r.error);
       continue;
     }
+    if (c.synthetic) {
+      for (const char* n : {"stereo", "stereo_gt"}) {
+        const auto& st = std::string(n) == "stereo" ? s.stereo : s.stereo_gt;
+        if (!st.empty())
+          notes.push_back(c.name + ", " + n + " vs exact depth: " +
+                          pixel_note("depth maps", check_pixels(st, c.kind, s.tsdf.depth_max_m, kFar)));
+      }
+    }
+    if (stereo_only) {
+      int timed = 0;
+      double max_ms = 0;
+      std::map<std::uint64_t, Eigen::Isometry3d> poses;
+      for (const auto& [seq, f] : s.frames)
+        if (f->T_world_camera_gt) poses[seq] = *f->T_world_camera_gt;
+      cv::setNumThreads(1);
+      std::string counts;
+      const double ms = thread_cpu_pairs_ms(s, s.stereo_gt, poses, 6, &timed, &max_ms, &counts);
+      char buf[640];
+      std::snprintf(buf, sizeof buf, "%s: plane_sweep %.1f ms CPU per pair over %d pairs (one core); %s",
+                    c.name.c_str(), ms, timed, counts.c_str());
+      notes.push_back(buf);
+      continue;
+    }
     // truth
     Truth truth;
     std::vector<Eigen::Isometry3d> gt;
-    for (const auto& [s, T] : taps.gt) gt.push_back(T);
+    for (const auto& [seq, f] : s.frames)
+      if (f->T_world_camera_gt) gt.push_back(*f->T_world_camera_gt);
     std::unique_ptr<PointGrid> ref_grid;
     std::vector<Eigen::Vector3d> ref_pts;
     if (c.synthetic) {
@@ -448,22 +662,22 @@ int main(int argc, char** argv) {
           "graph: reference\nnodes:\n  camera:\n    type: tum_rgbd\n    params: { path: \"" + c.path +
           "\", depth_max_m: 8.0 }\n  ref:\n    type: vdb_fusion\n"
           "    inputs: { frame: camera.frame }\n"
-          "    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 8.0, vdb_file: \"\", "
-          "mesh_file: \"\", preview_file: \"\" }\n";
-      Taps rt;
-      const RunOut rr = run_graph(c.name + "_reference", ref_yaml, {}, rt, {"ref"}, false, false, threads);
+          "    params: { pose_source: ground_truth, voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 8.0, "
+          "vdb_file: \"\", mesh_file: \"\", preview_file: \"\" }\n";
+      Stage1 rt;
+      const RunOut rr = run_graph(c.name + "_reference", ref_yaml, {}, rt, {"ref"}, threads);
       if (!rr.ok) {
         notes.push_back(c.name + ": reference failed: " + rr.error);
         continue;
       }
       for (const auto& v : rt.meshes["ref"].vertices) ref_pts.push_back(v.cast<double>());
       // near: seen unoccluded within the depth range by some frame (quarter-res depth)
-      const PinholeCamera q =
-          taps.depth_camera.scaled(taps.depth_camera.width / 4, taps.depth_camera.height / 4);
       truth.band.assign(ref_pts.size(), 1);
-      for (const auto& [s, T] : taps.gt) {
-        const Eigen::Isometry3d T_cw = T.inverse();
-        const cv::Mat& d = taps.small_depth[s];
+      for (const auto& [seq, f] : s.frames) {
+        if (!f->T_world_camera_gt) continue;
+        const Eigen::Isometry3d T_cw = f->T_world_camera_gt->inverse();
+        const cv::Mat& d = f->depth;
+        const PinholeCamera& q = f->depth_camera;
         for (std::size_t i = 0; i < ref_pts.size(); ++i) {
           if (!truth.band[i]) continue;
           const Eigen::Vector3d p = T_cw * ref_pts[i];
@@ -486,28 +700,49 @@ int main(int argc, char** argv) {
     }
     std::size_t nb = 0;
     for (char b : truth.band) nb += b;
-    // timing: plane_sweep on one OpenCV thread
-    stereo::SweepOptions so;
-    if (!c.synthetic) {
-      so.max_depth_m = 5.0;
-      so.max_rel_sigma = 0.03;
-    }
+    // timing: plane_sweep on one OpenCV thread, the pairs of `stereo` (or `stereo_gt`)
+    std::map<std::uint64_t, Eigen::Isometry3d> poses;
+    for (const auto& [seq, p] : s.pose)
+      if (p->valid) poses[seq] = p->T_world_camera;
+    if (gt_only)
+      for (const auto& [seq, f] : s.frames)
+        if (f->T_world_camera_gt) poses[seq] = *f->T_world_camera_gt;
     const int cv_threads = cv::getNumThreads();
     cv::setNumThreads(1);
     int timed = 0;
-    const double ms = thread_cpu_pairs_ms(taps, so, 12, &timed);
+    double max_ms = 0;
+    std::string counts;
+    const double ms =
+        thread_cpu_pairs_ms(s, gt_only ? s.stereo_gt : s.stereo, poses, 12, &timed, &max_ms, &counts);
     cv::setNumThreads(cv_threads);
-    char buf[512];
+    char buf[1200];
     std::snprintf(
         buf, sizeof buf,
-        "%s: %zu frames, %zu stereo pairs (main-job poses), truth %zu samples (%zu in the band), run %.0f s "
-        "wall (under load); plane_sweep median %.1f ms CPU per pair over %d pairs (one core)",
-        c.name.c_str(), taps.gt.size(), r.stereo_pairs, truth.samples.size(), nb, r.seconds, ms, timed);
+        "%s: %zu frames, %zu stereo pairs on the main job's poses, %zu on GT poses; truth %zu samples "
+        "(%zu in the band); stage 1 %.0f s wall (under load); plane_sweep %.1f ms CPU per pair "
+        "(median, max %.1f) over %d pairs (one core); %s",
+        c.name.c_str(), s.frames.size(), s.stereo.size(), s.stereo_gt.size(), truth.samples.size(), nb,
+        r.seconds, ms, max_ms, timed, counts.c_str());
     notes.push_back(buf);
-    for (const auto& cfg : kConfigs) {
-      const auto it = taps.meshes.find(cfg[0]);
-      if (it == taps.meshes.end()) continue;
-      rows.push_back({c.name, cfg[1], measure(it->second, truth)});
+    if (const auto it = s.meshes.find("fuse"); it != s.meshes.end())
+      rows.push_back({c.name, gt_only ? "graph `fuse` at GT poses (check)" : "the main job's `fuse` (graph)",
+                      measure(it->second, truth)});
+    for (const MapConfig& m : kMaps) {
+      if (gt_only && !m.gt_poses) continue;
+      if (in_graph) {
+        const auto it = s.meshes.find(m.node);
+        if (it != s.meshes.end()) rows.push_back({c.name, m.label, measure(it->second, truth)});
+        continue;
+      }
+      std::int64_t maps = 0;
+      double cpu = 0;
+      const TriangleMesh mesh = fuse_offline(s, m, &maps, &cpu);
+      rows.push_back({c.name, m.label, measure(mesh, truth)});
+      if (m.stereo[0] != '\0') {
+        std::snprintf(buf, sizeof buf, "%s, %s: %lld stereo depth maps fused, fusion %.1f s CPU",
+                      c.name.c_str(), m.label, static_cast<long long>(maps), cpu);
+        notes.push_back(buf);
+      }
     }
   }
   std::printf("\n# Far field: sensor depth, sparse SFM points, dense stereo (bench_stereo)\n\n");

@@ -38,9 +38,11 @@ class DenseStereoNode : public Node {
     s.param(&K::max_keyframes, "max_keyframes", "keyframes kept").range(2, 1000);
     s.param(&S::scale, "scale", "working resolution relative to the colour image").range(0.05, 1);
     s.param(&S::min_depth_m, "min_depth_m", "nearest depth plane").range(0.05, 1000).unit("m");
-    s.param(&S::max_depth_m, "max_depth_m", "farthest depth plane: the wanted depth")
+    s.param(&S::max_depth_m, "max_depth_m", "the wanted depth: farther matches are dropped")
         .range(0.1, 1000)
         .unit("m");
+    s.param(&S::skip_sensor_pixels, "skip_sensor_pixels", "leave the pixels the depth sensor measured to it");
+    s.param(&S::sweep_to_infinity, "sweep_to_infinity", "sweep on to infinity, not only to max_depth_m");
     s.param(&S::step_px, "step_px", "largest image motion between neighbouring planes")
         .range(0.05, 20)
         .unit("px");
@@ -75,9 +77,13 @@ class DenseStereoNode : public Node {
     const Eigen::Isometry3d T_world_color = pose->T_world_camera * frame->T_color_depth.inverse();
     const auto d = keyframes_.add(seq, T_world_color, frame);
     if (!d.keyframe || !d.partner) return;
-    const stereo::SweepResult r = stereo::plane_sweep(
-        {frame->color, frame->color_camera, T_world_color},
-        {d.partner->payload->color, d.partner->payload->color_camera, d.partner->T_world_camera}, sweep_);
+    const RgbdFrame& other = *d.partner->payload;
+    const stereo::SweepResult r =
+        stereo::plane_sweep({frame->color, frame->color_camera, T_world_color, frame->depth,
+                             frame->depth_camera, frame->T_color_depth},
+                            {other.color, other.color_camera, d.partner->T_world_camera, other.depth,
+                             other.depth_camera, other.T_color_depth},
+                            sweep_);
     if (!r.ok) {
       ctx.warn("keyframe " + std::to_string(seq) + " with " + std::to_string(d.partner->id) + ": refused, " +
                r.status);

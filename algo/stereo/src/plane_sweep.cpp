@@ -44,7 +44,35 @@ cv::Mat grey_at(const cv::Mat& image, int width, int height, cv::Mat* color_out)
   return f;
 }
 
-enum Code : std::uint8_t { kOk = 0, kLowTexture = 1, kAmbiguous = 2 };
+enum Code : std::uint8_t { kOk = 0, kLowTexture = 1, kAmbiguous = 2, kSensor = 3 };
+
+/// CV_8UC1 at the working camera: 255 where the view's sensor depth measured the pixel
+/// or one of its 8 neighbours (forward projection of every sensor pixel), else 0.
+/// Empty without sensor depth.
+cv::Mat sensor_mask(const View& view, const PinholeCamera& work, const SweepOptions& o) {
+  if (!o.skip_sensor_pixels || view.sensor_depth.empty()) return {};
+  if (view.sensor_depth.type() != CV_32FC1 || view.sensor_depth.cols != view.sensor_camera.width ||
+      view.sensor_depth.rows != view.sensor_camera.height)
+    throw std::invalid_argument("plane_sweep: sensor_depth must be CV_32FC1 of sensor_camera's size");
+  cv::Mat m = cv::Mat::zeros(work.height, work.width, CV_8U);
+  const PinholeCamera& s = view.sensor_camera;
+  const Eigen::Matrix3d R = view.T_camera_sensor.linear();
+  const Eigen::Vector3d t = view.T_camera_sensor.translation();
+  for (int v = 0; v < s.height; ++v) {
+    const float* d = view.sensor_depth.ptr<float>(v);
+    for (int u = 0; u < s.width; ++u) {
+      const double z = d[u];
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p = R * Eigen::Vector3d((u - s.cx) / s.fx * z, (v - s.cy) / s.fy * z, z) + t;
+      if (p.z() <= 1e-6) continue;
+      const int x = static_cast<int>(std::lround(work.fx * p.x() / p.z() + work.cx));
+      const int y = static_cast<int>(std::lround(work.fy * p.y() / p.z() + work.cy));
+      if (x >= 0 && y >= 0 && x < work.width && y < work.height) m.at<std::uint8_t>(y, x) = 255;
+    }
+  }
+  cv::dilate(m, m, cv::Mat::ones(3, 3, CV_8U));
+  return m;
+}
 
 /// Result of one sweep through the planes of the reference view.
 struct SweepMaps {
@@ -70,7 +98,10 @@ int plane_count(const PinholeCamera& cr, const PinholeCamera& cs, const Eigen::I
     for (int j = 0; j <= 8; ++j) {
       const Eigen::Vector3d ray =
           Kr_inv * Eigen::Vector3d((cr.width - 1) * i / 8.0, (cr.height - 1) * j / 8.0, 1);
-      const Eigen::Vector3d a = T_src_ref * (ray * o.min_depth_m), b = T_src_ref * (ray * o.max_depth_m);
+      const Eigen::Vector3d a = T_src_ref * (ray * o.min_depth_m);
+      // the farthest plane: at max_depth_m, or at infinity (the ray's direction only)
+      const Eigen::Vector3d b =
+          o.sweep_to_infinity ? Eigen::Vector3d(T_src_ref.linear() * ray) : T_src_ref * (ray * o.max_depth_m);
       if (a.z() <= 1e-3 || b.z() <= 1e-3) continue;
       max_motion = std::max(max_motion, (project(Ks, a) - project(Ks, b)).norm());
     }
@@ -79,7 +110,7 @@ int plane_count(const PinholeCamera& cr, const PinholeCamera& cs, const Eigen::I
 }
 
 SweepMaps sweep(const cv::Mat& I, const PinholeCamera& cr, const cv::Mat& J, const PinholeCamera& cs,
-                const Eigen::Isometry3d& T_src_ref, const SweepOptions& o) {
+                const Eigen::Isometry3d& T_src_ref, const SweepOptions& o, const cv::Mat& sensor) {
   const int W = I.cols, H = I.rows;
   const std::size_t P = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
   const cv::Size win(o.window_px, o.window_px);
@@ -91,13 +122,20 @@ SweepMaps sweep(const cv::Mat& I, const PinholeCamera& cr, const cv::Mat& J, con
   SweepMaps out;
   out.planes = plane_count(cr, cs, T_src_ref, o);
   const int n = out.planes;
-  const double inv_min = 1.0 / o.max_depth_m, inv_max = 1.0 / o.min_depth_m;
+  const double inv_min = o.sweep_to_infinity ? 0.0 : 1.0 / o.max_depth_m, inv_max = 1.0 / o.min_depth_m;
   const double d_inv = (inv_max - inv_min) / (n - 1);
 
   // Eq. (1): H_k x = A x + (1 / z_k) b with A = K_src R K_ref^-1, b = K_src t (the third
   // component of K_ref^-1 x is 1): A x per pixel once, then two multiply-adds per plane.
   const Eigen::Matrix3f A = (cs.K() * T_src_ref.linear() * cr.K().inverse()).cast<float>();
   const Eigen::Vector3f b = (cs.K() * T_src_ref.translation()).cast<float>();
+  // want: pixels to match (not measured by the sensor); need: pixels inside a window
+  // around a wanted one (their warped values feed its ZNCC)
+  cv::Mat want(H, W, CV_8U, cv::Scalar(255)), need = want;
+  if (!sensor.empty()) {
+    cv::bitwise_not(sensor, want);
+    cv::dilate(want, need, cv::Mat::ones(o.window_px, o.window_px, CV_8U));
+  }
   std::vector<Eigen::Vector3f> Ax(P);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u)
@@ -132,13 +170,14 @@ SweepMaps sweep(const cv::Mat& I, const PinholeCamera& cr, const cv::Mat& J, con
     const Eigen::Vector3f sb = s * b;
     for (int v = 0; v < H; ++v) {
       const float* iv = I.ptr<float>(v);
+      const std::uint8_t* nd = need.ptr<std::uint8_t>(v);
       float* st = stack.ptr<float>(v);
       for (int u = 0; u < W; ++u) {
         const std::size_t p = static_cast<std::size_t>(v) * W + u;
         const Eigen::Vector3f x = Ax[p] + sb;
         float w = 0.0f;
         inside[p] = 0;
-        if (x.z() > 1e-6f) {
+        if (nd[u] && x.z() > 1e-6f) {
           const float us = x.x() / x.z(), vs = x.y() / x.z();
           if (us >= margin && vs >= margin && us <= u_hi && vs <= v_hi) {
             const int u0 = static_cast<int>(us), v0 = static_cast<int>(vs);
@@ -159,8 +198,10 @@ SweepMaps sweep(const cv::Mat& I, const PinholeCamera& cr, const cv::Mat& J, con
       const float* mi = muI.ptr<float>(v);
       const float* vi = varI.ptr<float>(v);
       const float* bx = box.ptr<float>(v);
+      const std::uint8_t* wt = want.ptr<std::uint8_t>(v);
       for (int u = 0; u < W; ++u) {
         const std::size_t p = static_cast<std::size_t>(v) * W + u;
+        if (!wt[u]) continue;
         float c = 2.0f;
         if (inside[p]) {
           const float mj = bx[3 * u], vj = bx[3 * u + 1] - mj * mj, cov = bx[3 * u + 2] - mi[u] * mj;
@@ -185,6 +226,10 @@ SweepMaps sweep(const cv::Mat& I, const PinholeCamera& cr, const cv::Mat& J, con
     const float* vi = varI.ptr<float>(v);
     for (int u = 0; u < W; ++u) {
       const std::size_t p = static_cast<std::size_t>(v) * W + u;
+      if (!want.at<std::uint8_t>(v, u)) {
+        out.code.at<std::uint8_t>(v, u) = kSensor;
+        continue;
+      }
       out.texture.at<float>(v, u) = std::sqrt(std::max(vi[u], 0.0f));
       if (!(vi[u] >= min_var)) {
         out.code.at<std::uint8_t>(v, u) = kLowTexture;
@@ -244,10 +289,10 @@ SweepResult plane_sweep(const View& ref, const View& src, const SweepOptions& o)
   }
   const cv::Mat I = grey_at(ref.image, W, H, &res.color);
   const cv::Mat J = grey_at(src.image, Ws, Hs, nullptr);
-  const SweepMaps a = sweep(I, res.camera, J, cs, T_src_ref, o);
+  const SweepMaps a = sweep(I, res.camera, J, cs, T_src_ref, o, sensor_mask(ref, res.camera, o));
   SweepMaps b;
   const Eigen::Isometry3d T_ref_src = T_src_ref.inverse();
-  if (o.lr_check) b = sweep(J, cs, I, res.camera, T_ref_src, o);
+  if (o.lr_check) b = sweep(J, cs, I, res.camera, T_ref_src, o, sensor_mask(src, cs, o));
   res.planes = a.planes;
 
   res.depth = cv::Mat::zeros(H, W, CV_32F);
@@ -258,6 +303,10 @@ SweepResult plane_sweep(const View& ref, const View& src, const SweepOptions& o)
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::uint8_t code = a.code.at<std::uint8_t>(v, u);
+      if (code == kSensor) {
+        ++res.sensor_covered;
+        continue;
+      }
       if (code == kLowTexture) {
         ++res.low_texture;
         continue;
@@ -267,6 +316,10 @@ SweepResult plane_sweep(const View& ref, const View& src, const SweepOptions& o)
         continue;
       }
       const double z = 1.0 / a.inv_z.at<float>(v, u);
+      if (z > o.max_depth_m) {
+        ++res.beyond;
+        continue;
+      }
       const Eigen::Vector3d ray = Kr_inv * Eigen::Vector3d(u, v, 1);
       const Eigen::Vector3d Xs = T_src_ref * (ray * z);
       if (Xs.z() <= 1e-3) {

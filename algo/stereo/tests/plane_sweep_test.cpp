@@ -145,6 +145,41 @@ TEST(PlaneSweep, UntexturedRegionHasLowConfidenceNotWrongDepth) {
   EXPECT_EQ(conf_flat, 0.0);
 }
 
+TEST(PlaneSweep, PixelsTheSensorMeasuredAreLeftToIt) {
+  // Left: a textured wall at 1.5 m (inside the sensor's range, nearer than the nearest
+  // plane); right: a textured wall at 5 m. The sensor's depth of both views (exact,
+  // limited to 3 m) leaves the near wall to the sensor; the far one keeps its depth.
+  synth::Scene s;
+  s.materials = {synth::Material{}};
+  s.faces.push_back(frontal(1.5, -3.0, 0.0, 0));
+  s.faces.push_back(frontal(5.0, 0.5, 6.0, 0));
+  synth::Renderer r(sensor());
+  stereo::View ref = view(r, s, at(0, 0, 0), 0);
+  stereo::View src = view(r, s, at(0.8, 0.05, -0.5), 1);
+  for (stereo::View* v : {&ref, &src}) {
+    cv::Mat d = r.exact_depth(s, v->camera, v->T_world_camera);
+    d.setTo(0.0f, d > 3.0f);  // the sensor's range
+    v->sensor_depth = d;
+    v->sensor_camera = v->camera;
+  }
+  const stereo::SweepResult res = stereo::plane_sweep(ref, src, {});
+  ASSERT_TRUE(res.ok) << res.status;
+  EXPECT_GT(res.sensor_covered, res.pixels / 5);
+  // no stereo depth where the near wall is seen (it lies left of x = 0, i.e. u < cx)
+  std::int64_t near_depth = 0;
+  for (int v = 0; v < res.depth.rows; ++v)
+    for (int u = 0; u < static_cast<int>(res.camera.cx) - 2; ++u) near_depth += res.depth.at<float>(v, u) > 0;
+  EXPECT_EQ(near_depth, 0);
+  // the far wall: depth within 1 % as without the sensor
+  const PlaneFigures far = measure(res, 5.0, 0.5, 6.0);
+  EXPECT_GT(static_cast<double>(far.valid) / far.plane_pixels, 0.4) << far.valid << " / " << far.plane_pixels;
+  EXPECT_GE(static_cast<double>(far.within_1pct) / far.valid, 0.97) << "max error " << far.max_rel_err;
+  // skip_sensor_pixels off: the sensor depth is ignored
+  stereo::SweepOptions o;
+  o.skip_sensor_pixels = false;
+  EXPECT_EQ(stereo::plane_sweep(ref, src, o).sensor_covered, 0);
+}
+
 TEST(PlaneSweep, TooSmallBaselineIsRefusedWithAReason) {
   synth::Scene s;
   s.materials = {synth::Material{}};
