@@ -203,6 +203,7 @@ struct Stage1 {
   std::vector<std::shared_ptr<const PointCloud>> sfm_points;
   std::map<std::string, TriangleMesh> meshes;  ///< of the graph's vdb_fusion nodes
   vdb::TsdfOptions tsdf;                       ///< the `fuse` node's, bound from the graph
+  vdb::MapFusionOptions fusion;                ///< the `fuse` node's, bound from the graph
   stereo::SweepOptions sweep;                  ///< the `stereo` (or `stereo_gt`) node's
 };
 
@@ -231,7 +232,10 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
       p.attach(registry.find(n->type)->spec.bindings());
       return p;
     };
-    if (const auto p = bound("fuse")) s.tsdf = p->bind<vdb::TsdfOptions>();
+    if (const auto p = bound("fuse")) {
+      s.tsdf = p->bind<vdb::TsdfOptions>();
+      s.fusion = p->bind<vdb::MapFusionOptions>();
+    }
     if (const auto p = bound("stereo"))
       s.sweep = p->bind<stereo::SweepOptions>();
     else if (const auto g = bound("stereo_gt"))
@@ -296,13 +300,16 @@ struct MapConfig {
   const char* node;   ///< vdb_fusion node name (--in-graph; "fuse" is the main job's)
   const char* label;  ///< row label
   bool gt_poses, points;
-  const char* stereo;  ///< "", "stereo" or "stereo_gt"
+  const char* stereo;                  ///< "", "stereo" or "stereo_gt"
+  float stereo_max_voxel_weight = -1;  ///< >= 0: instead of the `fuse` node's (stage 2 only)
 };
 const MapConfig kMaps[] = {
     {"fuse_depth", "sensor depth only", false, false, ""},
     {"fuse_sparse", "+ sparse SFM points (main job)", false, true, ""},
     {"fuse_dense", "+ sparse + dense stereo", false, true, "stereo"},
     {"fuse_dense_only", "sensor + dense stereo (no sparse)", false, false, "stereo"},
+    {"fuse_dense_free", "+ sparse + dense stereo on voxels the sensor never saw", false, true, "stereo",
+     0.0f},
     {"fuse_gt_depth", "GT poses: sensor depth only", true, false, ""},
     {"fuse_gt_dense", "GT poses: sensor + dense stereo", true, false, "stereo_gt"},
 };
@@ -310,7 +317,8 @@ const MapConfig kMaps[] = {
 /// Stage 2: one map fused by vdb::MapFusion from what stage 1 kept.
 TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* stereo_maps, double* cpu_s) {
   const std::clock_t c0 = std::clock();
-  vdb::MapFusionOptions fo;
+  vdb::MapFusionOptions fo = s.fusion;
+  if (c.stereo_max_voxel_weight >= 0) fo.stereo_max_voxel_weight = c.stereo_max_voxel_weight;
   fo.pose_source = c.gt_poses ? vdb::PoseSource::kGroundTruth : vdb::PoseSource::kInput;
   fo.update_every = 0;  // no MapUpdates (they do not change the map)
   vdb::MapFusion fusion(s.tsdf, fo);
@@ -353,6 +361,7 @@ std::string stereo_nodes(bool main_job) {
 std::string fusion_nodes() {
   std::string y;
   for (const MapConfig& c : kMaps) {
+    if (c.stereo_max_voxel_weight >= 0) continue;  // stage 2 only
     y += "  " + std::string(c.node) + ":\n    type: vdb_fusion\n    inputs:\n" +
          "      frame: { from: camera.frame, queue: 40 }\n      pose: " +
          (c.gt_poses ? "gt.pose" : "trajectory.pose") + "\n";
@@ -529,14 +538,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
     return 1;
   }
-  // kitchen: the parameters bench_mapping_accuracy uses for kitchen-50 (colour front end),
-  // the depth range at 2 m, and stereo pairs within the short kitchen paths.
-  const std::vector<std::string> kitchen_stereo = {"min_baseline_m=0.2", "max_depth_m=5.0",
-                                                   "max_rel_sigma=0.03"};
-  std::vector<std::string> kitchen = {"sift.contrast_threshold=0.02", "tri.min_common_tracks=8",
-                                      "pauta.max_relative_sigma=0.5", "tri.max_range_sigma=0",
-                                      "fuse.depth_max_m=2.0"};
-  if (gt_only) kitchen = {"fuse.depth_max_m=2.0"};
+  // kitchen: the main job as it is, the depth range at 2 m, and stereo planes to 5 m with
+  // pairs within the short kitchen paths (>= 0.2 m apart).
+  const std::vector<std::string> kitchen_stereo = {"min_baseline_m=0.2", "max_depth_m=5.0"};
+  std::vector<std::string> kitchen = {"fuse.depth_max_m=2.0"};
   for (const char* node : {"stereo", "stereo_gt"}) {
     if (gt_only && std::string(node) == "stereo") continue;
     for (const auto& p : kitchen_stereo) kitchen.push_back(std::string(node) + "." + p);
