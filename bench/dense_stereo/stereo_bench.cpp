@@ -597,13 +597,15 @@ int main(int argc, char** argv) {
     std::vector<std::string> ov = c.overrides;
     if (in_graph && !gt_only)
       for (const MapConfig& m : kMaps)
-        ov.push_back(std::string(m.node) + ".depth_max_m=" + std::to_string(c.depth_max_m));
+        if (m.stereo_max_voxel_weight < 0)
+          ov.push_back(std::string(m.node) + ".depth_max_m=" + std::to_string(c.depth_max_m));
     ov.insert(ov.end(), extra.begin(), extra.end());
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
     Stage1 s;
     std::vector<std::string> mesh_nodes = {"fuse"};
     if (in_graph)
-      for (const MapConfig& m : kMaps) mesh_nodes.push_back(m.node);
+      for (const MapConfig& m : kMaps)
+        if (m.stereo_max_voxel_weight < 0) mesh_nodes.push_back(m.node);
     const RunOut r = run_graph(c.name, g, ov, s, mesh_nodes, threads);
     if (!r.ok) {
       std::fprintf(stderr, "%s: %s\n", c.name.c_str(), r.error.c_str());
