@@ -35,6 +35,21 @@ std::vector<std::pair<std::string, TrackMethod>> track_method_names() {
   return {{"projective", TrackMethod::kProjective}, {"gicp", TrackMethod::kGicp}};
 }
 
+Eigen::Matrix<double, 6, 6> move_information(const Eigen::Matrix<double, 6, 6>& information_a,
+                                             const Eigen::Isometry3d& T_b_a) {
+  // A exp(xi) A^-1 p = p + (R w) x (p - t) + R v: w' = R w, v' = R v + [t]x R w.
+  const Eigen::Matrix3d R = T_b_a.linear();
+  const Eigen::Vector3d t = T_b_a.translation();
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Eigen::Matrix<double, 6, 6> ad_inv;  // Ad(T_b_a)^-1 = Ad(T_a_b)
+  ad_inv.topLeftCorner<3, 3>() = R.transpose();
+  ad_inv.topRightCorner<3, 3>().setZero();
+  ad_inv.bottomLeftCorner<3, 3>() = -R.transpose() * tx;
+  ad_inv.bottomRightCorner<3, 3>() = R.transpose();
+  return ad_inv.transpose() * information_a * ad_inv;
+}
+
 RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq) {
   RelativePose rel;
   rel.ref_seq = ref_seq;
@@ -49,6 +64,7 @@ RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uin
   rel.status = r.valid ? "ok" : r.status;
   rel.inliers = r.icp.inliers;
   rel.residual = r.icp.rms_m;
+  rel.information = r.information_prev_cur;
   return rel;
 }
 
@@ -116,6 +132,10 @@ DepthTracker::DepthTracker(const TrackerOptions& options)
     opt_.max_rms_m = std::max(opt_.max_rms_m, opt_.gicp.max_correspondence_m);
   }
   if (opt_.reference == TrackReference::kModel) {
+    if (opt_.model_level < 0 || opt_.model_level >= opt_.icp.levels)
+      throw std::invalid_argument("model_level must be in [0, levels - 1]");
+    if (opt_.align && opt_.model_level != 0)
+      throw std::invalid_argument("a replaced alignment (align) works with model_level 0 only");
     vdb::TsdfOptions t;
     t.voxel_m = opt_.model_voxel_m;
     t.truncation_m = opt_.model_truncation_m;
@@ -138,8 +158,9 @@ std::string DepthTracker::summary() const {
 }
 
 IcpResult DepthTracker::align(const DepthPyramid& cur, const DepthPyramid& ref,
-                              const Eigen::Isometry3d& guess) const {
-  return opt_.align ? opt_.align(cur, ref, guess) : align_projective(cur, ref, guess, opt_.icp);
+                              const Eigen::Isometry3d& guess, int source_offset) const {
+  return opt_.align ? opt_.align(cur, ref, guess)
+                    : align_projective(cur, ref, guess, opt_.icp, source_offset);
 }
 
 std::string DepthTracker::validate(const IcpResult& r, const Eigen::Isometry3d& T_guess) {
@@ -203,25 +224,32 @@ TrackResult DepthTracker::track(const cv::Mat& depth_m, const PinholeCamera& k,
   bool accepted = false;
 
   if (opt_.reference == TrackReference::kModel) {
+    // The model seen from the prediction at the pyramid level the alignment ends on.
+    const int L = opt_.model_level;
+    const auto uL = static_cast<std::size_t>(L);
+    const PinholeCamera& kl = cur_.levels[uL].camera;
     vdb::RaycastOptions ro;
     ro.min_depth_m = opt_.icp.min_depth_m;
     ro.max_depth_m = opt_.model_depth_max_m;
-    // Rays start shortly before the frame's own depth: the model surface it is aligned
+    // Rays are searched around the frame's own depth: the model surface it is aligned
     // to is there up to the motion error (max_correction_m) and the truncation band.
-    ro.start_hint = cur_.depth[0];
+    ro.start_hint = cur_.depth[uL];
     ro.hint_margin_m = opt_.max_correction_m + 2 * opt_.model_truncation_m;
     ro.hinted_only = true;
     const auto t0 = std::chrono::steady_clock::now();
-    const vdb::RaycastResult view = model_->raycast(predicted, k, ro);
+    const vdb::RaycastResult view = model_->raycast(predicted, kl, ro);
     res.raycast_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    build_pyramid(view.depth, k, opt_.icp, model_view_);
-    // Level 0 takes the ray-cast normals (TSDF gradient: smoother than differences).
+    IcpOptions vo = opt_.icp;
+    vo.levels = opt_.icp.levels - L;
+    build_pyramid(view.depth, kl, vo, model_view_);
+    // The finest model level takes the ray-cast normals (TSDF gradient: smoother than
+    // differences of the ray-cast depth).
     DepthLevel& l0 = model_view_.levels[0];
     l0.valid = 0;
-    for (int v = 0; v < k.height; ++v) {
+    for (int v = 0; v < kl.height; ++v) {
       const cv::Vec3f* n = view.normals.ptr<cv::Vec3f>(v);
-      for (int u = 0; u < k.width; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      for (int u = 0; u < kl.width; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * kl.width + u;
         if (!(l0.vertices[i].z() > 0) || !(n[u][0] == n[u][0])) {
           l0.normals[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
           continue;
@@ -231,12 +259,12 @@ TrackResult DepthTracker::track(const cv::Mat& depth_m, const PinholeCamera& k,
       }
     }
     const double coverage =
-        cur_.levels[0].valid > 0 ? static_cast<double>(view.hit_pixels) / cur_.levels[0].valid : 0.0;
+        cur_.levels[uL].valid > 0 ? static_cast<double>(view.hit_pixels) / cur_.levels[uL].valid : 0.0;
     if (coverage < opt_.model_min_coverage) {
       ++counts_.model_low_coverage;
       why = "model: ray-cast covers " + fmt(coverage * 100, 3) + " % of the frame";
     } else {
-      res.icp = align(cur_, model_view_, Eigen::Isometry3d::Identity());
+      res.icp = align(cur_, model_view_, Eigen::Isometry3d::Identity(), L);
       const std::string reason = validate(res.icp, Eigen::Isometry3d::Identity());
       if (reason.empty()) {
         res.T_world_camera = orthonormal(predicted * res.icp.T_ref_cur);
@@ -291,6 +319,13 @@ TrackResult DepthTracker::track(const cv::Mat& depth_m, const PinholeCamera& k,
                            : why + (accepted ? std::string(" -> ") + track_source_name(res.source)
                                              : std::string(" -> pose predicted (constant velocity)"));
   res.T_prev_cur = orthonormal(T_world_prev_.inverse() * res.T_world_camera);
+  if (accepted) {
+    // The alignment's reference frame: the prediction (model), the keyframe, the previous frame.
+    const Eigen::Isometry3d T_world_ref = res.source == TrackSource::kModel      ? predicted
+                                          : res.source == TrackSource::kKeyframe ? T_world_key_
+                                                                                 : T_world_prev_;
+    res.information_prev_cur = move_information(res.icp.information, T_world_prev_.inverse() * T_world_ref);
+  }
   // The prediction keeps its velocity (constant-velocity motion model).
   velocity_ = accepted || opt_.constant_velocity ? res.T_prev_cur : Eigen::Isometry3d::Identity();
   T_world_prev_ = res.T_world_camera;

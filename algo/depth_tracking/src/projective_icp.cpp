@@ -234,25 +234,27 @@ void build_pyramid(const cv::Mat& depth_m, const PinholeCamera& camera, const Ic
 }
 
 IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, const Eigen::Isometry3d& guess,
-                           const IcpOptions& o) {
-  if (cur.levels.size() != ref.levels.size() || cur.empty())
+                           const IcpOptions& o, int source_offset) {
+  if (source_offset < 0 || cur.empty() ||
+      cur.levels.size() != ref.levels.size() + static_cast<std::size_t>(source_offset))
     throw std::invalid_argument("align_projective: pyramids differ in depth or are empty");
   IcpResult res;
   Eigen::Isometry3d T = guess;
   const int levels = static_cast<int>(cur.levels.size());
+  const int finest = source_offset;
   Normal6 last;
   Eigen::Matrix<double, 6, 6> last_h;
   bool have_h = false;
-  for (int l = levels - 1; l >= 0; --l) {
+  for (int l = levels - 1; l >= finest; --l) {
     const int iters =
         l < static_cast<int>(o.iterations.size()) ? o.iterations[static_cast<std::size_t>(l)] : 5;
     const int stride = l == 0 ? std::max(1, o.finest_stride) : 1;
     const float max_dist = static_cast<float>(o.max_distance_m * std::ldexp(1.0, l));
     for (int it = 0; it < iters; ++it) {
       Normal6 acc;
-      accumulate(cur.levels[static_cast<std::size_t>(l)], ref.levels[static_cast<std::size_t>(l)], T, stride,
-                 max_dist, static_cast<float>(o.min_normal_cos), o.kernel, static_cast<float>(o.kernel_m),
-                 acc);
+      accumulate(cur.levels[static_cast<std::size_t>(l)], ref.levels[static_cast<std::size_t>(l - finest)], T,
+                 stride, max_dist, static_cast<float>(o.min_normal_cos), o.kernel,
+                 static_cast<float>(o.kernel_m), acc);
       ++res.iterations;
       ++res.iterations_per_level[static_cast<std::size_t>(l)];
       if (acc.n < 6) {
@@ -287,7 +289,7 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
       T = se3_exp(xi) * T;
       T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();  // no drift off SO(3)
       last = acc;
-      if (l == 0) {
+      if (l == finest) {
         last_h = H;
         have_h = true;
       }

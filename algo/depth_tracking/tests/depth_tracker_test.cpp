@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "box_scene.hpp"
@@ -62,6 +63,51 @@ TEST(TsdfRaycast, MatchesTheFusedDepth) {
   // No surface where nothing was fused: looking the other way.
   const vdb::RaycastResult back = volume.raycast(T * test::pose(0, M_PI, 0, 0, 0, 0), obs.depth_camera);
   EXPECT_EQ(back.hit_pixels, 0);
+}
+
+TEST(TsdfRaycast, HalfResolutionMatchesTheFusedDepth) {
+  // The tracker casts at the pyramid level it aligns to: a 320x240 camera of the same
+  // view (pixel centres at integers) sees the surface the full-resolution depth fused.
+  const test::BoxScene scene;
+  const auto k = test::vga();
+  vdb::TsdfOptions o;
+  o.color = false;
+  o.weight_falloff = false;
+  vdb::TsdfVolume volume(o);
+  const Eigen::Isometry3d T = test::pose(0.05, -0.1, 0.02, 0.1, 0, 0);
+  vdb::DepthObservation obs;
+  obs.depth = test::render_depth(scene, T, k, 0.0, 1, 4.0);
+  obs.depth_camera = k;
+  obs.T_world_camera = T;
+  ASSERT_TRUE(volume.integrate(obs).integrated);
+  const PinholeCamera half{k.width / 2, k.height / 2,           k.fx / 2,
+                           k.fy / 2,    (k.cx + 0.5) / 2 - 0.5, (k.cy + 0.5) / 2 - 0.5};
+  const cv::Mat truth = test::render_depth(scene, T, half, 0.0, 1, 4.0);
+  for (const auto normals : {vdb::RaycastNormals::kCellGradient, vdb::RaycastNormals::kCentralDifference}) {
+    vdb::RaycastOptions ro;
+    ro.normals = normals;
+    ro.start_hint = truth;  // the tracker's hint: the frame's own depth at that level
+    ro.hint_margin_m = 0.18;
+    ro.hinted_only = true;
+    const vdb::RaycastResult r = volume.raycast(T, half, ro);
+    int valid = 0, close = 0;
+    double sum = 0;
+    for (int v = 0; v < half.height; ++v)
+      for (int u = 0; u < half.width; ++u) {
+        const float d = truth.at<float>(v, u), z = r.depth.at<float>(v, u);
+        if (!(d > 0.2f)) continue;
+        ++valid;
+        if (!(z > 0)) continue;
+        if (std::abs(z - d) < 0.005f) ++close;
+        sum += z - d;
+      }
+    ASSERT_GT(valid, 25000);
+    EXPECT_GT(static_cast<double>(r.hit_pixels) / valid, 0.85);
+    // Within 5 mm: between the full-resolution pixels the fused surface steps by the
+    // per-pixel depth change of oblique planes (voxels take their nearest pixel's depth).
+    EXPECT_GT(static_cast<double>(close) / static_cast<double>(r.hit_pixels), 0.9);
+    EXPECT_LT(std::abs(sum / static_cast<double>(r.hit_pixels)), 5e-4);  // no bias [m]
+  }
 }
 
 class TrackerReference : public ::testing::TestWithParam<TrackReference> {};
@@ -184,6 +230,57 @@ TEST(Tracker, RelativePoseOfTheFirstAndOfLaterFrames) {
   EXPECT_LT(
       (rel1.T_ref_cur.linear() * rel1.T_ref_cur.linear().transpose() - Eigen::Matrix3d::Identity()).norm(),
       1e-12);
+}
+
+TEST(Tracker, InformationMovesWithTheReferenceFrame) {
+  // xi^T Lambda xi is invariant when the perturbation moves from T_a_c to T_b_a T_a_c:
+  // T_b_a exp(xi) T_a_c = exp(xi') T_b_a T_a_c with xi' = Ad(T_b_a) xi (first order).
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random();
+  const Eigen::Matrix<double, 6, 6> info = a * a.transpose() + Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Isometry3d T_b_a = test::pose(0.3, -0.2, 0.5, 0.4, -0.1, 0.25);
+  const Eigen::Matrix<double, 6, 6> moved = move_information(info, T_b_a);
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << 1e-4, -2e-4, 1.5e-4, 3e-4, 1e-4, -2e-4;
+  Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+  E.linear() = Eigen::AngleAxisd(xi.head<3>().norm(), xi.head<3>().normalized()).toRotationMatrix();
+  E.translation() = xi.tail<3>();
+  const Eigen::Isometry3d E_b = T_b_a * E * T_b_a.inverse();
+  Eigen::Matrix<double, 6, 1> xi_b;
+  const Eigen::AngleAxisd w(E_b.linear());
+  xi_b.head<3>() = w.angle() * w.axis();
+  xi_b.tail<3>() = E_b.translation();
+  const double q = xi.dot(info * xi), q_b = xi_b.dot(moved * xi_b);
+  EXPECT_NEAR(q_b, q, 1e-3 * q);
+  EXPECT_TRUE(move_information(info, Eigen::Isometry3d::Identity()).isApprox(info));
+}
+
+TEST(Tracker, RelativePoseCarriesTheInformationOfEachReference) {
+  const test::BoxScene scene;
+  const auto k = test::vga();
+  for (const auto ref : {TrackReference::kFrame, TrackReference::kKeyframe, TrackReference::kModel}) {
+    TrackerOptions o;
+    o.reference = ref;
+    DepthTracker tracker(o);
+    RelativePose rel;
+    TrackResult r;
+    for (int i = 0; i < 4; ++i) {
+      r = tracker.track(test::render_depth(scene, path(i), k), k, path(0));
+      rel = relative_pose(r, static_cast<std::uint64_t>(i ? i - 1 : 0), static_cast<std::uint64_t>(i));
+    }
+    ASSERT_TRUE(rel.valid) << track_reference_name(ref) << ": " << rel.status;
+    // Positive definite (the box room constrains all six directions).
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(rel.information);
+    EXPECT_GT(es.eigenvalues()[0], 0.0) << track_reference_name(ref);
+    // The ICP's system moved from its reference (previous frame, keyframe, prediction)
+    // to the previous frame: unchanged for frame-to-frame, close for the nearby others.
+    if (ref == TrackReference::kFrame) {
+      EXPECT_TRUE(rel.information.isApprox(r.icp.information));
+    } else {
+      EXPECT_FALSE(rel.information.isApprox(r.icp.information, 1e-12)) << track_reference_name(ref);
+      EXPECT_NEAR(rel.information.trace(), r.icp.information.trace(), 0.2 * r.icp.information.trace())
+          << track_reference_name(ref);
+    }
+  }
 }
 
 TEST(Tracker, KeyframeRotationLimitInDegrees) {

@@ -43,6 +43,12 @@ class TsdfVolume;
 namespace rgbdflow::mapping {
 
 enum class TrackReference { kFrame, kKeyframe, kModel };
+/// Moves an information matrix of the perturbation exp(xi) T_a_c (xi = rotation,
+/// translation) to exp(xi') T_b_c with T_b_c = T_b_a T_a_c: xi' = Ad(T_b_a) xi,
+/// Lambda' = Ad^-T Lambda Ad^-1.
+Eigen::Matrix<double, 6, 6> move_information(const Eigen::Matrix<double, 6, 6>& information_a,
+                                             const Eigen::Isometry3d& T_b_a);
+
 /// "frame" / "keyframe" / "model".
 const char* track_reference_name(TrackReference r);
 /// Every reference with its name.
@@ -86,6 +92,9 @@ struct TrackerOptions {
   double model_truncation_m = 0.04;  ///< [m]
   double model_depth_max_m = 4.0;    ///< depth fused and ray-cast up to this [m]
   float model_max_weight = 64.0f;    ///< running-average weight cap (lets the model follow)
+  /// The model is ray-cast at this pyramid level and aligned to the frame's levels from
+  /// it on (1: 320x240 of a VGA frame, the ray-cast a quarter of the full one).
+  int model_level = 1;
   /// Ray-cast hits below this share of the frame's valid pixels: the model does not
   /// cover the view (e.g. fast motion into unseen space) -> fallback.
   double model_min_coverage = 0.3;
@@ -111,12 +120,16 @@ struct TrackResult {
   IcpResult icp;       ///< the accepted alignment (or the last one tried)
   /// Metric T_prev_cur from the previous frame's pose to this one.
   Eigen::Isometry3d T_prev_cur = Eigen::Isometry3d::Identity();
+  /// icp.information moved to the perturbation exp(xi) T_prev_cur (xi = rotation,
+  /// translation): the information of T_prev_cur for a pose graph; zero on a fallback
+  /// to the prediction.
+  Eigen::Matrix<double, 6, 6> information_prev_cur = Eigen::Matrix<double, 6, 6>::Zero();
   bool fused = false;                  ///< integrated into the model (reference: model)
   double raycast_ms = 0, fuse_ms = 0;  ///< wall time of the model ray-cast and fusion [ms]
 };
 
 /// The metric motion of a tracked frame as a RelativePose from frame ref_seq to cur_seq
-/// (the first frame: not valid, "first frame"; a fallback: r.status).
+/// with its information (the first frame: not valid, "first frame"; a fallback: r.status).
 RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq);
 
 struct TrackerCounts {
@@ -161,7 +174,8 @@ class DepthTracker {
   std::string validate(const IcpResult& r, const Eigen::Isometry3d& T_guess);
 
  private:
-  IcpResult align(const DepthPyramid& cur, const DepthPyramid& ref, const Eigen::Isometry3d& guess) const;
+  IcpResult align(const DepthPyramid& cur, const DepthPyramid& ref, const Eigen::Isometry3d& guess,
+                  int source_offset = 0) const;
   void fuse(const cv::Mat& depth_m, const PinholeCamera& k, const Eigen::Isometry3d& T_world_camera);
 
   TrackerOptions opt_;

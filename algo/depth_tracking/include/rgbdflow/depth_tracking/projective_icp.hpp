@@ -78,19 +78,25 @@ struct IcpResult {
   std::string status;
   Eigen::Isometry3d T_ref_cur = Eigen::Isometry3d::Identity();
   int iterations = 0;       ///< over all levels
-  int inliers = 0;          ///< associations in the last iteration at level 0
-  double inlier_share = 0;  ///< inliers / valid source pixels considered at level 0
-  double rms_m = 0;         ///< RMS point-to-plane residual of the inliers at level 0
+  int inliers = 0;          ///< associations in the last iteration at the finest level
+  double inlier_share = 0;  ///< inliers / valid source pixels considered at the finest level
+  double rms_m = 0;         ///< RMS point-to-plane residual of the inliers at the finest level
   std::array<int, 8> iterations_per_level{};
-  /// J^T W J of the last level-0 iteration (rotation first, then translation, in the
+  /// J^T W J of the last iteration at the finest level (rotation first, then translation, in the
   /// reference frame's left-perturbation of T_ref_cur): the information of the
   /// alignment [1/rad^2, 1/m^2] up to the residual variance; zero when not reached.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
   double condition = 0;  ///< smallest / largest eigenvalue of `information` (0 when not reached)
 };
 
-/// Aligns `cur` (source) to `ref` (target) starting from `T_ref_cur_guess`.
+/// Aligns `cur` (source) to `ref` (target) starting from `T_ref_cur_guess`. With
+/// source_offset n > 0 the target is coarser: its level l is aligned to the source's
+/// level l + n (e.g. a model ray-cast at half resolution, n = 1); the levels of `ref`
+/// are those of `cur` from n on. Iterations, association gate and stride follow the
+/// source level (finest_stride applies to source level 0 only); inliers, RMS and the
+/// information are those of the finest level aligned.
 IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref,
-                           const Eigen::Isometry3d& T_ref_cur_guess, const IcpOptions& options);
+                           const Eigen::Isometry3d& T_ref_cur_guess, const IcpOptions& options,
+                           int source_offset = 0);
 
 }  // namespace rgbdflow::mapping

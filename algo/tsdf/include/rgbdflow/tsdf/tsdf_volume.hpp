@@ -158,6 +158,12 @@ struct RenderResult {
   std::int64_t hit_pixels = 0;
 };
 
+/// How the ray-cast takes a surface normal.
+enum class RaycastNormals {
+  kCellGradient,       ///< analytic gradient of the trilinear cell at the hit (its eight corners)
+  kCentralDifference,  ///< central differences of trilinear samples half a voxel to each side
+};
+
 /// Ray-cast of the zero level set into a pinhole camera (KinectFusion's model
 /// prediction for frame-to-model tracking).
 struct RaycastOptions {
@@ -165,11 +171,12 @@ struct RaycastOptions {
   double max_depth_m = 4.0;  ///< and end at this one [m]
   float min_weight = 0.0f;   ///< voxels with weight <= this count as unobserved
   /// Optional CV_32FC1 depth [m] of the same size (e.g. the frame about to be aligned):
-  /// where > 0, the ray starts at hint - hint_margin_m instead of min_depth_m (surfaces
-  /// nearer than that are not searched for).
+  /// where > 0, the ray is searched in [hint - hint_margin_m, hint + hint_margin_m]
+  /// instead of [min_depth_m, max_depth_m].
   cv::Mat start_hint;
   double hint_margin_m = 0.2;  ///< [m]
   bool hinted_only = false;    ///< cast only the pixels with a hint (others: no surface)
+  RaycastNormals normals = RaycastNormals::kCellGradient;
 };
 
 struct RaycastResult {
@@ -246,10 +253,13 @@ class TsdfVolume {
   [[nodiscard]] RenderResult render(const RenderOptions& options) const;
 
   /// Depth and normal maps of the zero level set seen by a pinhole camera at
-  /// T_world_camera: per pixel, the ray is marched leaf by leaf (never-allocated 8^3
-  /// leaves are skipped to their exit), in steps of the trilinear TSDF inside, and the
-  /// first positive -> negative crossing is interpolated linearly; every sample needs
-  /// eight observed corners. Deterministic (pixels are independent).
+  /// T_world_camera (any resolution: the tracker casts at the pyramid level it aligns
+  /// to). Per pixel the ray is marched (never-allocated space skipped by 128^3 internal
+  /// node or 8^3 leaf; steps of 0.8 of the trilinear TSDF, at most 0.8 truncation, at
+  /// least half a voxel); the first positive -> negative crossing is bracketed and its
+  /// zero found by regula falsi (Illinois) on the trilinear TSDF to 2 % of a voxel.
+  /// Every sample needs eight observed corners. Rows in parallel (TBB); deterministic
+  /// (pixels are independent).
   [[nodiscard]] RaycastResult raycast(const Eigen::Isometry3d& T_world_camera, const PinholeCamera& camera,
                                       const RaycastOptions& options = {}) const;
 

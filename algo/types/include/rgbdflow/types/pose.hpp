@@ -27,6 +27,10 @@ struct RelativePose {
   std::string status;
   int inliers = 0;
   double residual = 0;  ///< method-specific RMS residual
+  /// Information of T_ref_cur (depth tracking: J^T W J of the final ICP iteration,
+  /// [1/rad^2, 1/m^2] up to the residual variance), perturbation exp(xi) T_ref_cur with
+  /// xi = (rotation, translation); zero = not given.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 }  // namespace rgbdflow
