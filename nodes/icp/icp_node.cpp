@@ -66,6 +66,7 @@ class IcpNode : public Node {
     ranged(&T::model_truncation_m, "model_truncation_m", "TSDF truncation of the model", 1e-3, 10, "m");
     ranged(&T::model_depth_max_m, "model_depth_max_m", "depth fused and ray-cast up to", 0.1, 100, "m");
     ranged(&T::model_max_weight, "model_max_weight", "running-average weight cap of the model", 1, 1e6);
+    ranged(&T::model_level, "model_level", "pyramid level the model is ray-cast at (< levels)", 0, 5);
     ranged(&T::model_min_coverage, "model_min_coverage", "ray-cast hits / valid pixels: fall back below", 0,
            1);
     ranged(&T::keyframe_translation_m, "keyframe_translation_m", "new keyframe beyond this", 0, 100, "m");
