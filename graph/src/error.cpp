@@ -1,18 +1,12 @@
 // Error types of the runtime.
 #include "rgbdflow/graph/error.hpp"
 
-#include <sstream>
-
 namespace rgbdflow {
 
 std::string SourceLoc::str() const {
-  std::ostringstream s;
-  s << (file.empty() ? "<graph>" : file);
-  if (line > 0) {
-    s << ':' << line;
-    if (col > 0) s << ':' << col;
-  }
-  return s.str();
+  std::string s = file.empty() ? "<graph>" : file;
+  if (line > 0) s += ':' + std::to_string(line) + (col > 0 ? ':' + std::to_string(col) : "");
+  return s;
 }
 
 std::string Diagnostic::str() const { return loc.str() + ": error: " + message; }
@@ -29,11 +23,8 @@ std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics) {
 
 std::string node_error_text(const std::string& node, const std::string& type, std::uint64_t seq, bool has_seq,
                             const std::string& what) {
-  std::ostringstream s;
-  s << "node '" << node << "' (type " << type << ") failed";
-  if (has_seq) s << " at message seq " << seq;
-  s << ": " << what;
-  return s.str();
+  return "node '" + node + "' (type " + type + ") failed" +
+         (has_seq ? " at message seq " + std::to_string(seq) : "") + ": " + what;
 }
 }  // namespace
 

@@ -10,35 +10,13 @@
 namespace rgbdflow {
 
 const char* param_type_name(ParamType type) {
-  switch (type) {
-    case ParamType::kBool:
-      return "bool";
-    case ParamType::kInt:
-      return "int";
-    case ParamType::kDouble:
-      return "double";
-    case ParamType::kString:
-      return "string";
-    case ParamType::kDoubleList:
-      return "list<double>";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"bool", "int", "double", "string", "list<double>"};
+  return kNames[static_cast<int>(type)];
 }
 
-ParamType param_value_type(const ParamValue& value) {
-  switch (value.index()) {
-    case 0:
-      return ParamType::kBool;
-    case 1:
-      return ParamType::kInt;
-    case 2:
-      return ParamType::kDouble;
-    case 3:
-      return ParamType::kString;
-    default:
-      return ParamType::kDoubleList;
-  }
-}
+// ParamValue's alternatives are in ParamType's order.
+static_assert(std::is_same_v<std::variant_alternative_t<4, ParamValue>, std::vector<double>>);
+ParamType param_value_type(const ParamValue& value) { return static_cast<ParamType>(value.index()); }
 
 std::string param_value_str(const ParamValue& value) {
   std::ostringstream s;

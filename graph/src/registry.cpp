@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <iterator>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace rgbdflow {
@@ -32,16 +33,9 @@ using RegisterFn = void (*)(Registry*);
 
 std::vector<std::string> split_path(const char* value) {
   std::vector<std::string> out;
-  if (value == nullptr) return out;
-  std::string s(value);
-  std::size_t start = 0;
-  while (start <= s.size()) {
-    const std::size_t end = s.find(':', start);
-    std::string part = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+  std::istringstream in(value ? value : "");
+  for (std::string part; std::getline(in, part, ':');)
     if (!part.empty()) out.push_back(part);
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
   return out;
 }
 

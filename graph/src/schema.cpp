@@ -154,36 +154,35 @@ std::string schema_expectation(const json& root, const json* node) {
   return "something else";
 }
 
+// Calls `visit` on the schema node `node` and on every branch of its oneOf/anyOf,
+// following $ref.
+template <class Visit>
+void for_each_branch(const json& root, const json* node, Visit&& visit) {
+  const json* r = resolve_ref(root, node);
+  if (!r || !r->is_object()) return;
+  visit(*r);
+  for (const char* combo : {"oneOf", "anyOf"})
+    if (auto c = r->find(combo); c != r->end() && c->is_array())
+      for (const auto& branch : *c) for_each_branch(root, &branch, visit);
+}
+
 std::set<std::string> schema_property_names(const json& root, const json* node) {
   std::set<std::string> names;
-  const json* r = resolve_ref(root, node);
-  if (!r || !r->is_object()) return names;
-  if (auto p = r->find("properties"); p != r->end()) {
-    for (auto it = p->begin(); it != p->end(); ++it) names.insert(it.key());
-  }
-  for (const char* combo : {"oneOf", "anyOf"}) {
-    if (auto c = r->find(combo); c != r->end()) {
-      for (const auto& branch : *c) {
-        auto sub = schema_property_names(root, &branch);
-        names.insert(sub.begin(), sub.end());
-      }
-    }
-  }
+  for_each_branch(root, node, [&](const json& s) {
+    if (auto p = s.find("properties"); p != s.end())
+      for (auto it = p->begin(); it != p->end(); ++it) names.insert(it.key());
+  });
   return names;
 }
 
-// The strings an `enum` allows at `node`, also through $ref and the branches of oneOf/anyOf.
+// The strings an `enum` allows at `node`.
 std::vector<std::string> schema_choices(const json& root, const json* node) {
   std::vector<std::string> out;
-  const json* r = resolve_ref(root, node);
-  if (!r || !r->is_object()) return out;
-  if (auto e = r->find("enum"); e != r->end())
-    for (const auto& c : *e)
-      if (c.is_string()) out.push_back(c.get<std::string>());
-  for (const char* combo : {"oneOf", "anyOf"})
-    if (auto c = r->find(combo); c != r->end() && c->is_array())
-      for (const auto& branch : *c)
-        for (auto& s : schema_choices(root, &branch)) out.push_back(std::move(s));
+  for_each_branch(root, node, [&](const json& s) {
+    if (auto e = s.find("enum"); e != s.end())
+      for (const auto& c : *e)
+        if (c.is_string()) out.push_back(c.get<std::string>());
+  });
   return out;
 }
 
@@ -209,15 +208,7 @@ std::string describe_json(const json& v) {
   }
 }
 
-std::string dotted(const Path& path) {
-  if (path.empty()) return "the graph file";
-  std::string out;
-  for (const auto& p : path) {
-    if (!out.empty()) out += '.';
-    out += p;
-  }
-  return "'" + out + "'";
-}
+std::string dotted(const Path& path) { return path.empty() ? "the graph file" : "'" + join(path, ".") + "'"; }
 
 std::string quoted_tail(const std::string& description) {
   // valijson puts the offending property name last, in single quotes.
@@ -295,23 +286,16 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
     if (is_required(err)) {
       const std::string key = quoted_tail(err.description);
       if (!reported.insert({err.path, "required:" + key}).second) continue;
-      const YAML::Mark m = mark_of(err.path, true);
       std::string msg = err.path.empty() ? "missing required key '" + key + "'"
                                          : dotted(err.path) + " is missing required key '" + key + "'";
-      const json* ks = schema_at(
-          loaded.document, &loaded.document,
-          [&] {
-            Path p = err.path;
-            p.push_back(key);
-            return p;
-          }(),
-          0);
-      if (ks) msg += " (" + schema_expectation(loaded.document, ks) + ")";
+      Path key_path = err.path;
+      key_path.push_back(key);
+      if (const json* ks = schema_at(loaded.document, &loaded.document, key_path, 0))
+        msg += " (" + schema_expectation(loaded.document, ks) + ")";
       if (err.path.empty()) {
-        SourceLoc l{diags.file(), 1, 1};
-        diags.error(l, msg);
+        diags.error(SourceLoc{diags.file(), 1, 1}, msg);
       } else {
-        diags.error(m, msg);
+        diags.error(mark_of(err.path, true), msg);
       }
       continue;
     }

@@ -33,18 +33,12 @@ bool Executor::Impl::peer_will_take(const WorkerState& self) const {
   return false;
 }
 
-/// Wakes an idle worker when queued work would otherwise wait for this thread.
-/// Workers do not notify on every enqueue: the enqueuing worker itself picks the
-/// front of the queue next. Before it goes off to run node code for about
-/// `busy_ns`, it wakes a helper when the work queued behind it is worth one: the
-/// queued work plus its own exceeds kWakeAbove. Work finer than that is cheaper to
-/// run on one thread than to hand over (a wake-up and cache traffic cost more than
-/// the steps themselves), so a chain of cheap nodes stays on one core while any
-/// node of real cost gets the other workers at once.
-///
-/// Queued work too cheap to hand over still moves a worker that sleeps without a
-/// deadline into watching (a timed wait, see worker()): if this thread overruns
-/// its estimate, the watcher takes the work within kDeclineRecheck.
+/// Before this worker runs node code for about `busy_ns`, wakes an idle worker when
+/// the work queued behind it plus its own exceeds kWakeAbove (docs/architecture.md,
+/// "Handing work over only when it pays"); the enqueuing worker itself takes the
+/// front of the queue next. Cheaper queued work still moves a worker that sleeps
+/// without a deadline into watching (a timed wait, see worker()), so it is taken
+/// within kDeclineRecheck if this thread overruns its estimate.
 void Executor::Impl::kick(std::int64_t busy_ns) {
   if (idle_workers == 0) return;
   if (!flush_queue.empty() || (!ready.empty() && busy_ns + ready_cost_ns >= kWakeAbove.count())) {
@@ -128,19 +122,12 @@ void Executor::Impl::call_taps(std::vector<TapCall>& calls, Lock& lk, WorkerStat
   self.running = false;
 }
 
-/// Runs steps of one node. For a node whose steps are cheap (kBatchBelow) and
-/// whose outputs are lossless, a worker forms a batch of steps in one critical
-/// section (as many as inputs and downstream credits allow, at most
-/// `options.batch`), runs them unlocked, and releases them and forms the next
-/// batch in the next critical section: one lock round trip and two clock reads per
-/// batch, not per step. Other nodes run one step at a time, where the lock costs
-/// nothing against the step. A source whose batch runs longer than
-/// kSourceBatchWindow stops it there and takes back the steps not yet run, so its
-/// results are not held back when it turns slow (a camera that blocks); a batch
-/// of another node that turns slow runs to its end (at most `batch` steps) and
-/// the node then runs one step at a time. The processing time of a step in a
-/// batch is its share of the batch. Instances of a `parallel` node take one step
-/// each, so they spread over workers.
+/// Runs steps of one node: a batch (at most `options.batch`) for a node whose steps
+/// average under kBatchBelow and whose outputs are lossless, else one step; formed
+/// and released in critical sections, run unlocked (docs/architecture.md, "Batches of
+/// cheap steps"). A source's batch stops after kSourceBatchWindow and its unrun steps
+/// are taken back; another node's batch that turns slow runs to its end, then the
+/// node runs one step at a time. Instances of a `parallel` node take one step each.
 void Executor::Impl::run_node(NodeRt* n, Lock& lk, StepWork& w, WorkerState& self) {
   if (!startable(*n)) {
     maybe_finish(n);

@@ -136,43 +136,18 @@ std::string describe_yaml(const YAML::Node& n) {
 }
 
 namespace {
-/// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
-/// The schema validator measures string lengths in code points and reads past the
-/// end of a malformed sequence, so malformed text never reaches it.
+/// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF), as
+/// nlohmann::json's serializer checks it. The schema validator measures string lengths
+/// in code points and reads past the end of a malformed sequence, so malformed text
+/// never reaches it.
 bool valid_utf8(const std::string& text) {
-  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
-  const unsigned char* end = p + text.size();
-  while (p < end) {
-    const unsigned char c = *p;
-    int n = 0;
-    std::uint32_t cp = 0;
-    if (c < 0x80) {
-      ++p;
-      continue;
-    } else if ((c & 0xE0) == 0xC0) {
-      n = 1;
-      cp = c & 0x1F;
-    } else if ((c & 0xF0) == 0xE0) {
-      n = 2;
-      cp = c & 0x0F;
-    } else if ((c & 0xF8) == 0xF0) {
-      n = 3;
-      cp = c & 0x07;
-    } else {
-      return false;
-    }
-    if (end - p <= n) return false;
-    for (int k = 1; k <= n; ++k) {
-      if ((p[k] & 0xC0) != 0x80) return false;
-      cp = (cp << 6) | (p[k] & 0x3F);
-    }
-    static constexpr std::uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
-    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
-    p += n + 1;
+  try {
+    (void)json(text).dump();
+    return true;
+  } catch (const json::type_error&) {
+    return false;
   }
-  return true;
 }
-
 }  // namespace
 
 json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnostics& diags) {
