@@ -71,6 +71,7 @@ endif()
 
 add_subdirectory(algo)
 add_subdirectory(graph)
+add_subdirectory(testing)
 add_subdirectory(nodes)
 add_subdirectory(plugins)
 add_subdirectory(tools)

@@ -1,5 +1,5 @@
 # The `rgbdflow` command-line tool and the plain libraries behind its commands.
-foreach(lib calibrate)
+foreach(lib calibrate summary)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()

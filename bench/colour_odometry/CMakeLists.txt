@@ -2,7 +2,7 @@
 # overhead, parallel throughput. A program, not a test.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 add_executable(colour_bench colour_bench.cpp)
-target_link_libraries(colour_bench PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_features rgbdflow_sfm
+target_link_libraries(colour_bench PRIVATE rgbdflow_graph rgbdflow_harness rgbdflow::payloads rgbdflow_features rgbdflow_sfm
   rgbdflow_synthetic opencv_imgcodecs)
 rgbdflow_set_warnings(colour_bench)
 add_dependencies(colour_bench rgbdflow_node_sift rgbdflow_node_matcher rgbdflow_node_five_point

@@ -27,6 +27,7 @@
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
+#include "rgbdflow/summary.hpp"
 
 namespace {
 
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "run failed: %s\n", r.error.c_str());
     return 3;
   }
-  std::printf("%s", r.metrics.table().c_str());
+  std::printf("%s", rgbdflow::summary_table(r.metrics).c_str());
 
   // Skip the first 10 s (allocator and caches warming up) for the slopes.
   std::vector<double> t, rss, lag;

@@ -13,7 +13,7 @@ foreach(p test_scale:scale_node test_bad_abi:bad_abi test_no_entry:no_entry)
 endforeach()
 
 rgbdflow_add_gtest(NAME graph_runtime_test
-  SOURCES executor_test.cpp harness_test.cpp test_nodes.cpp)
+  SOURCES executor_test.cpp harness_test.cpp test_nodes.cpp LIBS rgbdflow_summary)
 target_compile_definitions(graph_runtime_test PRIVATE RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}")
 add_dependencies(graph_runtime_test rgbdflow_node_test_scale rgbdflow_node_test_bad_abi rgbdflow_node_test_no_entry)
 
@@ -50,7 +50,7 @@ if(TARGET rgbdflow)
     target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_graph)
     list(APPEND cli_plugins rgbdflow_node_${type})
   endforeach()
-  rgbdflow_add_gtest(NAME graph_cli_test SOURCES cli_test.cpp)
+  rgbdflow_add_gtest(NAME graph_cli_test SOURCES cli_test.cpp LIBS rgbdflow_summary)
   target_compile_definitions(graph_cli_test PRIVATE RGBDFLOW_CLI="$<TARGET_FILE:rgbdflow>"
     RGBDFLOW_TEST_PLUGIN_DIR="${RGBDFLOW_TEST_PLUGIN_DIR}" RGBDFLOW_BUILD_PLUGIN_DIR="${RGBDFLOW_BUILD_PLUGIN_DIR}")
   add_dependencies(graph_cli_test rgbdflow ${cli_plugins})

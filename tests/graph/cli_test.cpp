@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "rgbdflow/graph/metrics.hpp"
+#include "rgbdflow/summary.hpp"
 
 namespace {
 
@@ -249,7 +250,7 @@ TEST(MetricsTable, FitsOneHundredColumnsWithoutCuttingNames) {
   e.latency_p50_ms = 1234.567;
   e.latency_p99_ms = 12345.678;
   m.edges.push_back(e);
-  const std::string t = m.table();
+  const std::string t = rgbdflow::summary_table(m);
   std::size_t start = 0, lines = 0;
   while (start < t.size()) {
     const std::size_t end = t.find('\n', start);

@@ -8,6 +8,7 @@
 
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/summary.hpp"
 #include "test_nodes.hpp"
 
 namespace rgbdflow {
@@ -51,7 +52,9 @@ class GraphBuilder {
     ExecutorOptions o;
     o.threads = threads;
     if (std::getenv("RGBDFLOW_TEST_DEBUG"))
-      o.on_metrics = [](const MetricsSnapshot& m) { std::fprintf(stderr, "%s\n", m.table().c_str()); };
+      o.on_metrics = [](const MetricsSnapshot& m) {
+        std::fprintf(stderr, "%s\n", rgbdflow::summary_table(m).c_str());
+      };
     Executor ex(g_, registry_, o);
     if (!during) return ex.run();
     auto fut = std::async(std::launch::async, [&ex] { return ex.run(); });
@@ -477,7 +480,7 @@ TEST(Executor, MetricsCountEverything) {
   EXPECT_EQ(r.metrics.nodes[1].messages_out, 100u);
   EXPECT_EQ(r.metrics.source_total, 100);
   EXPECT_EQ(edge_metrics(r, "sink.in").delivered, 100u);
-  EXPECT_NE(r.metrics.table().find("sink"), std::string::npos);
+  EXPECT_NE(rgbdflow::summary_table(r.metrics).find("sink"), std::string::npos);
   for (const auto& n : r.metrics.nodes) EXPECT_EQ(n.state, NodeState::kFinished) << n.name;
 }
 

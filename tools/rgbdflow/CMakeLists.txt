@@ -10,7 +10,7 @@ add_executable(rgbdflow
   cmd_calibrate.cpp
   cmd_monitor.cpp
 )
-target_link_libraries(rgbdflow PRIVATE rgbdflow_graph CLI11::CLI11 rgbdflow_eval rgbdflow_calib rgbdflow_io)
+target_link_libraries(rgbdflow PRIVATE rgbdflow_graph rgbdflow_summary CLI11::CLI11 rgbdflow_eval rgbdflow_calib rgbdflow_io)
 target_include_directories(rgbdflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # `monitor` talks DDS through rgbdflow_dds (plugins/dds); without it, a stub says so.
 if(TARGET rgbdflow_dds)

@@ -21,6 +21,7 @@
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/io/atomic_file.hpp"
 #include "rgbdflow/graph/log.hpp"
+#include "rgbdflow/summary.hpp"
 #include "rgbdflow/graph/registry.hpp"
 
 namespace rgbdflow::cli {
@@ -251,7 +252,7 @@ int run_graph(const RunArgs& args) {
     result = executor.run();
   }
   progress->finish();
-  if (!args.quiet) std::cout << result.metrics.table() << std::flush;
+  if (!args.quiet) std::cout << summary_table(result.metrics) << std::flush;
   switch (result.status) {
     case RunStatus::kOk:
       return kExitOk;

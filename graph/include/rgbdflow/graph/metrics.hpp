@@ -1,5 +1,6 @@
 // Run metrics per node and per edge: counts, drops by reason, processing time
-// percentiles, queue high-water marks. Snapshots are plain values.
+// percentiles, queue high-water marks. Snapshots are plain values (the CLI's
+// summary table: rgbdflow/summary.hpp, tools/summary).
 #pragma once
 
 #include <cstdint>
@@ -58,9 +59,6 @@ struct MetricsSnapshot {
   std::uint64_t source_done = 0;   ///< messages emitted by sources so far
   std::int64_t source_total = -1;  ///< known total (e.g. dataset length), -1 if unknown
   double lag_ms = 0;               ///< graph lag: the largest EdgeMetrics::lag_ms
-
-  /// Fixed-width table for the end of a run.
-  [[nodiscard]] std::string table() const;
 };
 
 }  // namespace rgbdflow
