@@ -1,9 +1,150 @@
 // Absolute trajectory composition (eq. 11) and the voxel cloud accumulator.
 #include "rgbdflow/trajectory/absolute_trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <set>
 
 namespace rgbdflow::mapping {
+
+namespace {
+
+// Frame i between vertices k and k' (world poses W_k, W_k', tracked poses D_k, D_k', D_i):
+// G (in k's frame) takes the tracked motion k -> k' onto W_k^-1 W_k'; frame i gets the
+// share a = (t_i - t_k) / (t_k' - t_k) of it, W_k G^a D_k^-1 D_i.
+Eigen::Isometry3d bracket(const Eigen::Isometry3d& W_k, const Eigen::Isometry3d& W_n,
+                          const Eigen::Isometry3d& D_k, const Eigen::Isometry3d& D_n,
+                          const Eigen::Isometry3d& D_i, double a) {
+  const Eigen::Isometry3d T_k_i = D_k.inverse() * D_i;
+  const Eigen::Isometry3d S = W_k.inverse() * W_n;  // solved k -> k'
+  const Eigen::Isometry3d B = D_k.inverse() * D_n;  // tracked k -> k'
+  const Eigen::Isometry3d G = S * B.inverse();
+  Eigen::Isometry3d Ga = Eigen::Isometry3d::Identity();
+  Ga.linear() = Eigen::Quaterniond::Identity().slerp(a, Eigen::Quaterniond(G.linear())).toRotationMatrix();
+  Ga.translation() = a * G.translation();
+  Eigen::Isometry3d out = W_k * (Ga * T_k_i);
+  out.linear() = Eigen::Quaterniond(out.linear()).normalized().toRotationMatrix();
+  return out;
+}
+
+double share(double stamp, double stamp_k, double stamp_n, std::uint64_t seq, std::uint64_t k,
+             std::uint64_t n) {
+  return stamp_n > stamp_k ? (stamp - stamp_k) / (stamp_n - stamp_k)
+                           : static_cast<double>(seq - k) / static_cast<double>(n - k);
+}
+
+Information6d isotropic(double sigma_rad, double sigma_m) {
+  Information6d info = Information6d::Zero();
+  info.diagonal() << Eigen::Vector3d::Constant(1 / (sigma_rad * sigma_rad)),
+      Eigen::Vector3d::Constant(1 / (sigma_m * sigma_m));
+  return info;
+}
+
+}  // namespace
+
+std::string FinalReport::summary() const {
+  if (!graph) return "final trajectory: eq. 11 with the final registrations";
+  std::string s = "final trajectory: pose graph of " + std::to_string(vertices) + " keyframes (";
+  bool first = true;
+  for (const auto& [kind, n] : result.edges_by_kind) {
+    s += (first ? "" : ", ") + kind + " edges " + std::to_string(n.first) + ", " + std::to_string(n.second) +
+         " down-weighted";
+    first = false;
+  }
+  s += "; " + std::to_string(depth_frames_with_information) +
+       " frames with ICP information): " + result.status;
+  return s;
+}
+
+void AbsoluteTrajectory::add_depth_information(std::uint64_t seq, const Information6d& information,
+                                               int inliers) {
+  if (inliers > 0 && information.allFinite() && information.trace() > 0)
+    depth_info_[seq] = information / static_cast<double>(inliers);
+}
+
+Information6d AbsoluteTrajectory::frame_information(std::uint64_t seq, bool* measured) const {
+  const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
+  if (const auto it = depth_info_.find(seq); it != depth_info_.end()) {
+    *measured = true;
+    return it->second / s2;
+  }
+  *measured = false;
+  return isotropic(options_.depth_sigma_m, options_.depth_sigma_m);  // rotation: sigma per metre of range
+}
+
+std::vector<TrajectorySample> AbsoluteTrajectory::recompose_final(FinalReport* report) const {
+  FinalReport local;
+  FinalReport& rep = report ? *report : local;
+  rep = {};
+  if (options_.final_mode == TrajectoryOptions::Final::kEq11 ||
+      options_.mode == TrajectoryOptions::Mode::kIcp || depth_.empty())
+    return recompose_all();
+  rep.graph = true;
+  // Vertices: every graph_keyframe_frames-th frame, the last frame, the registered SFM keyframes.
+  std::set<std::uint64_t> vertices;
+  const auto every = static_cast<std::uint64_t>(std::max(1, options_.graph_keyframe_frames));
+  const std::uint64_t first = depth_.begin()->first;
+  for (const auto& kv : depth_)
+    if ((kv.first - first) % every == 0) vertices.insert(kv.first);
+  vertices.insert(depth_.rbegin()->first);
+  std::map<std::string, std::vector<std::uint64_t>> chains;  // chain -> its usable keyframes in order
+  for (const auto& [k, kf] : keyframes_) {
+    if (!usable(k)) continue;
+    vertices.insert(k);
+    chains[kf.chain].push_back(k);
+  }
+  PoseGraph graph;
+  for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
+  // Depth edges: the tracked motion between consecutive vertices, its covariance
+  // composed from the frames' ICP information.
+  for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
+    MotionCovariance cov;
+    auto prev = depth_.find(*a);
+    for (auto it = std::next(prev); it != depth_.end() && it->first <= *b; prev = it++) {
+      bool measured = false;
+      const Information6d info = frame_information(it->first, &measured);
+      rep.depth_frames_with_information += measured ? 1 : 0;
+      cov.append(prev->second.second.inverse() * it->second.second, info);
+    }
+    graph.add_edge(
+        {*a, *b, depth_.at(*a).second.inverse() * depth_.at(*b).second, cov.information(), "depth", false});
+  }
+  // Colour edges: consecutive registered keyframes of a chain (scaled SFM motion).
+  const Information6d colour = isotropic(options_.colour_sigma_deg * M_PI / 180, options_.colour_sigma_m);
+  for (const auto& [chain, ks] : chains) {
+    for (std::size_t i = 1; i < ks.size(); ++i)
+      graph.add_edge({ks[i - 1], ks[i],
+                      world_pose_of_keyframe(ks[i - 1]).inverse() * world_pose_of_keyframe(ks[i]), colour,
+                      "colour", true});
+    if (options_.registration_edges)
+      for (std::size_t i = 1; i < ks.size(); ++i)
+        graph.add_edge({ks[0], ks[i], world_pose_of_keyframe(ks[0]).inverse() * world_pose_of_keyframe(ks[i]),
+                        colour, "registration", true});
+  }
+  rep.vertices = static_cast<int>(vertices.size());
+  rep.result = graph.solve(options_.graph);
+  // Every frame: the tracked motion from the vertex before it, bracketed towards the next.
+  std::vector<TrajectorySample> out;
+  out.reserve(depth_.size());
+  for (const auto& [seq, sd] : depth_) {
+    const auto next = vertices.lower_bound(seq);
+    TrajectorySample s{seq, sd.first, sd.second, "graph"};
+    if (next != vertices.end() && *next == seq) {
+      s.T_world_camera = graph.pose(seq);
+      s.source = "graph:" + std::to_string(seq);
+    } else if (next != vertices.end() && next != vertices.begin()) {
+      const std::uint64_t k = *std::prev(next), n = *next;
+      const auto& [stamp_k, D_k] = depth_.at(k);
+      const auto& [stamp_n, D_n] = depth_.at(n);
+      s.T_world_camera = bracket(graph.pose(k), graph.pose(n), D_k, D_n, sd.second,
+                                 share(sd.first, stamp_k, stamp_n, seq, k, n));
+      s.source = "graph:" + std::to_string(k) + "-" + std::to_string(n);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
 
 void AbsoluteTrajectory::add_depth_pose(std::uint64_t seq, double stamp_s,
                                         const Eigen::Isometry3d& T_world_camera) {
@@ -64,20 +205,10 @@ TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
   s.T_world_camera = T_world_k * T_k_i;
   s.source = "sfm:" + std::to_string(*anchor);
   if (options_.between != TrajectoryOptions::Between::kBracket || !next || seq == *anchor) return s;
-  // Bracketed: G (in keyframe k's frame) takes the ICP motion k -> k' onto the SFM one;
-  // frame i gets the share a = (t_i - t_k) / (t_k' - t_k) of it, G^a * T_k_i.
+  // Bracketed: the discrepancy between the ICP and the SFM motion k -> k' spread in time.
   const auto& [stamp_n, T_icp_n] = depth_.at(*next);
-  const Eigen::Isometry3d S = T_world_k.inverse() * world_pose_of_keyframe(*next);  // SFM k -> k'
-  const Eigen::Isometry3d B = T_icp_k.inverse() * T_icp_n;                          // ICP k -> k'
-  const Eigen::Isometry3d G = S * B.inverse();
-  const double a = stamp_n > stamp_k
-                       ? (stamp - stamp_k) / (stamp_n - stamp_k)
-                       : static_cast<double>(seq - *anchor) / static_cast<double>(*next - *anchor);
-  Eigen::Isometry3d Ga = Eigen::Isometry3d::Identity();
-  Ga.linear() = Eigen::Quaterniond::Identity().slerp(a, Eigen::Quaterniond(G.linear())).toRotationMatrix();
-  Ga.translation() = a * G.translation();
-  s.T_world_camera = T_world_k * (Ga * T_k_i);
-  s.T_world_camera.linear() = Eigen::Quaterniond(s.T_world_camera.linear()).normalized().toRotationMatrix();
+  s.T_world_camera = bracket(T_world_k, world_pose_of_keyframe(*next), T_icp_k, T_icp_n, T_icp_i,
+                             share(stamp, stamp_k, stamp_n, seq, *anchor, *next));
   s.source.append(1, '-').append(std::to_string(*next));
   return s;
 }

@@ -1,25 +1,51 @@
 // Streams -> eq. 11 poses and the output clouds (see trajectory_builder.hpp).
 #include "rgbdflow/trajectory/trajectory_builder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 
 namespace rgbdflow::mapping {
 
 TrajectoryBuilder::TrajectoryBuilder(const TrajectoryOptions& trajectory, const CloudOptions& cloud)
-    : traj_(trajectory), cloud_(cloud), sfm_cloud_(cloud.cloud_voxel_m), depth_cloud_(cloud.cloud_voxel_m) {}
+    : options_(trajectory),
+      traj_(trajectory),
+      cloud_(cloud),
+      sfm_cloud_(cloud.cloud_voxel_m),
+      depth_cloud_(cloud.cloud_voxel_m) {}
 
 void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> f) {
   traj_.set_camera_offset(f->T_color_depth);  // SFM tracks the colour camera
   T_color_depth_ = f->T_color_depth;
-  if (const auto done = emitted_.find(seq); done != emitted_.end())
-    add_depth(*f, done->second);  // its pose left already
-  else
+  if (const auto done = emitted_.find(seq); done != emitted_.end()) {
+    add_depth(*f, done->second, depth_cloud_);  // its pose left already
+    add_to_submap(seq, *f);
+  } else
     frames_[seq] = std::move(f);
 }
 
 void TrajectoryBuilder::add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T) {
+  if (!first_seq_ || seq < *first_seq_) first_seq_ = seq;
   traj_.add_depth_pose(seq, stamp_s, T);
+}
+
+// The frame's depth into the submap of its block, in the frame of the block's first
+// frame by the tracked motion (both depth poses have arrived: the frame's pose left).
+void TrajectoryBuilder::add_to_submap(std::uint64_t seq, const RgbdFrame& f) {
+  if (options_.final_mode != TrajectoryOptions::Final::kPoseGraph || !first_seq_) return;
+  const auto every = static_cast<std::uint64_t>(std::max(1, options_.graph_keyframe_frames));
+  const std::uint64_t anchor = seq - (seq - *first_seq_) % every;
+  const auto D_anchor = traj_.depth_pose(anchor), D_i = traj_.depth_pose(seq);
+  if (!D_anchor || !D_i) return;
+  auto it = submaps_.try_emplace(anchor, cloud_.cloud_voxel_m).first;
+  add_depth(f, D_anchor->inverse() * *D_i, it->second);
+}
+
+std::vector<TrajectorySample> TrajectoryBuilder::finish(FinalReport* report) {
+  std::vector<TrajectorySample> out = traj_.recompose_final(report);
+  if (options_.final_mode == TrajectoryOptions::Final::kPoseGraph)
+    for (const auto& s : out) final_[s.seq] = s.T_world_camera;
+  return out;
 }
 
 void TrajectoryBuilder::add_tie_points(std::uint64_t seq, const TiePoints& t) {
@@ -66,7 +92,8 @@ std::vector<TrajectorySample> TrajectoryBuilder::take_ready(bool flush) {
   std::vector<TrajectorySample> ready = traj_.take_ready(flush);
   for (const auto& s : ready) {
     if (const auto f = frames_.find(s.seq); f != frames_.end()) {
-      add_depth(*f->second, s.T_world_camera);
+      add_depth(*f->second, s.T_world_camera, depth_cloud_);
+      add_to_submap(s.seq, *f->second);
       frames_.erase(frames_.begin(), std::next(f));
     }
     emitted_[s.seq] = s.T_world_camera;
@@ -88,12 +115,26 @@ PointCloud TrajectoryBuilder::sfm_points() {
 
 PointCloud TrajectoryBuilder::depth_points() const {
   PointCloud depth;
-  depth_cloud_.points(depth.points, depth.colors);
+  if (final_.empty()) {
+    depth_cloud_.points(depth.points, depth.colors);
+    return depth;
+  }
+  VoxelCloud moved(cloud_.cloud_voxel_m);
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<std::array<std::uint8_t, 3>> rgb;
+  for (const auto& [anchor, cloud] : submaps_) {
+    const auto T = final_.find(anchor);
+    if (T == final_.end()) continue;
+    cloud.points(xyz, rgb);
+    for (std::size_t i = 0; i < xyz.size(); ++i) moved.add(T->second * xyz[i].cast<double>(), &rgb[i]);
+  }
+  moved.points(depth.points, depth.colors);
   return depth;
 }
 
 // Eq. 1 back-projection of a subsampled depth image, eq. 2 into the world.
-void TrajectoryBuilder::add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera) {
+void TrajectoryBuilder::add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera,
+                                  VoxelCloud& cloud) const {
   if (f.depth.empty() || f.depth.type() != CV_32FC1) return;
   const bool has_colour = !f.color.empty() && f.color.type() == CV_8UC3;
   const int stride = cloud_.depth_stride;
@@ -115,7 +156,7 @@ void TrajectoryBuilder::add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T
           }
         }
       }
-      depth_cloud_.add(T_world_camera * p, &rgb);
+      cloud.add(T_world_camera * p, &rgb);
     }
   }
 }

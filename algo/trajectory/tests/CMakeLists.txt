@@ -1,2 +1,3 @@
-rgbdflow_add_gtest(NAME trajectory_test SOURCES absolute_trajectory_test.cpp trajectory_builder_test.cpp
+rgbdflow_add_gtest(NAME trajectory_test
+  SOURCES absolute_trajectory_test.cpp trajectory_builder_test.cpp pose_graph_test.cpp
   LIBS rgbdflow_trajectory)

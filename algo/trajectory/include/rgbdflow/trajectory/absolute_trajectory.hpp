@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "rgbdflow/trajectory/pose_graph.hpp"
+
 namespace rgbdflow::mapping {
 
 /// The similarity that takes SFM coordinates into the depth world frame:
@@ -47,9 +49,38 @@ struct TrajectoryOptions {
   ///    it equals k's SFM pose; a frame after the last registered keyframe is placed
   ///    forward.
   enum class Between { kForward, kBracket };
+  /// The final trajectory (recompose_final, `trajectory.final_pose`):
+  ///  kEq11: every frame composed again by eq. 11 with the final registrations;
+  ///  kPoseGraph: the keyframe pose graph (PoseGraph) over depth keyframes (every
+  ///    graph_keyframe_frames frames, the last frame) and the registered SFM keyframes,
+  ///    with depth edges between consecutive vertices (the tracked motion, information
+  ///    from the ICP normal equations) and colour edges between consecutive SFM keyframes
+  ///    of a chain (scaled five-point motion); frames in between follow the tracked motion,
+  ///    bracketed between the two solved vertices.
+  enum class Final { kEq11, kPoseGraph };
   Mode mode = Mode::kSfm;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
   Between between = Between::kBracket;
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
+  Final final_mode = Final::kPoseGraph;
+  int graph_keyframe_frames = 10;  ///< a depth vertex every this many frames
+  /// Depth edge of one frame: information = ICP J^T W J / (inliers * depth_sigma_m^2);
+  /// frames without one (fallbacks): isotropic depth_sigma_m (rotation: per metre).
+  double depth_sigma_m = 0.003;
+  double colour_sigma_m = 0.01;   ///< translation sigma of a colour edge [m]
+  double colour_sigma_deg = 0.5;  ///< rotation sigma of a colour edge [deg]
+  /// Also an edge from each chain's origin keyframe to every registered keyframe of the
+  /// chain (eq. 11 relative to the origin: the Besl registration included).
+  bool registration_edges = false;
+  PoseGraphOptions graph;
+};
+
+/// What the final pose graph did (kPoseGraph).
+struct FinalReport {
+  bool graph = false;  ///< the pose graph ran
+  PoseGraphResult result;
+  int vertices = 0;
+  int depth_frames_with_information = 0;  ///< frames whose depth edge used the ICP information
+  [[nodiscard]] std::string summary() const;
 };
 
 struct TrajectorySample {
@@ -66,6 +97,9 @@ class AbsoluteTrajectory {
   explicit AbsoluteTrajectory(TrajectoryOptions options = {}) : options_(options) {}
 
   void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
+  /// The information of the depth motion that reached frame `seq` (ICP J^T W J, rotation
+  /// first, left perturbation in the reference frame) and the inliers it was summed over.
+  void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers);
   /// A keyframe's pose in the SFM frame `chain` (SFM chains are registered separately).
   void add_keyframe(std::uint64_t seq, const Eigen::Isometry3d& T_sfm_camera,
                     const std::string& chain = "sfm");
@@ -86,6 +120,8 @@ class AbsoluteTrajectory {
   /// Every frame received so far, composed again with the current (latest) registrations:
   /// the trajectory as it would have been with the final estimates from the start.
   [[nodiscard]] std::vector<TrajectorySample> recompose_all() const;
+  /// The final trajectory: recompose_all() (Final::kEq11) or the pose graph's (kPoseGraph).
+  [[nodiscard]] std::vector<TrajectorySample> recompose_final(FinalReport* report = nullptr) const;
   /// The pose of one frame with the current registration (nullopt without a depth pose).
   [[nodiscard]] std::optional<Eigen::Isometry3d> pose_of(std::uint64_t seq) const;
 
@@ -96,10 +132,12 @@ class AbsoluteTrajectory {
 
  private:
   TrajectorySample compose(std::uint64_t seq) const;
+  [[nodiscard]] Information6d frame_information(std::uint64_t seq, bool* measured) const;
   [[nodiscard]] bool usable(std::uint64_t keyframe_seq) const;
   [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq) const;
   TrajectoryOptions options_;
   std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> depth_;  ///< seq -> (stamp, ICP pose)
+  std::map<std::uint64_t, Information6d> depth_info_;  ///< seq -> ICP information per inlier
   struct Keyframe {
     Eigen::Isometry3d T_sfm_camera;
     std::string chain;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -32,6 +33,10 @@ class TrajectoryBuilder {
   /// A frame (depth cloud and colour-depth extrinsics): placed when its pose is known.
   void add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> frame);
   void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
+  /// The ICP information of the depth motion to frame `seq` (see AbsoluteTrajectory).
+  void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers) {
+    traj_.add_depth_information(seq, information, inliers);
+  }
   /// Tie points of keyframe pair (ref, cur), received with sequence number `seq`. The
   /// SFM frame of a chain is the colour camera of its first keyframe (identity pose).
   void add_tie_points(std::uint64_t seq, const TiePoints& ties);
@@ -44,18 +49,27 @@ class TrajectoryBuilder {
   std::vector<TrajectorySample> take_ready(bool flush);
   /// Every frame again, composed with the final registrations.
   [[nodiscard]] std::vector<TrajectorySample> recompose_all() const { return traj_.recompose_all(); }
+  /// At end of stream: the final trajectory (eq. 11 again, or the pose graph); with the
+  /// pose graph, depth_points() from then on is the submaps moved by it.
+  std::vector<TrajectorySample> finish(FinalReport* report = nullptr);
   /// Scaled, registered SFM points beyond the depth range, world frame, voxel-averaged.
   [[nodiscard]] PointCloud sfm_points();
-  /// Depth points of every placed frame, world frame, voxel-averaged, coloured.
+  /// Depth points of every placed frame, world frame, voxel-averaged, coloured: placed
+  /// with the streaming poses, or after finish() with the pose graph, the submaps (the
+  /// frames of each block of graph_keyframe_frames frames, voxel-averaged in the frame of
+  /// its first frame by the tracked motion) each moved by its first frame's final pose.
   [[nodiscard]] PointCloud depth_points() const;
+  [[nodiscard]] std::size_t submaps() const { return submaps_.size(); }
 
   /// Registrations waiting for their tie points or the origin's depth pose.
   [[nodiscard]] std::size_t pending_registrations() const { return pending_reg_.size(); }
 
  private:
   void resolve_registrations();
-  void add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera);
+  void add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera, VoxelCloud& cloud) const;
+  void add_to_submap(std::uint64_t seq, const RgbdFrame& f);
 
+  TrajectoryOptions options_;
   AbsoluteTrajectory traj_;
   CloudOptions cloud_;
   VoxelCloud sfm_cloud_, depth_cloud_;
@@ -67,6 +81,9 @@ class TrajectoryBuilder {
   std::map<std::uint64_t, std::string> chain_of_;
   std::map<std::uint64_t, Registration> pending_reg_;
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;
+  std::optional<std::uint64_t> first_seq_;
+  std::map<std::uint64_t, VoxelCloud> submaps_;       ///< first frame of the block -> its points
+  std::map<std::uint64_t, Eigen::Isometry3d> final_;  ///< after finish() with the pose graph
 };
 
 }  // namespace rgbdflow::mapping

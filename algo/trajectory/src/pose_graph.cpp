@@ -1,0 +1,244 @@
+// Keyframe pose graph solved by Ceres (see pose_graph.hpp).
+#include "rgbdflow/trajectory/pose_graph.hpp"
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <ceres/ceres.h>
+
+namespace rgbdflow::mapping {
+
+std::vector<std::pair<std::string, RobustLoss>> robust_loss_names() {
+  return {{"none", RobustLoss::kNone}, {"huber", RobustLoss::kHuber}, {"cauchy", RobustLoss::kCauchy}};
+}
+
+namespace {
+
+Eigen::Matrix<double, 6, 6> sqrt_information(const Information6d& info) {
+  // info = U^T U; the whitened residual is U r.
+  const Eigen::SelfAdjointEigenSolver<Information6d> eig(0.5 * (info + info.transpose()));
+  const Eigen::Matrix<double, 6, 1> s = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return s.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+// Residual of a relative pose: rotation 2 vec(q_ab q_meas^-1), translation t_ab - t_meas
+// (both in a's frame), whitened.
+struct RelativeCost {
+  RelativeCost(const Eigen::Isometry3d& T_ab, const Information6d& info)
+      : q_meas(Eigen::Quaterniond(T_ab.linear()).normalized()),
+        t_meas(T_ab.translation()),
+        U(sqrt_information(info)) {}
+
+  template <typename T>
+  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, T* res) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_a(qa), q_b(qb);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_a(ta), t_b(tb);
+    const Eigen::Quaternion<T> q_a_inv = q_a.conjugate();
+    const Eigen::Quaternion<T> q_ab = q_a_inv * q_b;
+    const Eigen::Matrix<T, 3, 1> t_ab = q_a_inv * (t_b - t_a);
+    const Eigen::Quaternion<T> dq = q_ab * q_meas.template cast<T>().conjugate();
+    Eigen::Matrix<T, 6, 1> r;
+    r.template head<3>() = T(2.0) * dq.vec();
+    r.template tail<3>() = t_ab - t_meas.template cast<T>();
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(res);
+    out = U.template cast<T>() * r;
+    return true;
+  }
+
+  Eigen::Quaterniond q_meas;
+  Eigen::Vector3d t_meas;
+  Eigen::Matrix<double, 6, 6> U;
+};
+
+struct PriorCost {
+  PriorCost(const Eigen::Isometry3d& T, const Information6d& info)
+      : q_meas(Eigen::Quaterniond(T.linear()).normalized()),
+        t_meas(T.translation()),
+        U(sqrt_information(info)) {}
+
+  template <typename T>
+  bool operator()(const T* qv, const T* tv, T* res) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(qv);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(tv);
+    const Eigen::Quaternion<T> dq = q * q_meas.template cast<T>().conjugate();
+    Eigen::Matrix<T, 6, 1> r;
+    r.template head<3>() = T(2.0) * dq.vec();
+    r.template tail<3>() = t - t_meas.template cast<T>();
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(res);
+    out = U.template cast<T>() * r;
+    return true;
+  }
+
+  Eigen::Quaterniond q_meas;
+  Eigen::Vector3d t_meas;
+  Eigen::Matrix<double, 6, 6> U;
+};
+
+ceres::LossFunction* make_loss(const PoseGraphOptions& o, bool robust) {
+  if (!robust) return nullptr;
+  switch (o.loss) {
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(o.loss_scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(o.loss_scale);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+bool all_finite(const Information6d& m) { return m.allFinite(); }
+
+}  // namespace
+
+void PoseGraph::add_vertex(std::uint64_t id, const Eigen::Isometry3d& T, bool fixed) {
+  vertices_[id] = {Eigen::Quaterniond(T.linear()).normalized(), T.translation(), fixed};
+}
+
+void PoseGraph::add_edge(const PoseGraphEdge& e) {
+  if (!has_vertex(e.from) || !has_vertex(e.to))
+    throw std::invalid_argument("pose graph: edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) +
+                                " names an unknown vertex");
+  if (!all_finite(e.information) || !e.T_from_to.matrix().allFinite())
+    throw std::invalid_argument("pose graph: edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) +
+                                " is not finite");
+  edges_.push_back(e);
+}
+
+void PoseGraph::add_prior(const PoseGraphPrior& p) {
+  if (!has_vertex(p.vertex))
+    throw std::invalid_argument("pose graph: prior on unknown vertex " + std::to_string(p.vertex));
+  if (!all_finite(p.information) || !p.T_world_vertex.matrix().allFinite())
+    throw std::invalid_argument("pose graph: prior on vertex " + std::to_string(p.vertex) + " is not finite");
+  priors_.push_back(p);
+}
+
+Eigen::Isometry3d PoseGraph::pose(std::uint64_t id) const {
+  const Vertex& v = vertices_.at(id);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = v.q.normalized().toRotationMatrix();
+  T.translation() = v.t;
+  return T;
+}
+
+PoseGraphResult PoseGraph::solve(const PoseGraphOptions& o) {
+  PoseGraphResult res;
+  for (const auto& e : edges_) ++res.edges_by_kind[e.kind].first;
+  for (const auto& p : priors_) ++res.edges_by_kind[p.kind].first;
+  if (edges_.empty() && priors_.empty()) {
+    res.status = "no edges";
+    return res;
+  }
+  ceres::Problem::Options popt;
+  popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  const auto param = [&](Vertex& v) {
+    if (!problem.HasParameterBlock(v.q.coeffs().data())) {
+      problem.AddParameterBlock(v.q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
+      problem.AddParameterBlock(v.t.data(), 3);
+    }
+  };
+  for (const auto& e : edges_) {
+    Vertex &a = vertices_.at(e.from), &b = vertices_.at(e.to);
+    param(a);
+    param(b);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativeCost, 6, 4, 3, 4, 3>(
+                                 new RelativeCost(e.T_from_to, e.information)),
+                             make_loss(o, e.robust), a.q.coeffs().data(), a.t.data(), b.q.coeffs().data(),
+                             b.t.data());
+  }
+  for (const auto& p : priors_) {
+    Vertex& v = vertices_.at(p.vertex);
+    param(v);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PriorCost, 6, 4, 3>(new PriorCost(p.T_world_vertex, p.information)),
+        make_loss(o, p.robust), v.q.coeffs().data(), v.t.data());
+  }
+  // Gauge: the fixed vertices (without a prior and none fixed: the first vertex).
+  bool any_fixed = false;
+  for (auto& [id, v] : vertices_)
+    if (v.fixed && problem.HasParameterBlock(v.t.data())) {
+      problem.SetParameterBlockConstant(v.q.coeffs().data());
+      problem.SetParameterBlockConstant(v.t.data());
+      any_fixed = true;
+    }
+  if (!any_fixed && priors_.empty()) {
+    for (auto& [id, v] : vertices_)
+      if (problem.HasParameterBlock(v.t.data())) {
+        problem.SetParameterBlockConstant(v.q.coeffs().data());
+        problem.SetParameterBlockConstant(v.t.data());
+        break;
+      }
+  }
+  ceres::Solver::Options so;
+  so.max_num_iterations = o.max_iterations;
+  // Tight tolerances: depth edges are 1e6x stronger in some directions than in their
+  // degenerate ones, and the default relative cost tolerance stops before the weak
+  // directions have moved.
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-12;
+  so.num_threads = 1;  // deterministic, and the runtime owns the cores
+  so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                                  ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
+                              ? ceres::SPARSE_NORMAL_CHOLESKY
+                              : ceres::DENSE_QR;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  res.solved = summary.IsSolutionUsable();
+  res.status = summary.BriefReport();
+  res.iterations = static_cast<int>(summary.iterations.size());
+  res.initial_cost = summary.initial_cost;
+  res.final_cost = summary.final_cost;
+  for (auto& [id, v] : vertices_) v.q.normalize();
+  // Which edges the robust loss down-weights (whitened residual beyond loss_scale).
+  for (const auto& e : edges_) {
+    const Vertex &a = vertices_.at(e.from), &b = vertices_.at(e.to);
+    Eigen::Matrix<double, 6, 1> r;
+    RelativeCost(e.T_from_to, e.information)(a.q.coeffs().data(), a.t.data(), b.q.coeffs().data(), b.t.data(),
+                                             r.data());
+    if (e.robust && o.loss != RobustLoss::kNone && r.norm() > o.loss_scale)
+      ++res.edges_by_kind[e.kind].second;
+  }
+  for (const auto& p : priors_) {
+    const Vertex& v = vertices_.at(p.vertex);
+    Eigen::Matrix<double, 6, 1> r;
+    PriorCost(p.T_world_vertex, p.information)(v.q.coeffs().data(), v.t.data(), r.data());
+    if (p.robust && o.loss != RobustLoss::kNone && r.norm() > o.loss_scale)
+      ++res.edges_by_kind[p.kind].second;
+  }
+  return res;
+}
+
+// Left perturbation, (rotation, translation) order: T_1 exp(xi) T_2 = exp(Ad_T1 xi) T_1 T_2,
+// Ad_T = [R 0; [t]x R  R].
+void MotionCovariance::append(const Eigen::Isometry3d& T_prev_cur, const Information6d& info) {
+  const Eigen::SelfAdjointEigenSolver<Information6d> eig(0.5 * (info + info.transpose()));
+  const Eigen::Matrix<double, 6, 1> inv = eig.eigenvalues().cwiseMax(floor_).cwiseInverse();
+  const Eigen::Matrix<double, 6, 6> cov =
+      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  Eigen::Matrix<double, 6, 6> Ad = Eigen::Matrix<double, 6, 6>::Zero();
+  const Eigen::Matrix3d& R = T_.linear();
+  const Eigen::Vector3d& t = T_.translation();
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  Ad.bottomLeftCorner<3, 3>() = tx * R;
+  covariance_ += Ad * cov * Ad.transpose();
+  T_ = T_ * T_prev_cur;
+  ++steps_;
+}
+
+Information6d MotionCovariance::information() const {
+  const Eigen::SelfAdjointEigenSolver<Information6d> eig(0.5 * (covariance_ + covariance_.transpose()));
+  const Eigen::Matrix<double, 6, 1> inv = eig.eigenvalues().cwiseMax(1e-300).cwiseInverse();
+  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace rgbdflow::mapping

@@ -1,0 +1,206 @@
+// The keyframe pose graph on synthetic chains with known truth: exact edges leave the
+// poses, a degenerate depth direction is filled in by colour edges, the robust loss
+// keeps a gross outlier from pulling the solution, the solve is bit for bit repeatable,
+// and the final trajectory of AbsoluteTrajectory never departs from the depth one
+// without other edges.
+#include "rgbdflow/trajectory/pose_graph.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "rgbdflow/trajectory/absolute_trajectory.hpp"
+
+namespace rgbdflow::mapping {
+namespace {
+
+Eigen::Isometry3d truth(int i) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() =
+      Eigen::AngleAxisd(0.02 * i, Eigen::Vector3d::UnitX()).toRotationMatrix();  // keeps the corridor axis x
+  t.translation() = Eigen::Vector3d(0.05 * i, 0.01 * std::sin(0.3 * i), 0.1 * i);
+  return t;
+}
+
+// ICP along a corridor: well constrained except translation along x (the corridor axis).
+Information6d corridor_information() {
+  Information6d info = Information6d::Zero();
+  info.diagonal() << 1e6, 1e6, 1e6, 1, 1e6, 1e6;  // x: 1 m, else 1 mm / 1 mrad
+  return info;
+}
+
+TEST(PoseGraph, ExactEdgesLeaveThePoses) {
+  PoseGraph g;
+  for (int i = 0; i <= 5; ++i) g.add_vertex(static_cast<std::uint64_t>(i), truth(i), i == 0);
+  for (int i = 1; i <= 5; ++i)
+    g.add_edge({static_cast<std::uint64_t>(i - 1), static_cast<std::uint64_t>(i),
+                truth(i - 1).inverse() * truth(i), corridor_information(), "depth", false});
+  const PoseGraphResult r = g.solve({});
+  ASSERT_TRUE(r.solved) << r.status;
+  EXPECT_NEAR(r.final_cost, 0, 1e-18);
+  for (int i = 0; i <= 5; ++i)
+    EXPECT_LT((g.pose(static_cast<std::uint64_t>(i)).matrix() - truth(i).matrix()).norm(), 1e-12) << i;
+  EXPECT_EQ(r.edges_by_kind.at("depth").first, 5);
+}
+
+// Depth edges slip 3 cm per step along x (their weak direction); colour edges between
+// consecutive vertices and every second one are exact but weak in every direction: the
+// solve takes x from colour and the rest from depth. One colour edge is 0.5 m off along
+// x: the Cauchy loss keeps it from pulling the solution, plain least squares does not.
+struct Slip {
+  PoseGraph g;
+  Slip(bool outlier) {
+    for (int i = 0; i <= 10; ++i) {
+      Eigen::Isometry3d slipped = truth(i);
+      slipped.translation().x() -= 0.03 * i;
+      g.add_vertex(static_cast<std::uint64_t>(i), slipped, i == 0);
+    }
+    for (int i = 1; i <= 10; ++i) {
+      Eigen::Isometry3d d = truth(i - 1).inverse() * truth(i);
+      d.translation() -= truth(i - 1).linear().transpose() * Eigen::Vector3d(0.03, 0, 0);
+      g.add_edge({static_cast<std::uint64_t>(i - 1), static_cast<std::uint64_t>(i), d, corridor_information(),
+                  "depth", false});
+    }
+    Information6d colour = Information6d::Zero();
+    colour.diagonal() << Eigen::Vector3d::Constant(1e4), Eigen::Vector3d::Constant(1e4);  // 1 cm, 0.6 deg
+    for (int step : {1, 2})
+      for (int i = step; i <= 10; i += step) {
+        Eigen::Isometry3d c = truth(i - step).inverse() * truth(i);
+        if (outlier && step == 2 && i == 6) c.translation() += Eigen::Vector3d(0.5, 0, 0);
+        g.add_edge(
+            {static_cast<std::uint64_t>(i - step), static_cast<std::uint64_t>(i), c, colour, "colour", true});
+      }
+  }
+  double max_error() const {
+    double e = 0;
+    for (int i = 0; i <= 10; ++i)
+      e = std::max(e, (g.pose(static_cast<std::uint64_t>(i)).translation() - truth(i).translation()).norm());
+    return e;
+  }
+};
+
+TEST(PoseGraph, ColourEdgesFillTheDegenerateDepthDirection) {
+  Slip s(false);
+  EXPECT_GT(s.max_error(), 0.29);  // before: 10 steps of 3 cm
+  const PoseGraphResult r = s.g.solve({});
+  ASSERT_TRUE(r.solved) << r.status;
+  EXPECT_LT(s.max_error(), 1e-3);
+  EXPECT_EQ(r.edges_by_kind.at("colour").second, 0);
+}
+
+TEST(PoseGraph, RobustLossKeepsAnOutlierFromPullingTheSolution) {
+  Slip robust(true), plain(true);
+  PoseGraphOptions o;
+  ASSERT_TRUE(robust.g.solve(o).solved);
+  o.loss = RobustLoss::kNone;
+  ASSERT_TRUE(plain.g.solve(o).solved);
+  EXPECT_GT(plain.max_error(), 0.1);
+  EXPECT_LT(robust.max_error(), 0.01);
+  Slip huber(true);
+  o.loss = RobustLoss::kHuber;
+  const PoseGraphResult r = huber.g.solve(o);
+  EXPECT_LT(huber.max_error(), plain.max_error());
+  EXPECT_GE(r.edges_by_kind.at("colour").second, 1);
+}
+
+TEST(PoseGraph, SolvesBitForBitTheSame) {
+  Slip a(true), b(true);
+  a.g.solve({});
+  b.g.solve({});
+  for (int i = 0; i <= 10; ++i) {
+    const Eigen::Matrix4d A = a.g.pose(static_cast<std::uint64_t>(i)).matrix(),
+                          B = b.g.pose(static_cast<std::uint64_t>(i)).matrix();
+    EXPECT_EQ(std::memcmp(A.data(), B.data(), sizeof(double) * 16), 0) << i;
+  }
+}
+
+TEST(PoseGraph, RejectsEdgesToUnknownVertices) {
+  PoseGraph g;
+  g.add_vertex(0, Eigen::Isometry3d::Identity());
+  EXPECT_THROW(g.add_edge({0, 1, Eigen::Isometry3d::Identity(), Information6d::Identity(), "depth"}),
+               std::invalid_argument);
+  Information6d bad = Information6d::Identity();
+  bad(0, 0) = std::nan("");
+  g.add_vertex(1, Eigen::Isometry3d::Identity());
+  EXPECT_THROW(g.add_edge({0, 1, Eigen::Isometry3d::Identity(), bad, "depth"}), std::invalid_argument);
+  EXPECT_FALSE(PoseGraph().solve({}).solved);
+}
+
+// Two pure translations: the covariances add; with a rotation first, the second one's
+// covariance is turned into the first frame.
+TEST(MotionCovariance, ComposesCovariancesWithTheAdjoint) {
+  Information6d a = Information6d::Zero(), b = Information6d::Zero();
+  a.diagonal() << 1e4, 1e4, 1e4, 100, 400, 900;  // sigma 0.1 / 0.05 / 0.033 m
+  b.diagonal() << 1e4, 1e4, 1e4, 900, 100, 100;  // sigma 0.033 / 0.1 / 0.1 m
+  MotionCovariance c;
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  c.append(step, a);
+  c.append(step, b);
+  const Eigen::Matrix<double, 6, 6> cov = c.information().inverse();
+  EXPECT_NEAR(cov(3, 3), 1.0 / 100 + 1.0 / 900, 1e-9);
+  EXPECT_NEAR(cov(4, 4), 1.0 / 400 + 1.0 / 100, 1e-9);
+  MotionCovariance turned;
+  Eigen::Isometry3d quarter = Eigen::Isometry3d::Identity();
+  quarter.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turned.append(quarter, a);
+  turned.append(step, b);  // b's x is the first frame's y
+  const Eigen::Matrix<double, 6, 6> cov2 = turned.information().inverse();
+  EXPECT_NEAR(cov2(4, 4), 1.0 / 400 + 1.0 / 900, 1e-9);
+  EXPECT_NEAR(cov2(3, 3), 1.0 / 100 + 1.0 / 100, 1e-9);
+  EXPECT_EQ(turned.steps(), 2);
+}
+
+// With no colour edge the final trajectory is the depth one, exactly; with SFM keyframes
+// the pose graph removes a slip along the depth's weak direction.
+TEST(FinalTrajectory, PoseGraphNeverDepartsFromDepthWithoutColourAndFixesTheSlip) {
+  const auto feed = [](AbsoluteTrajectory& t, bool keyframes) {
+    Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+    for (int i = 0; i <= 30; ++i) {
+      slip.translation() = Eigen::Vector3d(-0.01 * i, 0, 0);
+      const auto seq = static_cast<std::uint64_t>(i);
+      t.add_depth_pose(seq, 0.1 * i, slip * truth(i));
+      // Per inlier: n n^T of walls, floor and ceiling parallel to x (and |p x n|^2 ~ 1 m^2).
+      Information6d per_inlier = Information6d::Identity();
+      per_inlier(3, 3) = 1e-4;
+      if (i > 0) t.add_depth_information(seq, per_inlier * 1000, 1000);
+      if (keyframes && i % 6 == 0) t.add_keyframe(seq, truth(0).inverse() * truth(i), "sfm/0");
+    }
+    if (keyframes) {
+      SfmToWorld s;
+      s.T_world_sfm = truth(0);
+      t.set_registration(30, "sfm/0", s);
+    }
+  };
+  AbsoluteTrajectory depth_only;
+  feed(depth_only, false);
+  FinalReport rep;
+  const auto out = depth_only.recompose_final(&rep);
+  ASSERT_TRUE(rep.graph);
+  ASSERT_EQ(out.size(), 31u);
+  for (const auto& s : out)
+    EXPECT_LT((s.T_world_camera.matrix() - depth_only.depth_pose(s.seq)->matrix()).norm(), 1e-9) << s.seq;
+  EXPECT_EQ(rep.depth_frames_with_information, 30);
+
+  AbsoluteTrajectory with_colour;
+  feed(with_colour, true);
+  const auto fixed = with_colour.recompose_final(&rep);
+  ASSERT_EQ(fixed.size(), 31u);
+  double worst = 0;
+  for (const auto& s : fixed)
+    worst = std::max(worst,
+                     (s.T_world_camera.translation() - truth(static_cast<int>(s.seq)).translation()).norm());
+  EXPECT_LT(worst, 0.005) << rep.summary();  // the depth slip alone reaches 0.30 m
+  EXPECT_EQ(rep.result.edges_by_kind.at("colour").first, 5);
+
+  TrajectoryOptions eq11;
+  eq11.final_mode = TrajectoryOptions::Final::kEq11;
+  AbsoluteTrajectory paper(eq11);
+  feed(paper, true);
+  const auto p = paper.recompose_final(&rep);
+  EXPECT_FALSE(rep.graph);
+  ASSERT_EQ(p.size(), 31u);
+  EXPECT_EQ(p[12].source, "sfm:12");
+}
+
+}  // namespace
+}  // namespace rgbdflow::mapping
