@@ -67,14 +67,18 @@ nodes:
     type: besl
     inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
-  # Eq. 11: keyframes from the scaled, registered SFM chain; the frames in between by
-  # the ICP motion, corrected towards the next keyframe (between_keyframes: bracket;
-  # ICP alone slips along the corridor, where point-to-plane is degenerate).
+  # Eq. 11 (trajectory.pose, streaming): keyframes from the scaled, registered SFM chain;
+  # the frames in between by the ICP motion, corrected towards the next keyframe
+  # (between_keyframes: bracket; ICP alone slips along the corridor, where point-to-plane
+  # is degenerate). At end of stream trajectory.final_pose: the keyframe pose graph
+  # (depth edges weighted by the ICP information, colour edges between registered SFM
+  # keyframes, Cauchy loss); `final: eq11` recomposes by eq. 11 instead.
   trajectory:
     type: trajectory
     align: any
     inputs:
       pose: { from: icp.pose, queue: 16 }
+      relative: { from: icp.relative, queue: 16 }
       tie_points: tri.tie_points
       registration: besl.registration
       frame: { from: camera.frame, queue: 16 }

@@ -60,6 +60,7 @@ struct Taps {
   std::map<std::uint64_t, Registration> regs;
   std::map<std::uint64_t, ScaleEstimate> scales;
   std::vector<eval::TimedPose> est, icp, final_est;
+  std::map<std::uint64_t, std::string> final_source;  // seq -> "graph:k" / "graph:k-k'" / "sfm:..."
   std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
   int fallback_frame = 0, fallback_velocity = 0;
@@ -88,6 +89,7 @@ struct Figures {
   double bin_abs[4] = {0, 0, 0, 0}, bin_signed[4] = {0, 0, 0, 0};
   double seconds = 0;
   int colour_frames = -1;  ///< streaming poses placed with a colour-derived (SFM) scale
+  int colour_final = -1;   ///< final poses at or between pose-graph keyframes with a colour edge
   int fallback_frame = 0, fallback_velocity = 0;  ///< depth tracking fallbacks (icp.pose status)
   double ate_o3d = -1;  ///< Open3D hybrid RGB-D odometry, frame to frame, same frames
   int o3d_failures = 0;
@@ -210,6 +212,7 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
                        taps.final_est.push_back({q->stamp_s, q->T_world_camera});
+                       taps.final_source[p.header().seq] = q->status;
                      }});
   eo.taps.push_back({"icp.pose", [&](const Packet& p) {
                        const auto q = p.as<PoseStamped>();
@@ -248,6 +251,33 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   for (const auto& [seq, e] : taps.est_by_seq)
     if (e.second.rfind("sfm:", 0) == 0) ++fig.colour_frames;
   write_per_frame(taps, out_dir + "/per_frame.csv");
+  // Final poses placed with a colour scale: at or between pose-graph vertices that are
+  // keyframes of a chain with a valid registration (the vertices with colour edges), or
+  // composed by eq. 11 ("sfm:...", final: eq11).
+  {
+    std::set<std::string> registered;
+    for (const auto& [seq, r] : taps.regs)
+      if (r.valid && taps.ties.count(seq)) registered.insert(taps.ties.at(seq).sfm_frame);
+    std::set<std::uint64_t> colour_vertices;
+    for (const auto& [seq, t] : taps.ties)
+      if (registered.count(t.sfm_frame)) {
+        colour_vertices.insert(t.ref_seq);
+        colour_vertices.insert(t.cur_seq);
+      }
+    fig.colour_final = 0;
+    for (const auto& [seq, src] : taps.final_source) {
+      if (src.rfind("sfm:", 0) == 0) {
+        ++fig.colour_final;
+        continue;
+      }
+      if (src.rfind("graph:", 0) != 0) continue;
+      const std::string ids = src.substr(6);
+      const auto dash = ids.find('-');
+      const std::uint64_t a = std::stoull(ids.substr(0, dash));
+      const std::uint64_t b = dash == std::string::npos ? a : std::stoull(ids.substr(dash + 1));
+      if (colour_vertices.count(a) || colour_vertices.count(b)) ++fig.colour_final;
+    }
+  }
 
   for (const auto& [seq, r] : taps.regs) {
     std::fprintf(
@@ -523,11 +553,11 @@ int main(int argc, char** argv) {
   std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
   std::printf(
       "| sequence | frames | ATE mm streaming | ATE mm final | ATE mm depth only | ATE mm Open3D hybrid "
-      "(frame to frame) | final / Open3D | depth fallbacks frame / velocity | frames placed with colour "
-      "scale | "
+      "(frame to frame) | final / Open3D | final / depth only | depth fallbacks frame / velocity | frames "
+      "placed with colour scale, streaming / final | "
       "keyframe pairs | SFM chains | scale error %% (< 0.5) | reg. mean abs err X / Y / Z mm (< 10) | check "
       "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& f : figs) {
     if (!f.ran) {
       std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
@@ -545,10 +575,12 @@ int main(int argc, char** argv) {
       std::snprintf(o3d_ms, sizeof o3d_ms, "%.0f", f.o3d_cpu_s / std::max(1, f.frames - 1) * 1e3);
     }
     std::printf(
-        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %d / %d | %d | %d | %d | %s | %s | %d | %.1f | %s |\n",
+        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %.2f | %d / %d | %d / %d | %d | %d | %s | %s | %d | %.1f "
+        "| %s "
+        "|\n",
         f.name.c_str(), f.frames, f.ate * 1e3, f.ate_final * 1e3, f.ate_icp * 1e3, o3d, ratio,
-        f.fallback_frame, f.fallback_velocity, f.colour_frames, f.keyframes, f.chains, scale, reg,
-        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
+        f.ate_final / f.ate_icp, f.fallback_frame, f.fallback_velocity, f.colour_frames, f.colour_final,
+        f.keyframes, f.chains, scale, reg, f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
   }
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)

@@ -16,7 +16,7 @@ class IcpNode : public Node {
  public:
   static constexpr Input<RgbdFrame> kFrame{"frame", "RGB-D frame (depth in metres)"};
   static constexpr Output<PoseStamped> kPose{"pose", "T_world_camera of the depth camera"};
-  static constexpr Output<RelativePose> kRelative{"relative", "metric T_prev_cur"};
+  static constexpr Output<RelativePose> kRelative{"relative", "metric T_prev_cur, ICP information"};
 
   struct Options {
     enum class Anchor { kFirst, kGroundTruth };
@@ -92,7 +92,9 @@ class IcpNode : public Node {
     if (!first && r.status != "ok")
       ctx.warn("icp: " + (pose.status = "frame " + std::to_string(seq) + ": " + r.status));
     ctx.emit(kPose, std::move(pose));
-    ctx.emit(kRelative, mapping::relative_pose(r, first ? seq : prev_seq_, seq));
+    RelativePose rel = mapping::relative_pose(r, first ? seq : prev_seq_, seq);
+    if (rel.valid) rel.information = r.icp.information;  // for the pose graph's depth edges
+    ctx.emit(kRelative, std::move(rel));
     prev_seq_ = seq;
   }
 

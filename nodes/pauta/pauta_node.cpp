@@ -55,6 +55,9 @@ class PautaNode : public Node {
       ctx.release(kWindow, ctx.header_of(kTies));
       return;
     }
+    if (!r->scale.valid)  // the reason a window is refused, counted and shown in the run summary
+      ctx.warn("pauta: scale refused over " + std::to_string(window_.pairs()) + " pairs up to keyframe " +
+               std::to_string(ties->cur_seq) + ": " + r->scale.status);
     ctx.emit(kScale, std::move(r->scale), ctx.header_of(kTies));
     ctx.emit(kWindow, std::make_shared<const TiePoints>(std::move(r->tie_points)), ctx.header_of(kTies));
   }

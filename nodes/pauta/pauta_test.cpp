@@ -53,6 +53,11 @@ TEST(PautaNode, DegenerateInputComesBackExplained) {
   ASSERT_EQ(scales.size(), 1u);
   EXPECT_FALSE(scales[0]->valid);
   EXPECT_NE(scales[0]->status.find("at least 3"), std::string::npos) << scales[0]->status;
+  // The refusal and its reason reach the run summary as a counted warning.
+  ASSERT_EQ(pauta.warnings().size(), 1u);
+  EXPECT_NE(pauta.warnings()[0].find("scale refused over 1 pairs up to keyframe 0: need at least 3"),
+            std::string::npos)
+      << pauta.warnings()[0];
 }
 
 }  // namespace

@@ -105,5 +105,49 @@ TEST(TrajectoryNode, BracketsFramesBetweenKeyframes) {
   }
 }
 
+// final_pose from the pose graph: the ICP slips 1 cm per frame along x, which its
+// information (icp.relative) leaves unconstrained; SFM keyframes 0, 3, 6 are exact. The
+// graph's colour edges take x from SFM; final: eq11 composes by eq. 11 instead.
+TEST(TrajectoryNode, FinalPoseFromThePoseGraphUsesTheIcpInformation) {
+  for (const std::string final_mode : {"pose_graph", "eq11"}) {
+    Harness h("trajectory", {{"final", final_mode}});
+    h.set_align(AlignBy::kAny);
+    std::vector<Eigen::Isometry3d> gt;
+    for (int i = 0; i <= 6; ++i) {
+      gt.push_back(pose(0.03 * i, 0, 0, 0.1 * i, 0, 0.02 * i));  // turns about x: x stays the weak axis
+      PoseStamped p;
+      p.T_world_camera = gt.back();
+      p.T_world_camera.translation().x() -= 0.01 * i;
+      p.stamp_s = 0.1 * i;
+      h.push("pose", p, header(static_cast<std::uint64_t>(i)));
+      RelativePose rel;
+      rel.ref_seq = i > 0 ? static_cast<std::uint64_t>(i - 1) : 0;
+      rel.cur_seq = static_cast<std::uint64_t>(i);
+      rel.inliers = 1000;
+      rel.information = 1000 * Eigen::Matrix<double, 6, 6>::Identity();
+      rel.information(3, 3) = 1e-3;
+      h.push("relative", rel, header(static_cast<std::uint64_t>(i)));
+    }
+    for (int k : {3, 6}) {
+      TiePoints tp;
+      tp.ref_seq = static_cast<std::uint64_t>(k - 3);
+      tp.cur_seq = static_cast<std::uint64_t>(k);
+      tp.sfm_frame = "sfm/0";
+      tp.T_sfm_cur = gt[0].inverse() * gt[static_cast<std::size_t>(k)];
+      h.push("tie_points", tp, header(static_cast<std::uint64_t>(k)));
+      Registration r;
+      r.valid = true;
+      h.push("registration", r, header(static_cast<std::uint64_t>(k)));
+    }
+    h.run();
+    const auto out = h.outputs<PoseStamped>("final_pose");
+    ASSERT_EQ(out.size(), 7u) << final_mode;
+    for (std::size_t i = 0; i < out.size(); ++i)
+      EXPECT_LT((out[i]->T_world_camera.translation() - gt[i].translation()).norm(), 2e-3)
+          << final_mode << " " << i;
+    EXPECT_EQ(out[4]->status, final_mode == "eq11" ? "sfm:3-6" : "graph:3-6");
+  }
+}
+
 }  // namespace
 }  // namespace rgbdflow

@@ -127,7 +127,8 @@ PoseGraphResult PoseGraph::solve(const PoseGraphOptions& o) {
   for (const auto& e : edges_) ++res.edges_by_kind[e.kind].first;
   for (const auto& p : priors_) ++res.edges_by_kind[p.kind].first;
   if (edges_.empty() && priors_.empty()) {
-    res.status = "no edges";
+    res.solved = true;  // the poses stand as given
+    res.status = "no edges: nothing to solve";
     return res;
   }
   ceres::Problem::Options popt;

@@ -123,7 +123,9 @@ TEST(PoseGraph, RejectsEdgesToUnknownVertices) {
   bad(0, 0) = std::nan("");
   g.add_vertex(1, Eigen::Isometry3d::Identity());
   EXPECT_THROW(g.add_edge({0, 1, Eigen::Isometry3d::Identity(), bad, "depth"}), std::invalid_argument);
-  EXPECT_FALSE(PoseGraph().solve({}).solved);
+  const PoseGraphResult none = PoseGraph().solve({});
+  EXPECT_TRUE(none.solved);
+  EXPECT_EQ(none.iterations, 0);
 }
 
 // Two pure translations: the covariances add; with a rotation first, the second one's

@@ -3,3 +3,7 @@
 rgbdflow_add_gtest(NAME integration_enhanced_mapping_test SOURCES enhanced_mapping_test.cpp TIMEOUT 600
   LABELS integration)
 target_compile_definitions(integration_enhanced_mapping_test PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+# The same graph on kitchen-50 (skips without it), bit for bit with 1 and 2 threads.
+rgbdflow_add_gtest(NAME integration_determinism_test SOURCES determinism_test.cpp LIBS rgbdflow::payloads TIMEOUT 900
+  LABELS integration)
+target_compile_definitions(integration_determinism_test PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")

@@ -27,6 +27,10 @@ struct RelativePose {
   std::string status;
   int inliers = 0;
   double residual = 0;  ///< method-specific RMS residual
+  /// Depth tracking (icp): J^T W J of the accepted alignment against its reference
+  /// (rotation first, then translation, left perturbation in the reference frame), summed
+  /// over `inliers`; zero when unknown. Not carried over DDS.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 }  // namespace rgbdflow

@@ -1,0 +1,85 @@
+// The main job on real frames is deterministic: examples/enhanced_rgbd_mapping_tum.yaml on
+// kitchen-50 gives bit-identical streaming and final trajectories run to run and with one
+// or two executor threads (seeded RANSAC, keypoints in image order, Ceres on one thread).
+// Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or /work/shared/data) is absent.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "rgbdflow/graph/executor.hpp"
+#include "rgbdflow/graph/loader.hpp"
+#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/payloads.hpp"
+
+namespace rgbdflow {
+namespace {
+
+std::string kitchen50() {
+  const char* d = std::getenv("RGBDFLOW_TEST_DATA");
+  return std::string(d ? d : "/work/shared/data") + "/kitchen-50";
+}
+
+struct Poses {
+  std::map<std::uint64_t, Eigen::Matrix4d> streaming, final_poses;
+};
+
+Poses run(int threads) {
+  const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
+  const std::string file =
+      std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping_tum.yaml";
+  const auto out =
+      std::filesystem::temp_directory_path() / ("rgbdflow_determinism_test_" + std::to_string(threads));
+  std::filesystem::remove_all(out);
+  Registry registry;
+  PluginLoader plugins;
+  LoadOptions lo;
+  lo.loader = &plugins;
+  lo.overrides = {"camera.path=" + kitchen50()};
+  const GraphDef graph = load_graph_file(file, registry, lo);
+  Poses p;
+  std::mutex m;
+  ExecutorOptions eo;
+  eo.threads = threads;
+  eo.output_dir = out.string();
+  eo.enable_extensions = false;
+  const auto tap = [&](std::map<std::uint64_t, Eigen::Matrix4d>& into) {
+    return [&](const Packet& packet) {
+      std::lock_guard<std::mutex> l(m);
+      into[packet.header().seq] = packet.as<PoseStamped>()->T_world_camera.matrix();
+    };
+  };
+  eo.taps.push_back({"trajectory.pose", tap(p.streaming)});
+  eo.taps.push_back({"trajectory.final_pose", tap(p.final_poses)});
+  Executor ex(graph, registry, eo);
+  const RunResult r = ex.run();
+  EXPECT_EQ(r.status, RunStatus::kOk) << r.error;
+  return p;
+}
+
+void expect_identical(const std::map<std::uint64_t, Eigen::Matrix4d>& a,
+                      const std::map<std::uint64_t, Eigen::Matrix4d>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (const auto& [seq, T] : a) {
+    const auto it = b.find(seq);
+    ASSERT_NE(it, b.end()) << what << " " << seq;
+    EXPECT_EQ(std::memcmp(T.data(), it->second.data(), sizeof(double) * 16), 0)
+        << what << " frame " << seq << " differs by " << (T - it->second).norm();
+  }
+}
+
+TEST(Determinism, MainJobOnKitchen50IsBitIdenticalForAnyThreadCount) {
+  if (!std::filesystem::exists(kitchen50() + "/rgb.txt")) GTEST_SKIP() << "kitchen-50 not found";
+  const Poses one = run(1), two = run(2), again = run(2);
+  ASSERT_EQ(one.final_poses.size(), 50u);
+  expect_identical(one.streaming, two.streaming, "streaming, 1 vs 2 threads");
+  expect_identical(one.final_poses, two.final_poses, "final, 1 vs 2 threads");
+  expect_identical(two.final_poses, again.final_poses, "final, run to run");
+}
+
+}  // namespace
+}  // namespace rgbdflow
