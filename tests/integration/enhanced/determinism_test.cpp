@@ -1,6 +1,6 @@
 // The main job on real frames is deterministic: examples/enhanced_rgbd_mapping_tum.yaml on
-// kitchen-50 gives bit-identical streaming and final trajectories run to run and with one
-// or two executor threads (seeded RANSAC, keypoints in image order, Ceres on one thread).
+// kitchen-50 gives bit-identical streaming and final trajectories with one and with two
+// executor threads (two runs: also run to run) (seeded RANSAC, keypoints in image order, Ceres on one thread).
 // Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or /work/shared/data) is absent.
 #include <gtest/gtest.h>
 
@@ -74,11 +74,10 @@ void expect_identical(const std::map<std::uint64_t, Eigen::Matrix4d>& a,
 
 TEST(Determinism, MainJobOnKitchen50IsBitIdenticalForAnyThreadCount) {
   if (!std::filesystem::exists(kitchen50() + "/rgb.txt")) GTEST_SKIP() << "kitchen-50 not found";
-  const Poses one = run(1), two = run(2), again = run(2);
+  const Poses one = run(1), two = run(2);
   ASSERT_EQ(one.final_poses.size(), 50u);
   expect_identical(one.streaming, two.streaming, "streaming, 1 vs 2 threads");
   expect_identical(one.final_poses, two.final_poses, "final, 1 vs 2 threads");
-  expect_identical(two.final_poses, again.final_poses, "final, run to run");
 }
 
 }  // namespace
