@@ -36,6 +36,7 @@ constexpr int kFrames = 8;
 /// Graphs that publish over DDS run long enough for the monitors to discover them
 /// (a few seconds) even on a loaded machine.
 constexpr int kPublishFrames = 90;
+constexpr int kPublishRateHz = 15;
 int g_frames = kFrames;
 constexpr double kTimeoutS = 300;
 
@@ -106,6 +107,10 @@ std::string rewrite(const Command& c, const fs::path& scratch) {
       } else {
         t += " --set " + s + ".max_frames=" + std::to_string(g_frames);
       }
+      // A graph that publishes runs paced, so that it lives long enough (90 frames at
+      // kPublishRateHz: 6 s) for a monitor to discover it on a loaded machine.
+      if (g_frames == kPublishFrames && t.find(s + ".rate_hz=") == std::string::npos)
+        t += " --set " + s + ".rate_hz=" + std::to_string(kPublishRateHz);
     }
     t += " --quiet";
   }
