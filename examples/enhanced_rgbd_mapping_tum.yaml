@@ -14,10 +14,12 @@ nodes:
     type: tum_rgbd
     params: { path: "${RGBDFLOW_TUM:-../shared/data/kitchen-300}", depth_max_m: 3.0 }
 
-  # Depth: frame-to-model tracking (KinectFusion: ICP against a ray-cast of the TSDF the
-  # node fuses itself; rejected alignments fall back to frame-to-frame, then to the
-  # constant-velocity prediction, each counted), anchored at the first frame's ground
-  # truth so that the output is directly comparable with groundtruth.txt.
+  # Depth: frame-to-keyframe tracking (projective point-to-plane ICP against the last
+  # keyframe; `reference: model` tracks against a ray-cast of a TSDF the node fuses
+  # itself, `frame` against the previous frame; rejected alignments fall back to
+  # frame-to-frame, then to the constant-velocity prediction, each counted), anchored at
+  # the first frame's ground truth so that the output is directly comparable with
+  # groundtruth.txt.
   icp:
     type: icp
     inputs: { frame: camera.frame }
