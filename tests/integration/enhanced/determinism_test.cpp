@@ -1,7 +1,7 @@
 // The main job on real frames is deterministic: examples/enhanced_rgbd_mapping_tum.yaml on
 // kitchen-50 gives bit-identical streaming and final trajectories with one and with two
-// executor threads (two runs: also run to run) (seeded RANSAC, keypoints in image order, Ceres on one thread).
-// Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or /work/shared/data) is absent.
+// executor threads (two runs: also run to run) (seeded RANSAC, keypoints in image order, Ceres on one
+// thread). Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or /work/shared/data) is absent.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
