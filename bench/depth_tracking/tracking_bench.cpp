@@ -23,97 +23,26 @@
 
 #include <tbb/global_control.h>
 
+#include "depth_sequence.hpp"
 #include "rgbdflow/depth_tracking/depth_tracker.hpp"
-#include "rgbdflow/eval/trajectory_eval.hpp"
-#include "rgbdflow/io/tum_dataset.hpp"
 #include "rgbdflow/tsdf/tsdf_volume.hpp"
-#ifdef RGBDFLOW_HAVE_SYNTH
-#include "rgbdflow/synthetic/render.hpp"
-#include "rgbdflow/synthetic/scene.hpp"
-#endif
 
 using namespace rgbdflow;
 using namespace rgbdflow::mapping;
 
 namespace {
 
-struct Sequence {
-  std::string name;
-  PinholeCamera k;
-  std::vector<cv::Mat> depth;
-  std::vector<Eigen::Isometry3d> gt;
-  std::vector<double> stamps;
-};
-
-double cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
-
-#ifdef RGBDFLOW_HAVE_SYNTH
-Sequence synth_sequence(synth::SceneKind kind, int frames) {
-  synth::SequenceOptions so;
-  so.kind = kind;
-  const synth::Sequence seq(so);
-  synth::SensorOptions sensor = synth::default_sensor(kind);
-  sensor.depth_max_m = 3.0;
-  synth::Renderer r(sensor);
-  const auto& c = sensor.depth_camera;
-  Sequence s{synth::scene_kind_name(kind), {c.width, c.height, c.fx, c.fy, c.cx, c.cy}, {}, {}, {}};
-  const int n = frames > 0 ? std::min(frames, seq.frames()) : seq.frames();
-  for (int i = 0; i < n; ++i) {
-    s.gt.push_back(seq.T_world_camera(i));
-    s.stamps.push_back(i / 30.0);
-    s.depth.push_back(r.render(seq.scene_at(i), s.gt.back(), static_cast<std::uint64_t>(i)).depth);
-  }
-  return s;
-}
-#endif
-
-bool tum_sequence(const std::string& dir, const std::string& name, int frames, double gain, double focal,
-                  double depth_max_m, Sequence& s) {
-  io::TumReader reader;
-  io::TumOptions o;
-  o.depth_max_m = depth_max_m;
-  if (!std::filesystem::exists(dir) || !reader.open(dir, o).ok) return false;
-  s.name = name;
-  for (std::size_t i = 0; i < reader.size() && (frames <= 0 || static_cast<int>(i) < frames); ++i) {
-    auto f = reader.load(i);
-    if (!f.ok || !f.frame.T_world_camera_gt) return false;
-    s.k = f.frame.depth_camera;
-    if (focal > 0) s.k.fx = s.k.fy = focal;
-    s.depth.push_back(gain == 1.0 ? f.frame.depth : cv::Mat(f.frame.depth * gain));
-    s.gt.push_back(*f.frame.T_world_camera_gt);
-    s.stamps.push_back(f.frame.stamp_s);
-  }
-  return s.depth.size() > 1;
-}
+using Sequence = bench::DepthSequence;
+using bench::mean;
+using bench::median;
 
 /// ATE RMSE [mm]; with_scale: after a similarity alignment (the scale in *scale).
 double ate_mm(const Sequence& s, const std::vector<Eigen::Isometry3d>& est, bool with_scale = false,
               double* scale = nullptr) {
-  std::vector<eval::TimedPose> gt, es;
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    gt.push_back({s.stamps[i], s.gt[i]});
-    es.push_back({s.stamps[i], est[i]});
-  }
-  eval::AteOptions o;
-  if (with_scale) o.alignment = eval::Alignment::kSimilarity;
-  const auto r = eval::evaluate_ate(gt, es, o);
+  const auto r =
+      bench::depth_sequence_ate(s, est, with_scale ? eval::Alignment::kSimilarity : eval::Alignment::kRigid);
   if (scale) *scale = r.T_gt_est.scale;
   return r.ok ? r.stats.rmse * 1e3 : -1;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
 }
 
 struct Args {
@@ -188,9 +117,9 @@ Row track(const Sequence& s, TrackReference ref, const Args& a) {
   std::vector<Eigen::Isometry3d> est;
   std::vector<double> ms;
   for (std::size_t i = 0; i < s.depth.size(); ++i) {
-    const double t0 = cpu_ms();
+    const double t0 = bench::thread_cpu_ms();
     const TrackResult r = tracker.track(s.depth[i], s.k, s.gt[0]);
-    if (i > 0) ms.push_back(cpu_ms() - t0);
+    if (i > 0) ms.push_back(bench::thread_cpu_ms() - t0);
     est.push_back(r.T_world_camera);
     if (a.trace) {
       const Eigen::Isometry3d e = s.gt[i].inverse() * r.T_world_camera;
@@ -239,9 +168,9 @@ void oracle(const Sequence& s, const Args& a) {
       ro.start_hint = cur.depth[uL];
       ro.hint_margin_m = to.max_correction_m + 2 * to.model_truncation_m;
       ro.hinted_only = true;
-      const double t0 = cpu_ms();
+      const double t0 = bench::thread_cpu_ms();
       const vdb::RaycastResult r = model.raycast(s.gt[i - 1], kl, ro);
-      const double t1 = cpu_ms();
+      const double t1 = bench::thread_cpu_ms();
       IcpOptions vo = to.icp;
       vo.levels -= L;
       build_pyramid(r.depth, kl, vo, view);
@@ -252,7 +181,7 @@ void oracle(const Sequence& s, const Args& a) {
           l0.normals[static_cast<std::size_t>(v) * kl.width + u] = Eigen::Vector3f(n[0], n[1], n[2]);
         }
       const IcpResult icp = align_projective(cur, view, Eigen::Isometry3d::Identity(), to.icp, L);
-      const double t2 = cpu_ms();
+      const double t2 = bench::thread_cpu_ms();
       // The ray-cast against the previous frame's own depth (both at its ground truth).
       std::vector<double> dz;
       const cv::Mat& dprev = prev.depth[uL];
@@ -368,13 +297,17 @@ int main(int argc, char** argv) {
     std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|---|\n");
   }
 #ifdef RGBDFLOW_HAVE_SYNTH
-  if (a.only.empty() || a.only == "corridor") run(synth_sequence(synth::SceneKind::kCorridor, a.frames), a);
-  if (a.only.empty() || a.only == "room") run(synth_sequence(synth::SceneKind::kRoom, a.frames), a);
+  if (a.only.empty() || a.only == "corridor")
+    run(bench::synth_depth_sequence(synth::SceneKind::kCorridor, a.frames), a);
+  if (a.only.empty() || a.only == "room")
+    run(bench::synth_depth_sequence(synth::SceneKind::kRoom, a.frames), a);
 #endif
   for (const char* name : {"kitchen-50", "kitchen-300"}) {
     if (!a.only.empty() && a.only != name) continue;
     Sequence k;
-    if (tum_sequence(a.data + "/" + name, name, a.frames, a.depth_gain, a.focal_px, a.depth_max_m, k))
+    io::TumOptions to;
+    to.depth_max_m = a.depth_max_m;
+    if (bench::tum_depth_sequence(a.data + "/" + name, name, a.frames, to, k, a.depth_gain, a.focal_px))
       run(k, a);
     else
       std::printf("| %s | (not found under %s: skipped) |\n", name, a.data.c_str());

@@ -19,35 +19,18 @@
 #include <vector>
 
 #include "box_scene.hpp"
+#include "depth_sequence.hpp"
 #include "rgbdflow/depth_tracking/pcl_registration.hpp"
 #include "rgbdflow/depth_tracking/projective_icp.hpp"
-#include "rgbdflow/eval/trajectory_eval.hpp"
-#include "rgbdflow/io/tum_dataset.hpp"
-#ifdef RGBDFLOW_HAVE_SYNTH
-#include "rgbdflow/synthetic/render.hpp"
-#include "rgbdflow/synthetic/scene.hpp"
-#endif
 
 using namespace rgbdflow;
 using namespace rgbdflow::mapping;
 
 namespace {
 
-struct Sequence {
-  std::string name;
-  PinholeCamera k;
-  std::vector<cv::Mat> depth;
-  std::vector<Eigen::Isometry3d> gt;
-  std::vector<double> stamps;
-};
-
-// CPU time of this thread [ms]: the machine is shared, wall time would measure the
-// neighbours. Everything here runs on one thread.
-double now_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+using Sequence = bench::DepthSequence;
+using bench::mean;
+using bench::median;
 
 Sequence box_sequence(int frames) {
   Sequence s{"box-room", test::vga(), {}, {}, {}};
@@ -64,42 +47,6 @@ Sequence box_sequence(int frames) {
   return s;
 }
 
-#ifdef RGBDFLOW_HAVE_SYNTH
-Sequence synth_sequence(synth::SceneKind kind, int frames) {
-  synth::SequenceOptions so;
-  so.kind = kind;
-  const synth::Sequence seq(so);
-  synth::SensorOptions sensor = synth::default_sensor(kind);
-  sensor.depth_max_m = 3.0;
-  synth::Renderer r(sensor);
-  const auto& c = sensor.depth_camera;
-  Sequence s{synth::scene_kind_name(kind), {c.width, c.height, c.fx, c.fy, c.cx, c.cy}, {}, {}, {}};
-  const int n = std::min(frames, seq.frames());
-  for (int i = 0; i < n; ++i) {
-    s.gt.push_back(seq.T_world_camera(i));
-    s.stamps.push_back(i / 30.0);
-    s.depth.push_back(r.render(seq.scene_at(i), s.gt.back(), static_cast<std::uint64_t>(i)).depth);
-  }
-  return s;
-}
-#endif
-
-bool kitchen_sequence(const std::string& dir, int frames, Sequence& s) {
-  io::TumReader reader;
-  io::TumOptions o;
-  if (!std::filesystem::exists(dir) || !reader.open(dir, o).ok) return false;
-  s.name = "kitchen-50";
-  for (std::size_t i = 0; i < reader.size() && static_cast<int>(i) < frames; ++i) {
-    auto f = reader.load(i);
-    if (!f.ok || !f.frame.T_world_camera_gt) return false;
-    s.k = f.frame.depth_camera;
-    s.depth.push_back(f.frame.depth);
-    s.gt.push_back(*f.frame.T_world_camera_gt);
-    s.stamps.push_back(f.frame.stamp_s);
-  }
-  return s.depth.size() > 1;
-}
-
 struct Stats {
   std::vector<double> ms, t_mm, r_deg, share;
   int failures = 0;
@@ -112,24 +59,8 @@ struct Stats {
   }
 };
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 double ate_rmse(const Sequence& s, const std::vector<Eigen::Isometry3d>& est) {
-  std::vector<eval::TimedPose> gt, es;
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    gt.push_back({s.stamps[i], s.gt[i]});
-    es.push_back({s.stamps[i], est[i]});
-  }
-  const auto r = eval::evaluate_ate(gt, es);
+  const auto r = bench::depth_sequence_ate(s, est);
   if (!r.ok) std::printf("(ATE: %s)\n", r.error.c_str());
   return r.ok ? r.stats.rmse : -1;
 }
@@ -142,11 +73,11 @@ std::vector<Eigen::Isometry3d> chain(const Sequence& s, const IcpOptions& o, boo
   Eigen::Isometry3d T_world_ref = s.gt[0], velocity = Eigen::Isometry3d::Identity();
   double total = 0;
   for (std::size_t i = 1; i < s.depth.size(); ++i) {
-    const double t0 = now_ms();
+    const double t0 = bench::thread_cpu_ms();
     build_pyramid(s.depth[i], s.k, o, cur);  // buffers reused, as in the icp node
     const Eigen::Isometry3d guess = T_world_ref.inverse() * out.back() * velocity;
     const IcpResult r = align_projective(cur, ref, guess, o);
-    total += now_ms() - t0;
+    total += bench::thread_cpu_ms() - t0;
     if (std::getenv("ICP_BENCH_TRACE"))
       std::printf(
           "frame %zu valid %d share %.2f iters %d status %s err %.1f mm\n", i, r.valid, r.inlier_share,
@@ -181,10 +112,10 @@ void run(const Sequence& s, int pcl_pairs) {
   for (std::size_t i = 1; i < s.depth.size(); ++i) {
     const Eigen::Isometry3d truth = s.gt[i - 1].inverse() * s.gt[i];
     {
-      const double t0 = now_ms();
+      const double t0 = bench::thread_cpu_ms();
       build_pyramid(s.depth[i], s.k, o, cur);  // buffers reused, as in the icp node
       const IcpResult r = align_projective(cur, pyr[i - 1], Eigen::Isometry3d::Identity(), o);
-      proj.add(now_ms() - t0, r.T_ref_cur, truth, r.valid, r.inlier_share);
+      proj.add(bench::thread_cpu_ms() - t0, r.T_ref_cur, truth, r.valid, r.inlier_share);
     }
     if (static_cast<int>(i) > pcl_pairs) continue;
     const auto& src = pyr[i].levels[0];
@@ -195,10 +126,10 @@ void run(const Sequence& s, int pcl_pairs) {
     const auto time_pcl = [&](PclRegistrationOptions::Method m, bool fast, Stats& st) {
       po.method = m;
       po.fast_search = fast;
-      const double t0 = now_ms();
+      const double t0 = bench::thread_cpu_ms();
       const auto r = pcl_register({&src.vertices, &src.normals}, {&dst.vertices, &dst.normals},
                                   Eigen::Isometry3d::Identity(), po);
-      st.add(now_ms() - t0, r.T_target_source, truth, r.valid);
+      st.add(bench::thread_cpu_ms() - t0, r.T_target_source, truth, r.valid);
     };
     time_pcl(PclRegistrationOptions::Method::kPointToPlane, false, p2pl);
     time_pcl(PclRegistrationOptions::Method::kGicp, false, gicp_stock);
@@ -263,11 +194,11 @@ int main(int argc, char** argv) {
       pcl_pairs);
   run(box_sequence(pairs + 1), pcl_pairs);
 #ifdef RGBDFLOW_HAVE_SYNTH
-  run(synth_sequence(synth::SceneKind::kCorridor, pairs + 1), pcl_pairs);
-  run(synth_sequence(synth::SceneKind::kRoom, pairs + 1), pcl_pairs);
+  run(bench::synth_depth_sequence(synth::SceneKind::kCorridor, pairs + 1), pcl_pairs);
+  run(bench::synth_depth_sequence(synth::SceneKind::kRoom, pairs + 1), pcl_pairs);
 #endif
   Sequence k;
-  if (kitchen_sequence(data + "/kitchen-50", pairs + 1, k))
+  if (bench::tum_depth_sequence(data + "/kitchen-50", "kitchen-50", pairs + 1, io::TumOptions{}, k))
     run(k, pcl_pairs);
   else
     std::printf("\n(kitchen-50 not found under %s: skipped)\n", data.c_str());
