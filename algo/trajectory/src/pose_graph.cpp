@@ -22,28 +22,23 @@ Eigen::Matrix<double, 6, 6> sqrt_information(const Information6d& info) {
   return s.asDiagonal() * eig.eigenvectors().transpose();
 }
 
-// Residual of a relative pose: rotation 2 vec(q_ab q_meas^-1), translation t_ab - t_meas
-// (both in a's frame), whitened.
-struct RelativeCost {
-  RelativeCost(const Eigen::Isometry3d& T_ab, const Information6d& info)
-      : q_meas(Eigen::Quaterniond(T_ab.linear()).normalized()),
-        t_meas(T_ab.translation()),
+// A measured pose and the square root of its information. residual(q, t) is the
+// whitened error of an estimate against it: rotation 2 vec(q q_meas^-1), translation
+// t - t_meas.
+struct PoseMeasurement {
+  PoseMeasurement(const Eigen::Isometry3d& T, const Information6d& info)
+      : q_meas(Eigen::Quaterniond(T.linear()).normalized()),
+        t_meas(T.translation()),
         U(sqrt_information(info)) {}
 
   template <typename T>
-  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, T* res) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q_a(qa), q_b(qb);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_a(ta), t_b(tb);
-    const Eigen::Quaternion<T> q_a_inv = q_a.conjugate();
-    const Eigen::Quaternion<T> q_ab = q_a_inv * q_b;
-    const Eigen::Matrix<T, 3, 1> t_ab = q_a_inv * (t_b - t_a);
-    const Eigen::Quaternion<T> dq = q_ab * q_meas.template cast<T>().conjugate();
+  void residual(const Eigen::Quaternion<T>& q, const Eigen::Matrix<T, 3, 1>& t, T* res) const {
+    const Eigen::Quaternion<T> dq = q * q_meas.template cast<T>().conjugate();
     Eigen::Matrix<T, 6, 1> r;
     r.template head<3>() = T(2.0) * dq.vec();
-    r.template tail<3>() = t_ab - t_meas.template cast<T>();
+    r.template tail<3>() = t - t_meas.template cast<T>();
     Eigen::Map<Eigen::Matrix<T, 6, 1>> out(res);
     out = U.template cast<T>() * r;
-    return true;
   }
 
   Eigen::Quaterniond q_meas;
@@ -51,28 +46,30 @@ struct RelativeCost {
   Eigen::Matrix<double, 6, 6> U;
 };
 
-struct PriorCost {
-  PriorCost(const Eigen::Isometry3d& T, const Information6d& info)
-      : q_meas(Eigen::Quaterniond(T.linear()).normalized()),
-        t_meas(T.translation()),
-        U(sqrt_information(info)) {}
+// A relative pose T_ab between two vertices, compared in a's frame.
+struct RelativeCost : PoseMeasurement {
+  using PoseMeasurement::PoseMeasurement;
+
+  template <typename T>
+  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, T* res) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_a(qa), q_b(qb);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_a(ta), t_b(tb);
+    const Eigen::Quaternion<T> q_a_inv = q_a.conjugate();
+    residual<T>(q_a_inv * q_b, q_a_inv * (t_b - t_a), res);
+    return true;
+  }
+};
+
+// An absolute pose of one vertex (the anchor prior).
+struct PriorCost : PoseMeasurement {
+  using PoseMeasurement::PoseMeasurement;
 
   template <typename T>
   bool operator()(const T* qv, const T* tv, T* res) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(qv);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(tv);
-    const Eigen::Quaternion<T> dq = q * q_meas.template cast<T>().conjugate();
-    Eigen::Matrix<T, 6, 1> r;
-    r.template head<3>() = T(2.0) * dq.vec();
-    r.template tail<3>() = t - t_meas.template cast<T>();
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(res);
-    out = U.template cast<T>() * r;
+    residual<T>(Eigen::Map<const Eigen::Quaternion<T>>(qv), Eigen::Map<const Eigen::Matrix<T, 3, 1>>(tv),
+                res);
     return true;
   }
-
-  Eigen::Quaterniond q_meas;
-  Eigen::Vector3d t_meas;
-  Eigen::Matrix<double, 6, 6> U;
 };
 
 ceres::LossFunction* make_loss(const PoseGraphOptions& o, bool robust) {
