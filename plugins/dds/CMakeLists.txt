@@ -5,10 +5,16 @@ if(NOT RGBDFLOW_BUILD_DDS)
   return()
 endif()
 
-find_package(fastcdr REQUIRED)
-find_package(fastrtps 2.9 REQUIRED)
+find_package(fastcdr QUIET)
+find_package(fastrtps 2.9 QUIET)
+find_program(RGBDFLOW_FASTDDSGEN fastddsgen)
+if(NOT fastcdr_FOUND OR NOT fastrtps_FOUND OR NOT RGBDFLOW_FASTDDSGEN)
+  message(FATAL_ERROR "RGBDFLOW_BUILD_DDS is ON but Fast DDS 2.9 (fastcdr ${fastcdr_FOUND}, fastrtps "
+                      "${fastrtps_FOUND}) or fastddsgen (${RGBDFLOW_FASTDDSGEN}) is missing: install them "
+                      "with `tools/setup --dds`, or configure with -DRGBDFLOW_BUILD_DDS=OFF (no dds plugin, "
+                      "no `publish:`, no `rgbdflow monitor`)")
+endif()
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
-find_program(RGBDFLOW_FASTDDSGEN fastddsgen REQUIRED)
 
 # --- IDL -> C++ (one fastddsgen call per file, ~1 s each, into the build tree) ---
 get_filename_component(RGBDFLOW_MSGS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../schemas/msgs ABSOLUTE)

@@ -221,7 +221,9 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("monitor", "Live telemetry over DDS (this build has no DDS support)");
   cmd->allow_extras();
   cmd->callback([&exit_code] {
-    std::fprintf(stderr, "rgbdflow monitor: built with RGBDFLOW_BUILD_DDS=OFF\n");
+    std::fprintf(stderr,
+                 "rgbdflow monitor: this rgbdflow was built with RGBDFLOW_BUILD_DDS=OFF; install Fast DDS "
+                 "(tools/setup --dds) and reconfigure with -DRGBDFLOW_BUILD_DDS=ON\n");
     exit_code = kExitUsage;
   });
 }
