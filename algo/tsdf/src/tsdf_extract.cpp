@@ -1,4 +1,4 @@
-// TsdfVolume: mesh extraction (openvdb::tools::VolumeToMesh) and the ray-cast preview.
+// TsdfVolume: mesh extraction (openvdb::tools::volumeToMesh) and the ray-cast preview.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -39,15 +39,19 @@ Mesh TsdfVolume::extract_mesh(const MeshOptions& options) const {
   const Impl& m = *impl_;
   Mesh mesh;
   if (m.tsdf->activeVoxelCount() == 0) return mesh;
-  openvdb::tools::VolumeToMesh mesher(0.0, options.adaptivity);
-  mesher(*m.tsdf);
+  // The free function, not the VolumeToMesh class: libopenvdb instantiates it for
+  // FloatGrid (OPENVDB_USE_EXPLICIT_INSTANTIATION), so this file does not compile the
+  // mesher's templates again.
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> tris;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*m.tsdf, points, tris, quads, 0.0, options.adaptivity);
 
   // Unobserved voxels hold the background +trunc: where the observed band behind a
   // surface (-trunc) or the edge of the seen region meets never-seen space,
   // volumeToMesh puts false surfaces. Keep only vertices whose cell has eight
   // observed corners, and the polygons made of such vertices.
-  const std::size_t n_points = mesher.pointListSize();
-  const auto& points = mesher.pointList();
+  const std::size_t n_points = points.size();
   const openvdb::math::Transform& xf = m.weight->transform();
   std::vector<int> remap(n_points, -1);
   std::vector<std::uint8_t> keep(n_points, 0);
@@ -67,21 +71,13 @@ Mesh TsdfVolume::extract_mesh(const MeshOptions& options) const {
     if (remap[a] < 0 || remap[b] < 0 || remap[c] < 0) return;
     mesh.triangles.emplace_back(remap[a], remap[b], remap[c]);
   };
-  const auto& pools = mesher.polygonPoolList();
   // OpenVDB orders polygons clockwise seen from the positive (free-space) side;
   // flip to the usual counter-clockwise front faces.
-  for (std::size_t p = 0; p < mesher.polygonPoolListSize(); ++p) {
-    const openvdb::tools::PolygonPool& pool = pools[p];
-    for (std::size_t q = 0; q < pool.numQuads(); ++q) {
-      const openvdb::Vec4I& f = pool.quad(q);
-      add(f[0], f[2], f[1]);
-      add(f[0], f[3], f[2]);
-    }
-    for (std::size_t t = 0; t < pool.numTriangles(); ++t) {
-      const openvdb::Vec3I& f = pool.triangle(t);
-      add(f[0], f[2], f[1]);
-    }
+  for (const openvdb::Vec4I& f : quads) {
+    add(f[0], f[2], f[1]);
+    add(f[0], f[3], f[2]);
   }
+  for (const openvdb::Vec3I& f : tris) add(f[0], f[2], f[1]);
   // drop vertices no kept triangle uses
   std::vector<int> used(mesh.vertices.size(), -1);
   std::vector<Eigen::Vector3f> compact;
