@@ -5,7 +5,7 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/planes/plane_extraction.hpp"
-#include "rgbdflow/synthetic/render.hpp"
+#include "rgbdflow/synthetic/source.hpp"
 
 using rgbdflow::Harness;
 using rgbdflow::Header;
@@ -15,25 +15,9 @@ namespace {
 
 // Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
 std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Sequence seq(rs::SequenceOptions{});
-  rs::SensorOptions so = rs::default_sensor(rs::SceneKind::kRoom);
-  rs::Renderer r(so);
+  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
   std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) {
-    const int i = k * step;
-    auto f = r.render(seq.scene_at(i), seq.T_world_camera(i), i);
-    rgbdflow::RgbdFrame fr;
-    fr.color = f.color;
-    fr.depth = f.depth;
-    const rgbdflow::PinholeCamera &c = so.color_camera, &d = so.depth_camera;
-    fr.color_camera = {c.width, c.height, c.fx, c.fy, c.cx, c.cy};
-    fr.depth_camera = {d.width, d.height, d.fx, d.fy, d.cx, d.cy};
-    fr.T_color_depth = so.T_color_depth;
-    fr.T_world_camera_gt = seq.T_world_camera(i);
-    fr.index = static_cast<std::uint64_t>(i);
-    fr.stamp_s = i / 30.0;
-    out.push_back(fr);
-  }
+  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
   return out;
 }
 
