@@ -1,10 +1,8 @@
-// trajectory: the absolute camera trajectory of every frame by eq. 11 of the
-// enhanced-mapping method (section 3.4.4): each keyframe's SFM pose, scaled (pauta) and
-// registered into the depth world frame (besl), then the ICP motion from that keyframe,
-// corrected towards the next keyframe (between_keyframes: bracket); at end of stream the
-// final trajectory (keyframe pose graph, or final: eq11) and the SFM and depth clouds.
-// Threading: one instance; use `align: any`.
-//
+// trajectory: every frame's absolute pose by eq. 11 (enhanced mapping, sec. 3.4.4): the
+// keyframe's SFM pose scaled (pauta), registered to the depth world (besl), then the ICP
+// motion, corrected towards the next keyframe (between_keyframes: bracket); far SFM points
+// as their chains register; at end: the final trajectory (pose graph | eq11), SFM and
+// depth clouds. One instance; use `align: any`.
 //   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
 //                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
 #include <map>
@@ -28,6 +26,8 @@ class TrajectoryNode : public Node {
       "final_pose", "at end of stream: every frame, pose graph (or eq. 11 with the final registrations)"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points",
                                                  "scaled, registered SFM points beyond depth range"};
+  static constexpr Output<PointCloud> kNewSfm{"new_sfm_points", "far SFM points as they register",
+                                              Emits::kLater};
   static constexpr Output<PointCloud> kDepthPoints{"depth_points",
                                                    "depth points placed with the absolute poses"};
 
@@ -36,7 +36,7 @@ class TrajectoryNode : public Node {
     using C = mapping::CloudOptions;
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
     s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame);
-    s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints);
+    s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kNewSfm).output(kDepthPoints);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}},
             "sfm: eq. 11; icp: the depth trajectory unchanged");
     s.param(&T::between, "between_keyframes",
@@ -73,7 +73,6 @@ class TrajectoryNode : public Node {
       const Header& h = ctx.header_of(kDepthPose);
       traj_.add_depth_pose(h.seq, p->stamp_s, p->T_world_camera);
       headers_[h.seq] = h;
-      all_headers_[h.seq] = h;
     }
     if (const auto r = ctx.get(kRelative); r && r->valid)
       traj_.add_depth_information(r->cur_seq, r->information, r->inliers);
@@ -86,8 +85,7 @@ class TrajectoryNode : public Node {
     emit_ready(ctx, true);
     mapping::FinalReport report;
     for (const auto& f : traj_.finish(&report))
-      if (const auto h = all_headers_.find(f.seq); h != all_headers_.end())
-        ctx.emit(kFinalPose, pose(f), h->second);
+      if (const auto h = headers_.find(f.seq); h != headers_.end()) ctx.emit(kFinalPose, pose(f), h->second);
     if (report.graph && !report.result.solved) ctx.warn("trajectory: " + report.summary());
     ctx.emit(kSfmPoints, traj_.sfm_points());
     ctx.emit(kDepthPoints, traj_.depth_points());
@@ -104,15 +102,17 @@ class TrajectoryNode : public Node {
   }
 
   void emit_ready(Context& ctx, bool flush) {
-    for (const auto& s : traj_.take_ready(flush)) {
-      Header h = headers_.at(s.seq);
-      headers_.erase(s.seq);
-      ctx.emit(kPose, pose(s), std::move(h));
-    }
+    const Header* last = nullptr;
+    for (const auto& s : traj_.take_ready(flush)) ctx.emit(kPose, pose(s), *(last = &headers_.at(s.seq)));
+    if (!last) return;
+    if (PointCloud p = traj_.take_new_sfm_points(); p.points.empty())
+      ctx.release(kNewSfm, *last);
+    else
+      ctx.emit(kNewSfm, std::move(p), *last);
   }
 
   mapping::TrajectoryBuilder traj_;
-  std::map<std::uint64_t, Header> headers_, all_headers_;
+  std::map<std::uint64_t, Header> headers_;  ///< of every depth pose received
 };
 
 }  // namespace rgbdflow

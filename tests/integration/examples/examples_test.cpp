@@ -60,7 +60,7 @@ struct ExampleRun {
   fs::path out;
 };
 
-/// Loads `file`, limits every synthetic source to `frames`, runs it with two workers.
+/// Loads `file`, runs the first `frames` frames of every source with two workers.
 ExampleRun run_example(const std::string& file, int frames) {
   const fs::path path = source_dir() / file;
   Registry registry;
@@ -69,7 +69,7 @@ ExampleRun run_example(const std::string& file, int frames) {
   lo.loader = &plugins;
   const GraphDef probe = load_graph_file(path.string(), registry, lo);
   for (const auto& n : probe.nodes) {
-    if (n.type == "synthetic_rgbd") lo.overrides.push_back(n.name + ".frames=" + std::to_string(frames));
+    if (n.type == "synthetic_rgbd") lo.overrides.push_back(n.name + ".max_frames=" + std::to_string(frames));
     if (n.type == "tum_rgbd") {  // real frames: the first `frames` of kitchen-50
       if (!fs::exists(data_dir() / "kitchen-50")) return {true, {}, {}};
       lo.overrides.push_back(n.name + ".path=" + (data_dir() / "kitchen-50").string());
@@ -114,12 +114,17 @@ INSTANTIATE_TEST_SUITE_P(Examples, ExampleGraph, ::testing::ValuesIn(example_fil
 
 // The main job's map comes from its own trajectory: every frame waits for its pose
 // (trajectory.pose is a held output), none goes without it, and none is fused at its
-// ground truth.
+// ground truth; the far SFM points reach the map while it streams, none dropped.
 TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
   const ExampleRun run = run_example("examples/enhanced_rgbd_mapping.yaml", 40);
   ASSERT_EQ(run.result.status, RunStatus::kOk) << run.result.error;
-  bool found = false;
+  bool found = false, points = false;
   for (const auto& e : run.result.metrics.edges) {
+    if (e.to == "fuse.points") {
+      points = true;
+      EXPECT_GT(e.delivered, 0u) << e.from << " -> fuse.points";
+      EXPECT_EQ(e.dropped_unmatched, 0u) << e.from << " -> fuse.points";
+    }
     if (e.to != "fuse.pose") continue;
     found = true;
     EXPECT_EQ(e.delivered, 40u);
@@ -127,6 +132,7 @@ TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
     EXPECT_EQ(e.late, 0u);
   }
   EXPECT_TRUE(found);
+  EXPECT_TRUE(points);
   for (const auto& n : run.result.metrics.nodes)
     if (n.name == "fuse") {
       EXPECT_EQ(n.warnings, 0u) << "a frame went unfused";
