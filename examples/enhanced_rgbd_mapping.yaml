@@ -136,5 +136,5 @@ nodes:
     inputs:
       frame: { from: camera.frame, queue: 40 }
       pose: trajectory.pose
-      points: trajectory.new_sfm_points
+      points: trajectory.sfm_points
     params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2 }

@@ -365,7 +365,7 @@ std::string fusion_nodes() {
     y += "  " + std::string(c.node) + ":\n    type: vdb_fusion\n    inputs:\n" +
          "      frame: { from: camera.frame, queue: 40 }\n      pose: " +
          (c.gt_poses ? "gt.pose" : "trajectory.pose") + "\n";
-    if (c.points) y += "      points: trajectory.new_sfm_points\n";
+    if (c.points) y += "      points: trajectory.sfm_points\n";
     if (c.stereo[0] != '\0') y += "      stereo: " + std::string(c.stereo) + ".depth\n";
     y += "    params: { voxel_m: 0.02, truncation_m: 0.08, vdb_file: \"\", mesh_file: \"\", preview_file: "
          "\"\" }\n";

@@ -1,11 +1,14 @@
-// trajectory: every frame's absolute pose by eq. 11 (enhanced mapping, sec. 3.4.4): the
-// keyframe's SFM pose scaled (pauta), registered to the depth world (besl), then the ICP
-// motion, corrected towards the next keyframe (between_keyframes: bracket); far SFM points
-// as their chains register; at end: the final trajectory (pose graph | eq11), SFM and
-// depth clouds. One instance; use `align: any`.
+// trajectory: the absolute camera trajectory of every frame by eq. 11 of the
+// enhanced-mapping method (section 3.4.4): each keyframe's SFM pose, scaled (pauta) and
+// registered into the depth world frame (besl), then the ICP motion from that keyframe,
+// corrected towards the next keyframe (between_keyframes: bracket); at end of stream the
+// final trajectory (keyframe pose graph, or final: eq11) and the SFM and depth clouds.
+// sfm_points (scaled, registered SFM points beyond the depth range) carries the last
+// pose's header; one instance, `align: any`.
 //   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
 //                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
 #include <map>
+#include <optional>
 
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
@@ -24,10 +27,8 @@ class TrajectoryNode : public Node {
   static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{
       "final_pose", "at end of stream: every frame, pose graph (or eq. 11 with the final registrations)"};
-  static constexpr Output<PointCloud> kSfmPoints{"sfm_points",
-                                                 "scaled, registered SFM points beyond depth range"};
-  static constexpr Output<PointCloud> kNewSfm{"new_sfm_points", "far SFM points as they register",
-                                              Emits::kLater};
+  static constexpr Output<PointCloud> kSfmPoints{
+      "sfm_points", "far SFM points, at end with the last pose's seq", Emits::kLater};
   static constexpr Output<PointCloud> kDepthPoints{"depth_points",
                                                    "depth points placed with the absolute poses"};
 
@@ -36,7 +37,7 @@ class TrajectoryNode : public Node {
     using C = mapping::CloudOptions;
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
     s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame);
-    s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kNewSfm).output(kDepthPoints);
+    s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}},
             "sfm: eq. 11; icp: the depth trajectory unchanged");
     s.param(&T::between, "between_keyframes",
@@ -87,7 +88,7 @@ class TrajectoryNode : public Node {
     for (const auto& f : traj_.finish(&report))
       if (const auto h = headers_.find(f.seq); h != headers_.end()) ctx.emit(kFinalPose, pose(f), h->second);
     if (report.graph && !report.result.solved) ctx.warn("trajectory: " + report.summary());
-    ctx.emit(kSfmPoints, traj_.sfm_points());
+    ctx.emit(kSfmPoints, traj_.sfm_points(), last_ ? *last_ : ctx.header());
     ctx.emit(kDepthPoints, traj_.depth_points());
   }
 
@@ -102,17 +103,16 @@ class TrajectoryNode : public Node {
   }
 
   void emit_ready(Context& ctx, bool flush) {
-    const Header* last = nullptr;
-    for (const auto& s : traj_.take_ready(flush)) ctx.emit(kPose, pose(s), *(last = &headers_.at(s.seq)));
-    if (!last) return;
-    if (PointCloud p = traj_.take_new_sfm_points(); p.points.empty())
-      ctx.release(kNewSfm, *last);
-    else
-      ctx.emit(kNewSfm, std::move(p), *last);
+    for (const auto& s : traj_.take_ready(flush)) {
+      if (last_) ctx.release(kSfmPoints, *last_);
+      last_ = headers_.at(s.seq);
+      ctx.emit(kPose, pose(s), *last_);
+    }
   }
 
   mapping::TrajectoryBuilder traj_;
-  std::map<std::uint64_t, Header> headers_;  ///< of every depth pose received
+  std::map<std::uint64_t, Header> headers_;  ///< of every depth pose
+  std::optional<Header> last_;               ///< of the last pose emitted
 };
 
 }  // namespace rgbdflow

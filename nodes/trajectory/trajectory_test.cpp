@@ -64,14 +64,8 @@ TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
   ASSERT_EQ(far.size(), 1u);
   ASSERT_EQ(far[0]->points.size(), 1u);
   EXPECT_NEAR(far[0]->points[0].z(), 10.0f, 1e-5f);
-  // The same point while streaming, once, with the header of a pose it left with (the map
-  // fuses it with that frame).
-  const auto streamed = h.outputs<PointCloud>("new_sfm_points");
-  ASSERT_EQ(streamed.size(), 1u);
-  ASSERT_EQ(streamed[0]->points.size(), 1u);
-  EXPECT_NEAR(streamed[0]->points[0].z(), 10.0f, 1e-5f);
-  const std::uint64_t seq = h.packets("new_sfm_points")[0].header().seq;
-  EXPECT_TRUE(seq >= 3 && seq < 6) << seq;
+  // With the last pose's seq: a map that joins it by seq gets it in its last step.
+  EXPECT_EQ(h.packets("sfm_points")[0].header().seq, 5u);
 }
 
 // The ICP poses slip by 1 cm per frame along x; the SFM keyframes 0 and 3 are exact.

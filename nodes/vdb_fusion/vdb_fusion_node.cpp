@@ -23,9 +23,6 @@ class VdbFusionNode : public Node {
   static constexpr Output<MapUpdate> kUpdate{"update", "leaf blocks changed since the previous update"};
   static constexpr Output<TriangleMesh> kMesh{"mesh", "mesh of the zero level set (end of stream)"};
 
-  struct Stride {
-    int frame_stride = 1;  ///< fuse the depth of frames whose seq is a multiple of this
-  };
   static void describe(NodeSpec& s) {
     using T = vdb::TsdfOptions;
     using F = vdb::MapFusionOptions;
@@ -54,7 +51,7 @@ class VdbFusionNode : public Node {
         .unit("m");
     s.param(&F::stereo_far_m, "stereo_far_m", "stereo: farther depth is not fused").min(0).unit("m");
     s.param(&F::stereo_max_voxel_weight, "stereo_max_voxel_weight", "stereo: heavier voxels are kept").min(0);
-    s.param(&Stride::frame_stride, "frame_stride", "fuse the depth of every n-th frame (seq % n == 0)")
+    s.param(&F::frame_stride, "frame_stride", "fuse the depth of every n-th frame (seq % n == 0)")
         .range(1, 1000)
         .unit("frames");
     s.param(&F::map_every, "map_every", "frames between TsdfMap snapshots (copies); 0 = at the end").min(0);
@@ -80,14 +77,12 @@ class VdbFusionNode : public Node {
   explicit VdbFusionNode(const NodeConfig& c)
       : config_(c),
         files_(c.params.bind<vdb::MapFileOptions>()),
-        fusion_(c.params.bind<vdb::TsdfOptions>(), c.params.bind<vdb::MapFusionOptions>()),
-        stride_(static_cast<std::uint64_t>(c.params.bind<Stride>().frame_stride)) {}
+        fusion_(c.params.bind<vdb::TsdfOptions>(), c.params.bind<vdb::MapFusionOptions>()) {}
 
   void process(Context& ctx) override {
-    const std::uint64_t seq = ctx.header().seq;  // frames off the stride: points and pose only
-    const auto frame = seq % stride_ == 0 ? ctx.get(kFrame) : nullptr;
-    const vdb::StepResult r = fusion_.step({seq, frame.get(), ctx.get(kPose).get(), ctx.get(kQuality).get(),
-                                            ctx.get(kPoints).get(), ctx.get(kStereo).get()});
+    const vdb::StepResult r =
+        fusion_.step({ctx.header().seq, ctx.get(kFrame).get(), ctx.get(kPose).get(), ctx.get(kQuality).get(),
+                      ctx.get(kPoints).get(), ctx.get(kStereo).get()});
     for (const std::string& w : r.warnings) ctx.warn(w);
     if (r.update) ctx.emit(kUpdate, r.update);
     if (r.map) ctx.emit(kMap, r.map);
@@ -110,7 +105,6 @@ class VdbFusionNode : public Node {
   NodeConfig config_;
   vdb::MapFileOptions files_;
   vdb::MapFusion fusion_;
-  std::uint64_t stride_;
 };
 
 }  // namespace rgbdflow

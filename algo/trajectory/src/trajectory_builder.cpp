@@ -113,17 +113,6 @@ PointCloud TrajectoryBuilder::sfm_points() {
   return sfm;
 }
 
-PointCloud TrajectoryBuilder::take_new_sfm_points() {
-  PointCloud out;
-  for (const auto& [chain, pts] : far_points_) {
-    const SfmToWorld* s = traj_.registration(chain);
-    if (!s) continue;
-    std::size_t& given = far_given_[chain];
-    for (; given < pts.size(); ++given) out.points.push_back(s->point(pts[given]).cast<float>());
-  }
-  return out;
-}
-
 PointCloud TrajectoryBuilder::depth_points() const {
   PointCloud depth;
   if (final_.empty()) {

@@ -65,36 +65,5 @@ TEST(TrajectoryBuilder, ComposesEveryFrameOnceItsRegistrationArrives) {
   EXPECT_LT((far.points[0].cast<double>() - pose(0) * Eigen::Vector3d(0, 0, 5)).norm(), 1e-5);
 }
 
-TEST(TrajectoryBuilder, GivesEachFarPointOutOnceItsChainIsRegistered) {
-  TrajectoryBuilder b({}, {});
-  for (int i = 0; i < 7; ++i) b.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, pose(i));
-  TiePoints t;
-  t.ref_seq = 0;
-  t.cur_seq = 3;
-  t.sfm_frame = "sfm/0";
-  t.T_sfm_cur = pose(0).inverse() * pose(3);
-  t.sfm_only = {{0, 0, 5}, {1, 0, 6}};
-  b.add_tie_points(3, t);
-  EXPECT_TRUE(b.take_new_sfm_points().points.empty());  // the chain is not registered yet
-  Registration r;
-  r.valid = true;
-  b.add_registration(3, r);
-  (void)b.take_ready(false);
-  const PointCloud first = b.take_new_sfm_points();
-  ASSERT_EQ(first.points.size(), 2u);
-  EXPECT_EQ(first.frame, "world");
-  EXPECT_LT((first.points[1].cast<double>() - pose(0) * Eigen::Vector3d(1, 0, 6)).norm(), 1e-5);
-  EXPECT_TRUE(b.take_new_sfm_points().points.empty());  // each point once
-  // The next keyframe pair of the same chain: only its points are new.
-  t.ref_seq = 3;
-  t.cur_seq = 6;
-  t.T_sfm_cur = pose(0).inverse() * pose(6);
-  t.sfm_only = {{0, 1, 7}};
-  b.add_tie_points(6, t);
-  const PointCloud next = b.take_new_sfm_points();
-  ASSERT_EQ(next.points.size(), 1u);
-  EXPECT_LT((next.points[0].cast<double>() - pose(0) * Eigen::Vector3d(0, 1, 7)).norm(), 1e-5);
-}
-
 }  // namespace
 }  // namespace rgbdflow::mapping

@@ -20,7 +20,10 @@ MapFusion::MapFusion(const TsdfOptions& tsdf, const MapFusionOptions& options)
 
 StepResult MapFusion::step(const FusionStep& in) {
   StepResult out;
-  const RgbdFrame* frame = in.frame;
+  // Frames off the stride bring their pose and points only.
+  const RgbdFrame* frame =
+      opt_.frame_stride <= 1 || in.seq % static_cast<std::uint64_t>(opt_.frame_stride) == 0 ? in.frame
+                                                                                            : nullptr;
   std::optional<Eigen::Isometry3d> T_wc;
   std::string no_pose_reason;
   if (opt_.pose_source == PoseSource::kGroundTruth) {

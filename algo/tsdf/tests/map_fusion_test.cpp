@@ -1,6 +1,7 @@
-// MapFusion on plain types: pose source and counted frames without a pose, gating,
-// points in the camera frame, the far-field policy, snapshot / update cadence, and the
-// files of the finished map (an empty map writes no preview and is an error).
+// MapFusion on plain types: pose source and counted frames without a pose, the frame
+// stride, gating, points in the camera frame, the far-field policy, snapshot / update
+// cadence, and the files of the finished map (an empty map writes no preview and is an
+// error).
 #include "rgbdflow/tsdf/map_fusion.hpp"
 
 #include <gtest/gtest.h>
@@ -57,6 +58,17 @@ TEST(MapFusion, FramesWithoutAValidPoseAreCountedNotFused) {
   EXPECT_EQ(end.map->frames_integrated, 1);
   EXPECT_GT(end.mesh->triangles.size(), 100u);
   EXPECT_EQ(fusion.empty_map_error(), "");
+}
+
+TEST(MapFusion, FrameStrideFusesTheDepthOfEveryNthFrameAndKeepsThePosesOfTheOthers) {
+  MapFusionOptions o;
+  o.frame_stride = 3;
+  MapFusion fusion(coarse(), o);
+  const RgbdFrame f = wall_frame();
+  const PoseStamped good;
+  for (std::uint64_t seq = 0; seq < 7; ++seq) EXPECT_TRUE(fusion.step({seq, &f, &good}).warnings.empty());
+  EXPECT_EQ(fusion.volume().stats().frames_integrated, 3);  // seq 0, 3 and 6
+  EXPECT_EQ(fusion.frames_without_pose(), 0);
 }
 
 TEST(MapFusion, GroundTruthPoseSourceAndGatedFrames) {

@@ -54,10 +54,6 @@ class TrajectoryBuilder {
   std::vector<TrajectorySample> finish(FinalReport* report = nullptr);
   /// Scaled, registered SFM points beyond the depth range, world frame, voxel-averaged.
   [[nodiscard]] PointCloud sfm_points();
-  /// The far SFM points not given out before whose chain is registered now, world frame,
-  /// placed with the chain's current registration (for a map fused while it streams;
-  /// sfm_points() places every point again with the final registrations).
-  [[nodiscard]] PointCloud take_new_sfm_points();
   /// Depth points of every placed frame, world frame, voxel-averaged, coloured: placed
   /// with the streaming poses, or after finish() with the pose graph, the submaps (the
   /// frames of each block of graph_keyframe_frames frames, voxel-averaged in the frame of
@@ -85,7 +81,6 @@ class TrajectoryBuilder {
   std::map<std::uint64_t, std::string> chain_of_;
   std::map<std::uint64_t, Registration> pending_reg_;
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;
-  std::map<std::string, std::size_t> far_given_;  ///< chain -> far points taken by take_new_sfm_points
   std::optional<std::uint64_t> first_seq_;
   std::map<std::uint64_t, VoxelCloud> submaps_;       ///< first frame of the block -> its points
   std::map<std::uint64_t, Eigen::Isometry3d> final_;  ///< after finish() with the pose graph

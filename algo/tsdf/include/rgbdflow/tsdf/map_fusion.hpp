@@ -37,6 +37,7 @@ struct MapFusionOptions {
   PoseSource pose_source = PoseSource::kInput;
   double stereo_far_m = 8.0;             ///< far-field depth beyond this is not fused [m]
   float stereo_max_voxel_weight = 1.0f;  ///< far field leaves voxels above this weight (1 = one frame)
+  int frame_stride = 1;                  ///< fuse the depth of frames whose seq is a multiple of this
   int map_every = 0;                     ///< steps between TsdfMap snapshots (deep copies); 0 = at the end
   int update_every = 10;                 ///< steps between MapUpdates (changes accumulate); 0 = never
 };
