@@ -4,7 +4,8 @@
 // single-threaded so the instances do not queue on its shared TBB arena.
 // A frame without texture gives an empty Features and a counted warning, not an error.
 // `stride: N` detects on every N-th frame only (the matcher makes keyframes of those);
-// the others pass through at once with detected = false.
+// the others pass through at once with detected = false. With the optional `gate` input
+// (keyframe_gate.decision) the gate's decision replaces the stride.
 //
 //   sift: { type: sift, parallel: 2, inputs: { frame: camera.frame } }
 #include "rgbdflow/features/sift.hpp"
@@ -16,6 +17,8 @@ namespace rgbdflow {
 class SiftNode : public Node {
  public:
   static constexpr Input<RgbdFrame> kFrame{"frame", "RGB-D frame; its colour image is used"};
+  static constexpr Input<DetectDecision> kGate{"gate", "detect or not (keyframe_gate); replaces stride",
+                                               true};
   static constexpr Output<Features> kFeatures{"features", "SIFT keypoints + descriptors of the colour image"};
 
   struct Threads {
@@ -28,7 +31,7 @@ class SiftNode : public Node {
   static void describe(NodeSpec& s) {
     using O = colour::SiftOptions;
     s.doc("OpenCV SIFT keypoints and descriptors of the colour image.").traits(kStateless);
-    s.input(kFrame).output(kFeatures);
+    s.input(kFrame).input(kGate).output(kFeatures);
     s.param(&O::n_features, "n_features", "keep the N strongest keypoints; 0 = all").min(0);
     s.param(&O::n_octave_layers, "n_octave_layers", "DoG layers per octave").range(1, 10);
     s.param(&O::contrast_threshold, "contrast_threshold",
@@ -62,7 +65,8 @@ class SiftNode : public Node {
   void process(Context& ctx) override {
     const auto frame = ctx.get(kFrame);
     auto f = std::make_shared<Features>();
-    f->detected = ctx.header().seq % static_cast<std::uint64_t>(stride_) == 0;
+    const auto gate = ctx.get(kGate);
+    f->detected = gate ? gate->detect : ctx.header().seq % static_cast<std::uint64_t>(stride_) == 0;
     colour::SiftResult r;
     if (f->detected) {
       r = sift_.detect(frame->color);

@@ -65,6 +65,25 @@ TEST(SiftNode, StrideDetectsEveryNthFrameAndPassesTheOthers) {
   EXPECT_TRUE(h.warnings().empty()) << "a skipped frame is not a texture-less one";
 }
 
+TEST(SiftNode, GateInputReplacesTheStride) {
+  const auto frames = colour::testing::render(5);
+  Harness h("sift", {{"stride", std::int64_t{2}}});
+  for (const auto& f : frames) {
+    DetectDecision d;
+    d.seq = f.index;
+    d.detect = f.index == 1 || f.index == 4;  // not the stride's 0, 2, 4
+    h.push("frame", f, header_of(f.index));
+    h.push("gate", d, header_of(f.index));
+  }
+  h.run();
+  const auto features = h.outputs<Features>("features");
+  ASSERT_EQ(features.size(), frames.size());
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    EXPECT_EQ(features[i]->detected, i == 1 || i == 4) << i;
+    EXPECT_EQ(features[i]->size() > 500u, i == 1 || i == 4) << i;
+  }
+}
+
 TEST(SiftNode, CvThreadsParam) {
   const int before = cv::getNumThreads();
   cv::setNumThreads(2);

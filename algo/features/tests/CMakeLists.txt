@@ -1,1 +1,2 @@
 rgbdflow_add_gtest(NAME features_test SOURCES features_test.cpp LIBS rgbdflow_features)
+rgbdflow_add_gtest(NAME keyframe_gate_test SOURCES keyframe_gate_test.cpp LIBS rgbdflow_features)

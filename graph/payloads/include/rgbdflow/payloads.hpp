@@ -23,6 +23,7 @@
 RGBDFLOW_PAYLOAD(rgbdflow::BoxMeasurement, "BoxMeasurement");
 RGBDFLOW_PAYLOAD(rgbdflow::Features, "Features");
 RGBDFLOW_PAYLOAD(rgbdflow::Matches, "Matches");
+RGBDFLOW_PAYLOAD(rgbdflow::DetectDecision, "DetectDecision");
 RGBDFLOW_PAYLOAD(rgbdflow::Image, "Image");
 RGBDFLOW_PAYLOAD(rgbdflow::Planes, "Planes");
 RGBDFLOW_PAYLOAD(rgbdflow::PlaneQualities, "PlaneQualities");

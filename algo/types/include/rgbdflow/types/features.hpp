@@ -33,6 +33,17 @@ struct Features {
   [[nodiscard]] std::size_t size() const { return keypoints.size(); }
 };
 
+/// Whether the colour front end detects features on a frame: the keyframe gate's
+/// decision, made before detection from the depth motion (features/keyframe_gate.hpp).
+struct DetectDecision {
+  std::uint64_t seq = 0;       ///< sequence number of the source frame
+  bool detect = false;         ///< true: detect (the frame is a new colour keyframe)
+  double tracked_share = 1.0;  ///< keyframe corners still tracked (KLT) / keyframe corners
+  double overlap = 1.0;        ///< predicted share of the keyframe's depth samples in view
+  int gap = 0;                 ///< frames since the current keyframe
+  std::string reason;          ///< why detect ("first frame", "tracked share 0.62 < 0.70", ...), else ""
+};
+
 /// One correspondence: keypoint `ref` of the reference keyframe <-> keypoint `cur`.
 struct Match {
   int ref = -1;          ///< index into ref Features::keypoints
