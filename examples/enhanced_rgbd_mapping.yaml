@@ -52,6 +52,9 @@ nodes:
     type: matcher
     inputs:
       features: { from: sift.features, queue: 8, policy: block }
+    # One randomised kd-tree (the matcher's default is 4): 40 % less matching CPU at the
+    # same registration error (docs/benchmarks/main-job.md).
+    params: { kd_trees: 1 }
   motion:
     type: five_point
     inputs: { matches: match.matches, prior: icp.relative }

@@ -35,6 +35,7 @@ nodes:
     type: matcher
     inputs:
       features: { from: sift.features, queue: 8, policy: block }
+    params: { kd_trees: 1 }  # one kd-tree, as in enhanced_rgbd_mapping.yaml
   motion:
     type: five_point
     inputs: { matches: match.matches, prior: icp.relative }
