@@ -70,6 +70,7 @@ if(RGBDFLOW_BUILD_TESTS)
 endif()
 
 add_subdirectory(algo)
+add_subdirectory(sdk)
 add_subdirectory(graph)
 add_subdirectory(testing)
 add_subdirectory(nodes)

@@ -1,11 +1,7 @@
-# The runtime library: messages, node API, registry, plugin loader, YAML loader,
-# scheduler, metrics.
+# The runtime library, librgbdflow_graph.so (rgbdflow::graph): the plugin loader, the
+# graph-file front end and its checks, and the executor. Over the node SDK (sdk/).
 add_library(rgbdflow_graph SHARED
-  src/error.cpp
-  src/message.cpp
-  src/params.cpp
-  src/spec.cpp
-  src/registry.cpp
+  src/plugin_loader.cpp
   src/yaml_front.cpp
   src/schema.cpp
   src/param_values.cpp
@@ -18,7 +14,6 @@ add_library(rgbdflow_graph SHARED
   src/executor.cpp
   src/align.cpp
   src/graph_def.cpp
-  src/log.cpp
 )
 add_library(rgbdflow::graph ALIAS rgbdflow_graph)
 set_target_properties(rgbdflow_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME rgbdflow_graph
@@ -28,7 +23,7 @@ target_include_directories(rgbdflow_graph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(rgbdflow_graph PUBLIC cxx_std_20)
-target_link_libraries(rgbdflow_graph PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
+target_link_libraries(rgbdflow_graph PUBLIC rgbdflow_node ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json valijson)
 target_compile_definitions(rgbdflow_graph PRIVATE
   RGBDFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${RGBDFLOW_INSTALL_PLUGIN_DIR}"
@@ -39,5 +34,3 @@ install(TARGETS rgbdflow_graph EXPORT rgbdflowTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-
-add_subdirectory(payloads)

@@ -1,6 +1,6 @@
 # The plain data types of rgbdflow (camera, poses, clouds, RGB-D frames, features,
 # planes, maps...): header-only, Eigen and OpenCV core only, no runtime. Algorithms
-# and node adapters share them; graph/payloads registers them as edge payloads.
+# and node adapters share them; sdk/payloads registers them as edge payloads.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core)
 add_library(rgbdflow_types INTERFACE)
 add_library(rgbdflow::types ALIAS rgbdflow_types)

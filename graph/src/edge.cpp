@@ -15,25 +15,25 @@ void deliver(EdgeRt& e, Packet p, Clock::time_point now) {
     case QueuePolicy::kBlock:
       if (!e.backlog.empty() || e.queue.size() >= e.capacity) {
         e.backlog.push_back({std::move(p), now});
-        e.backlog_high_water = std::max(e.backlog_high_water, e.backlog.size());
-        ++e.delivered;
+        e.m.backlog_high_water = std::max(e.m.backlog_high_water, e.backlog.size());
+        ++e.m.delivered;
         return;
       }
       break;
     case QueuePolicy::kDropOldest:
       while (e.queue.size() >= e.capacity) {
         e.queue.pop_front();
-        ++e.dropped_full;
+        ++e.m.dropped_full;
       }
       break;
     case QueuePolicy::kLatest:
-      e.dropped_full += e.queue.size();
+      e.m.dropped_full += e.queue.size();
       e.queue.clear();
       break;
   }
   e.queue.push_back({std::move(p), now});
-  ++e.delivered;
-  e.high_water = std::max(e.high_water, e.queue.size());
+  ++e.m.delivered;
+  e.m.high_water = std::max(e.m.high_water, e.queue.size());
 }
 
 void advance_bound(EdgeRt& e, std::int64_t seq, std::int64_t stamp) {
@@ -60,7 +60,7 @@ bool drain(EdgeRt& e) {
     if (!b.packet.empty()) {
       if (e.queue.size() >= e.capacity) break;
       e.queue.push_back({std::move(b.packet), b.enqueued});
-      e.high_water = std::max(e.high_water, e.queue.size());
+      e.m.high_water = std::max(e.m.high_water, e.queue.size());
     } else if (b.end) {
       e.ended = true;
     } else {

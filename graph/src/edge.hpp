@@ -11,6 +11,7 @@
 #include "align.hpp"
 #include "histogram.hpp"
 #include "rgbdflow/graph/graph_def.hpp"
+#include "rgbdflow/graph/metrics.hpp"
 
 namespace rgbdflow::detail {
 
@@ -40,12 +41,7 @@ struct EdgeRt {
   bool ended = false;
   std::int64_t bound_seq = -1;
   std::int64_t bound_stamp_ns = std::numeric_limits<std::int64_t>::min();
-  std::uint64_t delivered = 0;
-  std::uint64_t dropped_full = 0;
-  std::uint64_t dropped_unmatched = 0;
-  std::uint64_t late = 0;  // steps of the consumer formed without this optional partner
-  std::size_t high_water = 0;
-  std::size_t backlog_high_water = 0;
+  EdgeMetrics m;  // its counters; snapshot_locked() adds depth, latency and lag
   detail::DurationHistogram latency;
   // Source lag (see EdgeMetrics::lag_ms): the sources upstream of this edge.
   std::vector<const NodeRt*> origins;

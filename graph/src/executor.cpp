@@ -19,6 +19,8 @@ void Executor::Impl::build(const Registry& registry) {
     if (type == nullptr) throw GraphError({{def.loc, "unknown node type '" + def.type + "'"}});
     auto n = std::make_unique<NodeRt>();
     n->def = &def;
+    n->m.name = def.name;
+    n->m.type = def.type;
     n->type = type;
     n->spec = &type->spec;
     n->source = type->spec.is_source();
@@ -35,18 +37,18 @@ void Executor::Impl::build(const Registry& registry) {
     e->def = &def;
     e->from = by_name.at(def.from_node);
     e->to = by_name.at(def.to_node);
-    auto index_of = [](const std::vector<PortSpec>& ports, const std::string& name) {
-      for (std::size_t i = 0; i < ports.size(); ++i)
-        if (ports[i].name == name) return static_cast<int>(i);
-      return -1;
-    };
-    e->from_port = index_of(e->from->spec->outputs(), def.from_port);
-    e->to_port = index_of(e->to->spec->inputs(), def.to_port);
-    if (e->from_port < 0 || e->to_port < 0)
+    const PortSpec* out = e->from->spec->find_output(def.from_port);
+    const PortSpec* in = e->to->spec->find_input(def.to_port);
+    if (!out || !in)
       throw GraphError({{def.loc, "edge " + def.from_node + "." + def.from_port + " -> " + def.to_node + "." +
                                       def.to_port + " names an unknown port"}});
+    e->from_port = static_cast<int>(out - e->from->spec->outputs().data());
+    e->to_port = static_cast<int>(in - e->to->spec->inputs().data());
     e->policy = def.policy;
     e->capacity = def.policy == QueuePolicy::kLatest ? 1 : std::max<std::size_t>(1, def.queue);
+    e->m.from = def.from_node + "." + def.from_port;
+    e->m.to = def.to_node + "." + def.to_port;
+    e->m.capacity = e->capacity;
     e->from->out_edges[e->from_port].push_back(e.get());
     if (e->policy != QueuePolicy::kBlock) e->from->lossy_output = true;
     e->to->in_edges[e->to_port] = e.get();
@@ -81,8 +83,8 @@ void Executor::Impl::build(const Registry& registry) {
       v.optional = n->spec->inputs()[i].optional;
       if (e) {
         v.queue = &e->queue;
-        v.dropped_unmatched = &e->dropped_unmatched;
-        v.late = &e->late;
+        v.dropped_unmatched = &e->m.dropped_unmatched;
+        v.late = &e->m.late;
       }
     }
   }

@@ -38,7 +38,6 @@ class AdaptiveMutex {
   AdaptiveMutex& operator=(const AdaptiveMutex&) = delete;
   void lock() { pthread_mutex_lock(&m_); }
   void unlock() { pthread_mutex_unlock(&m_); }
-  bool try_lock() { return pthread_mutex_trylock(&m_) == 0; }
 
  private:
   pthread_mutex_t m_;

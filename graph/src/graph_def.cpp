@@ -1,6 +1,5 @@
-// GraphDef helpers and the names of the runtime's enums.
+// GraphDef helpers and the names of its enums.
 #include "rgbdflow/graph/graph_def.hpp"
-#include "rgbdflow/graph/metrics.hpp"
 
 namespace rgbdflow {
 
@@ -13,11 +12,6 @@ const char* queue_policy_name(QueuePolicy p) {
 const char* align_by_name(AlignBy a) {
   static constexpr const char* kNames[] = {"seq", "stamp", "any"};
   return kNames[static_cast<int>(a)];
-}
-
-const char* node_state_name(NodeState s) {
-  static constexpr const char* kNames[] = {"idle", "running", "finished", "failed"};
-  return kNames[static_cast<int>(s)];
 }
 
 const NodeDef* GraphDef::find_node(const std::string& name) const {

@@ -15,7 +15,6 @@ class DurationHistogram {
     ++count_;
     ++buckets_[bucket(ns)];
   }
-  [[nodiscard]] std::uint64_t count() const { return count_; }
   /// Centre of the bucket holding quantile q, in milliseconds.
   [[nodiscard]] double quantile_ms(double q) const {
     if (count_ == 0) return 0;
@@ -27,10 +26,6 @@ class DurationHistogram {
       if (seen >= target) return centre_ns(i) * 1e-6;
     }
     return centre_ns(kBuckets - 1) * 1e-6;
-  }
-  void merge(const DurationHistogram& o) {
-    count_ += o.count_;
-    for (std::size_t i = 0; i < kBuckets; ++i) buckets_[i] += o.buckets_[i];
   }
 
  private:

@@ -97,15 +97,10 @@ struct NodeRt {
   /// runs one step at a time until it has proved cheap (see run_node).
   std::int64_t step_ns_avg = std::numeric_limits<std::int32_t>::max();
   bool step_measured = false;
-  bool lossy_output = false;        // an output edge drops when full: run one step at a time
-  std::int64_t queued_cost_ns = 0;  // what it added to the ready queue's cost
-  // metrics
-  std::uint64_t steps = 0;
+  bool lossy_output = false;           // an output edge drops when full: run one step at a time
+  std::int64_t queued_cost_ns = 0;     // what it added to the ready queue's cost
+  NodeMetrics m;                       // its counters; snapshot_locked() adds the rest
   std::uint64_t productive_steps = 0;  // steps that emitted something
-  std::uint64_t messages_in = 0;
-  std::uint64_t messages_out = 0;
-  std::uint64_t warnings = 0;
-  double busy_s = 0;
   detail::DurationHistogram proc;
 };
 

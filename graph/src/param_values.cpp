@@ -13,8 +13,8 @@ std::string param_expectation(const ParamSpec& spec) {
   return e.empty() ? std::string("a value of type ") + param_type_name(spec.type) : e;
 }
 
-// YAML value -> ParamValue of the spec's type; nullopt (with `got`) when the YAML
-// value is not of that type. An int literal is accepted for a double.
+// YAML value -> ParamValue as written (ParamSpec::accept converts an int for a
+// double); nullopt (with `got`) when it cannot be one the spec's type accepts.
 std::optional<ParamValue> to_param_value(const ParamSpec& spec, const YAML::Node& n, std::string& got) {
   got = describe_yaml(n);
   if (n.IsSequence()) {
@@ -31,22 +31,17 @@ std::optional<ParamValue> to_param_value(const ParamSpec& spec, const YAML::Node
     return ParamValue(std::move(list));
   }
   if (!n.IsScalar()) return std::nullopt;
-  const Scalar s = classify(n);
-  switch (spec.type) {
-    case ParamType::kBool:
-      if (s.kind == Scalar::kBool) return ParamValue(s.b);
-      break;
-    case ParamType::kInt:
-      if (s.kind == Scalar::kInt) return ParamValue(s.i);
-      break;
-    case ParamType::kDouble:
-      if (s.kind == Scalar::kInt) return ParamValue(static_cast<double>(s.i));
-      if (s.kind == Scalar::kDouble) return ParamValue(s.d);
-      break;
-    case ParamType::kString:
-      if (s.kind == Scalar::kString) return ParamValue(s.s);
-      break;
-    case ParamType::kDoubleList:
+  Scalar s = classify(n);
+  switch (s.kind) {
+    case Scalar::kBool:
+      return ParamValue(s.b);
+    case Scalar::kInt:
+      return ParamValue(s.i);
+    case Scalar::kDouble:
+      return ParamValue(s.d);
+    case Scalar::kString:
+      return ParamValue(std::move(s.s));
+    case Scalar::kNull:
       break;
   }
   return std::nullopt;
@@ -65,20 +60,26 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
   auto check_value = [&](const ParamSpec& ps, const YAML::Node& v, auto&& report) {
     std::string got;
     auto value = to_param_value(ps, v, got);
-    if (!value) {
-      report(who + " parameter '" + ps.name + "': expected " + param_expectation(ps) + ", got " + got);
-    } else if (std::string expected = ps.check(*value); !expected.empty()) {
+    std::string expected = value ? ps.accept(*value) : param_expectation(ps);
+    if (!value || (!expected.empty() && param_value_type(*value) != ps.type)) {
+      report(who + " parameter '" + ps.name + "': expected " + expected + ", got " + got);
+    } else if (!expected.empty()) {
       report(who + " parameter '" + ps.name + "' is " + param_value_str(*value) + ", expected " + expected);
     } else {
       values[ps.name] = std::move(*value);
     }
+  };
+  auto unknown = [&](const std::string& pname) {
+    return who_typed + " has no parameter '" + pname + "'" + did_you_mean(pname, param_names) +
+           (param_names.empty() ? "; it takes no parameters" : "; parameters: " + join(param_names));
   };
   std::map<std::string, Override*> overridden;
   for (std::size_t i = 0; overrides && i < overrides->size(); ++i) {
     Override& o = (*overrides)[i];
     if (spec.find_param(o.param)) {
       overridden[o.param] = &o;  // the last override of a name wins
-      o.used = true;
+    } else {
+      diags.error(o.loc, unknown(o.param));
     }
   }
   const bool given = params && params.IsMap();
@@ -87,9 +88,7 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
     const std::string pname = it->first.Scalar();
     const ParamSpec* ps = spec.find_param(pname);
     if (!ps) {
-      std::string msg = who_typed + " has no parameter '" + pname + "'" + did_you_mean(pname, param_names);
-      msg += param_names.empty() ? "; it takes no parameters" : "; parameters: " + join(param_names);
-      diags.error(it->first.Mark(), msg);
+      diags.error(it->first.Mark(), unknown(pname));
       continue;
     }
     if (overridden.count(pname) || values.count(pname)) continue;
@@ -103,14 +102,11 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
     check_value(*spec.find_param(pname), o->value,
                 [&](std::string msg) { diags.error(loc, msg + " (from --set)"); });
   }
-  for (const auto& ps : spec.params()) {
-    if (values.count(ps.name)) continue;
-    if (ps.default_value) {
-      values[ps.name] = *ps.default_value;
-    } else if (!overridden.count(ps.name) && !(given && params[ps.name])) {
-      diags.error(key.Mark(), who_typed + " is missing required parameter '" + ps.name + "' (" +
-                                  param_expectation(ps) + (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
-    }
+  for (const auto& pname : spec.fill_defaults(values)) {
+    if (overridden.count(pname) || (given && params[pname])) continue;  // given, but not valid
+    const ParamSpec& ps = *spec.find_param(pname);
+    diags.error(key.Mark(), who_typed + " is missing required parameter '" + pname + "' (" +
+                                param_expectation(ps) + (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
   }
   return Params(std::move(values));
 }

@@ -22,15 +22,16 @@ namespace rgbdflow::detail {
 
 namespace {
 
+/// $RGBDFLOW_SCHEMA, else the source tree's schema, else the installed one.
 std::string schema_path() {
   if (const char* env = std::getenv("RGBDFLOW_SCHEMA"); env && *env) return env;
-#ifdef RGBDFLOW_SCHEMA_FILE
-  if (std::ifstream(RGBDFLOW_SCHEMA_FILE).good()) return RGBDFLOW_SCHEMA_FILE;
-#endif
-#ifdef RGBDFLOW_INSTALL_SCHEMA_FILE
-  if (std::ifstream(RGBDFLOW_INSTALL_SCHEMA_FILE).good()) return RGBDFLOW_INSTALL_SCHEMA_FILE;
-#endif
-  return {};
+  std::string looked;
+  for (const char* file : {RGBDFLOW_SCHEMA_FILE, RGBDFLOW_INSTALL_SCHEMA_FILE}) {
+    if (std::ifstream(file).good()) return file;
+    looked += std::string(" ") + file;
+  }
+  throw GraphError({{SourceLoc{"graph.schema.json", 0, 0},
+                     "graph schema not found (set RGBDFLOW_SCHEMA; looked in:" + looked + ")"}});
 }
 
 struct LoadedSchema {
@@ -42,17 +43,7 @@ struct LoadedSchema {
 const json& schema_document(const std::string& path) {
   static std::map<std::string, json> documents;  // guarded by the caller's mutex
   if (auto it = documents.find(path); it != documents.end()) return it->second;
-  SourceLoc where{path.empty() ? "graph.schema.json" : path, 0, 0};
-  if (path.empty()) {
-    std::string looked;
-#ifdef RGBDFLOW_SCHEMA_FILE
-    looked += std::string(" ") + RGBDFLOW_SCHEMA_FILE;
-#endif
-#ifdef RGBDFLOW_INSTALL_SCHEMA_FILE
-    looked += std::string(" ") + RGBDFLOW_INSTALL_SCHEMA_FILE;
-#endif
-    throw GraphError({{where, "graph schema not found (set RGBDFLOW_SCHEMA; looked in:" + looked + ")"}});
-  }
+  const SourceLoc where{path, 0, 0};
   std::ifstream in(path);
   if (!in) throw GraphError({{where, "cannot read the graph schema"}});
   try {

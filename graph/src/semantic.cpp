@@ -44,11 +44,11 @@ std::string printable(const std::string& s) {
   return out;
 }
 
-// Queue settings the schema accepts (the schema reports the others).
+// Queue settings. Their ranges are the schema's to check: a graph with any problem
+// is not returned, so what is built from a refused value is never used.
 std::optional<std::size_t> queue_of(const YAML::Node& v) {
   const auto q = as_int(v);
-  return q && *q >= 1 && *q <= 65536 ? std::optional<std::size_t>(static_cast<std::size_t>(*q))
-                                     : std::nullopt;
+  return q ? std::optional<std::size_t>(static_cast<std::size_t>(*q)) : std::nullopt;
 }
 std::optional<QueuePolicy> policy_of(const YAML::Node& v) {
   for (auto p : {QueuePolicy::kBlock, QueuePolicy::kDropOldest, QueuePolicy::kLatest})
@@ -102,16 +102,6 @@ class SemanticPass {
     parse_overrides();
     for (auto& entry : nodes_)
       if (entry.node_type) build_node(entry);
-    for (const auto& [node, list] : overrides_) {
-      const NodeEntry* e = find_entry(node);
-      for (const auto& o : list) {
-        if (o.used || !e->node_type) continue;
-        std::vector<std::string> names;
-        for (const auto& p : e->node_type->spec.params()) names.push_back(p.name);
-        diags_.error(o.loc, "node '" + node + "' (type " + e->type + ") has no parameter '" + o.param + "'" +
-                                did_you_mean(o.param, names) + "; parameters: " + join(names));
-      }
-    }
     check_required_inputs();
     run_static_checks();
     check_cycles();
@@ -124,6 +114,12 @@ class SemanticPass {
     for (const auto& e : nodes_)
       if (e.name == name) return &e;
     return nullptr;
+  }
+
+  // "; plugin <file> not found on the search path: <path>" when plugins are loaded.
+  std::string not_found(const std::string& file) const {
+    if (!options_.loader) return {};
+    return "; plugin " + file + " not found on the search path: " + join(options_.loader->search_path(), ":");
   }
 
   std::vector<std::string> node_names() const {
@@ -164,12 +160,9 @@ class SemanticPass {
             if (options_.loader)
               for (auto& n : options_.loader->available_node_types()) candidates.push_back(std::move(n));
           }
-          std::string msg = "node '" + entry.name + "': unknown node type '" + entry.type + "'" +
-                            did_you_mean(entry.type, candidates);
-          if (options_.loader)
-            msg += "; plugin rgbdflow_node_" + entry.type +
-                   ".so not found on the search path: " + join(options_.loader->search_path(), ":");
-          diags_.error(type.Mark(), msg);
+          diags_.error(type.Mark(), "node '" + entry.name + "': unknown node type '" + entry.type + "'" +
+                                        did_you_mean(entry.type, candidates) +
+                                        not_found("rgbdflow_node_" + entry.type + ".so"));
         }
       }
       nodes_.push_back(std::move(entry));
@@ -420,12 +413,9 @@ class SemanticPass {
         }
       }
       if (!registry_.find_extension(name)) {
-        std::string msg =
-            "unknown extension '" + name + "'" + did_you_mean(name, registry_.extension_names());
-        if (options_.loader)
-          msg += "; plugin rgbdflow_ext_" + name +
-                 ".so not found on the search path: " + join(options_.loader->search_path(), ":");
-        diags_.error(ctx.loc, msg);
+        diags_.error(ctx.loc, "unknown extension '" + name + "'" +
+                                  did_you_mean(name, registry_.extension_names()) +
+                                  not_found("rgbdflow_ext_" + name + ".so"));
         continue;
       }
       ctx.graph_name = graph_.name;

@@ -21,14 +21,14 @@ struct Override {
   std::string param;
   YAML::Node value;
   SourceLoc loc;
-  bool used = false;
 };
 
 /// Where each given parameter is written: place, and " (from --set)" for an override.
 using ParamPlaces = std::map<std::string, std::pair<SourceLoc, std::string>>;
 
-/// The parameter values of node `who` (YAML `params`, then overrides, then defaults),
-/// each checked against `spec`; problems go to `diags`, places to `places`.
+/// The parameter values of node `name` (YAML `params`, then overrides, then defaults),
+/// each checked against `spec` (an override of a parameter it lacks is reported too);
+/// problems go to `diags`, places to `places`.
 Params bind_params(const NodeSpec& spec, const std::string& name, const std::string& type,
                    const YAML::Node& key, const YAML::Node& params, std::vector<Override>* overrides,
                    Diagnostics& diags, ParamPlaces& places);

@@ -111,7 +111,7 @@ void Executor::Impl::release(NodeRt& n, std::vector<TapCall>& tap_calls, Clock::
           deliver(*out[k], packet, now);
         }
       }
-      ++n.messages_out;
+      ++n.m.messages_out;
     }
     // Progress bounds: what a port emitted, else (a skipped message) the step's
     // input header. A source's step header is synthetic, so only emissions count; a
@@ -206,7 +206,7 @@ bool Executor::Impl::form_step(NodeRt* n, StepSlot& w, Clock::time_point now) {
     for (std::size_t i = 0; i < w.inputs.size(); ++i) {
       if (w.inputs[i].empty()) continue;
       if (!first) first = &w.inputs[i];
-      ++n->messages_in;
+      ++n->m.messages_in;
       // A producer that read its clock after `now` may have taken the lock first.
       n->in_edges[i]->latency.add(std::max<std::int64_t>(
           0, std::chrono::duration_cast<std::chrono::nanoseconds>(now - w.enqueued[i]).count()));
@@ -251,13 +251,13 @@ bool Executor::Impl::complete_batch(NodeRt* n, StepWork& w, std::int64_t batch_n
       n->step_ns_avg = n->step_measured ? n->step_ns_avg + (step_ns - n->step_ns_avg) / 8 : step_ns;
       n->step_measured = true;
       n->proc.add(step_ns);
-      ++n->steps;
+      ++n->m.steps;
       if (slot.total >= 0) n->total = slot.total;
     }
     slot.step->done = true;
     if (!slot.failure.empty()) record_failure(*n, slot.failure);
   }
-  n->busy_s += static_cast<double>(batch_ns) * 1e-9;
+  n->m.busy_s += static_cast<double>(batch_ns) * 1e-9;
   release(*n, tap_calls, now);
   return wake_downstream(*n);
 }

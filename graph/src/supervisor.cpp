@@ -141,21 +141,14 @@ MetricsSnapshot Executor::Impl::snapshot_locked(bool final_snapshot) const {
   std::int64_t total = 0;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const NodeRt& n = *nodes[i];
-    NodeMetrics m;
-    m.name = n.def->name;
-    m.type = n.def->type;
-    m.steps = n.steps;
-    m.messages_in = n.messages_in;
-    m.messages_out = n.messages_out;
-    m.warnings = n.warnings;
+    NodeMetrics m = n.m;
     m.proc_p50_ms = n.proc.quantile_ms(0.5);
     m.proc_p99_ms = n.proc.quantile_ms(0.99);
-    m.busy_s = n.busy_s;
     if (final_snapshot) {
-      m.rate_hz = s.elapsed_s > 0 ? static_cast<double>(n.steps) / s.elapsed_s : 0;
+      m.rate_hz = s.elapsed_s > 0 ? static_cast<double>(m.steps) / s.elapsed_s : 0;
     } else {
-      m.rate_hz = dt > 0 ? static_cast<double>(n.steps - last_steps[i]) / dt : 0;
-      last_steps[i] = n.steps;
+      m.rate_hz = dt > 0 ? static_cast<double>(m.steps - last_steps[i]) / dt : 0;
+      last_steps[i] = m.steps;
     }
     m.state = n.failed          ? NodeState::kFailed
               : n.flushed       ? NodeState::kFinished
@@ -171,17 +164,8 @@ MetricsSnapshot Executor::Impl::snapshot_locked(bool final_snapshot) const {
   if (totals_known) s.source_total = total;
   if (!final_snapshot) last_snapshot = now;
   for (const auto& e : edges) {
-    EdgeMetrics m;
-    m.from = e->def->from_node + "." + e->def->from_port;
-    m.to = e->def->to_node + "." + e->def->to_port;
-    m.delivered = e->delivered;
-    m.dropped_full = e->dropped_full;
-    m.dropped_unmatched = e->dropped_unmatched;
+    EdgeMetrics m = e->m;
     m.depth = e->queue.size();
-    m.capacity = e->capacity;
-    m.high_water = e->high_water;
-    m.late = e->late;
-    m.backlog_high_water = e->backlog_high_water;
     m.latency_p50_ms = e->latency.quantile_ms(0.5);
     m.latency_p99_ms = e->latency.quantile_ms(0.99);
     m.lag_ms = static_cast<double>(e->lag_last_ns) * 1e-6;

@@ -50,10 +50,10 @@ void Executor::Impl::kick(std::int64_t busy_ns) {
 
 void Executor::Impl::warn(NodeRt& n, const std::string& message) {
   std::lock_guard lk(mu);
-  ++n.warnings;
-  if (n.warnings <= kMaxWarningsPrinted) {
+  ++n.m.warnings;
+  if (n.m.warnings <= kMaxWarningsPrinted) {
     print_warning("warning: node '" + n.def->name + "': " + message);
-    if (n.warnings == kMaxWarningsPrinted)
+    if (n.m.warnings == kMaxWarningsPrinted)
       print_warning("warning: node '" + n.def->name + "': further warnings are only counted");
   }
 }
@@ -84,7 +84,7 @@ void Executor::Impl::run_flush(NodeRt* n, Lock& lk, WorkerState& self) {
     for (auto& [port, packet] : f.outputs) {
       for (EdgeRt* e : n->out_edges[port]) deliver(*e, packet, now);
       for (auto& tap : n->taps[port]) tap_calls.emplace_back(&tap, packet);
-      ++n->messages_out;
+      ++n->m.messages_out;
     }
   if (!failures.empty()) {
     n->failed = true;

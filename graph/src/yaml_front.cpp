@@ -42,8 +42,6 @@ std::string join(const std::vector<std::string>& items, const char* sep) {
   return out;
 }
 
-// Mark of a value; null values (`key:` with nothing after it) carry the mark of the
-// next token, so the key's mark is used for them.
 YAML::Mark value_mark(const YAML::Node& key, const YAML::Node& value) {
   if (!value.IsDefined() || value.IsNull() || value.Mark().is_null()) return key.Mark();
   return value.Mark();
@@ -114,7 +112,6 @@ std::optional<double> as_number(const YAML::Node& n) {
   return std::nullopt;
 }
 
-// "a string 'x'", "an int 5", "a mapping"... for "got ..." parts of messages.
 std::string describe_yaml(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
   if (n.IsMap()) return "a mapping";

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "align.hpp"
+#include "rgbdflow/graph/plugin_loader.hpp"
 
 namespace rgbdflow {
 
@@ -88,27 +89,20 @@ Harness::Harness(const std::string& type, const std::map<std::string, ParamValue
   std::vector<Diagnostic> problems;
   SourceLoc loc{"<harness>", 0, 0};
   std::map<std::string, ParamValue> values;
-  for (const auto& p : spec.params())
-    if (p.default_value) values[p.name] = *p.default_value;
   for (const auto& [name, value] : params) {
     const ParamSpec* p = spec.find_param(name);
+    ParamValue v = value;
     if (!p) {
       problems.push_back({loc, "node type '" + type + "' has no parameter '" + name + "'"});
-      continue;
-    }
-    ParamValue v = value;
-    if (p->type == ParamType::kDouble && std::holds_alternative<std::int64_t>(v))
-      v = static_cast<double>(std::get<std::int64_t>(v));
-    const std::string expected = p->check(v);
-    if (!expected.empty()) {
+    } else if (const std::string expected = p->accept(v); !expected.empty()) {
       problems.push_back(
           {loc, "parameter '" + name + "': expected " + expected + ", got " + param_value_str(value)});
-      continue;
+    } else {
+      values[name] = std::move(v);
     }
-    values[name] = v;
   }
-  for (const auto& p : spec.params())
-    if (!values.count(p.name)) problems.push_back({loc, "required parameter '" + p.name + "' is not set"});
+  for (const auto& name : spec.fill_defaults(values))
+    if (!params.count(name)) problems.push_back({loc, "required parameter '" + name + "' is not set"});
   if (!problems.empty()) throw GraphError(problems);
 
   NodeConfig cfg;

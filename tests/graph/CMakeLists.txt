@@ -9,7 +9,7 @@ foreach(p test_scale:scale_node test_bad_abi:bad_abi test_no_entry:no_entry)
   list(GET parts 1 file)
   add_library(rgbdflow_node_${type} MODULE plugins/${file}.cpp)
   set_target_properties(rgbdflow_node_${type} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${RGBDFLOW_TEST_PLUGIN_DIR})
-  target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_graph)
+  target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_node)
 endforeach()
 
 rgbdflow_add_gtest(NAME graph_runtime_test
@@ -47,7 +47,7 @@ if(TARGET rgbdflow)
     add_library(rgbdflow_node_${type} MODULE plugins/cli_nodes.cpp)
     set_target_properties(rgbdflow_node_${type} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${RGBDFLOW_TEST_PLUGIN_DIR})
     target_compile_definitions(rgbdflow_node_${type} PRIVATE RGBDFLOW_CLI_NODE=${index})
-    target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_graph)
+    target_link_libraries(rgbdflow_node_${type} PRIVATE rgbdflow_node)
     list(APPEND cli_plugins rgbdflow_node_${type})
   endforeach()
   rgbdflow_add_gtest(NAME graph_cli_test SOURCES cli_test.cpp LIBS rgbdflow_summary)
@@ -62,3 +62,8 @@ if(TARGET rgbdflow)
     endif()
   endforeach()
 endif()
+# Plugins link the node SDK only: no built plugin needs librgbdflow_graph.so (NEEDED
+# entries, followed through the libraries of this build).
+add_test(NAME plugin_deps_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugin_deps_test.sh
+  ${RGBDFLOW_BUILD_PLUGIN_DIR} ${CMAKE_LIBRARY_OUTPUT_DIRECTORY})
+set_tests_properties(plugin_deps_test PROPERTIES TIMEOUT 60)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "rgbdflow/graph/harness.hpp"
+#include "rgbdflow/graph/plugin_loader.hpp"
 
 namespace rgbdflow {
 namespace {

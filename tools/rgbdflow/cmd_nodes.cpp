@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/graph/plugin_loader.hpp"
 
 namespace rgbdflow::cli {
 namespace {

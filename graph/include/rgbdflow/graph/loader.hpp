@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "rgbdflow/graph/graph_def.hpp"
-#include "rgbdflow/graph/registry.hpp"
+#include "rgbdflow/graph/plugin_loader.hpp"
 
 namespace rgbdflow {
 

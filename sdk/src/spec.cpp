@@ -102,6 +102,19 @@ ParamBuilder NodeSpec::required_param(const std::string& name, ParamType type, s
   return add_param(make(name, type, std::nullopt, std::move(doc)));
 }
 
+std::vector<std::string> NodeSpec::fill_defaults(std::map<std::string, ParamValue>& values) const {
+  std::vector<std::string> missing;
+  for (const auto& p : params_) {
+    if (values.count(p.name)) continue;
+    if (p.default_value) {
+      values[p.name] = *p.default_value;
+    } else {
+      missing.push_back(p.name);
+    }
+  }
+  return missing;
+}
+
 bool NodeSpec::holds_outputs() const {
   for (const auto& p : outputs_)
     if (p.emits == Emits::kLater) return true;

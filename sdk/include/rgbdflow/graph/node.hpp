@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -204,6 +205,9 @@ class NodeSpec {
   ParamBuilder param(const std::string& name, std::vector<double> def, std::string doc);
   /// Declares a parameter that has no default and must be set in the graph.
   ParamBuilder required_param(const std::string& name, ParamType type, std::string doc);
+  /// Sets the default of every declared parameter `values` lacks; returns the
+  /// required ones it still lacks.
+  std::vector<std::string> fill_defaults(std::map<std::string, ParamValue>& values) const;
   /// Adds a static check of the parameters (see ParamCheck above); may be called repeatedly.
   NodeSpec& check(ParamCheck fn) {
     checks_.push_back(std::move(fn));

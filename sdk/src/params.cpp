@@ -95,6 +95,12 @@ std::string ParamSpec::check(const ParamValue& value) const {
   return {};
 }
 
+std::string ParamSpec::accept(ParamValue& value) const {
+  if (const auto* i = std::get_if<std::int64_t>(&value); i && type == ParamType::kDouble)
+    value = static_cast<double>(*i);
+  return check(value);
+}
+
 const ParamValue& Params::at(const std::string& name) const {
   auto it = values_.find(name);
   if (it == values_.end()) throw std::out_of_range("parameter '" + name + "' is not declared");

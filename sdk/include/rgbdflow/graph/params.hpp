@@ -44,6 +44,9 @@ struct ParamSpec {
 
   /// Empty when `value` is acceptable, else what was expected ("a double in [0, 1]").
   [[nodiscard]] std::string check(const ParamValue& value) const;
+  /// A value given for this parameter (graph file, `--set`, harness): an int given for
+  /// a double becomes a double, then check().
+  [[nodiscard]] std::string accept(ParamValue& value) const;
 };
 
 class Params;

@@ -10,7 +10,10 @@
 namespace rgbdflow {
 
 enum class NodeState { kIdle, kRunning, kFinished, kFailed };
-const char* node_state_name(NodeState s);
+inline const char* node_state_name(NodeState s) {
+  static constexpr const char* kNames[] = {"idle", "running", "finished", "failed"};  // in enum order
+  return kNames[static_cast<int>(s)];
+}
 
 struct NodeMetrics {
   std::string name;

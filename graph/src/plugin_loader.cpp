@@ -1,5 +1,5 @@
-// Node type registry and the dlopen plugin loader.
-#include "rgbdflow/graph/registry.hpp"
+// The dlopen plugin loader (see plugin_loader.hpp).
+#include "rgbdflow/graph/plugin_loader.hpp"
 
 #include <dlfcn.h>
 #include <elf.h>
@@ -171,67 +171,6 @@ std::string own_library_dir() {
 }
 }  // namespace
 
-void Registry::add(NodeType type) {
-  if (types_.count(type.name) != 0) {
-    throw PluginError("node type '" + type.name + "' is registered twice (" +
-                      types_.at(type.name).plugin_path + " and " + current_plugin_ + ")");
-  }
-  type.plugin_path = current_plugin_;
-  // The static parameter checks run before every construction, however the node is built.
-  if (type.create) {
-    type.create = [inner = std::move(type.create), spec = type.spec](const NodeConfig& config) {
-      NodeConfig c = config;
-      c.params.attach(spec.bindings());  // what Params::bind<Options>() uses
-      const ParamErrors errors = spec.check_params(c);
-      if (!errors.empty()) {
-        std::string msg;
-        for (const auto& e : errors.list()) {
-          if (!msg.empty()) msg += "; ";
-          msg += (e.param.empty() ? "" : "parameter '" + e.param + "': ") + e.message;
-        }
-        throw std::invalid_argument(msg);
-      }
-      return inner(c);
-    };
-  }
-  std::string name = type.name;
-  types_.emplace(std::move(name), std::move(type));
-}
-
-void Registry::add_extension(const std::string& name, ExtensionFactory factory,
-                             std::vector<NodeKey> node_keys) {
-  extensions_[name] = {name, std::move(factory), std::move(node_keys), current_plugin_};
-}
-
-const NodeType* Registry::find(std::string_view name) const {
-  auto it = types_.find(name);
-  return it == types_.end() ? nullptr : &it->second;
-}
-
-const ExtensionType* Registry::find_extension(std::string_view name) const {
-  auto it = extensions_.find(name);
-  return it == extensions_.end() ? nullptr : &it->second;
-}
-
-const ExtensionType* Registry::extension_owning(std::string_view key) const {
-  for (const auto& [name, ext] : extensions_)
-    for (const auto& k : ext.node_keys)
-      if (k.name == key) return &ext;
-  return nullptr;
-}
-
-std::vector<std::string> Registry::names() const {
-  std::vector<std::string> out;
-  for (const auto& [name, _] : types_) out.push_back(name);
-  return out;
-}
-
-std::vector<std::string> Registry::extension_names() const {
-  std::vector<std::string> out;
-  for (const auto& [name, _] : extensions_) out.push_back(name);
-  return out;
-}
-
 PluginLoader::PluginLoader() : PluginLoader(default_search_path()) {}
 PluginLoader::PluginLoader(std::vector<std::string> search_path) : search_path_(std::move(search_path)) {}
 
@@ -240,14 +179,8 @@ std::vector<std::string> PluginLoader::default_search_path() {
   // Next to the runtime library: lib/rgbdflow of the tree this library is in (the
   // build tree, or the prefix it was installed to, wherever that is). Nothing else:
   // an installed binary never picks up plugins of the tree it was built in.
-  const std::string lib_dir = own_library_dir();
-  if (!lib_dir.empty()) {
-    path.push_back((fs::path(lib_dir) / "rgbdflow").string());
-  } else {
-#ifdef RGBDFLOW_INSTALL_PLUGIN_DIR
-    path.emplace_back(RGBDFLOW_INSTALL_PLUGIN_DIR);  // only if dladdr cannot tell
-#endif
-  }
+  const std::string lib_dir = own_library_dir();  // "" only if dladdr cannot tell
+  path.push_back(lib_dir.empty() ? RGBDFLOW_INSTALL_PLUGIN_DIR : (fs::path(lib_dir) / "rgbdflow").string());
   std::vector<std::string> unique;
   std::set<std::string> seen;
   for (auto& p : path) {
@@ -374,28 +307,32 @@ bool PluginLoader::load_extension(std::string_view name, Registry& registry) {
   return true;
 }
 
+std::vector<std::string> PluginLoader::plugin_files() const {
+  std::vector<std::string> files;
+  for (const auto& dir : search_path_) {
+    if (!usable_dir(dir)) continue;
+    std::vector<std::string> here;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.path().extension() == ".so") here.push_back(entry.path().string());
+    std::sort(here.begin(), here.end());
+    files.insert(files.end(), here.begin(), here.end());
+  }
+  return files;
+}
+
 std::vector<std::string> PluginLoader::load_all(Registry& registry, bool extensions_only) {
   std::vector<std::string> errors;
-  for (const auto& dir : search_path_) {
-    std::error_code ec;
-    if (!usable_dir(dir)) continue;
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.path().extension() == ".so" &&
-          ((!extensions_only && name.rfind(kNodePrefix, 0) == 0) || name.rfind(kExtPrefix, 0) == 0))
-        files.push_back(entry.path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
-      const std::string stem = f.stem().string();
-      if (stem.rfind(kNodePrefix, 0) == 0 && registry.find(stem.substr(std::string(kNodePrefix).size())))
-        continue;
-      try {
-        load_file(f.string(), registry);
-      } catch (const std::exception& e) {
-        errors.emplace_back(e.what());
-      }
+  for (const auto& file : plugin_files()) {
+    const std::string stem = fs::path(file).stem().string();
+    const bool node = stem.rfind(kNodePrefix, 0) == 0;
+    if (node ? extensions_only || registry.find(stem.substr(std::strlen(kNodePrefix)))
+             : stem.rfind(kExtPrefix, 0) != 0)
+      continue;
+    try {
+      load_file(file, registry);
+    } catch (const std::exception& e) {
+      errors.emplace_back(e.what());
     }
   }
   return errors;
@@ -403,42 +340,10 @@ std::vector<std::string> PluginLoader::load_all(Registry& registry, bool extensi
 
 std::vector<std::string> PluginLoader::available_node_types() const {
   std::set<std::string> names;
-  for (const auto& dir : search_path_) {
-    std::error_code ec;
-    if (!usable_dir(dir)) continue;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const std::string stem = entry.path().stem().string();
-      if (entry.path().extension() == ".so" && stem.rfind(kNodePrefix, 0) == 0)
-        names.insert(stem.substr(std::string(kNodePrefix).size()));
-    }
-  }
+  for (const auto& file : plugin_files())
+    if (const std::string stem = fs::path(file).stem().string(); stem.rfind(kNodePrefix, 0) == 0)
+      names.insert(stem.substr(std::strlen(kNodePrefix)));
   return {names.begin(), names.end()};
-}
-
-std::string closest_match(std::string_view word, const std::vector<std::string>& candidates) {
-  auto distance = [](std::string_view a, std::string_view b) {
-    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      cur[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j) {
-        const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-      }
-      std::swap(prev, cur);
-    }
-    return prev[b.size()];
-  };
-  std::string best;
-  std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const auto& c : candidates) {
-    const std::size_t d = distance(word, c);
-    if (d < best_d) {
-      best_d = d;
-      best = c;
-    }
-  }
-  return best;
 }
 
 }  // namespace rgbdflow
