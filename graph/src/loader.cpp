@@ -43,15 +43,13 @@ std::vector<Diagnostic> merge(std::vector<Diagnostic> structural, std::vector<Di
 // The node keys extensions own. A node key the graph schema does not define and no
 // loaded extension owns makes the loader load every extension plugin on the search
 // path to find its owner (a plugin that fails to load is reported at the key).
-std::vector<NodeKey> owned_node_keys(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+std::vector<NodeKey> owned_node_keys(const Document& doc, Registry& registry, const LoadOptions& options,
                                      const std::set<std::string>& schema_keys, Diagnostics& diags) {
   std::optional<std::pair<std::string, YAML::Mark>> unowned;  // the first node key nobody owns yet
-  if (const YAML::Node nodes = root["nodes"]; options.loader && nodes.IsMap())
-    for (const auto& n : nodes)
-      for (const auto& k : n.second)
-        if (!unowned && k.first.IsScalar() && !schema_keys.count(k.first.Scalar()) &&
-            !registry.extension_owning(k.first.Scalar()))
-          unowned.emplace(k.first.Scalar(), k.first.Mark());
+  for (const auto& n : doc.keys({"nodes"}))
+    for (const auto& k : doc.keys({"nodes", n}))
+      if (options.loader && !unowned && !schema_keys.count(k) && !registry.extension_owning(k))
+        unowned.emplace(k, doc.mark({"nodes", n, k}));
   if (unowned) {
     const std::vector<std::string> errors = options.loader->load_all(registry, true);
     if (!registry.extension_owning(unowned->first))
@@ -68,19 +66,18 @@ GraphDef load(const YAML::Node& root, Registry& registry, const LoadOptions& opt
               const std::string& file) {
   check_yaml_limits(root, name);
   Diagnostics structural(name);
-  if (!root.IsMap()) {
+  const Document doc = to_json(root, structural);
+  if (!doc.value.is_object()) {
     SourceLoc l{name, 1, 1};
     if (!root.Mark().is_null() && root.IsDefined() && !root.IsNull()) l = structural.loc(root.Mark());
     throw GraphError(
-        {{l, "expected a graph: a mapping with 'graph' and 'nodes', got " + describe_yaml(root)}});
+        {{l, "expected a graph: a mapping with 'graph' and 'nodes', got " + describe_json(doc.value)}});
   }
-  std::map<Path, PathMarks> marks;
-  const json doc = to_json(root, marks, structural);
   const std::set<std::string> schema_keys = schema_node_keys();
-  check_schema(doc, marks, owned_node_keys(root, registry, options, schema_keys, structural), structural);
+  check_schema(doc, owned_node_keys(doc, registry, options, schema_keys, structural), structural);
 
   Diagnostics semantic(name);
-  GraphDef graph = check_semantics(root, registry, options, schema_keys, semantic, file);
+  GraphDef graph = check_semantics(doc, registry, options, schema_keys, semantic, file);
   auto all = merge(std::move(structural.list()), std::move(semantic.list()), name, options.overrides);
   if (options.loader) {
     // The search path is spelled out once, in the first diagnostic that needs it.

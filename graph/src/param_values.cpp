@@ -2,6 +2,8 @@
 // node type's declarations (see semantic.hpp).
 #include "semantic.hpp"
 
+#include <algorithm>
+
 namespace rgbdflow::detail {
 
 namespace {
@@ -13,51 +15,48 @@ std::string param_expectation(const ParamSpec& spec) {
   return e.empty() ? std::string("a value of type ") + param_type_name(spec.type) : e;
 }
 
-// YAML value -> ParamValue as written (ParamSpec::accept converts an int for a
+// JSON value -> ParamValue as written (ParamSpec::accept converts an int for a
 // double); nullopt (with `got`) when it cannot be one the spec's type accepts.
-std::optional<ParamValue> to_param_value(const ParamSpec& spec, const YAML::Node& n, std::string& got) {
-  got = describe_yaml(n);
-  if (n.IsSequence()) {
-    if (spec.type != ParamType::kDoubleList) return std::nullopt;
-    std::vector<double> list;
-    for (const auto& item : n) {
-      const auto x = as_number(item);
-      if (!x) {
-        got = "a list containing " + describe_yaml(item);
-        return std::nullopt;
-      }
-      list.push_back(*x);
-    }
-    return ParamValue(std::move(list));
-  }
-  if (!n.IsScalar()) return std::nullopt;
-  Scalar s = classify(n);
-  switch (s.kind) {
-    case Scalar::kBool:
-      return ParamValue(s.b);
-    case Scalar::kInt:
-      return ParamValue(s.i);
-    case Scalar::kDouble:
-      return ParamValue(s.d);
-    case Scalar::kString:
-      return ParamValue(std::move(s.s));
-    case Scalar::kNull:
+std::optional<ParamValue> to_param_value(const ParamSpec& spec, const json& v, std::string& got) {
+  got = describe_json(v);
+  switch (v.type()) {
+    case json::value_t::boolean:
+      return ParamValue(v.get<bool>());
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      return ParamValue(v.get<std::int64_t>());
+    case json::value_t::number_float:
+      return ParamValue(v.get<double>());
+    case json::value_t::string:
+      return ParamValue(v.get<std::string>());
+    case json::value_t::array:
       break;
+    default:
+      return std::nullopt;
   }
-  return std::nullopt;
+  if (spec.type != ParamType::kDoubleList) return std::nullopt;
+  std::vector<double> list;
+  for (const auto& item : v) {
+    if (!item.is_number()) {
+      got = "a list containing " + describe_json(item);
+      return std::nullopt;
+    }
+    list.push_back(item.get<double>());
+  }
+  return ParamValue(std::move(list));
 }
 
 }  // namespace
 
 Params bind_params(const NodeSpec& spec, const std::string& name, const std::string& type,
-                   const YAML::Node& key, const YAML::Node& params, std::vector<Override>* overrides,
-                   Diagnostics& diags, ParamPlaces& places) {
+                   const YAML::Mark& key, const Document& doc, const Path& params,
+                   std::vector<Override>* overrides, Diagnostics& diags, ParamPlaces& places) {
   const std::string who = "node '" + name + "'";
   const std::string who_typed = who + " (type " + type + ")";
   std::map<std::string, ParamValue> values;
   std::vector<std::string> param_names;
   for (const auto& p : spec.params()) param_names.push_back(p.name);
-  auto check_value = [&](const ParamSpec& ps, const YAML::Node& v, auto&& report) {
+  auto check_value = [&](const ParamSpec& ps, const json& v, auto&& report) {
     std::string got;
     auto value = to_param_value(ps, v, got);
     std::string expected = value ? ps.accept(*value) : param_expectation(ps);
@@ -82,19 +81,20 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
       diags.error(o.loc, unknown(o.param));
     }
   }
-  const bool given = params && params.IsMap();
-  for (auto it = params.begin(); given && it != params.end(); ++it) {
-    if (!it->first.IsScalar()) continue;
-    const std::string pname = it->first.Scalar();
+  const std::vector<std::string>& given = doc.keys(params);
+  Path path = params;
+  path.emplace_back();
+  for (const auto& pname : given) {
+    path.back() = pname;
     const ParamSpec* ps = spec.find_param(pname);
     if (!ps) {
-      diags.error(it->first.Mark(), unknown(pname));
+      diags.error(doc.mark(path), unknown(pname));
       continue;
     }
-    if (overridden.count(pname) || values.count(pname)) continue;
-    const YAML::Mark m = value_mark(it->first, it->second);
+    if (overridden.count(pname)) continue;
+    const YAML::Mark m = doc.mark(path, false);
     places[pname] = {diags.loc(m), ""};
-    check_value(*ps, it->second, [&](std::string msg) { diags.error(m, std::move(msg)); });
+    check_value(*ps, *doc.at(path), [&](std::string msg) { diags.error(m, std::move(msg)); });
   }
   for (const auto& [pname, o] : overridden) {
     const auto& loc = o->loc;  // clang 14 (the fuzz build) cannot capture structured bindings
@@ -103,10 +103,11 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
                 [&](std::string msg) { diags.error(loc, msg + " (from --set)"); });
   }
   for (const auto& pname : spec.fill_defaults(values)) {
-    if (overridden.count(pname) || (given && params[pname])) continue;  // given, but not valid
+    if (overridden.count(pname) || std::count(given.begin(), given.end(), pname))
+      continue;  // given, but not valid
     const ParamSpec& ps = *spec.find_param(pname);
-    diags.error(key.Mark(), who_typed + " is missing required parameter '" + pname + "' (" +
-                                param_expectation(ps) + (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
+    diags.error(key, who_typed + " is missing required parameter '" + pname + "' (" + param_expectation(ps) +
+                         (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
   }
   return Params(std::move(values));
 }

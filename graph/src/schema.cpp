@@ -39,21 +39,7 @@ struct LoadedSchema {
   valijson::Schema schema;
 };
 
-/// The schema document, read once per path.
-const json& schema_document(const std::string& path) {
-  static std::map<std::string, json> documents;  // guarded by the caller's mutex
-  if (auto it = documents.find(path); it != documents.end()) return it->second;
-  const SourceLoc where{path, 0, 0};
-  std::ifstream in(path);
-  if (!in) throw GraphError({{where, "cannot read the graph schema"}});
-  try {
-    return documents.emplace(path, json::parse(in)).first->second;
-  } catch (const std::exception& e) {
-    throw GraphError({{where, std::string("invalid graph schema: ") + e.what()}});
-  }
-}
-
-/// The schema with `node_keys` added to a node's properties, parsed once per set of keys.
+/// The schema with `node_keys` added to a node's properties, read and parsed once per set of keys.
 const LoadedSchema& load_schema(const std::vector<NodeKey>& node_keys) {
   static std::mutex mutex;
   static std::map<std::string, std::unique_ptr<LoadedSchema>> cache;
@@ -63,12 +49,19 @@ const LoadedSchema& load_schema(const std::vector<NodeKey>& node_keys) {
   std::lock_guard<std::mutex> lock(mutex);
   if (auto it = cache.find(id); it != cache.end()) return *it->second;
   auto loaded = std::make_unique<LoadedSchema>();
-  loaded->document = schema_document(path);
+  const SourceLoc where{path, 0, 0};
+  std::ifstream in(path);
+  if (!in) throw GraphError({{where, "cannot read the graph schema"}});
+  try {
+    loaded->document = json::parse(in);
+  } catch (const std::exception& e) {
+    throw GraphError({{where, std::string("invalid graph schema: ") + e.what()}});
+  }
   for (const auto& k : node_keys) {
     try {
       loaded->document["definitions"]["node"]["properties"][k.name] = json::parse(k.schema);
     } catch (const std::exception& e) {
-      throw GraphError({{SourceLoc{path, 0, 0}, "invalid schema of node key '" + k.name + "': " + e.what()}});
+      throw GraphError({{where, "invalid schema of node key '" + k.name + "': " + e.what()}});
     }
   }
   try {
@@ -76,7 +69,7 @@ const LoadedSchema& load_schema(const std::vector<NodeKey>& node_keys) {
     valijson::adapters::NlohmannJsonAdapter adapter(loaded->document);
     parser.populateSchema(adapter, loaded->schema);
   } catch (const std::exception& e) {
-    throw GraphError({{SourceLoc{path, 0, 0}, std::string("invalid graph schema: ") + e.what()}});
+    throw GraphError({{where, std::string("invalid graph schema: ") + e.what()}});
   }
   return *cache.emplace(id, std::move(loaded)).first->second;
 }
@@ -177,28 +170,6 @@ std::vector<std::string> schema_choices(const json& root, const json* node) {
   return out;
 }
 
-std::string describe_json(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "nothing";
-    case json::value_t::object:
-      return v.empty() ? "an empty mapping" : "a mapping";
-    case json::value_t::array:
-      return "a list";
-    case json::value_t::string:
-      return "a string '" + v.get<std::string>() + "'";
-    case json::value_t::boolean:
-      return std::string("a bool ") + (v.get<bool>() ? "true" : "false");
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "an int " + v.dump();
-    case json::value_t::number_float:
-      return "a double " + v.dump();
-    default:
-      return v.dump();
-  }
-}
-
 std::string dotted(const Path& path) { return path.empty() ? "the graph file" : "'" + join(path, ".") + "'"; }
 
 std::string quoted_tail(const std::string& description) {
@@ -217,12 +188,11 @@ std::set<std::string> schema_node_keys() {
   return schema_property_names(doc, &doc.at("definitions").at("node"));
 }
 
-void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
-                  const std::vector<NodeKey>& node_keys, Diagnostics& diags) {
+void check_schema(const Document& doc, const std::vector<NodeKey>& node_keys, Diagnostics& diags) {
   const LoadedSchema& loaded = load_schema(node_keys);
   valijson::Validator validator;
   valijson::ValidationResults results;
-  valijson::adapters::NlohmannJsonAdapter target(doc);
+  valijson::adapters::NlohmannJsonAdapter target(doc.value);
   if (validator.validate(loaded.schema, target, &results)) return;
 
   struct Err {
@@ -249,26 +219,6 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
   auto strict_prefix = [](const Path& a, const Path& b) {
     return a.size() < b.size() && std::equal(a.begin(), a.end(), b.begin());
   };
-  auto mark_of = [&](const Path& p, bool prefer_key) {
-    auto it = marks.find(p);
-    if (it == marks.end()) return YAML::Mark::null_mark();
-    return prefer_key && it->second.has_key ? it->second.key : it->second.value;
-  };
-  auto value_at = [&](const Path& p) -> const json* {
-    const json* v = &doc;
-    for (const auto& k : p) {
-      if (v->is_object() && v->contains(k)) {
-        v = &(*v)[k];
-      } else if (v->is_array()) {
-        const std::size_t idx = std::strtoul(k.c_str(), nullptr, 10);
-        if (idx >= v->size()) return nullptr;
-        v = &(*v)[idx];
-      } else {
-        return nullptr;
-      }
-    }
-    return v;
-  };
 
   std::set<std::pair<Path, std::string>> reported;
   std::set<Path> generic_done;
@@ -286,7 +236,7 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
       if (err.path.empty()) {
         diags.error(SourceLoc{diags.file(), 1, 1}, msg);
       } else {
-        diags.error(mark_of(err.path, true), msg);
+        diags.error(doc.mark(err.path), msg);
       }
       continue;
     }
@@ -300,7 +250,7 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
       std::string msg = "unknown key '" + key + "'" + (err.path.empty() ? "" : " in " + dotted(err.path)) +
                         did_you_mean(key, valid);
       if (!valid.empty()) msg += "; expected one of: " + join(valid);
-      diags.error(mark_of(p, true), msg);
+      diags.error(doc.mark(p), msg);
       continue;
     }
     // Generic: only the deepest, and not where a special error explains the same place.
@@ -312,12 +262,12 @@ void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
       }
     }
     if (deeper || !generic_done.insert(err.path).second) continue;
-    const json* v = value_at(err.path);
+    const json* v = doc.at(err.path);
     std::string msg = dotted(err.path) + ": expected " + schema_expectation(loaded.document, here);
     if (v) msg += ", got " + describe_json(*v);
     if (v && v->is_string())
       msg += did_you_mean(v->get<std::string>(), schema_choices(loaded.document, here));
-    diags.error(mark_of(err.path, false), msg);
+    diags.error(doc.mark(err.path, false), msg);
   }
 }
 

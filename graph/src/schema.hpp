@@ -17,7 +17,6 @@ std::set<std::string> schema_node_keys();
 /// Checks `doc` against the graph schema with `node_keys` added to a node's keys.
 /// Reports the deepest problems, each at the offending value (or key), with what the
 /// schema expected there. Throws GraphError when the schema cannot be loaded.
-void check_schema(const json& doc, const std::map<Path, PathMarks>& marks,
-                  const std::vector<NodeKey>& node_keys, Diagnostics& diags);
+void check_schema(const Document& doc, const std::vector<NodeKey>& node_keys, Diagnostics& diags);
 
 }  // namespace rgbdflow::detail

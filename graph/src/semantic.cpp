@@ -46,18 +46,24 @@ std::string printable(const std::string& s) {
 
 // Queue settings. Their ranges are the schema's to check: a graph with any problem
 // is not returned, so what is built from a refused value is never used.
-std::optional<std::size_t> queue_of(const YAML::Node& v) {
-  const auto q = as_int(v);
-  return q ? std::optional<std::size_t>(static_cast<std::size_t>(*q)) : std::nullopt;
+// `v[key]` when `v` is a mapping that has it, else nullptr.
+const json* get(const json* v, const char* key) {
+  if (!v || !v->is_object()) return nullptr;
+  const auto it = v->find(key);
+  return it == v->end() ? nullptr : &*it;
 }
-std::optional<QueuePolicy> policy_of(const YAML::Node& v) {
+std::optional<std::size_t> queue_of(const json* v) {
+  if (!v || !v->is_number_integer()) return std::nullopt;
+  return static_cast<std::size_t>(v->get<std::int64_t>());
+}
+std::optional<QueuePolicy> policy_of(const json* v) {
   for (auto p : {QueuePolicy::kBlock, QueuePolicy::kDropOldest, QueuePolicy::kLatest})
-    if (is_string(v) && v.Scalar() == queue_policy_name(p)) return p;
+    if (v && *v == queue_policy_name(p)) return p;
   return std::nullopt;
 }
-std::optional<AlignBy> align_of(const YAML::Node& v) {
+std::optional<AlignBy> align_of(const json* v) {
   for (auto a : {AlignBy::kSeq, AlignBy::kStamp, AlignBy::kAny})
-    if (is_string(v) && v.Scalar() == align_by_name(a)) return a;
+    if (v && *v == align_by_name(a)) return a;
   return std::nullopt;
 }
 
@@ -75,29 +81,27 @@ std::vector<std::string> port_names(const std::vector<PortSpec>& ports) {
 
 struct NodeEntry {
   std::string name;
-  YAML::Node key;
-  YAML::Node body;
+  Path path;  ///< {"nodes", name}
   std::string type;
   const NodeType* node_type = nullptr;
 };
 
 class SemanticPass {
  public:
-  SemanticPass(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+  SemanticPass(const Document& doc, Registry& registry, const LoadOptions& options,
                const std::set<std::string>& node_keys, Diagnostics& diags)
-      : root_(root), registry_(registry), options_(options), node_keys_(node_keys), diags_(diags) {}
+      : doc_(doc), registry_(registry), options_(options), node_keys_(node_keys), diags_(diags) {}
 
   GraphDef run(std::string file) {
     graph_.file = std::move(file);
-    if (const YAML::Node g = root_["graph"]; g && g.IsScalar()) {
-      graph_.name = g.Scalar();
+    if (const json* g = doc_.at({"graph"}); g && g->is_primitive() && !g->is_null()) {
+      graph_.name = doc_.marks.at({"graph"}).text;
       if (const std::string why = name_problem(graph_.name); !why.empty() && !graph_.name.empty())
-        diags_.error(g.Mark(), "bad graph name '" + printable(graph_.name) + "': " + why);
+        diags_.error(doc_.mark({"graph"}, false), "bad graph name '" + printable(graph_.name) + "': " + why);
     }
-    if (const YAML::Node d = root_["defaults"]; d && d.IsMap()) {
-      if (auto q = queue_of(d["queue"])) default_queue_ = *q;
-      if (auto p = policy_of(d["policy"])) default_policy_ = *p;
-    }
+    const json* defaults = doc_.at({"defaults"});
+    if (auto q = queue_of(get(defaults, "queue"))) default_queue_ = *q;
+    if (auto p = policy_of(get(defaults, "policy"))) default_policy_ = *p;
     collect_nodes();
     parse_overrides();
     for (auto& entry : nodes_)
@@ -129,19 +133,15 @@ class SemanticPass {
   }
 
   void collect_nodes() {
-    const YAML::Node nodes = root_["nodes"];
-    if (!nodes || !nodes.IsMap()) return;
-    std::set<std::string> seen;
     std::vector<std::string> candidates;
-    for (auto it = nodes.begin(); it != nodes.end(); ++it) {
-      if (!it->first.IsScalar()) continue;
-      NodeEntry entry{it->first.Scalar(), it->first, it->second, {}, nullptr};
-      if (!seen.insert(entry.name).second) continue;  // duplicate: reported with the schema pass
+    for (const auto& name : doc_.keys({"nodes"})) {
+      NodeEntry entry{name, {"nodes", name}, {}, nullptr};
       if (const std::string why = name_problem(entry.name); !why.empty())
-        diags_.error(entry.key.Mark(), "bad node name '" + printable(entry.name) + "': " + why);
-      const YAML::Node type = entry.body.IsMap() ? entry.body["type"] : YAML::Node();
-      if (type && is_string(type)) {  // else the schema reports it
-        entry.type = type.Scalar();
+        diags_.error(doc_.mark(entry.path), "bad node name '" + printable(entry.name) + "': " + why);
+      const Path type_path{"nodes", name, "type"};
+      if (const json* type = doc_.at(type_path); type && type->is_string()) {  // else the schema reports it
+        const YAML::Mark type_mark = doc_.mark(type_path, false);
+        entry.type = type->get<std::string>();
         entry.node_type = registry_.find(entry.type);
         bool failed = false;
         if (!entry.node_type && options_.loader) {
@@ -149,8 +149,8 @@ class SemanticPass {
             if (options_.loader->load_node_type(entry.type, registry_))
               entry.node_type = registry_.find(entry.type);
           } catch (const PluginError& e) {
-            diags_.error(type.Mark(), "node '" + entry.name + "': cannot load node type '" + entry.type +
-                                          "': " + e.what());
+            diags_.error(type_mark, "node '" + entry.name + "': cannot load node type '" + entry.type +
+                                        "': " + e.what());
             failed = true;
           }
         }
@@ -160,9 +160,9 @@ class SemanticPass {
             if (options_.loader)
               for (auto& n : options_.loader->available_node_types()) candidates.push_back(std::move(n));
           }
-          diags_.error(type.Mark(), "node '" + entry.name + "': unknown node type '" + entry.type + "'" +
-                                        did_you_mean(entry.type, candidates) +
-                                        not_found("rgbdflow_node_" + entry.type + ".so"));
+          diags_.error(type_mark, "node '" + entry.name + "': unknown node type '" + entry.type + "'" +
+                                      did_you_mean(entry.type, candidates) +
+                                      not_found("rgbdflow_node_" + entry.type + ".so"));
         }
       }
       nodes_.push_back(std::move(entry));
@@ -181,7 +181,8 @@ class SemanticPass {
       const std::string node = text.substr(0, dot);
       Override o{text.substr(dot + 1, eq - dot - 1), {}, loc};
       try {
-        o.value = YAML::Load(text.substr(eq + 1));
+        Diagnostics scratch(loc.file);  // a value the parameter check refuses anyway
+        o.value = to_json(YAML::Load(text.substr(eq + 1)), scratch).value;
       } catch (const YAML::Exception& e) {
         diags_.error(loc, "bad override value '" + text.substr(eq + 1) + "': " + e.msg);
         continue;
@@ -199,51 +200,48 @@ class SemanticPass {
     NodeDef def;
     def.name = entry.name;
     def.type = entry.type;
-    def.loc = diags_.loc(entry.key.Mark());
+    def.loc = diags_.loc(doc_.mark(entry.path));
     const std::size_t errors_before = diags_.list().size();
     ParamPlaces places;
     auto ov = overrides_.find(entry.name);
-    def.params = bind_params(spec, entry.name, entry.type, entry.key, entry.body["params"],
-                             ov == overrides_.end() ? nullptr : &ov->second, diags_, places);
+    def.params = bind_params(spec, entry.name, entry.type, doc_.mark(entry.path), doc_,
+                             {"nodes", entry.name, "params"}, ov == overrides_.end() ? nullptr : &ov->second,
+                             diags_, places);
     // The node type's own static checks run at the end (they see the connected inputs),
     // on values that passed every check above.
     if (diags_.list().size() == errors_before) pending_checks_.push_back({&entry, std::move(places)});
 
-    for (auto it = entry.body.begin(); it != entry.body.end(); ++it) {
-      if (!it->first.IsScalar()) continue;
-      const std::string k = it->first.Scalar();
-      const YAML::Node v = it->second;  // a copy: it-> yields a temporary
+    for (const auto& k : doc_.keys(entry.path)) {
+      const Path path{"nodes", entry.name, k};
+      const json& v = *doc_.at(path);
       if (k == "parallel") {
-        const auto n = as_int(v);
+        const auto n = v.is_number_integer() ? std::optional(v.get<std::int64_t>()) : std::nullopt;
         if (!n || *n < 1 || *n > 256) continue;
         if (*n > 1 && !spec.is_stateless()) {
-          diags_.error(value_mark(it->first, v),
+          diags_.error(doc_.mark(path, false),
                        "node '" + entry.name + "' (type " + entry.type + ") cannot run 'parallel: " +
                            std::to_string(*n) + "': only stateless node types may run as parallel instances");
         } else {
           def.parallel = static_cast<int>(*n);
         }
       } else if (k == "align") {
-        if (auto a = align_of(v.IsMap() ? v["by"] : v)) def.align = *a;
-        if (const auto t = v.IsMap() ? as_number(v["tolerance_ms"]) : std::nullopt; t && *t >= 0)
-          def.align_tolerance_s = *t * 1e-3;
-      } else if (k == "inputs" && v.IsMap()) {
-        std::set<std::string> seen;  // a repeated key is reported by the structural pass
-        for (auto in = v.begin(); in != v.end(); ++in)
-          if (in->first.IsScalar() && seen.insert(in->first.Scalar()).second)
-            build_edge(entry, in->first, in->second);
+        if (auto a = align_of(v.is_object() ? get(&v, "by") : &v)) def.align = *a;
+        if (const json* t = get(&v, "tolerance_ms"); t && t->is_number() && t->get<double>() >= 0)
+          def.align_tolerance_s = t->get<double>() * 1e-3;
+      } else if (k == "inputs") {
+        for (const auto& port : doc_.keys(path)) build_edge(entry, {"nodes", entry.name, k, port});
       } else if (!node_keys_.count(k)) {
         if (const ExtensionType* ext = registry_.extension_owning(k))  // else the schema reports it
-          add_section(ext->name, it->first.Mark(),
-                      {entry.name, entry.type, &spec, k, to_config(v, diags_, &it->first)});
+          add_section(ext->name, doc_.mark(path),
+                      {entry.name, entry.type, &spec, k, to_config(doc_, path, diags_)});
       }
     }
     graph_.nodes.push_back(std::move(def));
   }
 
-  void build_edge(const NodeEntry& entry, const YAML::Node& key, const YAML::Node& value) {
+  void build_edge(const NodeEntry& entry, const Path& path) {
     const NodeSpec& spec = entry.node_type->spec;
-    const std::string port = key.Scalar();
+    const std::string& port = path.back();
     const std::string who = "node '" + entry.name + "' input '" + port + "'";
     const PortSpec* in = spec.find_input(port);
     if (!in) {
@@ -253,19 +251,22 @@ class SemanticPass {
       std::string msg = "node '" + entry.name + "' (type " + entry.type + ") has no input '" + port + "'" +
                         did_you_mean(port, port_names(spec.inputs()));
       msg += spec.inputs().empty() ? "; it has no inputs" : "; inputs: " + port_list(spec.inputs());
-      diags_.error(key.Mark(), msg);
+      diags_.error(doc_.mark(path), msg);
       return;
     }
     connected_[entry.name].insert(port);  // even if broken: no second "not connected" error
     EdgeDef edge;
     edge.to_node = entry.name;
     edge.to_port = port;
-    edge.queue = value.IsMap() ? queue_of(value["queue"]).value_or(default_queue_) : default_queue_;
-    edge.policy = value.IsMap() ? policy_of(value["policy"]).value_or(default_policy_) : default_policy_;
-    const YAML::Node from = value.IsMap() ? value["from"] : value;
-    if (!from || !is_string(from)) return;  // the schema reports it
-    const std::string ref = from.Scalar();
-    const YAML::Mark m = from.Mark();
+    const json* value = doc_.at(path);
+    edge.queue = queue_of(get(value, "queue")).value_or(default_queue_);
+    edge.policy = policy_of(get(value, "policy")).value_or(default_policy_);
+    Path from = path;
+    if (value->is_object()) from.push_back("from");
+    const json* ref_value = doc_.at(from);
+    if (!ref_value || !ref_value->is_string()) return;  // the schema reports it
+    const std::string ref = ref_value->get<std::string>();
+    const YAML::Mark m = doc_.mark(from, false);
     edge.loc = diags_.loc(m);
     const auto dot = ref.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == ref.size()) {
@@ -284,7 +285,7 @@ class SemanticPass {
     const NodeSpec& src_spec = src->node_type->spec;
     const PortSpec* out = src_spec.find_output(edge.from_port);
     // Column of the port part inside the reference (quoted scalars start one later).
-    const int port_col = static_cast<int>(dot + 1) + (from.Tag() == "!" ? 1 : 0);
+    const int port_col = static_cast<int>(dot + 1) + (doc_.marks.at(from).quoted ? 1 : 0);
     if (!out) {
       std::string msg = who + ": node '" + edge.from_node + "' (type " + src->type + ") has no output '" +
                         edge.from_port + "'" + did_you_mean(edge.from_port, port_names(src_spec.outputs()));
@@ -303,9 +304,8 @@ class SemanticPass {
   void check_required_inputs() {
     for (const auto& entry : nodes_) {
       if (!entry.node_type) continue;
-      YAML::Mark where = entry.key.Mark();
-      for (auto it = entry.body.begin(); it != entry.body.end(); ++it)
-        if (it->first.IsScalar() && it->first.Scalar() == "inputs") where = it->first.Mark();
+      const Path inputs{"nodes", entry.name, "inputs"};
+      const YAML::Mark where = doc_.mark(doc_.at(inputs) ? inputs : entry.path);
       const auto& connected = connected_[entry.name];
       for (const auto& in : entry.node_type->spec.inputs()) {
         if (in.optional || connected.count(in.name)) continue;
@@ -333,7 +333,7 @@ class SemanticPass {
         auto at = places.find(e.param);
         if (at == places.end()) {  // a default (or no parameter): at the node
           const std::string what = e.param.empty() ? "" : " parameter '" + e.param + "' (its default)";
-          diags_.error(entry->key.Mark(), who + what + ": " + e.message);
+          diags_.error(doc_.mark(entry->path), who + what + ": " + e.message);
         } else {
           diags_.error(at->second.first,
                        who + " parameter '" + e.param + "': " + e.message + at->second.second);
@@ -386,17 +386,15 @@ class SemanticPass {
 
   void build_extensions() {
     std::map<std::string, ExtensionContext> used;
-    if (const YAML::Node ext = root_["extensions"]; ext && ext.IsMap()) {
-      for (auto it = ext.begin(); it != ext.end(); ++it) {
-        if (!it->first.IsScalar() || used.count(it->first.Scalar())) continue;  // the schema reports it
-        ExtensionContext& ctx = used[it->first.Scalar()];
-        ctx.loc = diags_.loc(it->first.Mark());
-        if (!it->second.IsMap()) continue;
-        for (auto o = it->second.begin(); o != it->second.end(); ++o) {
-          if (!o->first.IsScalar() || !o->second.IsScalar()) continue;
-          ctx.options[o->first.Scalar()] = o->second.Scalar();
-          ctx.option_locs[o->first.Scalar()] = diags_.loc(value_mark(o->first, o->second));
-        }
+    for (const auto& name : doc_.keys({"extensions"})) {
+      ExtensionContext& ctx = used[name];
+      ctx.loc = diags_.loc(doc_.mark({"extensions", name}));
+      for (const auto& option : doc_.keys({"extensions", name})) {
+        const Path path{"extensions", name, option};
+        if (const json* v = doc_.at(path); !v->is_primitive() || v->is_null())
+          continue;  // the schema reports it
+        ctx.options[option] = doc_.marks.at(path).text;
+        ctx.option_locs[option] = diags_.loc(doc_.mark(path, false));
       }
     }
     for (auto& [name, ctx] : implicit_) {
@@ -424,7 +422,7 @@ class SemanticPass {
     }
   }
 
-  const YAML::Node& root_;
+  const Document& doc_;
   Registry& registry_;
   const LoadOptions& options_;
   const std::set<std::string>& node_keys_;
@@ -441,10 +439,10 @@ class SemanticPass {
 
 }  // namespace
 
-GraphDef check_semantics(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+GraphDef check_semantics(const Document& doc, Registry& registry, const LoadOptions& options,
                          const std::set<std::string>& node_keys, Diagnostics& diags,
                          const std::string& file) {
-  return SemanticPass(root, registry, options, node_keys, diags).run(file);
+  return SemanticPass(doc, registry, options, node_keys, diags).run(file);
 }
 
 }  // namespace rgbdflow::detail

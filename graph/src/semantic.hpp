@@ -1,8 +1,8 @@
 // The semantic checks of a graph file against the registry (internal header): node
 // types, parameters, edges and their payload types, required inputs, cycles, extension
-// sections and the node keys extensions own. Runs on the YAML tree even when the
-// schema check found problems, so that every problem is reported at once; values the
-// schema refuses are skipped here (the schema reports them).
+// sections and the node keys extensions own. Reads the Document the schema checked,
+// even when the schema found problems, so that every problem is reported at once;
+// values the schema refuses are skipped here (the schema reports them).
 #pragma once
 
 #include <map>
@@ -19,22 +19,22 @@ namespace rgbdflow::detail {
 /// A `--set node.param=value` override.
 struct Override {
   std::string param;
-  YAML::Node value;
+  json value;
   SourceLoc loc;
 };
 
 /// Where each given parameter is written: place, and " (from --set)" for an override.
 using ParamPlaces = std::map<std::string, std::pair<SourceLoc, std::string>>;
 
-/// The parameter values of node `name` (YAML `params`, then overrides, then defaults),
-/// each checked against `spec` (an override of a parameter it lacks is reported too);
-/// problems go to `diags`, places to `places`.
+/// The parameter values of node `name` (the mapping at `params`, then overrides, then
+/// defaults), each checked against `spec` (an override of a parameter it lacks is
+/// reported too); problems go to `diags` (a missing one at `key`), places to `places`.
 Params bind_params(const NodeSpec& spec, const std::string& name, const std::string& type,
-                   const YAML::Node& key, const YAML::Node& params, std::vector<Override>* overrides,
-                   Diagnostics& diags, ParamPlaces& places);
+                   const YAML::Mark& key, const Document& doc, const Path& params,
+                   std::vector<Override>* overrides, Diagnostics& diags, ParamPlaces& places);
 
-/// Builds the GraphDef of `root`; every problem goes to `diags`.
-GraphDef check_semantics(const YAML::Node& root, Registry& registry, const LoadOptions& options,
+/// Builds the GraphDef of `doc`; every problem goes to `diags`.
+GraphDef check_semantics(const Document& doc, Registry& registry, const LoadOptions& options,
                          const std::set<std::string>& node_keys, Diagnostics& diags, const std::string& file);
 
 }  // namespace rgbdflow::detail

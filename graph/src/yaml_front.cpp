@@ -11,13 +11,6 @@
 
 namespace rgbdflow::detail {
 
-namespace {
-// A graph file is small; these bound what aliases can make of it (`a: &a [*b, *b]`...,
-// "billion laughs"): YAML nodes counted with every alias expanded, and nesting depth.
-constexpr std::size_t kMaxYamlNodes = 100000;
-constexpr std::size_t kMaxYamlDepth = 64;
-}  // namespace
-
 SourceLoc Diagnostics::loc(const YAML::Mark& m, int col_offset) const {
   SourceLoc l;
   l.file = file_;
@@ -42,11 +35,28 @@ std::string join(const std::vector<std::string>& items, const char* sep) {
   return out;
 }
 
+namespace {
+
+// A graph file is small; these bound what aliases can make of it (`a: &a [*b, *b]`...,
+// "billion laughs"): YAML nodes counted with every alias expanded, and nesting depth.
+constexpr std::size_t kMaxYamlNodes = 100000;
+constexpr std::size_t kMaxYamlDepth = 64;
+
+/// Mark of a value; a null value (`key:` alone) carries the next token's, so the key's is used.
 YAML::Mark value_mark(const YAML::Node& key, const YAML::Node& value) {
   if (!value.IsDefined() || value.IsNull() || value.Mark().is_null()) return key.Mark();
   return value.Mark();
 }
 
+struct Scalar {
+  enum Kind { kNull, kBool, kInt, kDouble, kString } kind = kNull;
+  bool b = false;
+  std::int64_t i = 0;
+  double d = 0;
+  std::string s;
+};
+
+/// YAML 1.2 core schema resolution of a plain scalar; a quoted one is a string.
 Scalar classify(const YAML::Node& n) {
   Scalar out;
   if (!n.IsDefined() || n.IsNull()) return out;
@@ -95,44 +105,6 @@ Scalar classify(const YAML::Node& n) {
   return out;
 }
 
-bool is_string(const YAML::Node& n) { return n && n.IsScalar() && classify(n).kind == Scalar::kString; }
-
-std::optional<std::int64_t> as_int(const YAML::Node& n) {
-  if (!n || !n.IsScalar()) return std::nullopt;
-  const Scalar s = classify(n);
-  if (s.kind != Scalar::kInt) return std::nullopt;
-  return s.i;
-}
-
-std::optional<double> as_number(const YAML::Node& n) {
-  if (!n || !n.IsScalar()) return std::nullopt;
-  const Scalar s = classify(n);
-  if (s.kind == Scalar::kInt) return static_cast<double>(s.i);
-  if (s.kind == Scalar::kDouble) return s.d;
-  return std::nullopt;
-}
-
-std::string describe_yaml(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsMap()) return "a mapping";
-  if (n.IsSequence()) return "a list";
-  const Scalar s = classify(n);
-  switch (s.kind) {
-    case Scalar::kNull:
-      return "nothing";
-    case Scalar::kBool:
-      return "a bool " + s.s;
-    case Scalar::kInt:
-      return "an int " + s.s;
-    case Scalar::kDouble:
-      return "a double " + s.s;
-    case Scalar::kString:
-      return "a string '" + s.s + "'";
-  }
-  return "?";
-}
-
-namespace {
 /// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF), as
 /// nlohmann::json's serializer checks it. The schema validator measures string lengths
 /// in code points and reads past the end of a malformed sequence, so malformed text
@@ -147,16 +119,73 @@ bool valid_utf8(const std::string& text) {
 }
 }  // namespace
 
-json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnostics& diags) {
+std::string describe_json(const json& v) {
+  switch (v.type()) {
+    case json::value_t::null:
+      return "nothing";
+    case json::value_t::object:
+      return v.empty() ? "an empty mapping" : "a mapping";
+    case json::value_t::array:
+      return "a list";
+    case json::value_t::string:
+      return "a string '" + v.get<std::string>() + "'";
+    case json::value_t::boolean:
+      return std::string("a bool ") + (v.get<bool>() ? "true" : "false");
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      return "an int " + v.dump();
+    case json::value_t::number_float:
+      return "a double " + v.dump();
+    default:
+      return v.dump();
+  }
+}
+
+const json* Document::at(const Path& path) const {
+  const json* v = &value;
+  for (const auto& k : path) {
+    if (v->is_object()) {
+      const auto it = v->find(k);
+      if (it == v->end()) return nullptr;
+      v = &*it;
+    } else if (v->is_array() && !k.empty() && k.find_first_not_of("0123456789") == std::string::npos) {
+      const std::size_t i = std::strtoul(k.c_str(), nullptr, 10);
+      if (i >= v->size()) return nullptr;
+      v = &(*v)[i];
+    } else {
+      return nullptr;
+    }
+  }
+  return v;
+}
+
+YAML::Mark Document::mark(const Path& path, bool key) const {
+  const auto it = marks.find(path);
+  if (it == marks.end()) return YAML::Mark::null_mark();
+  return key && it->second.has_key ? it->second.key : it->second.value;
+}
+
+const std::vector<std::string>& Document::keys(const Path& path) const {
+  static const std::vector<std::string> kNone;  // only a mapping has keys
+  const auto it = marks.find(path);
+  return it == marks.end() ? kNone : it->second.keys;
+}
+
+Document to_json(const YAML::Node& root, Diagnostics& diags) {
+  Document doc;
   Path path;
   std::function<json(const YAML::Node&)> convert = [&](const YAML::Node& n) -> json {
     if (n.IsMap()) {
       json obj = json::object();
+      std::vector<std::string>& order = doc.marks[path].keys;  // std::map: stays valid
       std::map<std::string, YAML::Mark> seen;
       for (auto it = n.begin(); it != n.end(); ++it) {
         const YAML::Mark km = it->first.Mark();
         if (!it->first.IsScalar()) {
-          diags.error(km, "a mapping key must be a plain name, got " + describe_yaml(it->first));
+          diags.error(km, std::string("a mapping key must be a plain name, got ") +
+                              (it->first.IsMap()        ? "a mapping"
+                               : it->first.IsSequence() ? "a list"
+                                                        : "nothing"));
           continue;
         }
         const std::string key = it->first.Scalar();
@@ -172,8 +201,12 @@ json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnosti
           continue;
         }
         seen.emplace(key, km);
+        order.push_back(key);
         path.push_back(key);
-        marks[path] = {km, value_mark(it->first, it->second), true};
+        PathMarks& m = doc.marks[path];
+        m.key = km;
+        m.value = value_mark(it->first, it->second);
+        m.has_key = true;
         obj[key] = convert(it->second);
         path.pop_back();
       }
@@ -183,13 +216,18 @@ json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnosti
       json arr = json::array();
       for (const auto& item : n) {
         path.push_back(std::to_string(arr.size()));
-        marks[path] = {YAML::Mark::null_mark(), item.Mark(), false};
+        doc.marks[path].value = item.Mark();
         arr.push_back(convert(item));
         path.pop_back();
       }
       return arr;
     }
-    const Scalar s = classify(n);
+    Scalar s = classify(n);
+    if (n.IsScalar()) {
+      PathMarks& m = doc.marks[path];
+      m.text = n.Scalar();
+      m.quoted = n.Tag() == "!";
+    }
     switch (s.kind) {
       case Scalar::kBool:
         return s.b;
@@ -198,7 +236,7 @@ json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnosti
       case Scalar::kDouble:
         return s.d;
       case Scalar::kString:
-        if (valid_utf8(s.s)) return s.s;
+        if (valid_utf8(s.s)) return std::move(s.s);
         diags.error(n.Mark(), "a string is not valid UTF-8 text");
         return nullptr;
       case Scalar::kNull:
@@ -206,24 +244,33 @@ json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnosti
     }
     return nullptr;
   };
-  return convert(root);
+  doc.value = convert(root);
+  return doc;
 }
 
-ConfigValue to_config(const YAML::Node& value, const Diagnostics& diags, const YAML::Node* key) {
+ConfigValue to_config(const Document& doc, const Path& path, const Diagnostics& diags) {
   ConfigValue c;
-  c.loc = diags.loc(key ? value_mark(*key, value) : value.Mark());
-  c.key_loc = key ? diags.loc(key->Mark()) : c.loc;
-  if (value.IsMap()) {
+  const PathMarks& m = doc.marks.at(path);
+  c.loc = diags.loc(m.value);
+  c.key_loc = m.has_key ? diags.loc(m.key) : c.loc;
+  const json& v = *doc.at(path);
+  Path child = path;
+  child.emplace_back();
+  if (v.is_object()) {
     c.kind = ConfigValue::Kind::kMap;
-    for (auto it = value.begin(); it != value.end(); ++it)
-      if (it->first.IsScalar())
-        c.items.push_back({it->first.Scalar(), to_config(it->second, diags, &it->first)});
-  } else if (value.IsSequence()) {
+    for (const auto& k : m.keys) {
+      child.back() = k;
+      c.items.push_back({k, to_config(doc, child, diags)});
+    }
+  } else if (v.is_array()) {
     c.kind = ConfigValue::Kind::kList;
-    for (const auto& item : value) c.list.push_back(to_config(item, diags));
-  } else if (value.IsScalar() && classify(value).kind != Scalar::kNull) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      child.back() = std::to_string(i);
+      c.list.push_back(to_config(doc, child, diags));
+    }
+  } else if (!v.is_null()) {
     c.kind = ConfigValue::Kind::kScalar;
-    c.text = value.Scalar();
+    c.text = m.text;
   }
   return c;
 }

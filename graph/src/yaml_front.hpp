@@ -1,15 +1,13 @@
 // The YAML front end of the loader (internal header): places of YAML nodes as
-// SourceLocs, YAML 1.2 core-schema scalars, the JSON document the schema checks (with a
-// path -> place map), limits on what aliases expand to, and owned node keys as
-// ConfigValues.
+// SourceLocs, limits on what aliases expand to, and the
+// Document every later check reads: the JSON the schema checks, with the place, the
+// text and the key order of each element.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
 
-#include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,24 +40,8 @@ std::string join(const std::vector<std::string>& items, const char* sep = ", ");
 /// " (did you mean 'x'?)" or "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
-/// Mark of a value; a null value (`key:` alone) carries the next token's, so the key's is used.
-YAML::Mark value_mark(const YAML::Node& key, const YAML::Node& value);
-
-struct Scalar {
-  enum Kind { kNull, kBool, kInt, kDouble, kString } kind = kNull;
-  bool b = false;
-  std::int64_t i = 0;
-  double d = 0;
-  std::string s;
-};
-/// YAML 1.2 core schema resolution of a plain scalar; a quoted one is a string.
-Scalar classify(const YAML::Node& n);
-// These accept an undefined node (a missing key) and say no.
-bool is_string(const YAML::Node& n);
-std::optional<std::int64_t> as_int(const YAML::Node& n);
-std::optional<double> as_number(const YAML::Node& n);
 /// "a string 'x'", "an int 5", "a mapping"... for the "got ..." part of a message.
-std::string describe_yaml(const YAML::Node& n);
+std::string describe_json(const json& v);
 
 /// Throws GraphError at the first node past the size or depth limit (aliases expanded).
 void check_yaml_limits(const YAML::Node& root, const std::string& file);
@@ -68,12 +50,29 @@ struct PathMarks {
   YAML::Mark key;    ///< of the mapping key naming this element (null for the root and list items)
   YAML::Mark value;  ///< of the value
   bool has_key = false;
+  std::string text;               ///< a scalar's text as written
+  bool quoted = false;            ///< a quoted scalar: its text starts one column after `value`
+  std::vector<std::string> keys;  ///< a mapping's keys in file order
 };
+
+/// A graph document: its JSON value and, for each element (by path), where it is.
+struct Document {
+  json value;
+  std::map<Path, PathMarks> marks;
+
+  /// The element at `path`, or nullptr.
+  [[nodiscard]] const json* at(const Path& path) const;
+  /// Where the element at `path` is: its key's place when `key` and it has one, else its value's.
+  [[nodiscard]] YAML::Mark mark(const Path& path, bool key = true) const;
+  /// The keys of the mapping at `path` in file order (none when it is not a mapping).
+  [[nodiscard]] const std::vector<std::string>& keys(const Path& path) const;
+};
+
 /// The document as JSON for the schema check; duplicate keys, non-scalar keys and
 /// malformed UTF-8 are reported (and left out).
-json to_json(const YAML::Node& root, std::map<Path, PathMarks>& marks, Diagnostics& diags);
+Document to_json(const YAML::Node& root, Diagnostics& diags);
 
-/// A value under an owned node key, with its places.
-ConfigValue to_config(const YAML::Node& value, const Diagnostics& diags, const YAML::Node* key = nullptr);
+/// The value at `path` (under an owned node key), with its places.
+ConfigValue to_config(const Document& doc, const Path& path, const Diagnostics& diags);
 
 }  // namespace rgbdflow::detail
