@@ -70,8 +70,7 @@ GraphDef load(const YAML::Node& root, Registry& registry, const LoadOptions& opt
   if (!doc.value.is_object()) {
     SourceLoc l{name, 1, 1};
     if (!root.Mark().is_null() && root.IsDefined() && !root.IsNull()) l = structural.loc(root.Mark());
-    throw GraphError(
-        {{l, "expected a graph: a mapping with 'graph' and 'nodes', got " + describe_json(doc.value)}});
+    throw GraphError({{l, "expected a graph: a mapping with 'graph' and 'nodes', got " + doc.describe({})}});
   }
   const std::set<std::string> schema_keys = schema_node_keys();
   check_schema(doc, owned_node_keys(doc, registry, options, schema_keys, structural), structural);

@@ -15,10 +15,12 @@ std::string param_expectation(const ParamSpec& spec) {
   return e.empty() ? std::string("a value of type ") + param_type_name(spec.type) : e;
 }
 
-// JSON value -> ParamValue as written (ParamSpec::accept converts an int for a
-// double); nullopt (with `got`) when it cannot be one the spec's type accepts.
-std::optional<ParamValue> to_param_value(const ParamSpec& spec, const json& v, std::string& got) {
-  got = describe_json(v);
+// The value at `path` -> ParamValue as written (ParamSpec::accept converts an int for
+// a double); nullopt (with `got`) when it cannot be one the spec's type accepts.
+std::optional<ParamValue> to_param_value(const ParamSpec& spec, const Document& doc, const Path& path,
+                                         std::string& got) {
+  got = doc.describe(path);
+  const json& v = *doc.at(path);
   switch (v.type()) {
     case json::value_t::boolean:
       return ParamValue(v.get<bool>());
@@ -36,12 +38,15 @@ std::optional<ParamValue> to_param_value(const ParamSpec& spec, const json& v, s
   }
   if (spec.type != ParamType::kDoubleList) return std::nullopt;
   std::vector<double> list;
-  for (const auto& item : v) {
-    if (!item.is_number()) {
-      got = "a list containing " + describe_json(item);
+  Path item = path;
+  item.emplace_back();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    item.back() = std::to_string(i);
+    if (!v[i].is_number()) {
+      got = "a list containing " + doc.describe(item);
       return std::nullopt;
     }
-    list.push_back(item.get<double>());
+    list.push_back(v[i].get<double>());
   }
   return ParamValue(std::move(list));
 }
@@ -56,9 +61,9 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
   std::map<std::string, ParamValue> values;
   std::vector<std::string> param_names;
   for (const auto& p : spec.params()) param_names.push_back(p.name);
-  auto check_value = [&](const ParamSpec& ps, const json& v, auto&& report) {
+  auto check_value = [&](const ParamSpec& ps, const Document& d, const Path& p, auto&& report) {
     std::string got;
-    auto value = to_param_value(ps, v, got);
+    auto value = to_param_value(ps, d, p, got);
     std::string expected = value ? ps.accept(*value) : param_expectation(ps);
     if (!value || (!expected.empty() && param_value_type(*value) != ps.type)) {
       report(who + " parameter '" + ps.name + "': expected " + expected + ", got " + got);
@@ -94,12 +99,12 @@ Params bind_params(const NodeSpec& spec, const std::string& name, const std::str
     if (overridden.count(pname)) continue;
     const YAML::Mark m = doc.mark(path, false);
     places[pname] = {diags.loc(m), ""};
-    check_value(*ps, *doc.at(path), [&](std::string msg) { diags.error(m, std::move(msg)); });
+    check_value(*ps, doc, path, [&](std::string msg) { diags.error(m, std::move(msg)); });
   }
   for (const auto& [pname, o] : overridden) {
     const auto& loc = o->loc;  // clang 14 (the fuzz build) cannot capture structured bindings
     places[pname] = {loc, " (from --set)"};
-    check_value(*spec.find_param(pname), o->value,
+    check_value(*spec.find_param(pname), o->value, {},
                 [&](std::string msg) { diags.error(loc, msg + " (from --set)"); });
   }
   for (const auto& pname : spec.fill_defaults(values)) {

@@ -264,7 +264,7 @@ void check_schema(const Document& doc, const std::vector<NodeKey>& node_keys, Di
     if (deeper || !generic_done.insert(err.path).second) continue;
     const json* v = doc.at(err.path);
     std::string msg = dotted(err.path) + ": expected " + schema_expectation(loaded.document, here);
-    if (v) msg += ", got " + describe_json(*v);
+    if (v) msg += ", got " + doc.describe(err.path);
     if (v && v->is_string())
       msg += did_you_mean(v->get<std::string>(), schema_choices(loaded.document, here));
     diags.error(doc.mark(err.path, false), msg);

@@ -182,7 +182,7 @@ class SemanticPass {
       Override o{text.substr(dot + 1, eq - dot - 1), {}, loc};
       try {
         Diagnostics scratch(loc.file);  // a value the parameter check refuses anyway
-        o.value = to_json(YAML::Load(text.substr(eq + 1)), scratch).value;
+        o.value = to_json(YAML::Load(text.substr(eq + 1)), scratch);
       } catch (const YAML::Exception& e) {
         diags_.error(loc, "bad override value '" + text.substr(eq + 1) + "': " + e.msg);
         continue;

@@ -19,7 +19,7 @@ namespace rgbdflow::detail {
 /// A `--set node.param=value` override.
 struct Override {
   std::string param;
-  json value;
+  Document value;
   SourceLoc loc;
 };
 

@@ -119,28 +119,6 @@ bool valid_utf8(const std::string& text) {
 }
 }  // namespace
 
-std::string describe_json(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "nothing";
-    case json::value_t::object:
-      return v.empty() ? "an empty mapping" : "a mapping";
-    case json::value_t::array:
-      return "a list";
-    case json::value_t::string:
-      return "a string '" + v.get<std::string>() + "'";
-    case json::value_t::boolean:
-      return std::string("a bool ") + (v.get<bool>() ? "true" : "false");
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "an int " + v.dump();
-    case json::value_t::number_float:
-      return "a double " + v.dump();
-    default:
-      return v.dump();
-  }
-}
-
 const json* Document::at(const Path& path) const {
   const json* v = &value;
   for (const auto& k : path) {
@@ -169,6 +147,30 @@ const std::vector<std::string>& Document::keys(const Path& path) const {
   static const std::vector<std::string> kNone;  // only a mapping has keys
   const auto it = marks.find(path);
   return it == marks.end() ? kNone : it->second.keys;
+}
+
+std::string Document::describe(const Path& path) const {
+  const json* v = at(path);
+  if (!v) return "nothing";
+  const auto m = marks.find(path);
+  const std::string written = m == marks.end() || m->second.text.empty() ? v->dump() : m->second.text;
+  switch (v->type()) {
+    case json::value_t::object:
+      return v->empty() ? "an empty mapping" : "a mapping";
+    case json::value_t::array:
+      return "a list";
+    case json::value_t::string:
+      return "a string '" + v->get<std::string>() + "'";
+    case json::value_t::boolean:
+      return "a bool " + written;
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      return "an int " + written;
+    case json::value_t::number_float:
+      return "a double " + written;
+    default:
+      return "nothing";
+  }
 }
 
 Document to_json(const YAML::Node& root, Diagnostics& diags) {

@@ -40,9 +40,6 @@ std::string join(const std::vector<std::string>& items, const char* sep = ", ");
 /// " (did you mean 'x'?)" or "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
-/// "a string 'x'", "an int 5", "a mapping"... for the "got ..." part of a message.
-std::string describe_json(const json& v);
-
 /// Throws GraphError at the first node past the size or depth limit (aliases expanded).
 void check_yaml_limits(const YAML::Node& root, const std::string& file);
 
@@ -66,6 +63,8 @@ struct Document {
   [[nodiscard]] YAML::Mark mark(const Path& path, bool key = true) const;
   /// The keys of the mapping at `path` in file order (none when it is not a mapping).
   [[nodiscard]] const std::vector<std::string>& keys(const Path& path) const;
+  /// "a string 'x'", "an int 5" (as written), "a mapping"... for the "got ..." part of a message.
+  [[nodiscard]] std::string describe(const Path& path) const;
 };
 
 /// The document as JSON for the schema check; duplicate keys, non-scalar keys and
