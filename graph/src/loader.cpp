@@ -1,6 +1,6 @@
-// The YAML graph loader: YAML text -> limits -> JSON with places -> schema check (the
-// graph schema plus the node keys extensions own) -> semantic checks against the
-// registry -> GraphDef. Every problem is collected as a Diagnostic with file:line:col;
+// The YAML graph loader: YAML text -> JSON with places (within the alias limits) ->
+// schema check (the graph schema plus the node keys extensions own) -> semantic checks
+// against the registry -> GraphDef. Every problem is collected as a Diagnostic with file:line:col;
 // nothing is constructed here.
 #include "rgbdflow/graph/loader.hpp"
 
@@ -64,7 +64,6 @@ std::vector<NodeKey> owned_node_keys(const Document& doc, Registry& registry, co
 
 GraphDef load(const YAML::Node& root, Registry& registry, const LoadOptions& options, const std::string& name,
               const std::string& file) {
-  check_yaml_limits(root, name);
   Diagnostics structural(name);
   const Document doc = to_json(root, structural);
   if (!doc.value.is_object()) {

@@ -39,6 +39,7 @@ namespace {
 
 // A graph file is small; these bound what aliases can make of it (`a: &a [*b, *b]`...,
 // "billion laughs"): YAML nodes counted with every alias expanded, and nesting depth.
+// to_json checks them as it walks, so nothing is built past them.
 constexpr std::size_t kMaxYamlNodes = 100000;
 constexpr std::size_t kMaxYamlDepth = 64;
 
@@ -176,12 +177,26 @@ std::string Document::describe(const Path& path) const {
 Document to_json(const YAML::Node& root, Diagnostics& diags) {
   Document doc;
   Path path;
+  std::size_t count = 0;  // YAML nodes (keys too) seen so far, aliases counted at every use
+  auto limit = [&](const YAML::Node& n, std::size_t depth) {
+    if (++count <= kMaxYamlNodes && depth <= kMaxYamlDepth) return;
+    throw GraphError(
+        {{diags.loc(n.Mark()),
+          count > kMaxYamlNodes
+              ? "the graph file expands to more than " + std::to_string(kMaxYamlNodes) +
+                    " YAML nodes (aliases counted at every use); an alias of the node here is used "
+                    "too often"
+              : "the graph file nests deeper than " + std::to_string(kMaxYamlDepth) +
+                    " levels (aliases counted at every use)"}});
+  };
   std::function<json(const YAML::Node&)> convert = [&](const YAML::Node& n) -> json {
+    limit(n, path.size() + 1);
     if (n.IsMap()) {
       json obj = json::object();
       std::vector<std::string>& order = doc.marks[path].keys;  // std::map: stays valid
       std::map<std::string, YAML::Mark> seen;
       for (auto it = n.begin(); it != n.end(); ++it) {
+        limit(it->first, path.size() + 2);
         const YAML::Mark km = it->first.Mark();
         if (!it->first.IsScalar()) {
           diags.error(km, std::string("a mapping key must be a plain name, got ") +
@@ -275,40 +290,6 @@ ConfigValue to_config(const Document& doc, const Path& path, const Diagnostics& 
     c.text = m.text;
   }
   return c;
-}
-
-// Walks the document as everything after it will (aliases expanded) and stops at the
-// first node past kMaxYamlNodes or kMaxYamlDepth, before anything is built from it.
-void check_yaml_limits(const YAML::Node& root, const std::string& file) {
-  struct Item {
-    YAML::Node node;
-    std::size_t depth;
-  };
-  std::vector<Item> stack{{root, 1}};
-  std::size_t count = 0;
-  while (!stack.empty()) {
-    Item item = std::move(stack.back());
-    stack.pop_back();
-    const YAML::Node& n = item.node;
-    if (++count > kMaxYamlNodes || item.depth > kMaxYamlDepth) {
-      Diagnostics d(file);
-      const std::string msg =
-          count > kMaxYamlNodes
-              ? "the graph file expands to more than " + std::to_string(kMaxYamlNodes) +
-                    " YAML nodes (aliases counted at every use); an alias of the node here is used too often"
-              : "the graph file nests deeper than " + std::to_string(kMaxYamlDepth) +
-                    " levels (aliases counted at every use)";
-      throw GraphError({{d.loc(n.Mark()), msg}});
-    }
-    if (n.IsMap()) {
-      for (auto it = n.begin(); it != n.end(); ++it) {
-        stack.push_back({it->second, item.depth + 1});
-        stack.push_back({it->first, item.depth + 1});
-      }
-    } else if (n.IsSequence()) {
-      for (const auto& child : n) stack.push_back({child, item.depth + 1});
-    }
-  }
 }
 
 }  // namespace rgbdflow::detail

@@ -40,9 +40,6 @@ std::string join(const std::vector<std::string>& items, const char* sep = ", ");
 /// " (did you mean 'x'?)" or "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
-/// Throws GraphError at the first node past the size or depth limit (aliases expanded).
-void check_yaml_limits(const YAML::Node& root, const std::string& file);
-
 struct PathMarks {
   YAML::Mark key;    ///< of the mapping key naming this element (null for the root and list items)
   YAML::Mark value;  ///< of the value
@@ -68,7 +65,8 @@ struct Document {
 };
 
 /// The document as JSON for the schema check; duplicate keys, non-scalar keys and
-/// malformed UTF-8 are reported (and left out).
+/// malformed UTF-8 are reported (and left out). Throws GraphError at the first node
+/// past the size or depth limit (aliases expanded), before it is converted.
 Document to_json(const YAML::Node& root, Diagnostics& diags);
 
 /// The value at `path` (under an owned node key), with its places.
