@@ -44,14 +44,15 @@ std::string printable(const std::string& s) {
   return out;
 }
 
-// Queue settings. Their ranges are the schema's to check: a graph with any problem
-// is not returned, so what is built from a refused value is never used.
 // `v[key]` when `v` is a mapping that has it, else nullptr.
 const json* get(const json* v, const char* key) {
   if (!v || !v->is_object()) return nullptr;
   const auto it = v->find(key);
   return it == v->end() ? nullptr : &*it;
 }
+
+// Queue settings. Their ranges are the schema's to check: a graph with any problem
+// is not returned, so what is built from a refused value is never used.
 std::optional<std::size_t> queue_of(const json* v) {
   if (!v || !v->is_number_integer()) return std::nullopt;
   return static_cast<std::size_t>(v->get<std::int64_t>());
@@ -185,6 +186,9 @@ class SemanticPass {
         o.value = to_json(YAML::Load(text.substr(eq + 1)), scratch);
       } catch (const YAML::Exception& e) {
         diags_.error(loc, "bad override value '" + text.substr(eq + 1) + "': " + e.msg);
+        continue;
+      } catch (const GraphError& e) {  // past the alias limits
+        diags_.error(loc, "bad override value: " + e.diagnostics().front().message);
         continue;
       }
       if (!find_entry(node)) {

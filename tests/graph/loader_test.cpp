@@ -897,6 +897,21 @@ TEST_F(LoaderTest, OverrideOutOfRange) {
             "node 'match' parameter 'ratio' is 1.5, expected a value of type double in [0, 1] (from --set)");
 }
 
+TEST_F(LoaderTest, OverrideValuesAreHeldToTheAliasLimits) {
+  // An override's value is converted like the file (to_json), within the same limits;
+  // one past them is reported at the override, and the other problems still are.
+  LoadOptions o;
+  const std::string deep = std::string(70, '[') + std::string(70, ']');
+  o.overrides = {"camera.seed=" + deep, "camera.sed=1"};
+  const auto d = errors(kChain, o);
+  ASSERT_EQ(d.size(), 2u) << dump(d);
+  EXPECT_EQ(d[0].str(),
+            "--set camera.seed=" + deep +
+                ": error: bad override value: the graph file nests deeper than 64 levels (aliases "
+                "counted at every use)");
+  EXPECT_EQ(d[1].loc.file, "--set camera.sed=1");
+}
+
 // ---------------------------------------------------------------------------
 // All diagnostics at once, in file order
 
