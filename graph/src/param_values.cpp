@@ -2,6 +2,8 @@
 // node type's declarations (see semantic.hpp).
 #include "semantic.hpp"
 
+#include <algorithm>
+
 namespace rgbdflow::detail {
 
 namespace {
@@ -13,104 +15,104 @@ std::string param_expectation(const ParamSpec& spec) {
   return e.empty() ? std::string("a value of type ") + param_type_name(spec.type) : e;
 }
 
-// YAML value -> ParamValue of the spec's type; nullopt (with `got`) when the YAML
-// value is not of that type. An int literal is accepted for a double.
-std::optional<ParamValue> to_param_value(const ParamSpec& spec, const YAML::Node& n, std::string& got) {
-  got = describe_yaml(n);
-  if (n.IsSequence()) {
-    if (spec.type != ParamType::kDoubleList) return std::nullopt;
-    std::vector<double> list;
-    for (const auto& item : n) {
-      const auto x = as_number(item);
-      if (!x) {
-        got = "a list containing " + describe_yaml(item);
-        return std::nullopt;
-      }
-      list.push_back(*x);
+// The value at `path` -> ParamValue as written (ParamSpec::accept converts an int for
+// a double); nullopt (with `got`) when it cannot be one the spec's type accepts.
+std::optional<ParamValue> to_param_value(const ParamSpec& spec, const Document& doc, const Path& path,
+                                         std::string& got) {
+  got = doc.describe(path);
+  const json& v = *doc.at(path);
+  switch (v.type()) {
+    case json::value_t::boolean:
+      return ParamValue(v.get<bool>());
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+      return ParamValue(v.get<std::int64_t>());
+    case json::value_t::number_float:
+      return ParamValue(v.get<double>());
+    case json::value_t::string:
+      return ParamValue(v.get<std::string>());
+    case json::value_t::array:
+      break;
+    default:
+      return std::nullopt;
+  }
+  if (spec.type != ParamType::kDoubleList) return std::nullopt;
+  std::vector<double> list;
+  Path item = path;
+  item.emplace_back();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    item.back() = std::to_string(i);
+    if (!v[i].is_number()) {
+      got = "a list containing " + doc.describe(item);
+      return std::nullopt;
     }
-    return ParamValue(std::move(list));
+    list.push_back(v[i].get<double>());
   }
-  if (!n.IsScalar()) return std::nullopt;
-  const Scalar s = classify(n);
-  switch (spec.type) {
-    case ParamType::kBool:
-      if (s.kind == Scalar::kBool) return ParamValue(s.b);
-      break;
-    case ParamType::kInt:
-      if (s.kind == Scalar::kInt) return ParamValue(s.i);
-      break;
-    case ParamType::kDouble:
-      if (s.kind == Scalar::kInt) return ParamValue(static_cast<double>(s.i));
-      if (s.kind == Scalar::kDouble) return ParamValue(s.d);
-      break;
-    case ParamType::kString:
-      if (s.kind == Scalar::kString) return ParamValue(s.s);
-      break;
-    case ParamType::kDoubleList:
-      break;
-  }
-  return std::nullopt;
+  return ParamValue(std::move(list));
 }
 
 }  // namespace
 
 Params bind_params(const NodeSpec& spec, const std::string& name, const std::string& type,
-                   const YAML::Node& key, const YAML::Node& params, std::vector<Override>* overrides,
-                   Diagnostics& diags, ParamPlaces& places) {
+                   const YAML::Mark& key, const Document& doc, const Path& params,
+                   std::vector<Override>* overrides, Diagnostics& diags, ParamPlaces& places) {
   const std::string who = "node '" + name + "'";
   const std::string who_typed = who + " (type " + type + ")";
   std::map<std::string, ParamValue> values;
   std::vector<std::string> param_names;
   for (const auto& p : spec.params()) param_names.push_back(p.name);
-  auto check_value = [&](const ParamSpec& ps, const YAML::Node& v, auto&& report) {
+  auto check_value = [&](const ParamSpec& ps, const Document& d, const Path& p, auto&& report) {
     std::string got;
-    auto value = to_param_value(ps, v, got);
-    if (!value) {
-      report(who + " parameter '" + ps.name + "': expected " + param_expectation(ps) + ", got " + got);
-    } else if (std::string expected = ps.check(*value); !expected.empty()) {
+    auto value = to_param_value(ps, d, p, got);
+    std::string expected = value ? ps.accept(*value) : param_expectation(ps);
+    if (!value || (!expected.empty() && param_value_type(*value) != ps.type)) {
+      report(who + " parameter '" + ps.name + "': expected " + expected + ", got " + got);
+    } else if (!expected.empty()) {
       report(who + " parameter '" + ps.name + "' is " + param_value_str(*value) + ", expected " + expected);
     } else {
       values[ps.name] = std::move(*value);
     }
+  };
+  auto unknown = [&](const std::string& pname) {
+    return who_typed + " has no parameter '" + pname + "'" + did_you_mean(pname, param_names) +
+           (param_names.empty() ? "; it takes no parameters" : "; parameters: " + join(param_names));
   };
   std::map<std::string, Override*> overridden;
   for (std::size_t i = 0; overrides && i < overrides->size(); ++i) {
     Override& o = (*overrides)[i];
     if (spec.find_param(o.param)) {
       overridden[o.param] = &o;  // the last override of a name wins
-      o.used = true;
+    } else {
+      diags.error(o.loc, unknown(o.param));
     }
   }
-  const bool given = params && params.IsMap();
-  for (auto it = params.begin(); given && it != params.end(); ++it) {
-    if (!it->first.IsScalar()) continue;
-    const std::string pname = it->first.Scalar();
+  const std::vector<std::string>& given = doc.keys(params);
+  Path path = params;
+  path.emplace_back();
+  for (const auto& pname : given) {
+    path.back() = pname;
     const ParamSpec* ps = spec.find_param(pname);
     if (!ps) {
-      std::string msg = who_typed + " has no parameter '" + pname + "'" + did_you_mean(pname, param_names);
-      msg += param_names.empty() ? "; it takes no parameters" : "; parameters: " + join(param_names);
-      diags.error(it->first.Mark(), msg);
+      diags.error(doc.mark(path), unknown(pname));
       continue;
     }
-    if (overridden.count(pname) || values.count(pname)) continue;
-    const YAML::Mark m = value_mark(it->first, it->second);
+    if (overridden.count(pname)) continue;
+    const YAML::Mark m = doc.mark(path, false);
     places[pname] = {diags.loc(m), ""};
-    check_value(*ps, it->second, [&](std::string msg) { diags.error(m, std::move(msg)); });
+    check_value(*ps, doc, path, [&](std::string msg) { diags.error(m, std::move(msg)); });
   }
   for (const auto& [pname, o] : overridden) {
     const auto& loc = o->loc;  // clang 14 (the fuzz build) cannot capture structured bindings
     places[pname] = {loc, " (from --set)"};
-    check_value(*spec.find_param(pname), o->value,
+    check_value(*spec.find_param(pname), o->value, {},
                 [&](std::string msg) { diags.error(loc, msg + " (from --set)"); });
   }
-  for (const auto& ps : spec.params()) {
-    if (values.count(ps.name)) continue;
-    if (ps.default_value) {
-      values[ps.name] = *ps.default_value;
-    } else if (!overridden.count(ps.name) && !(given && params[ps.name])) {
-      diags.error(key.Mark(), who_typed + " is missing required parameter '" + ps.name + "' (" +
-                                  param_expectation(ps) + (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
-    }
+  for (const auto& pname : spec.fill_defaults(values)) {
+    if (overridden.count(pname) || std::count(given.begin(), given.end(), pname))
+      continue;  // given, but not valid
+    const ParamSpec& ps = *spec.find_param(pname);
+    diags.error(key, who_typed + " is missing required parameter '" + pname + "' (" + param_expectation(ps) +
+                         (ps.doc.empty() ? "" : ": " + ps.doc) + ")");
   }
   return Params(std::move(values));
 }
