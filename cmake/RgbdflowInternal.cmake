@@ -114,3 +114,23 @@ function(rgbdflow_have_nodes out what)
     set(${out} TRUE PARENT_SCOPE)
   endif()
 endfunction()
+
+# rgbdflow_add_public_library(<name> <export> <sources>...): a shared library of the
+# package (rgbdflow::<export>, installed and exported): the calling folder's include/
+# as its public headers (installed too), C++20, the project's warnings, SOVERSION 0.
+function(rgbdflow_add_public_library name export)
+  add_library(${name} SHARED ${ARGN})
+  add_library(rgbdflow::${export} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${export} OUTPUT_NAME ${name}
+    VERSION ${PROJECT_VERSION} SOVERSION 0
+    CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  rgbdflow_set_warnings(${name})
+  install(TARGETS ${name} EXPORT rgbdflowTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
