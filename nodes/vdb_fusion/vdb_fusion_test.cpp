@@ -60,6 +60,21 @@ Header hdr(std::uint64_t seq) {
   return h;
 }
 
+// Frames 0..n-1 of the box on the floor, seen from an orbit at 1.2 m (seq = frame).
+void push_orbit(Harness& h, int n) {
+  const auto scene = box_on_floor();
+  for (int i = 0; i < n; ++i) {
+    const double a = 0.4 * i;
+    const auto seq = static_cast<std::uint64_t>(i);
+    h.push("frame",
+           make_frame(scene,
+                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
+                              Eigen::Vector3d(0, 0, 0.1)),
+                      seq),
+           hdr(seq));
+  }
+}
+
 TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
   TempDir dir;
   Harness h("vdb_fusion",
@@ -70,16 +85,7 @@ TEST(VdbFusionNode, FusesFramesAndWritesVdbMeshPreview) {
              {"preview_width", std::int64_t{160}},
              {"preview_height", std::int64_t{120}}},
             dir.path.string());
-  const auto scene = box_on_floor();
-  for (int i = 0; i < 4; ++i) {
-    const double a = 0.4 * i;
-    h.push("frame",
-           make_frame(scene,
-                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
-                              Eigen::Vector3d(0, 0, 0.1)),
-                      static_cast<std::uint64_t>(i)),
-           hdr(static_cast<std::uint64_t>(i)));
-  }
+  push_orbit(h, 4);
   h.run();
   EXPECT_TRUE(h.warnings().empty());
   const auto maps = h.outputs<TsdfMap>("map");
@@ -138,16 +144,7 @@ TEST(VdbFusionNode, FrameStrideFusesEveryNthFrame) {
              {"preview_width", std::int64_t{32}},
              {"preview_height", std::int64_t{24}}},
             dir.path.string());
-  const auto scene = box_on_floor();
-  for (int i = 0; i < 5; ++i) {
-    const double a = 0.4 * i;
-    h.push("frame",
-           make_frame(scene,
-                      look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9),
-                              Eigen::Vector3d(0, 0, 0.1)),
-                      static_cast<std::uint64_t>(i)),
-           hdr(static_cast<std::uint64_t>(i)));
-  }
+  push_orbit(h, 5);
   h.run();
   EXPECT_TRUE(h.warnings().empty());
   const auto maps = h.outputs<TsdfMap>("map");
