@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "textured_image.hpp"
 #include "rgbdflow/features/keyframe_matcher.hpp"
 #include "rgbdflow/features/matching.hpp"
 #include "rgbdflow/features/sift.hpp"
@@ -14,21 +15,9 @@
 namespace rgbdflow::colour {
 namespace {
 
-cv::Mat textured_image(unsigned seed) {
-  cv::Mat noise(480, 640, CV_8UC1);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::Mat img;
-  cv::GaussianBlur(noise, img, cv::Size(0, 0), 2.0);
-  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
-  cv::Mat bgr;
-  cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
-  return bgr;
-}
-
 TEST(Sift, TexturedImageGivesThousandsUniformNone) {
   SiftDetector sift({});
-  const auto r = sift.detect(textured_image(1));
+  const auto r = sift.detect(test::textured_image(1));
   EXPECT_GT(r.keypoints.size(), 1000u);
   EXPECT_EQ(r.descriptors.rows, static_cast<int>(r.keypoints.size()));
   EXPECT_EQ(r.descriptors.type(), CV_32F);
@@ -38,11 +27,11 @@ TEST(Sift, TexturedImageGivesThousandsUniformNone) {
   EXPECT_FALSE(sift.detect(cv::Mat()).status.empty());
   SiftOptions capped;
   capped.n_features = 200;
-  EXPECT_LE(SiftDetector(capped).detect(textured_image(1)).keypoints.size(), 210u);
+  EXPECT_LE(SiftDetector(capped).detect(test::textured_image(1)).keypoints.size(), 210u);
 }
 
 TEST(Matcher, ShiftedImageMatchesConsistently) {
-  const cv::Mat a = textured_image(2);
+  const cv::Mat a = test::textured_image(2);
   cv::Mat b;
   const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 7.0, 0, 1, -4.0);
   cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
@@ -108,7 +97,7 @@ std::shared_ptr<const Features> features_of(const SiftDetector& sift, const cv::
 
 // Frames 0..4, each shifted 2 px further; the keyframe rule fires after 2 frames.
 TEST(KeyframeMatcher, FirstFrameThenMatchesAgainstTheKeyframeUntilTheRuleFires) {
-  const cv::Mat base = textured_image(4);
+  const cv::Mat base = test::textured_image(4);
   SiftDetector sift({});
   KeyframeOptions k;
   k.min_tracked_share = 0.0;
@@ -153,7 +142,7 @@ TEST(KeyframeMatcher, FirstFrameThenMatchesAgainstTheKeyframeUntilTheRuleFires) 
 // leave the keyframe and its match baseline alone: the detected frames give the same
 // matches and keyframes as a run without the skipped ones.
 TEST(KeyframeMatcher, SkippedFramesAreInvalidAndNeverKeyframes) {
-  const cv::Mat base = textured_image(4);
+  const cv::Mat base = test::textured_image(4);
   SiftDetector sift({});
   KeyframeOptions k;
   k.min_tracked_share = 0.0;
@@ -193,7 +182,7 @@ TEST(KeyframeMatcher, SkippedFramesAreInvalidAndNeverKeyframes) {
 // Detecting on a half-size image gives keypoints in full-resolution pixels: the same
 // shifted-image matches move by the full-resolution shift.
 TEST(Sift, ImageScaleGivesFullResolutionKeypoints) {
-  const cv::Mat a = textured_image(2);
+  const cv::Mat a = test::textured_image(2);
   cv::Mat b;
   const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 8.0, 0, 1, -6.0);
   cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);

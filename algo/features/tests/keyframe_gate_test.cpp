@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "textured_image.hpp"
 #include "rgbdflow/features/keyframe_gate.hpp"
 
 namespace rgbdflow::colour {
@@ -133,18 +134,6 @@ TEST(KeyframeGate, MaxGapMinGapAndUnknownMotion) {
   }
 }
 
-cv::Mat textured(unsigned seed) {
-  cv::Mat noise(480, 640, CV_8UC1);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::Mat img;
-  cv::GaussianBlur(noise, img, cv::Size(0, 0), 2.0);
-  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
-  cv::Mat bgr;
-  cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
-  return bgr;
-}
-
 /// A view of `big` whose left edge is at column x0.
 RgbdFrame view(const cv::Mat& big, int x0) {
   RgbdFrame f = wall(2.0);
@@ -153,10 +142,11 @@ RgbdFrame view(const cv::Mat& big, int x0) {
 }
 
 TEST(KeyframeGate, TrackedCornerShareFallsAsTheViewMovesAndResetsAtEachKeyframe) {
-  const cv::Mat big = textured(3);
+  const cv::Mat big = test::textured_image(3);
   cv::Mat wide;
-  cv::hconcat(std::vector<cv::Mat>{big, textured(4), textured(5)}, wide);  // 1920 x 480
-  KeyframeGateOptions o;                                                   // KLT on (0.7), overlap off
+  cv::hconcat(std::vector<cv::Mat>{big, test::textured_image(4), test::textured_image(5)},
+              wide);      // 1920 x 480
+  KeyframeGateOptions o;  // KLT on (0.7), overlap off
   KeyframeGate gate(o);
   EXPECT_TRUE(gate.add(0, view(wide, 0), nullptr).detect);
   // 8 px per frame to the right: corners leave on the left; roughly (640 - 8 k) / 640
