@@ -71,6 +71,7 @@ endif()
 
 add_subdirectory(algo)
 add_subdirectory(sdk)
+add_subdirectory(host)
 add_subdirectory(graph)
 add_subdirectory(testing)
 add_subdirectory(nodes)

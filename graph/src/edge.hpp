@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "align.hpp"
+#include "rgbdflow/graph/align.hpp"
 #include "histogram.hpp"
 #include "rgbdflow/graph/graph_def.hpp"
 #include "rgbdflow/graph/metrics.hpp"

@@ -9,11 +9,6 @@ const char* queue_policy_name(QueuePolicy p) {
   return kNames[static_cast<int>(p)];
 }
 
-const char* align_by_name(AlignBy a) {
-  static constexpr const char* kNames[] = {"seq", "stamp", "any"};
-  return kNames[static_cast<int>(a)];
-}
-
 const NodeDef* GraphDef::find_node(const std::string& name) const {
   for (const auto& n : nodes)
     if (n.name == name) return &n;

@@ -3,7 +3,7 @@
 
 #include <chrono>
 
-#include "align.hpp"
+#include "rgbdflow/graph/align.hpp"
 #include "rgbdflow/graph/plugin_loader.hpp"
 
 namespace rgbdflow {

@@ -62,8 +62,8 @@ if(TARGET rgbdflow)
     endif()
   endforeach()
 endif()
-# Plugins link the node SDK only: no built plugin needs librgbdflow_graph.so (NEEDED
-# entries, followed through the libraries of this build).
+# Plugins link the node SDK only, the harness the node host: neither needs
+# librgbdflow_graph.so (NEEDED entries, followed through the libraries of this build).
 add_test(NAME plugin_deps_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugin_deps_test.sh
   ${RGBDFLOW_BUILD_PLUGIN_DIR} ${CMAKE_LIBRARY_OUTPUT_DIRECTORY})
 set_tests_properties(plugin_deps_test PROPERTIES TIMEOUT 60)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Node and extension plugins depend on the node SDK (librgbdflow_node.so), never on the
-# runtime (librgbdflow_graph.so): reads the NEEDED entries of every plugin in PLUGIN_DIR
-# and, recursively, of the libraries of this build (LIB_DIR) they need.
+# Node and extension plugins, and the node test harness, depend on the node SDK
+# (librgbdflow_node.so), never on the runtime (librgbdflow_graph.so): reads the NEEDED
+# entries of every plugin in PLUGIN_DIR and of the harness in LIB_DIR and, recursively,
+# of the libraries of this build (LIB_DIR) they need.
 #   plugin_deps_test.sh PLUGIN_DIR LIB_DIR
 set -uo pipefail
 plugin_dir=$1
@@ -9,9 +10,11 @@ lib_dir=$2
 needed() { readelf -d "$1" | sed -nE 's/.*\(NEEDED\).*\[(.*)\]/\1/p'; }
 fail=0
 count=0
-for plugin in "$plugin_dir"/rgbdflow_*.so; do
+harness=$lib_dir/librgbdflow_harness.so
+[[ -f "$harness" ]] || { echo "no $harness"; exit 1; }
+for plugin in "$plugin_dir"/rgbdflow_*.so "$harness"; do
   [[ -f "$plugin" ]] || continue
-  count=$((count + 1))
+  [[ "$plugin" == "$harness" ]] || count=$((count + 1))
   seen=()
   todo=("$plugin")
   has_sdk=0
@@ -40,5 +43,5 @@ if ((count == 0)); then
   echo "no plugin in $plugin_dir"
   exit 1
 fi
-((fail == 0)) && echo "plugin_deps_test: $count plugins, none depends on librgbdflow_graph.so"
+((fail == 0)) && echo "plugin_deps_test: $count plugins and the harness, none depends on librgbdflow_graph.so"
 exit "$fail"

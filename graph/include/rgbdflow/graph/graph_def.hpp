@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rgbdflow/graph/align.hpp"
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/extension.hpp"
 #include "rgbdflow/graph/params.hpp"
@@ -19,13 +20,6 @@ enum class QueuePolicy {
   kLatest,      ///< keeps only the newest message (capacity 1; counted)
 };
 const char* queue_policy_name(QueuePolicy p);
-
-enum class AlignBy {
-  kSeq,    ///< inputs of one step carry the same sequence number
-  kStamp,  ///< nearest timestamps within a tolerance
-  kAny,    ///< no alignment: one step per arriving message (other inputs absent)
-};
-const char* align_by_name(AlignBy a);
 
 struct EdgeDef {
   std::string from_node;

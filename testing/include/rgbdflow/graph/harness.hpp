@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "rgbdflow/graph/node.hpp"
-#include "rgbdflow/graph/graph_def.hpp"
+#include "rgbdflow/graph/align.hpp"
 #include "rgbdflow/graph/registry.hpp"
 
 namespace rgbdflow {

@@ -158,7 +158,7 @@ std::string plugin_file_problem(const std::string& path) {
          "was it built with RGBDFLOW_NODE?";
 }
 
-/// Directory of the shared object this code lives in (librgbdflow_graph.so).
+/// Directory of the shared object this code lives in (librgbdflow_host.so).
 std::string own_library_dir() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<const void*>(&split_path), &info) != 0 && info.dli_fname != nullptr) {
@@ -176,7 +176,7 @@ PluginLoader::PluginLoader(std::vector<std::string> search_path) : search_path_(
 
 std::vector<std::string> PluginLoader::default_search_path() {
   std::vector<std::string> path = split_path(std::getenv("RGBDFLOW_PLUGIN_PATH"));
-  // Next to the runtime library: lib/rgbdflow of the tree this library is in (the
+  // lib/rgbdflow next to this library (librgbdflow_host.so), in the tree it is in (the
   // build tree, or the prefix it was installed to, wherever that is). Nothing else:
   // an installed binary never picks up plugins of the tree it was built in.
   const std::string lib_dir = own_library_dir();  // "" only if dladdr cannot tell
@@ -232,7 +232,7 @@ void PluginLoader::load_file(const std::string& path, Registry& registry) {
   if (std::find(loaded_.begin(), loaded_.end(), canonical) != loaded_.end()) return;
   if (const std::string why = plugin_file_problem(path); !why.empty())
     throw PluginError("refusing plugin " + path + ": " + why);
-  // RTLD_LOCAL: plugins do not see each other's symbols; the runtime library is
+  // RTLD_LOCAL: plugins do not see each other's symbols; the node SDK library is
   // shared by all of them through the normal dependency.
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {

@@ -1,9 +1,16 @@
 // Input alignment (see align.hpp).
-#include "align.hpp"
+#include "rgbdflow/graph/align.hpp"
 
 #include <cmath>
 
-namespace rgbdflow::detail {
+namespace rgbdflow {
+
+const char* align_by_name(AlignBy a) {
+  static constexpr const char* kNames[] = {"seq", "stamp", "any"};  // by enumerator
+  return kNames[static_cast<int>(a)];
+}
+
+namespace detail {
 
 namespace {
 
@@ -188,4 +195,5 @@ AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double toler
   return align_seq(inputs, taken, enqueued);
 }
 
-}  // namespace rgbdflow::detail
+}  // namespace detail
+}  // namespace rgbdflow

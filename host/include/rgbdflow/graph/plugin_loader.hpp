@@ -15,7 +15,7 @@ namespace rgbdflow {
 /// Finds node plugins (`rgbdflow_node_<type>.so`) and extension plugins
 /// (`rgbdflow_ext_<name>.so`) on a search path and loads them with dlopen.
 /// Search order: $RGBDFLOW_PLUGIN_PATH (colon-separated), then `rgbdflow/` next to
-/// the runtime library (build/lib/rgbdflow in the build tree, <prefix>/lib/rgbdflow
+/// the host library (build/lib/rgbdflow in the build tree, <prefix>/lib/rgbdflow
 /// when installed; an installed binary does not search the build tree).
 class PluginLoader {
  public:

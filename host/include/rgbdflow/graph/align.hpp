@@ -1,7 +1,8 @@
-// Input alignment shared by the executor and the harness (internal header).
-// Forms one step from a node's input queues: by sequence number, by nearest
-// timestamp within a tolerance, or one message at a time. Messages that can never
-// be matched are dropped and counted; optional inputs without a partner are absent.
+// Input alignment, shared by every host of nodes (the executor and the harness), so a
+// node sees the same steps in a graph and in its unit test. Forms one step from a
+// node's input queues: by sequence number, by nearest timestamp within a tolerance,
+// or one message at a time. Messages that can never be matched are dropped and
+// counted; optional inputs without a partner are absent. Not for node code.
 #pragma once
 
 #include <chrono>
@@ -10,10 +11,19 @@
 #include <limits>
 #include <vector>
 
-#include "rgbdflow/graph/graph_def.hpp"
 #include "rgbdflow/graph/message.hpp"
 
-namespace rgbdflow::detail {
+namespace rgbdflow {
+
+/// How a node's inputs are joined into one step (`align:` in a graph file).
+enum class AlignBy {
+  kSeq,    ///< inputs of one step carry the same sequence number
+  kStamp,  ///< nearest timestamps within a tolerance
+  kAny,    ///< no alignment: one step per arriving message (other inputs absent)
+};
+const char* align_by_name(AlignBy a);
+
+namespace detail {
 
 using Clock = std::chrono::steady_clock;
 
@@ -50,4 +60,5 @@ enum class AlignOutcome {
 AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double tolerance_s,
                         std::vector<Packet>& taken, std::vector<Clock::time_point>& enqueued);
 
-}  // namespace rgbdflow::detail
+}  // namespace detail
+}  // namespace rgbdflow
