@@ -11,6 +11,8 @@ function(rgbdflow_add_gtest)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE rgbdflow_graph rgbdflow_harness GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  # Header-only helpers shared by tests of several folders (tests/support).
+  target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   rgbdflow_set_warnings(${ARG_NAME})
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
   if(NOT ARG_TIMEOUT)

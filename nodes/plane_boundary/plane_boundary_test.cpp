@@ -5,38 +5,18 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/planes/plane_extraction.hpp"
-#include "rgbdflow/synthetic/source.hpp"
+#include "room_frames.hpp"
 
 using rgbdflow::Harness;
-using rgbdflow::Header;
-namespace rs = rgbdflow::synth;
-
-namespace {
-
-// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
-std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
-  std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
-  return out;
-}
-
-Header hdr(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
-}
-
-}  // namespace
+using rgbdflow::test::camera_header;
+using rgbdflow::test::room_frames;
 
 TEST(PlaneBoundaryNode, EmitsRefinedBoundariesOnThePlanes) {
   const auto frames = room_frames(1);
   const rgbdflow::Planes pl = rgbdflow::planes::frame_planes(frames[0], {});  // as the planes node
   Harness h("plane_boundary");
-  h.push("frame", frames[0], hdr(0));
-  h.push("planes", pl, hdr(0));
+  h.push("frame", frames[0], camera_header(0));
+  h.push("planes", pl, camera_header(0));
   h.run();
   const auto out = h.outputs<rgbdflow::PlaneBoundaries>("boundaries");
   ASSERT_EQ(out.size(), 1u);
@@ -56,8 +36,8 @@ TEST(PlaneBoundaryNode, SmallRegionsAreNotTraced) {
   const auto frames = room_frames(1);
   const rgbdflow::Planes pl = rgbdflow::planes::frame_planes(frames[0], {});
   Harness h("plane_boundary", {{"min_region_px", std::int64_t{640 * 480}}});
-  h.push("frame", frames[0], hdr(0));
-  h.push("planes", pl, hdr(0));
+  h.push("frame", frames[0], camera_header(0));
+  h.push("planes", pl, camera_header(0));
   h.run();
   const auto out = h.outputs<rgbdflow::PlaneBoundaries>("boundaries");
   ASSERT_EQ(out.size(), 1u);

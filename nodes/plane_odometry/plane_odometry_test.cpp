@@ -6,37 +6,17 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/planes/plane_extraction.hpp"
-#include "rgbdflow/synthetic/source.hpp"
+#include "room_frames.hpp"
 
 using rgbdflow::Harness;
-using rgbdflow::Header;
-namespace rs = rgbdflow::synth;
-
-namespace {
-
-// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
-std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
-  std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
-  return out;
-}
-
-Header hdr(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
-}
-
-}  // namespace
+using rgbdflow::test::camera_header;
+using rgbdflow::test::room_frames;
 
 TEST(PlaneOdometryNode, TracksRoomFramesAgainstGroundTruth) {
   const auto frames = room_frames(12, 2);
   Harness h("plane_odometry");
   for (std::size_t i = 0; i < frames.size(); ++i)
-    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), hdr(i));  // as the planes node
+    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), camera_header(i));  // as the planes node
   h.run();
   const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
   ASSERT_EQ(poses.size(), frames.size());
@@ -62,8 +42,8 @@ TEST(PlaneOdometryNode, GatedFramesAreNotTracked) {
     rgbdflow::Quality q;
     q.gated = i == 1;
     q.status = q.gated ? "test" : "";
-    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), hdr(i));
-    h.push("quality", q, hdr(i));
+    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), camera_header(i));
+    h.push("quality", q, camera_header(i));
   }
   h.run();
   const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
@@ -78,7 +58,7 @@ TEST(PlaneOdometryNode, RelativePosesNameTheReferenceFrame) {
   const auto frames = room_frames(5, 2);
   Harness h("plane_odometry", {{"keyframe_every", std::int64_t{2}}});
   for (std::size_t i = 0; i < frames.size(); ++i)
-    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), hdr(i));
+    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), camera_header(i));
   h.run();
   const auto rel = h.outputs<rgbdflow::RelativePose>("relative");
   ASSERT_EQ(rel.size(), frames.size());

@@ -3,36 +3,16 @@
 
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "rgbdflow/synthetic/source.hpp"
+#include "room_frames.hpp"
 
 using rgbdflow::Harness;
-using rgbdflow::Header;
-namespace rs = rgbdflow::synth;
-
-namespace {
-
-// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
-std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
-  std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
-  return out;
-}
-
-Header hdr(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
-}
-
-}  // namespace
+using rgbdflow::test::camera_header;
+using rgbdflow::test::room_frames;
 
 TEST(PlanesNode, EmitsPlanesWithLabelImage) {
   const auto frames = room_frames(2);
   Harness h("planes");
-  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], hdr(i));
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], camera_header(i));
   h.run();
   const auto out = h.outputs<rgbdflow::Planes>("planes");
   ASSERT_EQ(out.size(), 2u);
@@ -57,7 +37,7 @@ TEST(PlanesNode, ParametersReachTheExtraction) {
   // A plane needs more pixels than the frame has: nothing is emitted but an empty Planes.
   const auto frames = room_frames(1);
   Harness h("planes", {{"min_inliers", std::int64_t{640 * 480 + 1}}, {"sample_stride_px", std::int64_t{8}}});
-  h.push("frame", frames[0], hdr(0));
+  h.push("frame", frames[0], camera_header(0));
   h.run();
   const auto out = h.outputs<rgbdflow::Planes>("planes");
   ASSERT_EQ(out.size(), 1u);

@@ -6,31 +6,11 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/planes/plane_extraction.hpp"
-#include "rgbdflow/synthetic/source.hpp"
+#include "room_frames.hpp"
 
 using rgbdflow::Harness;
-using rgbdflow::Header;
-namespace rs = rgbdflow::synth;
-
-namespace {
-
-// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
-std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
-  std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
-  return out;
-}
-
-Header hdr(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
-}
-
-}  // namespace
+using rgbdflow::test::camera_header;
+using rgbdflow::test::room_frames;
 
 TEST(WtaScorerNode, GatesBlurredFramesAndPassesTheOthersOn) {
   auto frames = room_frames(6);
@@ -42,7 +22,7 @@ TEST(WtaScorerNode, GatesBlurredFramesAndPassesTheOthersOn) {
     frames[i].color = b;
   }
   Harness h("wta_scorer", {{"min_sharpness_ratio", 0.85}});
-  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], hdr(i));
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], camera_header(i));
   h.run();
   const auto q = h.outputs<rgbdflow::Quality>("quality");
   ASSERT_EQ(q.size(), 6u);
@@ -64,9 +44,9 @@ TEST(WtaScorerNode, BuildsTheWtaPlaneMapFromPlanesAndPoses) {
     rgbdflow::PoseStamped p;
     p.T_world_camera = *frames[i].T_world_camera_gt;
     p.stamp_s = frames[i].stamp_s;
-    h.push("frame", frames[i], hdr(i));
-    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), hdr(i));  // as the planes node
-    h.push("pose", p, hdr(i));
+    h.push("frame", frames[i], camera_header(i));
+    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), camera_header(i));  // as the planes node
+    h.push("pose", p, camera_header(i));
   }
   h.run();
   const auto q = h.outputs<rgbdflow::Quality>("quality");
@@ -96,9 +76,9 @@ TEST(WtaScorerNode, MapEveryEmitsTheMapWhileItGrows) {
     rgbdflow::PoseStamped p;
     p.T_world_camera = *frames[i].T_world_camera_gt;
     p.valid = i != 3;  // an invalid pose: the frame stays out of the map
-    h.push("frame", frames[i], hdr(i));
-    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), hdr(i));
-    h.push("pose", p, hdr(i));
+    h.push("frame", frames[i], camera_header(i));
+    h.push("planes", rgbdflow::planes::frame_planes(frames[i], {}), camera_header(i));
+    h.push("pose", p, camera_header(i));
   }
   h.run();
   // Revision 2 after frame 1; frame 3 is not inserted; revision 3 at the end of stream.

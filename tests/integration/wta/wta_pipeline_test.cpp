@@ -9,31 +9,11 @@
 #include "rgbdflow/graph/error.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
-#include "rgbdflow/synthetic/source.hpp"
+#include "room_frames.hpp"
 
 using rgbdflow::Harness;
-using rgbdflow::Header;
-namespace rs = rgbdflow::synth;
-
-namespace {
-
-// Room frames i = 0, 10, ...: colour, noisy depth, exact pose.
-std::vector<rgbdflow::RgbdFrame> room_frames(int n, int step = 10) {
-  rs::Source source(rs::SourceOptions{});  // the room, as the synthetic_rgbd node renders it
-  std::vector<rgbdflow::RgbdFrame> out;
-  for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
-  return out;
-}
-
-Header hdr(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
-}
-
-}  // namespace
+using rgbdflow::test::camera_header;
+using rgbdflow::test::room_frames;
 
 TEST(WtaPipeline, FlatnessGatesTheNoisyDepthFramesOfTheSyntheticRoom) {
   // As in examples/wta_plane_mapping.yaml, but depth sigma x2 on the noisy frames (planes
@@ -49,13 +29,13 @@ TEST(WtaPipeline, FlatnessGatesTheNoisyDepthFramesOfTheSyntheticRoom) {
   ASSERT_EQ(frames.size(), 16u);
   ASSERT_EQ(truth.size(), 16u);
   Harness planes("planes");
-  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], hdr(i));
+  for (std::size_t i = 0; i < frames.size(); ++i) planes.push("frame", frames[i], camera_header(i));
   planes.run();
   const auto pl = planes.outputs<rgbdflow::Planes>("planes");
   Harness h("wta_scorer", {{"min_flatness_ratio", 0.7}});
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    h.push("frame", frames[i], hdr(i));
-    h.push("planes", pl[i], hdr(i));
+    h.push("frame", frames[i], camera_header(i));
+    h.push("planes", pl[i], camera_header(i));
   }
   h.run();
   const auto q = h.outputs<rgbdflow::Quality>("quality");
@@ -104,8 +84,8 @@ TEST(WtaPipeline, SiftPointsOnThePlanesRecoverMotionWithOnlyOneOrTwoPlanes) {
   const auto frames = room_frames(4, 2);
   Harness planes("planes");
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    planes.push("frame", frames[i], hdr(i));
-    sift->push("frame", frames[i], hdr(i));
+    planes.push("frame", frames[i], camera_header(i));
+    sift->push("frame", frames[i], camera_header(i));
   }
   planes.run();
   sift->run();
@@ -120,8 +100,8 @@ TEST(WtaPipeline, SiftPointsOnThePlanesRecoverMotionWithOnlyOneOrTwoPlanes) {
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const rgbdflow::Planes few = only_planes(*pl[i], keep);
         ASSERT_EQ(few.planes.size(), keep);
-        h.push("planes", few, hdr(i));
-        if (with_points) h.push("features", ft[i], hdr(i));
+        h.push("planes", few, camera_header(i));
+        if (with_points) h.push("features", ft[i], camera_header(i));
       }
       h.run();
       const auto poses = h.outputs<rgbdflow::PoseStamped>("pose");
