@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -205,29 +206,10 @@ bool rect_from_lines(const RectLines& r, Eigen::Vector2d corner[4], double& len0
 }  // namespace
 
 const char* status_name(Status s) {
-  switch (s) {
-    case Status::kLearning:
-      return "learning";
-    case Status::kEmpty:
-      return "empty";
-    case Status::kWaiting:
-      return "waiting";
-    case Status::kMeasured:
-      return "measured";
-    case Status::kOk:
-      return "ok";
-    case Status::kNoPlatform:
-      return "no_platform";
-    case Status::kTouchingBorder:
-      return "touching_border";
-    case Status::kMultipleObjects:
-      return "multiple_objects";
-    case Status::kNotABox:
-      return "not_a_box";
-    case Status::kNotStationary:
-      return "not_stationary";
-  }
-  return "?";
+  // The states by enumerator; the events have the names of the payload's BoxStatus.
+  static constexpr const char* kStates[] = {"learning", "empty", "waiting", "measured"};
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kStates) ? kStates[i] : box_status_name(box_status(s));
 }
 
 PlaneFit fit_platform(const cv::Mat& depth, const PinholeCamera& cam, const Options& o) {

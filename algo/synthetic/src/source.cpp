@@ -68,17 +68,8 @@ SensorOptions sensor_options(const SourceOptions& o) {
 }
 
 const char* box_event_name(BoxEvent e) {
-  switch (e) {
-    case BoxEvent::kSingle:
-      return "single";
-    case BoxEvent::kPair:
-      return "pair";
-    case BoxEvent::kBorder:
-      return "border";
-    case BoxEvent::kNonBox:
-      return "non_box";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"single", "pair", "border", "non_box"};  // by enumerator
+  return kNames[static_cast<int>(e)];
 }
 
 Source::Source(const SourceOptions& o)

@@ -22,21 +22,10 @@ enum class BoxStatus {
 };
 
 inline const char* box_status_name(BoxStatus s) {
-  switch (s) {
-    case BoxStatus::kOk:
-      return "ok";
-    case BoxStatus::kNoPlatform:
-      return "no_platform";
-    case BoxStatus::kTouchingBorder:
-      return "touching_border";
-    case BoxStatus::kMultipleObjects:
-      return "multiple_objects";
-    case BoxStatus::kNotABox:
-      return "not_a_box";
-    case BoxStatus::kNotStationary:
-      return "not_stationary";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {
+      "ok",        "no_platform",   "touching_border", "multiple_objects",
+      "not_a_box", "not_stationary"};  // by enumerator
+  return kNames[static_cast<int>(s)];
 }
 
 /// One event of the dimensioner. Only status kOk carries dimensions; every other
