@@ -43,6 +43,11 @@ class SiftNode : public Node {
             "detect on the colour image resized by this factor; keypoints in full-resolution pixels")
         .range(0.05, 1);
     s.param(
+         &O::first_octave, "first_octave",
+         "-1: OpenCV's detector on the image doubled; 0: DoG detection at native resolution (faster, fewer "
+         "keypoints)")
+        .range(-1, 0);
+    s.param(
          &Threads::cv_threads, "cv_threads",
          "OpenCV threads (process-wide): 0 = 1 when parallel instances run, else unchanged; -1 = never set")
         .range(-1, 256);

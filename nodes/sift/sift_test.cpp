@@ -2,6 +2,8 @@
 // process-wide OpenCV thread setting, and texture-less frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <opencv2/core/utility.hpp>
 
 #include "rgbdflow/graph/harness.hpp"
@@ -81,6 +83,25 @@ TEST(SiftNode, GateInputReplacesTheStride) {
   for (std::size_t i = 0; i < features.size(); ++i) {
     EXPECT_EQ(features[i]->detected, i == 1 || i == 4) << i;
     EXPECT_EQ(features[i]->size() > 500u, i == 1 || i == 4) << i;
+  }
+}
+
+TEST(SiftNode, FirstOctaveZeroDetectsAtNativeResolution) {
+  const auto frames = colour::testing::render(2);
+  Harness doubled("sift"), native("sift", {{"first_octave", std::int64_t{0}}});
+  run(doubled, frames);
+  run(native, frames);
+  const auto a = doubled.outputs<Features>("features"), b = native.outputs<Features>("features");
+  ASSERT_EQ(b.size(), frames.size());
+  const auto from_doubled = [](const Features& f) {  // octave -1: low byte 255
+    return std::count_if(f.keypoints.begin(), f.keypoints.end(),
+                         [](const cv::KeyPoint& k) { return (k.octave & 255) == 255; });
+  };
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    EXPECT_GT(from_doubled(*a[i]), 10) << i;
+    EXPECT_EQ(from_doubled(*b[i]), 0) << i;
+    EXPECT_GT(b[i]->size(), 200u) << i;
+    EXPECT_EQ(b[i]->descriptors.rows, static_cast<int>(b[i]->size())) << i;
   }
 }
 

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "textured_image.hpp"
+#include "rgbdflow/features/dog.hpp"
 #include "rgbdflow/features/keyframe_matcher.hpp"
 #include "rgbdflow/features/matching.hpp"
 #include "rgbdflow/features/sift.hpp"
@@ -28,6 +30,93 @@ TEST(Sift, TexturedImageGivesThousandsUniformNone) {
   SiftOptions capped;
   capped.n_features = 200;
   EXPECT_LE(SiftDetector(capped).detect(test::textured_image(1)).keypoints.size(), 210u);
+}
+
+int octave_of(const cv::KeyPoint& k) {
+  const int o = k.octave & 255;
+  return o < 128 ? o : (-128 | o);
+}
+
+// The native-resolution detector finds OpenCV's keypoints of octaves >= 0 (OpenCV
+// builds those from its doubled first octave, so they agree up to interpolation):
+// same place, octave, size and orientation, and not many more of its own.
+TEST(Dog, FindsOpenCvKeypointsOfTheNativeOctaves) {
+  cv::Mat grey;
+  cv::cvtColor(test::textured_image(3), grey, cv::COLOR_BGR2GRAY);
+  cv::GaussianBlur(grey, grey, cv::Size(0, 0), 1.5);  // structure at several scales
+  cv::Mat coarse;
+  cv::resize(grey, coarse, cv::Size(80, 60), 0, 0, cv::INTER_AREA);
+  cv::resize(coarse, coarse, grey.size(), 0, 0, cv::INTER_CUBIC);
+  cv::addWeighted(grey, 0.5, coarse, 0.5, 0, grey);
+  std::vector<cv::KeyPoint> reference;
+  cv::SIFT::create()->detect(grey, reference);
+  std::erase_if(reference, [](const cv::KeyPoint& k) { return octave_of(k) < 0; });
+  const auto native = detect_dog_keypoints(grey, {});
+  ASSERT_GT(reference.size(), 200u);
+  EXPECT_LT(native.size(), 1.3 * reference.size());
+  EXPECT_GT(native.size(), 0.7 * reference.size());
+  std::size_t found = 0;
+  for (const auto& r : reference) {
+    const float cell = static_cast<float>(1 << octave_of(r));
+    found += std::any_of(native.begin(), native.end(), [&](const cv::KeyPoint& n) {
+      const float dangle = std::abs(std::remainder(n.angle - r.angle, 360.f));
+      return octave_of(n) == octave_of(r) && cv::norm(n.pt - r.pt) < 0.5f * cell &&
+             std::abs(n.size / r.size - 1.f) < 0.1f && dangle < 5.f;
+    });
+  }
+  EXPECT_GT(found, 0.8 * reference.size()) << found << " of " << reference.size();
+  for (const auto& n : native) ASSERT_GE(octave_of(n), 0);
+}
+
+// A Gaussian blob of standard deviation s: the scale-normalised Laplacian peaks at
+// sigma = s (Lindeberg), so a keypoint at its centre with size 2 s (+- 15 %).
+TEST(Dog, BlobGivesItsCentreAndScale) {
+  for (const double s : {3.0, 6.0, 12.0}) {
+    cv::Mat img(240, 320, CV_32F, cv::Scalar(60));
+    const cv::Point2f centre(151.3f, 117.6f);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x)
+        img.at<float>(y, x) +=
+            150.f * static_cast<float>(
+                        std::exp(-(std::pow(x - centre.x, 2) + std::pow(y - centre.y, 2)) / (2 * s * s)));
+    cv::Mat grey;
+    img.convertTo(grey, CV_8U);
+    const auto kps = detect_dog_keypoints(grey, {});
+    ASSERT_FALSE(kps.empty()) << s;
+    const auto best = std::max_element(kps.begin(), kps.end(),
+                                       [](const auto& a, const auto& b) { return a.response < b.response; });
+    EXPECT_LT(cv::norm(best->pt - centre), 0.3) << s;
+    EXPECT_NEAR(best->size / 2, s, 0.15 * s) << s;
+  }
+}
+
+// first_octave 0: native-resolution keypoints, described by OpenCV; fewer than with the
+// doubled first octave, and a shifted image matches as consistently.
+TEST(Sift, NativeFirstOctaveDescribesAndMatches) {
+  SiftOptions native;
+  native.first_octave = 0;
+  const cv::Mat a = test::textured_image(2);
+  cv::Mat b;
+  const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 7.0, 0, 1, -4.0);
+  cv::warpAffine(a, b, M, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  SiftDetector sift(native);
+  const auto fa = sift.detect(a), fb = sift.detect(b);
+  ASSERT_GT(fa.keypoints.size(), 300u);
+  EXPECT_LT(fa.keypoints.size(), SiftDetector({}).detect(a).keypoints.size());
+  EXPECT_EQ(fa.descriptors.rows, static_cast<int>(fa.keypoints.size()));
+  EXPECT_EQ(fa.descriptors.type(), CV_32F);
+  MatchOptions o;
+  DescriptorIndex ia(fa.descriptors, o), ib(fb.descriptors, o);
+  const auto m = match_descriptors(ia, fb.descriptors, &ib, fa.descriptors, o);
+  ASSERT_GT(m.matches.size(), fa.keypoints.size() / 2);
+  int consistent = 0;
+  for (const auto& d : m.matches) {
+    const cv::Point2f delta = fb.keypoints[d.queryIdx].pt - fa.keypoints[d.trainIdx].pt;
+    consistent += std::hypot(delta.x - 7.0, delta.y + 4.0) < 1.0;
+  }
+  EXPECT_GT(consistent, 0.97 * m.matches.size());
+  native.first_octave = 1;
+  EXPECT_THROW(SiftDetector{native}, std::invalid_argument);
 }
 
 TEST(Matcher, ShiftedImageMatchesConsistently) {

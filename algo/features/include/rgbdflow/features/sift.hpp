@@ -23,6 +23,10 @@ struct SiftOptions {
   /// Detect on the image resized by this factor (area interpolation); keypoints are
   /// returned in full-resolution pixels (x_full = (x + 0.5) / scale - 0.5, size / scale).
   double image_scale = 1.0;
+  /// The first octave of the scale space: -1 = OpenCV's detector on the image doubled
+  /// (Lowe 2004 section 3.3: about 4x the keypoints, most of the cost); 0 = the
+  /// native-resolution DoG detector of dog.hpp; both described by OpenCV's descriptor.
+  int first_octave = -1;
 };
 
 struct SiftResult {
@@ -49,7 +53,9 @@ class SiftDetector {
   [[nodiscard]] SiftResult detect(const cv::Mat& image) const;
 
  private:
-  double scale_;
+  void detect_and_describe(const cv::Mat& grey, SiftResult& r) const;
+
+  SiftOptions o_;
   cv::Ptr<cv::SIFT> sift_;
 };
 
