@@ -6,3 +6,8 @@ if(TARGET rgbdflow_eval)
   target_compile_definitions(bench_main_job PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
   rgbdflow_set_warnings(bench_main_job)
 endif()
+
+# SIFT's doubled first octave against native-resolution detection, on the same inputs.
+add_executable(bench_sift_octave sift_octave_bench.cpp)
+target_link_libraries(bench_sift_octave PRIVATE rgbdflow_features rgbdflow_synthetic opencv_imgcodecs)
+rgbdflow_set_warnings(bench_sift_octave)
