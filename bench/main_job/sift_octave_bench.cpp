@@ -5,7 +5,9 @@
 // doubled octave), CPU ms per frame of detection alone and of detection + OpenCV's
 // descriptor, and the ratio to first_octave -1.
 //
-//   bench_sift_octave [--frames N] [--data DIR]
+//   bench_sift_octave [--frames N] [--data DIR] [--contrast C] [--edge R] [--layers S]
+// (--contrast / --edge / --layers: SiftOptions contrast_threshold, edge_threshold,
+// n_octave_layers of both settings)
 // Inputs: the main job's synthetic corridor (frames 0, 300/N, ...) and kitchen-300
 // ($RGBDFLOW_TEST_DATA/kitchen-300 or ../shared/data/kitchen-300, or --data DIR, a
 // TUM-layout folder), when present.
@@ -73,14 +75,17 @@ std::vector<cv::Mat> tum(const fs::path& dir, int n) {
   return out;
 }
 
-void run(const char* name, const std::vector<cv::Mat>& frames) {
+void run(const char* name, const std::vector<cv::Mat>& frames, colour::SiftOptions o) {
   std::vector<cv::Mat> grey(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) cv::cvtColor(frames[i], grey[i], cv::COLOR_BGR2GRAY);
   const auto n = static_cast<double>(frames.size());
   double full_ms[2] = {0, 0};
   for (const int first : {-1, 0}) {
-    colour::SiftOptions o;
     o.first_octave = first;
+    colour::DogOptions dog;
+    dog.n_octave_layers = o.n_octave_layers;
+    dog.contrast_threshold = o.contrast_threshold;
+    dog.edge_threshold = o.edge_threshold;
     const colour::SiftDetector sift(o);
     (void)sift.detect(frames[0]);  // first-call costs out of the timing
     double detect = 0, full = 0, keypoints = 0, doubled = 0;
@@ -88,9 +93,9 @@ void run(const char* name, const std::vector<cv::Mat>& frames) {
       std::vector<cv::KeyPoint> kps;
       double t0 = cpu_ms();
       if (first < 0) {
-        cv::SIFT::create()->detect(grey[i], kps);
+        cv::SIFT::create(0, o.n_octave_layers, o.contrast_threshold, o.edge_threshold)->detect(grey[i], kps);
       } else {
-        kps = colour::detect_dog_keypoints(grey[i], {});
+        kps = colour::detect_dog_keypoints(grey[i], dog);
       }
       detect += cpu_ms() - t0;
       t0 = cpu_ms();
@@ -110,14 +115,23 @@ void run(const char* name, const std::vector<cv::Mat>& frames) {
 int main(int argc, char** argv) {
   int n = 10;
   std::string data;
+  colour::SiftOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) {
       n = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--data" && i + 1 < argc) {
       data = argv[++i];
+    } else if (a == "--contrast" && i + 1 < argc) {
+      o.contrast_threshold = std::atof(argv[++i]);
+    } else if (a == "--edge" && i + 1 < argc) {
+      o.edge_threshold = std::atof(argv[++i]);
+    } else if (a == "--layers" && i + 1 < argc) {
+      o.n_octave_layers = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: bench_sift_octave [--frames N] [--data DIR]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_sift_octave [--frames N] [--data DIR] [--contrast C] [--edge R] [--layers S]\n");
       return 1;
     }
   }
@@ -126,12 +140,14 @@ int main(int argc, char** argv) {
     data = (fs::path(env ? env : "../shared/data") / "kitchen-300").string();
   }
   colour::set_opencv_threads(1);
-  std::printf("SIFT, one thread, %d frames per input; CPU ms per frame\n\n", n);
+  std::printf(
+      "SIFT, one thread, %d frames per input, contrast %.3f, edge %.1f, %d layers; CPU ms per frame\n\n", n,
+      o.contrast_threshold, o.edge_threshold, o.n_octave_layers);
   std::printf("%-12s %12s %14s %14s %12s %18s %10s\n", "input", "first_octave", "keypoints/f", "of octave -1",
               "detect ms", "detect+describe ms", "ratio");
-  run("corridor", corridor(n));
+  run("corridor", corridor(n), o);
   if (fs::is_regular_file(fs::path(data) / "rgb.txt")) {
-    run("kitchen-300", tum(data, n));
+    run("kitchen-300", tum(data, n), o);
   } else {
     std::printf("kitchen-300: %s not present, skipped\n", data.c_str());
   }
