@@ -6,6 +6,8 @@
 // `stride: N` detects on every N-th frame only (the matcher makes keyframes of those);
 // the others pass through at once with detected = false. With the optional `gate` input
 // (keyframe_gate.decision) the gate's decision replaces the stride.
+// `first_octave: 0` detects from the native resolution instead of OpenCV's doubled
+// image (algo/features/dog.hpp): ~0.4-0.5x the CPU, a third to a half of the keypoints.
 //
 //   sift: { type: sift, parallel: 2, inputs: { frame: camera.frame } }
 #include "rgbdflow/features/sift.hpp"
