@@ -6,6 +6,8 @@
 // `stride: N` detects on every N-th frame only (the matcher makes keyframes of those);
 // the others pass through at once with detected = false. With the optional `gate` input
 // (keyframe_gate.decision) the gate's decision replaces the stride.
+// `first_octave: 0` detects from the native resolution instead of OpenCV's doubled
+// image (algo/features/dog.hpp): ~0.4-0.5x the CPU, a third to a half of the keypoints.
 //
 //   sift: { type: sift, parallel: 2, inputs: { frame: camera.frame } }
 #include "rgbdflow/features/sift.hpp"
@@ -42,6 +44,11 @@ class SiftNode : public Node {
     s.param(&O::image_scale, "image_scale",
             "detect on the colour image resized by this factor; keypoints in full-resolution pixels")
         .range(0.05, 1);
+    s.param(
+         &O::first_octave, "first_octave",
+         "-1: OpenCV's detector on the image doubled; 0: DoG detection at native resolution (faster, fewer "
+         "keypoints)")
+        .range(-1, 0);
     s.param(
          &Threads::cv_threads, "cv_threads",
          "OpenCV threads (process-wide): 0 = 1 when parallel instances run, else unchanged; -1 = never set")
