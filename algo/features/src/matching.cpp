@@ -21,7 +21,14 @@ DescriptorIndex::DescriptorIndex(const cv::Mat& descriptors, const MatchOptions&
   }
   if (descriptors_.rows > 0) {
     matcher_->add(std::vector<cv::Mat>{descriptors_});
-    matcher_->train();  // FLANN builds its kd-trees here, once
+    // FLANN builds its randomised kd-trees here, once, drawing from the calling thread's
+    // cv::theRNG(): its state depends on which runtime worker runs the step and what ran
+    // there before, so the trees (and the approximate neighbours) would differ run to
+    // run. A fixed state for the build, the thread's own restored after it.
+    const cv::RNG saved = cv::theRNG();
+    cv::theRNG() = cv::RNG(0x5EED);
+    matcher_->train();
+    cv::theRNG() = saved;
   }
 }
 
