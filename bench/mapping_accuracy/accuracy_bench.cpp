@@ -64,6 +64,7 @@ struct Taps {
   std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
   int fallback_frame = 0, fallback_velocity = 0;
+  std::string trajectory_json, trajectory_summary;  // trajectory.report
 };
 
 struct Figures {
@@ -91,6 +92,10 @@ struct Figures {
   int colour_frames = -1;  ///< streaming poses placed with a colour-derived (SFM) scale
   int colour_final = -1;   ///< final poses at or between pose-graph keyframes with a colour edge
   int fallback_frame = 0, fallback_velocity = 0;  ///< depth tracking fallbacks (icp.pose status)
+  /// The final pose graph's colour edges (used / refused by the depth consistency gate,
+  /// chains refused) and the streaming poses the lag bound released (trajectory.report).
+  int edges_used = -1, edges_refused = -1, chains_refused = -1, lag_releases = -1;
+  std::string trajectory_summary;
   double ate_o3d = -1;  ///< Open3D hybrid RGB-D odometry, frame to frame, same frames
   int o3d_failures = 0;
   double o3d_cpu_s = 0;
@@ -214,6 +219,11 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        taps.final_est.push_back({q->stamp_s, q->T_world_camera});
                        taps.final_source[p.header().seq] = q->status;
                      }});
+  eo.taps.push_back({"trajectory.report", [&](const Packet& p) {
+                       std::lock_guard<std::mutex> l(taps.m);
+                       taps.trajectory_json = p.as<Report>()->json;
+                       taps.trajectory_summary = p.as<Report>()->markdown;
+                     }});
   eo.taps.push_back({"icp.pose", [&](const Packet& p) {
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
@@ -247,10 +257,16 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   if (const auto a = eval::evaluate_ate(gt, taps.final_est); a.ok) fig.ate_final = a.stats.rmse;
   fig.fallback_frame = taps.fallback_frame;
   fig.fallback_velocity = taps.fallback_velocity;
-  fig.colour_frames = 0;
-  for (const auto& [seq, e] : taps.est_by_seq)
-    if (e.second.rfind("sfm:", 0) == 0) ++fig.colour_frames;
   write_per_frame(taps, out_dir + "/per_frame.csv");
+  const auto json_int = [&](const char* key) {
+    const auto at = taps.trajectory_json.find(std::string("\"") + key + "\": ");
+    return at == std::string::npos ? -1 : std::atoi(taps.trajectory_json.c_str() + at + std::strlen(key) + 4);
+  };
+  fig.edges_used = json_int("colour_edges_used");
+  fig.edges_refused = json_int("colour_edges_refused");
+  fig.chains_refused = json_int("chains_refused");
+  fig.lag_releases = json_int("lag_releases");
+  fig.trajectory_summary = taps.trajectory_summary;
   // Final poses placed with a colour scale: at or between pose-graph vertices that are
   // keyframes of a chain with a valid registration (the vertices with colour edges), or
   // composed by eq. 11 ("sfm:...", final: eq11).
@@ -264,19 +280,19 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
         colour_vertices.insert(t.ref_seq);
         colour_vertices.insert(t.cur_seq);
       }
-    fig.colour_final = 0;
-    for (const auto& [seq, src] : taps.final_source) {
-      if (src.rfind("sfm:", 0) == 0) {
-        ++fig.colour_final;
-        continue;
-      }
-      if (src.rfind("graph:", 0) != 0) continue;
+    const auto colour_placed = [&](const std::string& src) {
+      if (src.rfind("sfm:", 0) == 0) return true;
+      if (src.rfind("graph:", 0) != 0) return false;
       const std::string ids = src.substr(6);
       const auto dash = ids.find('-');
       const std::uint64_t a = std::stoull(ids.substr(0, dash));
       const std::uint64_t b = dash == std::string::npos ? a : std::stoull(ids.substr(dash + 1));
-      if (colour_vertices.count(a) || colour_vertices.count(b)) ++fig.colour_final;
-    }
+      return colour_vertices.count(a) != 0 || colour_vertices.count(b) != 0;
+    };
+    fig.colour_final = 0;
+    for (const auto& [seq, src] : taps.final_source) fig.colour_final += colour_placed(src) ? 1 : 0;
+    fig.colour_frames = 0;
+    for (const auto& [seq, e] : taps.est_by_seq) fig.colour_frames += colour_placed(e.second) ? 1 : 0;
   }
 
   for (const auto& [seq, r] : taps.regs) {
@@ -554,10 +570,12 @@ int main(int argc, char** argv) {
   std::printf(
       "| sequence | frames | ATE mm streaming | ATE mm final | ATE mm depth only | ATE mm Open3D hybrid "
       "(frame to frame) | final / Open3D | final / depth only | depth fallbacks frame / velocity | frames "
-      "placed with colour scale, streaming / final | "
-      "keyframe pairs | SFM chains | scale error %% (< 0.5) | reg. mean abs err X / Y / Z mm (< 10) | check "
+      "placed with colour scale, streaming / final | colour edges used / refused (chains refused) | "
+      "streaming poses released by the lag bound | keyframe pairs | SFM chains | scale error %% (< 0.5) | "
+      "reg. mean abs err X / Y / Z mm (< 10) | check "
       "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& f : figs) {
     if (!f.ran) {
       std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
@@ -575,13 +593,16 @@ int main(int argc, char** argv) {
       std::snprintf(o3d_ms, sizeof o3d_ms, "%.0f", f.o3d_cpu_s / std::max(1, f.frames - 1) * 1e3);
     }
     std::printf(
-        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %.2f | %d / %d | %d / %d | %d | %d | %s | %s | %d | %.1f "
-        "| %s "
-        "|\n",
+        "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %.2f | %d / %d | %d / %d | %d / %d (%d) | %d | %d | %d | "
+        "%s "
+        "| %s | %d | %.1f | %s |\n",
         f.name.c_str(), f.frames, f.ate * 1e3, f.ate_final * 1e3, f.ate_icp * 1e3, o3d, ratio,
         f.ate_final / f.ate_icp, f.fallback_frame, f.fallback_velocity, f.colour_frames, f.colour_final,
-        f.keyframes, f.chains, scale, reg, f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
+        f.edges_used, f.edges_refused, f.chains_refused, f.lag_releases, f.keyframes, f.chains, scale, reg,
+        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
   }
+  for (const auto& f : figs)
+    if (!f.trajectory_summary.empty()) std::printf("\n%s: %s", f.name.c_str(), f.trajectory_summary.c_str());
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)
       std::printf(

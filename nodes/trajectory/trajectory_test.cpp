@@ -69,10 +69,11 @@ TEST(TrajectoryNode, ComposesEq11AndEmitsEveryFrameInOrder) {
 }
 
 // The ICP poses slip by 1 cm per frame along x; the SFM keyframes 0 and 3 are exact.
-// between_keyframes: bracket (default) removes the slip on frames 1-2, forward keeps it.
+// Streaming by eq. 11: between_keyframes: bracket (default) removes the slip on frames
+// 1-2, forward keeps it.
 TEST(TrajectoryNode, BracketsFramesBetweenKeyframes) {
   for (const std::string mode : {"bracket", "forward"}) {
-    Harness h("trajectory", {{"between_keyframes", mode}});
+    Harness h("trajectory", {{"between_keyframes", mode}, {"streaming", "eq11"}});
     h.set_align(AlignBy::kAny);
     std::vector<Eigen::Isometry3d> gt;
     for (int i = 0; i < 4; ++i) {

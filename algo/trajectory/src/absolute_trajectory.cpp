@@ -52,8 +52,10 @@ std::string FinalReport::summary() const {
          " down-weighted";
     first = false;
   }
-  s += "; " + std::to_string(depth_frames_with_information) +
-       " frames with ICP information): " + result.status;
+  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; colour edges " +
+       std::to_string(colour_edges_used) + " used, " + std::to_string(colour_edges_refused) +
+       " refused by the depth consistency gate, " + std::to_string(chains_refused) +
+       " chains refused): " + result.status;
   return s;
 }
 
@@ -80,54 +82,145 @@ std::vector<TrajectorySample> AbsoluteTrajectory::recompose_final(FinalReport* r
   if (options_.final_mode == TrajectoryOptions::Final::kEq11 ||
       options_.mode == TrajectoryOptions::Mode::kIcp || depth_.empty())
     return recompose_all();
+  return solve_graph(0, kAll, rep);
+}
+
+namespace {
+
+// Discrepancy of a measured motion Z_c with the tracked one Z_d in the pose graph's
+// residual convention (rotation 2 vec(q_c q_d^-1), translation t_c - t_d, `from` frame).
+Eigen::Matrix<double, 6, 1> discrepancy(const Eigen::Isometry3d& Z_c, const Eigen::Isometry3d& Z_d) {
+  Eigen::Quaterniond dq = Eigen::Quaterniond(Z_c.linear()) * Eigen::Quaterniond(Z_d.linear()).conjugate();
+  if (dq.w() < 0) dq.coeffs() *= -1;
+  Eigen::Matrix<double, 6, 1> r;
+  r << 2 * dq.vec(), Z_c.translation() - Z_d.translation();
+  return r;
+}
+
+}  // namespace
+
+std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from, std::uint64_t upto,
+                                                              FinalReport& rep) const {
+  rep = {};
   rep.graph = true;
+  std::vector<TrajectorySample> out;
+  const auto end = depth_.upper_bound(upto);
+  if (depth_.begin() == end) return out;
   // Vertices: every graph_keyframe_frames-th frame, the last frame, the registered SFM keyframes.
   std::set<std::uint64_t> vertices;
   const auto every = static_cast<std::uint64_t>(std::max(1, options_.graph_keyframe_frames));
   const std::uint64_t first = depth_.begin()->first;
-  for (const auto& kv : depth_)
-    if ((kv.first - first) % every == 0) vertices.insert(kv.first);
-  vertices.insert(depth_.rbegin()->first);
+  for (auto it = depth_.begin(); it != end; ++it)
+    if ((it->first - first) % every == 0) vertices.insert(it->first);
+  vertices.insert(std::prev(end)->first);
   std::map<std::string, std::vector<std::uint64_t>> chains;  // chain -> its usable keyframes in order
   for (const auto& [k, kf] : keyframes_) {
-    if (!usable(k)) continue;
+    if (k > upto) break;
+    if (!usable(k, upto)) continue;
     vertices.insert(k);
     chains[kf.chain].push_back(k);
   }
-  PoseGraph graph;
-  for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
-  // Depth edges: the tracked motion between consecutive vertices, its covariance
-  // composed from the frames' ICP information.
-  for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
+  // The tracked motion a -> b and its covariance composed from the frames' ICP information.
+  const auto tracked = [&](std::uint64_t a, std::uint64_t b, int* measured_frames) {
     MotionCovariance cov;
-    auto prev = depth_.find(*a);
-    for (auto it = std::next(prev); it != depth_.end() && it->first <= *b; prev = it++) {
+    auto prev = depth_.find(a);
+    for (auto it = std::next(prev); it != depth_.end() && it->first <= b; prev = it++) {
       bool measured = false;
       const Information6d info = frame_information(it->first, &measured);
-      rep.depth_frames_with_information += measured ? 1 : 0;
+      if (measured_frames) *measured_frames += measured ? 1 : 0;
       cov.append(prev->second.second.inverse() * it->second.second, info);
     }
-    graph.add_edge(
-        {*a, *b, depth_.at(*a).second.inverse() * depth_.at(*b).second, cov.information(), "depth", false});
-  }
-  // Colour edges: consecutive registered keyframes of a chain (scaled SFM motion).
-  const Information6d colour = isotropic(options_.colour_sigma_deg * M_PI / 180, options_.colour_sigma_m);
+    return cov;
+  };
+  PoseGraph graph;
+  for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
+  for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b)
+    graph.add_edge({*a, *b, depth_.at(*a).second.inverse() * depth_.at(*b).second,
+                    tracked(*a, *b, &rep.depth_frames_with_information).information(), "depth", false});
+  // Colour edges: consecutive registered keyframes of a chain (scaled SFM motion), each
+  // checked against the tracked motion over the same frames.
+  const double sr = options_.colour_sigma_deg * M_PI / 180, st = options_.colour_sigma_m;
+  const Information6d colour = isotropic(sr, st);
+  Eigen::Matrix<double, 6, 6> colour_cov = Eigen::Matrix<double, 6, 6>::Zero();
+  colour_cov.diagonal() << Eigen::Vector3d::Constant(sr * sr), Eigen::Vector3d::Constant(st * st);
+  const bool gate = options_.colour_gate_p > 0;
+  const double edge_limit = gate ? chi_square_quantile(6, options_.colour_gate_p) : 0;
+  char buf[256];
   for (const auto& [chain, ks] : chains) {
-    for (std::size_t i = 1; i < ks.size(); ++i)
-      graph.add_edge({ks[i - 1], ks[i],
-                      world_pose_of_keyframe(ks[i - 1]).inverse() * world_pose_of_keyframe(ks[i]), colour,
-                      "colour", true});
-    if (options_.registration_edges)
+    std::vector<PoseGraphEdge> edges;
+    double sum_d2 = 0;
+    double scale_num = 0, scale_den = 0;  // depth's view of the chain's scale, Eq. (s)
+    for (std::size_t i = 1; i < ks.size(); ++i) {
+      const std::uint64_t a = ks[i - 1], b = ks[i];
+      const Eigen::Isometry3d Z_c =
+          world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
+      if (gate) {
+        const MotionCovariance cov = tracked(a, b, nullptr);
+        const Eigen::Matrix<double, 6, 1> r = discrepancy(Z_c, cov.motion());
+        const double d2 = r.dot((cov.covariance() + colour_cov).ldlt().solve(r));
+        if (!(d2 <= edge_limit)) {
+          ++rep.colour_edges_refused;
+          std::snprintf(buf, sizeof buf,
+                        "colour edge %llu->%llu (%s) refused: %.1f mm, %.2f deg from depth tracking, "
+                        "chi2 %.1f > %.1f",
+                        static_cast<unsigned long long>(a), static_cast<unsigned long long>(b), chain.c_str(),
+                        r.tail<3>().norm() * 1e3, r.head<3>().norm() * 90 / M_PI, d2, edge_limit);
+          rep.refusals.emplace_back(buf);
+          continue;
+        }
+        sum_d2 += d2;
+        // Eq. (s): the factor s minimising sum |t_d - s t_c|^2 in the metric of the
+        // summed translation covariances, and its variance 1 / sum t_c^T W t_c.
+        const Eigen::Matrix3d W = (cov.covariance() + colour_cov).bottomRightCorner<3, 3>().inverse();
+        scale_num += Z_c.translation().dot(W * cov.motion().translation());
+        scale_den += Z_c.translation().dot(W * Z_c.translation());
+      }
+      edges.push_back({a, b, Z_c, colour, "colour", true});
+    }
+    if (gate && !edges.empty() && scale_den > 0) {
+      // The chain's scale against depth tracking: a wrong scale biases every edge a
+      // little, below each edge's gate, but the chain's edges together show it.
+      const double s = scale_num / scale_den, sigma = 1 / std::sqrt(scale_den);
+      const double z2 = (s - 1) * (s - 1) / (sigma * sigma),
+                   limit = chi_square_quantile(1, options_.colour_gate_p);
+      if (!(z2 <= limit)) {
+        ++rep.chains_refused;
+        rep.colour_edges_refused += static_cast<int>(edges.size());
+        std::snprintf(buf, sizeof buf,
+                      "chain %s refused: depth tracking over its %zu colour edges puts its scale at %.3f +- "
+                      "%.3f of the colour scale (chi2 %.1f > %.1f)",
+                      chain.c_str(), edges.size(), s, sigma, z2, limit);
+        rep.refusals.emplace_back(buf);
+        continue;
+      }
+    }
+    if (gate && !edges.empty()) {
+      const int dof = 6 * static_cast<int>(edges.size());
+      const double chain_limit = chi_square_quantile(dof, options_.colour_gate_p);
+      if (!(sum_d2 <= chain_limit)) {
+        ++rep.chains_refused;
+        rep.colour_edges_refused += static_cast<int>(edges.size());
+        std::snprintf(buf, sizeof buf,
+                      "chain %s refused: its %zu colour edges disagree with depth tracking, chi2 %.1f > %.1f "
+                      "(%d dof)",
+                      chain.c_str(), edges.size(), sum_d2, chain_limit, dof);
+        rep.refusals.emplace_back(buf);
+        continue;
+      }
+    }
+    for (const auto& e : edges) graph.add_edge(e);
+    rep.colour_edges_used += static_cast<int>(edges.size());
+    if (options_.registration_edges && !edges.empty())
       for (std::size_t i = 1; i < ks.size(); ++i)
-        graph.add_edge({ks[0], ks[i], world_pose_of_keyframe(ks[0]).inverse() * world_pose_of_keyframe(ks[i]),
+        graph.add_edge({ks[0], ks[i],
+                        world_pose_of_keyframe(ks[0], upto).inverse() * world_pose_of_keyframe(ks[i], upto),
                         colour, "registration", true});
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);
   // Every frame: the tracked motion from the vertex before it, bracketed towards the next.
-  std::vector<TrajectorySample> out;
-  out.reserve(depth_.size());
-  for (const auto& [seq, sd] : depth_) {
+  for (auto it = depth_.lower_bound(from); it != end; ++it) {
+    const auto& [seq, sd] = *it;
     const auto next = vertices.lower_bound(seq);
     TrajectorySample s{seq, sd.first, sd.second, "graph"};
     if (next != vertices.end() && *next == seq) {
@@ -158,21 +251,35 @@ void AbsoluteTrajectory::add_keyframe(std::uint64_t seq, const Eigen::Isometry3d
 
 void AbsoluteTrajectory::set_registration(std::uint64_t seq, const std::string& chain,
                                           const SfmToWorld& sfm_to_world) {
-  registrations_[chain] = sfm_to_world;
-  if (!registered_upto_ || seq > *registered_upto_) registered_upto_ = seq;
+  auto& h = history_[chain];
+  h[seq] = sfm_to_world;
+  registrations_[chain] = h.rbegin()->second;
+  add_answer(seq);
 }
 
-bool AbsoluteTrajectory::usable(std::uint64_t k) const {
+void AbsoluteTrajectory::add_answer(std::uint64_t seq) {
+  if (!emitted_upto_ || seq > *emitted_upto_) answers_.insert(seq);
+}
+
+const SfmToWorld* AbsoluteTrajectory::registration_upto(const std::string& chain, std::uint64_t upto) const {
+  const auto h = history_.find(chain);
+  if (h == history_.end()) return nullptr;
+  const auto it = h->second.upper_bound(upto);
+  return it == h->second.begin() ? nullptr : &std::prev(it)->second;
+}
+
+bool AbsoluteTrajectory::usable(std::uint64_t k, std::uint64_t upto) const {
   const auto it = keyframes_.find(k);
-  return it != keyframes_.end() && depth_.count(k) != 0 && registrations_.count(it->second.chain) != 0;
+  return k <= upto && it != keyframes_.end() && depth_.count(k) != 0 &&
+         registration_upto(it->second.chain, upto) != nullptr;
 }
 
-Eigen::Isometry3d AbsoluteTrajectory::world_pose_of_keyframe(std::uint64_t k) const {
+Eigen::Isometry3d AbsoluteTrajectory::world_pose_of_keyframe(std::uint64_t k, std::uint64_t upto) const {
   const Keyframe& kf = keyframes_.at(k);
-  return registrations_.at(kf.chain).pose(kf.T_sfm_camera) * T_sfmcam_camera_;
+  return registration_upto(kf.chain, upto)->pose(kf.T_sfm_camera) * T_sfmcam_camera_;
 }
 
-TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
+TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq, std::uint64_t upto) const {
   const auto& [stamp, T_icp_i] = depth_.at(seq);
   TrajectorySample s{seq, stamp, T_icp_i, "icp"};
   if (options_.mode == TrajectoryOptions::Mode::kIcp || registrations_.empty() || keyframes_.empty())
@@ -181,13 +288,13 @@ TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
   std::optional<std::uint64_t> anchor, next;
   const auto after = keyframes_.upper_bound(seq);
   for (auto b = std::make_reverse_iterator(after); b != keyframes_.rend(); ++b) {
-    if (usable(b->first)) {
+    if (usable(b->first, upto)) {
       anchor = b->first;
       break;
     }
   }
-  for (auto it = after; it != keyframes_.end(); ++it) {
-    if (usable(it->first)) {
+  for (auto it = after; it != keyframes_.end() && it->first <= upto; ++it) {
+    if (usable(it->first, upto)) {
       next = it->first;
       break;
     }
@@ -199,7 +306,7 @@ TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
   }
   // Eq. 11: the keyframe's scaled, registered SFM pose, then the depth motion from
   // the keyframe to this frame (T_icp_k^-1 * T_icp_i).
-  const Eigen::Isometry3d T_world_k = world_pose_of_keyframe(*anchor);
+  const Eigen::Isometry3d T_world_k = world_pose_of_keyframe(*anchor, upto);
   const auto& [stamp_k, T_icp_k] = depth_.at(*anchor);
   const Eigen::Isometry3d T_k_i = T_icp_k.inverse() * T_icp_i;
   s.T_world_camera = T_world_k * T_k_i;
@@ -207,7 +314,7 @@ TrajectorySample AbsoluteTrajectory::compose(std::uint64_t seq) const {
   if (options_.between != TrajectoryOptions::Between::kBracket || !next || seq == *anchor) return s;
   // Bracketed: the discrepancy between the ICP and the SFM motion k -> k' spread in time.
   const auto& [stamp_n, T_icp_n] = depth_.at(*next);
-  s.T_world_camera = bracket(T_world_k, world_pose_of_keyframe(*next), T_icp_k, T_icp_n, T_icp_i,
+  s.T_world_camera = bracket(T_world_k, world_pose_of_keyframe(*next, upto), T_icp_k, T_icp_n, T_icp_i,
                              share(stamp, stamp_k, stamp_n, seq, *anchor, *next));
   s.source.append(1, '-').append(std::to_string(*next));
   return s;
@@ -230,19 +337,63 @@ std::vector<TrajectorySample> AbsoluteTrajectory::recompose_all() const {
   return out;
 }
 
+std::vector<TrajectorySample> AbsoluteTrajectory::streaming(std::uint64_t from, std::uint64_t upto) {
+  if (options_.mode == TrajectoryOptions::Mode::kIcp) {
+    std::vector<TrajectorySample> out;
+    for (auto it = depth_.lower_bound(from); it != depth_.end() && it->first <= upto; ++it)
+      out.push_back(compose(it->first, upto));
+    return out;
+  }
+  if (options_.streaming == TrajectoryOptions::Streaming::kPoseGraph && !registrations_.empty()) {
+    FinalReport rep;
+    ++streaming_solves_;
+    return solve_graph(from, upto, rep);
+  }
+  std::vector<TrajectorySample> out;
+  for (auto it = depth_.lower_bound(from); it != depth_.end() && it->first <= upto; ++it)
+    out.push_back(compose(it->first, upto));
+  return out;
+}
+
 std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   std::vector<TrajectorySample> out;
   if (depth_.empty()) return out;
+  const auto emit = [&](std::uint64_t upto, std::uint64_t asof) {
+    const std::uint64_t from = emitted_upto_ ? *emitted_upto_ + 1 : 0;
+    if (emitted_upto_ && upto <= *emitted_upto_) return;
+    auto s = streaming(from, asof);
+    for (auto& x : s)
+      if (x.seq <= upto) out.push_back(std::move(x));
+    if (!out.empty()) emitted_upto_ = std::max(emitted_upto_.value_or(0), out.back().seq);
+  };
+  if (options_.mode == TrajectoryOptions::Mode::kIcp) {
+    emit(depth_.rbegin()->first, depth_.rbegin()->first);
+    return out;
+  }
+  // Answers in seq order, each once the depth poses (and information) up to it are in:
+  // the frames up to it composed with the data up to it.
+  while (!answers_.empty()) {
+    const std::uint64_t r = *answers_.begin();
+    if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r))) break;
+    answers_.erase(answers_.begin());
+    last_answer_ = r;
+    emit(r, r);
+  }
+  if (flush) {
+    emit(depth_.rbegin()->first, kAll);
+    return out;
+  }
+  // The lag bound: frames the colour chain has not answered within max_lag_frames leave
+  // with the data up to the last answer (counted: their pose depends on timing).
   const std::uint64_t newest = depth_.rbegin()->first;
-  auto it = emitted_upto_ ? depth_.upper_bound(*emitted_upto_) : depth_.begin();
-  for (; it != depth_.end(); ++it) {
-    const std::uint64_t seq = it->first;
-    const bool ready = flush || options_.mode == TrajectoryOptions::Mode::kIcp ||
-                       (registered_upto_ && seq <= *registered_upto_) ||
-                       newest - seq >= static_cast<std::uint64_t>(std::max(0, options_.max_lag_frames));
-    if (!ready) break;
-    out.push_back(compose(seq));
-    emitted_upto_ = seq;
+  const auto lag = static_cast<std::uint64_t>(std::max(0, options_.max_lag_frames));
+  if (newest >= lag) {
+    const std::uint64_t upto = newest - lag;
+    if (!emitted_upto_ || upto > *emitted_upto_) {
+      const std::size_t before = out.size();
+      emit(upto, last_answer_ ? std::max(*last_answer_, upto) : upto);
+      lag_releases_ += static_cast<int>(out.size() - before);
+    }
   }
   return out;
 }

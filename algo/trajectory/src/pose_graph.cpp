@@ -213,6 +213,26 @@ PoseGraphResult PoseGraph::solve(const PoseGraphOptions& o) {
   return res;
 }
 
+double chi_square_quantile(int dof, double p) {
+  // z with P(Z > z) = p for a standard normal Z: 0.5 erfc(z / sqrt 2) = p, by bisection.
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi), k = dof, h = 2.0 / (9.0 * k);
+  if (dof == 1) {  // exact: the square of the two-sided normal quantile
+    double a = 0, b = 10;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (a + b);
+      (std::erfc(mid / std::sqrt(2.0)) > p ? a : b) = mid;
+    }
+    return a * a;
+  }
+  const double c = 1 - h + z * std::sqrt(h);
+  return k * c * c * c;
+}
+
 // Left perturbation, (rotation, translation) order: T_1 exp(xi) T_2 = exp(Ad_T1 xi) T_1 T_2,
 // Ad_T = [R 0; [t]x R  R].
 void MotionCovariance::append(const Eigen::Isometry3d& T_prev_cur, const Information6d& info) {

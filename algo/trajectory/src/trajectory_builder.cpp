@@ -7,6 +7,49 @@
 
 namespace rgbdflow::mapping {
 
+namespace {
+
+std::string json_string(const std::string& v) {
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
+  Report r;
+  r.name = "trajectory";
+  std::string refusals;
+  for (const auto& why : f.refusals) refusals += (refusals.empty() ? "" : ", ") + json_string(why);
+  r.json = "{\"pose_graph\": " + std::string(f.graph ? "true" : "false") +
+           ", \"vertices\": " + std::to_string(f.vertices) +
+           ", \"colour_edges_used\": " + std::to_string(f.colour_edges_used) +
+           ", \"colour_edges_refused\": " + std::to_string(f.colour_edges_refused) +
+           ", \"chains_refused\": " + std::to_string(f.chains_refused) +
+           ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
+           ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
+           "], \"summary\": " + json_string(f.summary()) + "}\n";
+  r.markdown = "# Trajectory\n\n" + f.summary() + "\n\nStreaming: " + std::to_string(t.streaming_solves()) +
+               " pose-graph solves, " + std::to_string(t.lag_releases()) +
+               " frames released by max_lag_frames before the colour chain answered.\n";
+  if (!f.refusals.empty()) r.markdown += "\nRefused by the depth consistency gate:\n\n";
+  for (const auto& why : f.refusals) r.markdown += "- " + why + "\n";
+  return r;
+}
+
+std::vector<std::string> trajectory_warnings(const FinalReport& f, const AbsoluteTrajectory& t) {
+  std::vector<std::string> out = f.refusals;
+  if (f.graph && !f.result.solved) out.push_back(f.summary());
+  if (t.lag_releases() > 0)
+    out.push_back(std::to_string(t.lag_releases()) +
+                  " streaming poses released by max_lag_frames before the colour chain answered");
+  return out;
+}
+
 TrajectoryBuilder::TrajectoryBuilder(const TrajectoryOptions& trajectory, const CloudOptions& cloud)
     : options_(trajectory),
       traj_(trajectory),
@@ -64,25 +107,24 @@ void TrajectoryBuilder::add_tie_points(std::uint64_t seq, const TiePoints& t) {
 void TrajectoryBuilder::add_registration(std::uint64_t seq, const Registration& r) { pending_reg_[seq] = r; }
 
 void TrajectoryBuilder::resolve_registrations() {
+  // In seq order, each once its tie points (and, when valid, its chain origin's depth
+  // pose) are in: the streaming trajectory uses the answers in that order.
   for (auto it = pending_reg_.begin(); it != pending_reg_.end();) {
     const auto chain = chain_of_.find(it->first);
-    if (chain == chain_of_.end()) {
-      ++it;  // its tie points have not arrived yet
+    if (chain == chain_of_.end()) break;  // its tie points have not arrived yet
+    if (!it->second.valid) {
+      traj_.add_answer(it->first);
+      it = pending_reg_.erase(it);
       continue;
     }
     // besl registers into the chain's metric frame (colour camera of its first keyframe);
     // the world pose of that keyframe comes from the depth trajectory.
     const auto origin_pose = traj_.depth_pose(origin_.at(chain->second));
-    if (!origin_pose) {
-      ++it;  // the origin's depth pose has not arrived yet
-      continue;
-    }
-    if (it->second.valid) {
-      SfmToWorld s;
-      s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second.T_depth_sfm;
-      s.scale_xyz = Eigen::Vector3d::Constant(it->second.scale);
-      traj_.set_registration(it->first, chain->second, s);
-    }
+    if (!origin_pose) break;  // the origin's depth pose has not arrived yet
+    SfmToWorld s;
+    s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second.T_depth_sfm;
+    s.scale_xyz = Eigen::Vector3d::Constant(it->second.scale);
+    traj_.set_registration(it->first, chain->second, s);
     it = pending_reg_.erase(it);
   }
 }

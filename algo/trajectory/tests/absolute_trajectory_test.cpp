@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 namespace rgbdflow::mapping {
 namespace {
 
@@ -14,6 +16,13 @@ Eigen::Isometry3d gt_pose(int i) {
                    .toRotationMatrix();
   t.translation() = Eigen::Vector3d(0.05 * i, 0.01 * std::sin(0.2 * i), 0.03 * i);
   return t;
+}
+
+// Streaming by eq. 11 (the tests of the composition itself; the pose graph has its own).
+TrajectoryOptions eq11_streaming() {
+  TrajectoryOptions o;
+  o.streaming = TrajectoryOptions::Streaming::kEq11;
+  return o;
 }
 
 struct World {
@@ -34,7 +43,7 @@ struct World {
 
 TEST(Trajectory, Eq11ReproducesGroundTruth) {
   const World w;
-  AbsoluteTrajectory traj;
+  AbsoluteTrajectory traj(eq11_streaming());
   for (int i = 0; i < 40; ++i) {
     traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
     if (i % 5 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
@@ -50,7 +59,7 @@ TEST(Trajectory, Eq11ReproducesGroundTruth) {
 
 TEST(Trajectory, KeyframesRemoveDepthDrift) {
   const World w;
-  AbsoluteTrajectory traj;
+  AbsoluteTrajectory traj(eq11_streaming());
   Eigen::Isometry3d drift = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
   step.translation() = Eigen::Vector3d(0.002, 0, 0.001);
@@ -76,7 +85,7 @@ TEST(Trajectory, KeyframesRemoveDepthDrift) {
 TEST(Trajectory, BracketingSpreadsTheKeyframeDiscrepancy) {
   const World w;
   const auto run = [&](TrajectoryOptions::Between between) {
-    TrajectoryOptions o;
+    TrajectoryOptions o = eq11_streaming();
     o.between = between;
     AbsoluteTrajectory traj(o);
     Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
@@ -110,7 +119,7 @@ TEST(Trajectory, BracketingSpreadsTheKeyframeDiscrepancy) {
 // again with the latest one (a chain's later registrations use more tie points).
 TEST(Trajectory, RecomposeAllUsesTheLatestRegistration) {
   const World w;
-  AbsoluteTrajectory traj;
+  AbsoluteTrajectory traj(eq11_streaming());
   for (int i = 0; i <= 10; ++i) {
     traj.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
     if (i % 5 == 0) traj.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
@@ -130,7 +139,7 @@ TEST(Trajectory, RecomposeAllUsesTheLatestRegistration) {
 
 TEST(Trajectory, FramesWaitForRegistrationThenLeaveInOrder) {
   const World w;
-  TrajectoryOptions o;
+  TrajectoryOptions o = eq11_streaming();
   o.max_lag_frames = 100;
   AbsoluteTrajectory traj(o);
   for (int i = 0; i < 10; ++i) traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, gt_pose(i));
@@ -147,7 +156,7 @@ TEST(Trajectory, FramesWaitForRegistrationThenLeaveInOrder) {
 }
 
 TEST(Trajectory, LagBoundReleasesUnregisteredFramesAsIcp) {
-  TrajectoryOptions o;
+  TrajectoryOptions o = eq11_streaming();
   o.max_lag_frames = 3;
   AbsoluteTrajectory traj(o);
   for (int i = 0; i < 10; ++i) traj.add_depth_pose(static_cast<std::uint64_t>(i), 0, gt_pose(i));
@@ -157,11 +166,88 @@ TEST(Trajectory, LagBoundReleasesUnregisteredFramesAsIcp) {
   EXPECT_LT((out[6].T_world_camera.matrix() - gt_pose(6).matrix()).norm(), 1e-12);
 }
 
+// The streaming output does not depend on the order the inputs arrive in: each frame is
+// composed with the data up to the first answer (registration message) at or after it.
+// Here all depth poses arrive first in one run and interleaved with the colour chain's
+// answers in the other (a later, better registration must not change frames already
+// covered by an earlier answer); both give the same poses bit for bit.
+TEST(Trajectory, StreamingDoesNotDependOnArrivalOrder) {
+  const World w;
+  SfmToWorld early = w.s;
+  early.T_world_sfm.translation() += Eigen::Vector3d(0.05, 0, 0);
+  const auto depth = [](AbsoluteTrajectory& t, int from, int to) {
+    for (int i = from; i < to; ++i) {
+      t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+      t.add_depth_information(static_cast<std::uint64_t>(i), Information6d::Identity() * 1e4, 100);
+      t.add_information_upto(static_cast<std::uint64_t>(i));
+    }
+  };
+  const auto keyframes = [&](AbsoluteTrajectory& t, int from, int to) {
+    for (int i = from; i < to; ++i)
+      if (i % 5 == 0) t.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  };
+  for (const auto streaming :
+       {TrajectoryOptions::Streaming::kPoseGraph, TrajectoryOptions::Streaming::kEq11}) {
+    TrajectoryOptions o;
+    o.streaming = streaming;
+    o.max_lag_frames = 1000;
+    std::vector<TrajectorySample> a, b;
+    const auto take = [](AbsoluteTrajectory& t, std::vector<TrajectorySample>& into, bool flush) {
+      for (auto& s : t.take_ready(flush)) into.push_back(std::move(s));
+    };
+    {
+      AbsoluteTrajectory t(o);
+      t.set_wait_for_information(true);
+      depth(t, 0, 40);
+      keyframes(t, 0, 40);
+      t.set_registration(10, "sfm/0", early);
+      t.add_answer(15);
+      t.set_registration(25, "sfm/0", w.s);
+      take(t, a, false);
+      take(t, a, true);
+    }
+    {
+      AbsoluteTrajectory t(o);
+      t.set_wait_for_information(true);
+      depth(t, 0, 8);
+      keyframes(t, 0, 12);
+      t.set_registration(10, "sfm/0", early);
+      take(t, b, false);  // waits: the depth pose of frame 10 has not arrived
+      depth(t, 8, 16);
+      take(t, b, false);
+      t.add_answer(15);
+      keyframes(t, 12, 40);
+      take(t, b, false);
+      depth(t, 16, 30);
+      t.set_registration(25, "sfm/0", w.s);
+      take(t, b, false);
+      depth(t, 30, 40);
+      take(t, b, true);
+    }
+    ASSERT_EQ(a.size(), 40u);
+    ASSERT_EQ(b.size(), 40u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].seq, i);
+      EXPECT_EQ(b[i].seq, i);
+      EXPECT_EQ(a[i].source, b[i].source) << i;
+      EXPECT_EQ(std::memcmp(a[i].T_world_camera.data(), b[i].T_world_camera.data(), sizeof(double) * 16), 0)
+          << "frame " << i;
+    }
+    // Eq. 11: frames up to 10 carry the early registration's offset, frame 25 not (the
+    // pose graph uses relative colour motion only, which the offset does not change).
+    if (streaming == TrajectoryOptions::Streaming::kEq11) {
+      EXPECT_GT((a[0].T_world_camera.translation() - gt_pose(0).translation()).norm(), 0.01);
+    }
+    EXPECT_LT((a[25].T_world_camera.translation() - gt_pose(25).translation()).norm(), 1e-6);
+    EXPECT_LT((a[39].T_world_camera.translation() - gt_pose(39).translation()).norm(), 1e-6);
+  }
+}
+
 TEST(Trajectory, CameraOffsetAppliedAfterTheSimilarity) {
   World w;
   Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
   T_color_depth.translation() = Eigen::Vector3d(0.025, 0, 0);  // metric: must not be scaled
-  AbsoluteTrajectory traj;
+  AbsoluteTrajectory traj(eq11_streaming());
   traj.set_camera_offset(T_color_depth);
   for (int i = 0; i < 5; ++i) {
     const Eigen::Isometry3d depth_cam = gt_pose(i);

@@ -204,5 +204,49 @@ TEST(FinalTrajectory, PoseGraphNeverDepartsFromDepthWithoutColourAndFixesTheSlip
   EXPECT_EQ(p[12].source, "sfm:12");
 }
 
+// Depth tracking constrained in every direction and exact; the colour chain's scale is
+// 20 % off (a wrong Pauta scale): every colour edge, and the chain as a whole, disagrees
+// with the tracked motion beyond both uncertainties. The gate refuses them, says why, and
+// the final trajectory is the depth one; without the gate the colour edges pull it off.
+TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
+  const auto feed = [](AbsoluteTrajectory& t) {
+    for (int i = 0; i <= 30; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      t.add_depth_pose(seq, 0.1 * i, truth(i));
+      if (i > 0) t.add_depth_information(seq, Information6d::Identity() * 1000, 1000);
+      if (i % 6 == 0) t.add_keyframe(seq, truth(0).inverse() * truth(i), "sfm/0");
+    }
+    SfmToWorld s;
+    s.T_world_sfm = truth(0);
+    s.scale_xyz.setConstant(1.2);
+    t.set_registration(30, "sfm/0", s);
+  };
+  AbsoluteTrajectory gated;
+  feed(gated);
+  FinalReport rep;
+  const auto out = gated.recompose_final(&rep);
+  ASSERT_EQ(out.size(), 31u);
+  EXPECT_EQ(rep.colour_edges_used, 0);
+  EXPECT_EQ(rep.colour_edges_refused, 5) << rep.summary();
+  ASSERT_FALSE(rep.refusals.empty());
+  EXPECT_NE(rep.refusals[0].find("from depth tracking"), std::string::npos) << rep.refusals[0];
+  for (const auto& s : out)
+    EXPECT_LT((s.T_world_camera.matrix() - truth(static_cast<int>(s.seq)).matrix()).norm(), 1e-9) << s.seq;
+
+  TrajectoryOptions off;
+  off.colour_gate_p = 0;
+  AbsoluteTrajectory ungated(off);
+  feed(ungated);
+  const auto pulled = ungated.recompose_final(&rep);
+  EXPECT_EQ(rep.colour_edges_used, 5);
+  EXPECT_GT((pulled.back().T_world_camera.translation() - truth(30).translation()).norm(), 0.01);
+}
+
+TEST(ChiSquare, QuantilesMatchTheTables) {
+  EXPECT_NEAR(chi_square_quantile(6, 1e-3), 22.458, 0.3);
+  EXPECT_NEAR(chi_square_quantile(6, 0.05), 12.592, 0.15);
+  EXPECT_NEAR(chi_square_quantile(60, 1e-3), 99.607, 0.5);
+}
+
 }  // namespace
 }  // namespace rgbdflow::mapping

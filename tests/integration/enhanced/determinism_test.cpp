@@ -1,12 +1,19 @@
 // The main job on real frames is deterministic: examples/enhanced_rgbd_mapping_tum.yaml on
-// kitchen-50 gives bit-identical streaming and final trajectories with one and with two
-// executor threads (two runs: also run to run) (seeded RANSAC, keypoints in image order, Ceres on one
-// thread). Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or /work/shared/data) is absent.
+// kitchen-50 gives bit-identical streaming and final trajectories and the same mesh with
+// one and with two executor threads (two runs: also run to run) (seeded RANSAC, FLANN
+// trees from a fixed RNG state, keypoints in image order, Ceres on one thread, streaming
+// poses composed with the data up to the colour answer covering them). The colour
+// parameters are relaxed so that kitchen-50's short chains get a scale and the whole
+// colour path (registrations, colour edges, streaming pose-graph solves) runs; with the
+// defaults no scale is accepted there. Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or
+// /work/shared/data) is absent.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <string>
@@ -26,6 +33,8 @@ std::string kitchen50() {
 
 struct Poses {
   std::map<std::uint64_t, Eigen::Matrix4d> streaming, final_poses;
+  int valid_registrations = 0;
+  std::string mesh;  ///< mesh.ply of the map, bytes
 };
 
 Poses run(int threads) {
@@ -39,7 +48,8 @@ Poses run(int threads) {
   PluginLoader plugins;
   LoadOptions lo;
   lo.loader = &plugins;
-  lo.overrides = {"camera.path=" + kitchen50()};
+  lo.overrides = {"camera.path=" + kitchen50(), "sift.contrast_threshold=0.02", "tri.min_common_tracks=8",
+                  "pauta.max_relative_sigma=0.5", "tri.max_range_sigma=0"};
   const GraphDef graph = load_graph_file(file, registry, lo);
   Poses p;
   std::mutex m;
@@ -55,9 +65,15 @@ Poses run(int threads) {
   };
   eo.taps.push_back({"trajectory.pose", tap(p.streaming)});
   eo.taps.push_back({"trajectory.final_pose", tap(p.final_poses)});
+  eo.taps.push_back({"besl.registration", [&](const Packet& packet) {
+                       std::lock_guard<std::mutex> l(m);
+                       p.valid_registrations += packet.as<Registration>()->valid ? 1 : 0;
+                     }});
   Executor ex(graph, registry, eo);
   const RunResult r = ex.run();
   EXPECT_EQ(r.status, RunStatus::kOk) << r.error;
+  std::ifstream mesh(out / "mesh.ply", std::ios::binary);
+  p.mesh.assign(std::istreambuf_iterator<char>(mesh), std::istreambuf_iterator<char>());
   return p;
 }
 
@@ -76,6 +92,10 @@ TEST(Determinism, MainJobOnKitchen50IsBitIdenticalForAnyThreadCount) {
   if (!std::filesystem::exists(kitchen50() + "/rgb.txt")) GTEST_SKIP() << "kitchen-50 not found";
   const Poses one = run(1), two = run(2);
   ASSERT_EQ(one.final_poses.size(), 50u);
+  EXPECT_GT(one.valid_registrations, 0) << "the colour path did not run";
+  EXPECT_EQ(one.valid_registrations, two.valid_registrations);
+  EXPECT_FALSE(one.mesh.empty());
+  EXPECT_TRUE(one.mesh == two.mesh) << "mesh.ply differs";
   expect_identical(one.streaming, two.streaming, "streaming, 1 vs 2 threads");
   expect_identical(one.final_poses, two.final_poses, "final, 1 vs 2 threads");
 }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -58,7 +59,15 @@ struct TrajectoryOptions {
   ///    of a chain (scaled five-point motion); frames in between follow the tracked motion,
   ///    bracketed between the two solved vertices.
   enum class Final { kEq11, kPoseGraph };
-  Mode mode = Mode::kSfm;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
+  /// The streaming trajectory (take_ready): each frame composed with what the colour
+  /// chain had answered up to the first registration message at or after it (valid or
+  /// not), never with what arrived later, so that the output does not depend on timing:
+  ///  kPoseGraph: the pose graph of recompose_final over the data up to that answer (the
+  ///    streaming output converges to the final one);
+  ///  kEq11: eq. 11 (compose) with the registrations up to that answer.
+  enum class Streaming { kEq11, kPoseGraph };
+  Mode mode = Mode::kSfm;
+  Streaming streaming = Streaming::kPoseGraph;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
   Between between = Between::kBracket;
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
   Final final_mode = Final::kPoseGraph;
@@ -71,6 +80,13 @@ struct TrajectoryOptions {
   /// Also an edge from each chain's origin keyframe to every registered keyframe of the
   /// chain (eq. 11 relative to the origin: the Besl registration included).
   bool registration_edges = false;
+  /// Consistency gate of colour edges against depth tracking: an edge whose discrepancy
+  /// with the tracked motion over the same frames exceeds the chi-square quantile of
+  /// 1 - colour_gate_p for 6 degrees of freedom, in the metric of the two covariances
+  /// summed (ICP information composed over the frames + the colour sigmas), is refused;
+  /// so is a whole chain whose accepted edges sum beyond the quantile for 6 n degrees of
+  /// freedom (a scale error biases every edge of a chain a little). 0 = no gate.
+  double colour_gate_p = 1e-3;
   PoseGraphOptions graph;
 };
 
@@ -80,6 +96,10 @@ struct FinalReport {
   PoseGraphResult result;
   int vertices = 0;
   int depth_frames_with_information = 0;  ///< frames whose depth edge used the ICP information
+  int colour_edges_refused = 0;           ///< by the consistency gate, edge by edge
+  int chains_refused = 0;                 ///< by the gate over a chain's edges
+  int colour_edges_used = 0;              ///< in the graph after the gate
+  std::vector<std::string> refusals;      ///< the reason of each refusal
   [[nodiscard]] std::string summary() const;
 };
 
@@ -114,6 +134,18 @@ class AbsoluteTrajectory {
   /// that chain (with an accumulating window it is the best estimate so far). Frames up
   /// to `seq` become ready.
   void set_registration(std::uint64_t seq, const std::string& chain, const SfmToWorld& sfm_to_world);
+  /// A registration message that carried no registration (besl found none): the colour
+  /// chain has answered up to `seq`. set_registration counts as an answer too. Answers
+  /// must come in seq order.
+  void add_answer(std::uint64_t seq);
+  /// The depth information (icp.relative) has arrived up to `seq` (valid or not); with
+  /// wait_for_information, an answer is used only once the information reached it.
+  void add_information_upto(std::uint64_t seq) { info_upto_ = seq; }
+  void set_wait_for_information(bool wait) { wait_info_ = wait; }
+  /// Streaming frames released by max_lag_frames before the colour chain answered
+  /// (their pose depends on timing: the fallback of a colour chain that lags).
+  [[nodiscard]] int lag_releases() const { return lag_releases_; }
+  [[nodiscard]] int streaming_solves() const { return streaming_solves_; }
 
   /// Frames ready to emit; `flush` emits everything still pending.
   std::vector<TrajectorySample> take_ready(bool flush = false);
@@ -131,10 +163,18 @@ class AbsoluteTrajectory {
   void set_camera_offset(const Eigen::Isometry3d& T_sfmcam_camera) { T_sfmcam_camera_ = T_sfmcam_camera; }
 
  private:
-  TrajectorySample compose(std::uint64_t seq) const;
+  static constexpr std::uint64_t kAll = ~std::uint64_t{0};
+  /// Eq. 11 with the keyframes and registrations up to seq `upto`.
+  TrajectorySample compose(std::uint64_t seq, std::uint64_t upto = kAll) const;
+  /// The pose graph over the data up to `upto`; its samples of the frames in [from, upto].
+  std::vector<TrajectorySample> solve_graph(std::uint64_t from, std::uint64_t upto, FinalReport& rep) const;
+  /// Frames in [from, upto] as the streaming option composes them with the data up to `upto`.
+  std::vector<TrajectorySample> streaming(std::uint64_t from, std::uint64_t upto);
   [[nodiscard]] Information6d frame_information(std::uint64_t seq, bool* measured) const;
-  [[nodiscard]] bool usable(std::uint64_t keyframe_seq) const;
-  [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq) const;
+  [[nodiscard]] const SfmToWorld* registration_upto(const std::string& chain, std::uint64_t upto) const;
+  [[nodiscard]] bool usable(std::uint64_t keyframe_seq, std::uint64_t upto = kAll) const;
+  [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq,
+                                                         std::uint64_t upto = kAll) const;
   TrajectoryOptions options_;
   std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> depth_;  ///< seq -> (stamp, ICP pose)
   std::map<std::uint64_t, Information6d> depth_info_;  ///< seq -> ICP information per inlier
@@ -143,9 +183,14 @@ class AbsoluteTrajectory {
     std::string chain;
   };
   std::map<std::uint64_t, Keyframe> keyframes_;
-  std::map<std::string, SfmToWorld> registrations_;  ///< chain -> similarity
+  std::map<std::string, SfmToWorld> registrations_;                     ///< chain -> its latest similarity
+  std::map<std::string, std::map<std::uint64_t, SfmToWorld>> history_;  ///< chain -> seq -> similarity
+  std::set<std::uint64_t> answers_;  ///< registration messages not yet used for streaming
+  std::optional<std::uint64_t> last_answer_;
+  std::optional<std::uint64_t> info_upto_;
+  bool wait_info_ = false;
+  int lag_releases_ = 0, streaming_solves_ = 0;
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
-  std::optional<std::uint64_t> registered_upto_;
   std::optional<std::uint64_t> emitted_upto_;
 };
 

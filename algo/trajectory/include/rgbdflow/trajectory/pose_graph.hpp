@@ -90,6 +90,10 @@ class PoseGraph {
   std::vector<PoseGraphPrior> priors_;
 };
 
+/// The value a chi-square variable with `dof` degrees of freedom exceeds with probability
+/// `p` (dof 1: exact; else the Wilson-Hilferty approximation, within 1 % for dof >= 3).
+double chi_square_quantile(int dof, double p);
+
 /// The covariance of the composition of independent relative motions, each given by its
 /// information in its own `from` frame, expressed in the frame of the first (first-order
 /// propagation with the adjoint of the motion so far). Information that is not positive
@@ -100,6 +104,7 @@ class MotionCovariance {
   /// Appends T_prev_cur with its information (rotation first, then translation).
   void append(const Eigen::Isometry3d& T_prev_cur, const Information6d& information);
   [[nodiscard]] Information6d information() const;  ///< of the composed motion
+  [[nodiscard]] const Eigen::Matrix<double, 6, 6>& covariance() const { return covariance_; }
   [[nodiscard]] const Eigen::Isometry3d& motion() const { return T_; }
   [[nodiscard]] int steps() const { return steps_; }
 

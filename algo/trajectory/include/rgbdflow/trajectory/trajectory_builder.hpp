@@ -15,6 +15,7 @@
 
 #include "rgbdflow/trajectory/absolute_trajectory.hpp"
 #include "rgbdflow/types/cloud.hpp"
+#include "rgbdflow/types/report.hpp"
 #include "rgbdflow/types/rgbd.hpp"
 #include "rgbdflow/types/sfm.hpp"
 
@@ -25,6 +26,14 @@ struct CloudOptions {
   int depth_stride = 4;         ///< pixel stride of the depth cloud
   double depth_max_m = 10.0;    ///< farther depth is not put in the depth cloud [m]
 };
+
+/// The "trajectory" report (JSON + Markdown): the final pose graph's vertices and edges,
+/// the consistency gate's refusals with their reasons, the streaming solves and the
+/// frames released by the lag bound.
+Report trajectory_report(const FinalReport& final_report, const AbsoluteTrajectory& trajectory);
+/// One line per gate refusal, and one for frames released by the lag bound (if any).
+std::vector<std::string> trajectory_warnings(const FinalReport& final_report,
+                                             const AbsoluteTrajectory& trajectory);
 
 class TrajectoryBuilder {
  public:
@@ -37,6 +46,11 @@ class TrajectoryBuilder {
   void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers) {
     traj_.add_depth_information(seq, information, inliers);
   }
+  /// A depth motion (icp.relative) arrived for frame `seq`, valid or not; with
+  /// `wait` the streaming trajectory waits for it (see AbsoluteTrajectory).
+  void add_information_upto(std::uint64_t seq) { traj_.add_information_upto(seq); }
+  void set_wait_for_information(bool wait) { traj_.set_wait_for_information(wait); }
+  [[nodiscard]] const AbsoluteTrajectory& trajectory() const { return traj_; }
   /// Tie points of keyframe pair (ref, cur), received with sequence number `seq`. The
   /// SFM frame of a chain is the colour camera of its first keyframe (identity pose).
   void add_tie_points(std::uint64_t seq, const TiePoints& ties);
