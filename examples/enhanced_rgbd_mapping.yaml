@@ -15,6 +15,7 @@
 # Writes into --out: trajectory.txt (TUM, streaming), trajectory_final.txt (every frame
 # again with the final registrations, at the end), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, ate.md, registration.json + registration.md (Table 2),
+# trajectory.json + trajectory.md (the pose graph's edges and refusals),
 # sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
 # preview.png.
 #
@@ -75,12 +76,13 @@ nodes:
     type: besl
     inputs: { tie_points: pauta.tie_points, scale: pauta.scale }
     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
-  # Eq. 11 (trajectory.pose, streaming): keyframes from the scaled, registered SFM chain;
-  # the frames in between by the ICP motion, corrected towards the next keyframe
-  # (between_keyframes: bracket; ICP alone slips along the corridor, where point-to-plane
-  # is degenerate). At end of stream trajectory.final_pose: the keyframe pose graph
-  # (depth edges weighted by the ICP information, colour edges between registered SFM
-  # keyframes, Cauchy loss); `final: eq11` recomposes by eq. 11 instead.
+  # The keyframe pose graph (depth edges weighted by the ICP information, colour edges
+  # between registered SFM keyframes that agree with depth tracking within both
+  # uncertainties, Cauchy loss): trajectory.pose (streaming) solves it over the data up to
+  # the colour chain's answer covering each frame, trajectory.final_pose at end of stream;
+  # frames between keyframes follow the ICP motion, corrected towards the next keyframe
+  # (ICP alone slips along the corridor, where point-to-plane is degenerate).
+  # `streaming: eq11` / `final: eq11` compose by eq. 11 instead.
   trajectory:
     type: trajectory
     align: any
@@ -120,6 +122,11 @@ nodes:
   report:
     type: report_writer
     inputs: { report: besl.report }
+  # trajectory.json / trajectory.md: the pose graph's edges, the colour edges the depth
+  # consistency gate refused and why, the streaming poses released by the lag bound.
+  trajectory_report:
+    type: report_writer
+    inputs: { report: trajectory.report }
   sfm_ply:
     type: ply_writer
     inputs: { cloud: trajectory.sfm_points }

@@ -61,7 +61,7 @@ class TrajectoryNode : public Node {
 
   explicit TrajectoryNode(const NodeConfig& c)
       : traj_(options(c.params), c.params.bind<mapping::CloudOptions>()) {
-    traj_.set_wait_for_information(c.connected(kRelative));
+    traj_.set_waits(c.connected(kRelative), c.connected(kFrame));
   }
 
   void process(Context& ctx) override {

@@ -60,6 +60,7 @@ TrajectoryBuilder::TrajectoryBuilder(const TrajectoryOptions& trajectory, const 
 void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> f) {
   traj_.set_camera_offset(f->T_color_depth);  // SFM tracks the colour camera
   T_color_depth_ = f->T_color_depth;
+  have_extrinsics_ = true;
   if (const auto done = emitted_.find(seq); done != emitted_.end()) {
     add_depth(*f, done->second, depth_cloud_);  // its pose left already
     add_to_submap(seq, *f);
@@ -106,7 +107,7 @@ void TrajectoryBuilder::add_tie_points(std::uint64_t seq, const TiePoints& t) {
 
 void TrajectoryBuilder::add_registration(std::uint64_t seq, const Registration& r) { pending_reg_[seq] = r; }
 
-void TrajectoryBuilder::resolve_registrations() {
+void TrajectoryBuilder::resolve_registrations(bool flush) {
   // In seq order, each once its tie points (and, when valid, its chain origin's depth
   // pose) are in: the streaming trajectory uses the answers in that order.
   for (auto it = pending_reg_.begin(); it != pending_reg_.end();) {
@@ -120,7 +121,8 @@ void TrajectoryBuilder::resolve_registrations() {
     // besl registers into the chain's metric frame (colour camera of its first keyframe);
     // the world pose of that keyframe comes from the depth trajectory.
     const auto origin_pose = traj_.depth_pose(origin_.at(chain->second));
-    if (!origin_pose) break;  // the origin's depth pose has not arrived yet
+    if (!origin_pose) break;                                 // the origin's depth pose has not arrived yet
+    if (wait_frames_ && !have_extrinsics_ && !flush) break;  // nor a frame with the extrinsics
     SfmToWorld s;
     s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second.T_depth_sfm;
     s.scale_xyz = Eigen::Vector3d::Constant(it->second.scale);
@@ -130,7 +132,7 @@ void TrajectoryBuilder::resolve_registrations() {
 }
 
 std::vector<TrajectorySample> TrajectoryBuilder::take_ready(bool flush) {
-  resolve_registrations();
+  resolve_registrations(flush);
   std::vector<TrajectorySample> ready = traj_.take_ready(flush);
   for (const auto& s : ready) {
     if (const auto f = frames_.find(s.seq); f != frames_.end()) {

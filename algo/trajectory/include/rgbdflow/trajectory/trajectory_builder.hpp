@@ -46,10 +46,15 @@ class TrajectoryBuilder {
   void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers) {
     traj_.add_depth_information(seq, information, inliers);
   }
-  /// A depth motion (icp.relative) arrived for frame `seq`, valid or not; with
-  /// `wait` the streaming trajectory waits for it (see AbsoluteTrajectory).
+  /// A depth motion (icp.relative) arrived for frame `seq`, valid or not.
   void add_information_upto(std::uint64_t seq) { traj_.add_information_upto(seq); }
-  void set_wait_for_information(bool wait) { traj_.set_wait_for_information(wait); }
+  /// Which inputs the streaming trajectory waits for (those connected): the depth
+  /// information up to each colour answer, and a frame (the colour-depth extrinsics)
+  /// before the first registration is used (at end of stream: the extrinsics so far).
+  void set_waits(bool information, bool frames) {
+    traj_.set_wait_for_information(information);
+    wait_frames_ = frames;
+  }
   [[nodiscard]] const AbsoluteTrajectory& trajectory() const { return traj_; }
   /// Tie points of keyframe pair (ref, cur), received with sequence number `seq`. The
   /// SFM frame of a chain is the colour camera of its first keyframe (identity pose).
@@ -79,7 +84,7 @@ class TrajectoryBuilder {
   [[nodiscard]] std::size_t pending_registrations() const { return pending_reg_.size(); }
 
  private:
-  void resolve_registrations();
+  void resolve_registrations(bool flush);
   void add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera, VoxelCloud& cloud) const;
   void add_to_submap(std::uint64_t seq, const RgbdFrame& f);
 
@@ -88,6 +93,7 @@ class TrajectoryBuilder {
   CloudOptions cloud_;
   VoxelCloud sfm_cloud_, depth_cloud_;
   Eigen::Isometry3d T_color_depth_ = Eigen::Isometry3d::Identity();
+  bool have_extrinsics_ = false, wait_frames_ = false;
   std::map<std::uint64_t, std::shared_ptr<const RgbdFrame>> frames_;  ///< waiting for their pose
   std::map<std::uint64_t, Eigen::Isometry3d> emitted_;                ///< poses already given out
   std::set<std::string> chains_;
