@@ -67,6 +67,7 @@
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/synthetic/render.hpp"
 #include "rgbdflow/tsdf/map_fusion.hpp"
+#include "run_graph.hpp"
 
 using namespace rgbdflow;
 
@@ -277,21 +278,10 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
       std::lock_guard<std::mutex> l(s.m);
       s.meshes[n] = *p.as<TriangleMesh>();
     });
-  const auto t0 = std::chrono::steady_clock::now();
-  RunResult rr;
-  try {
-    Executor ex(graph, registry, eo);
-    rr = ex.run();
-  } catch (const std::exception& e) {
-    out.error = e.what();
-    return out;
-  }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (rr.status != RunStatus::kOk) {
-    out.error = rr.error;
-    return out;
-  }
-  out.ok = true;
+  const bench::GraphRun run = bench::run_graph(graph, registry, std::move(eo));
+  out.ok = run.ok;
+  out.error = run.error;
+  out.seconds = run.seconds;
   return out;
 }
 

@@ -38,6 +38,7 @@
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
+#include "run_graph.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
 #include "rgbdflow/synthetic/scene.hpp"
 #endif
@@ -233,20 +234,10 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        if (q->status.find("constant velocity") != std::string::npos) ++taps.fallback_velocity;
                        taps.icp_by_seq[p.header().seq] = q->T_world_camera;
                      }});
-  const auto t0 = std::chrono::steady_clock::now();
-  RunResult rr;
-  try {
-    Executor ex(graph, registry, eo);
-    rr = ex.run();
-  } catch (const std::exception& e) {
-    fig.error = e.what();
-    return fig;
-  }
-  fig.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (rr.status != RunStatus::kOk) {
-    fig.error = rr.error;
-    return fig;
-  }
+  const bench::GraphRun run = bench::run_graph(graph, registry, std::move(eo));
+  fig.seconds = run.seconds;
+  fig.error = run.error;
+  if (!run.ok) return fig;
   fig.ran = true;
   fig.frames = static_cast<int>(taps.gt.size());
   fig.keyframes = static_cast<int>(taps.ties.size());

@@ -1,5 +1,6 @@
 // Scene builders (room, corridor, boxes), trajectories and exact geometry queries.
 #include "rgbdflow/synthetic/scene.hpp"
+#include "rgbdflow/types/pose.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -204,21 +205,6 @@ std::vector<Eigen::Vector3d> sample_surface(const Scene& scene, double spacing_m
                       (-f.half_v + (j + 0.5) * sv) * f.axis_v);
   }
   return out;
-}
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                          const Eigen::Vector3d& up) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(up);
-  if (x.norm() < 1e-9) x = z.unitOrthogonal();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
 }
 
 int Sequence::default_frames(SceneKind kind) {

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "rgbdflow/tsdf/tsdf_volume.hpp"
+#include "rgbdflow/types/pose.hpp"
 
 namespace rgbdflow::vdb::test {
 
@@ -87,20 +88,6 @@ inline PinholeCamera test_camera(int w = 640, int h = 480) {
   return {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1)};
 }
 
-/// Camera at `eye` looking at `target` (y of the image down, roughly -world_up).
-inline Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                                 const Eigen::Vector3d& up = Eigen::Vector3d(0, 0, 1)) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(up);
-  if (x.norm() < 1e-6) x = z.unitOrthogonal();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
-}
+using rgbdflow::look_at;  // the test scenes' cameras (rgbdflow/types/pose.hpp)
 
 }  // namespace rgbdflow::vdb::test

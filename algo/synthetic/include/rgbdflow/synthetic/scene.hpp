@@ -124,10 +124,6 @@ class Sequence {
   int box_material_ = 0;
 };
 
-/// Camera pose looking from `eye` at `target` (camera -> world), world z up.
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
-
 /// 64-bit mixing hash (splitmix64 finaliser); the basis of every seeded effect.
 inline std::uint64_t mix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;

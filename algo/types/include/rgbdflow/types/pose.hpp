@@ -1,5 +1,5 @@
-// Poses: a stamped absolute camera pose and a relative motion between two frames.
-// Header-only, Eigen only.
+// Poses: a stamped absolute camera pose, a relative motion between two frames, and
+// the pose of a camera looking at a point. Header-only, Eigen only.
 #pragma once
 
 #include <cstdint>
@@ -32,5 +32,22 @@ struct RelativePose {
   /// xi = (rotation, translation); zero = not given.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
 };
+
+/// T_world_camera of a camera at `eye` looking at `target`: the optical axis (z) towards
+/// `target`, the image's y axis down, i.e. roughly along -`up`.
+inline Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                                 const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  Eigen::Vector3d x = z.cross(up);
+  if (x.norm() < 1e-9) x = z.unitOrthogonal();  // looking along `up`
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = y;
+  T.linear().col(2) = z;
+  T.translation() = eye;
+  return T;
+}
 
 }  // namespace rgbdflow
