@@ -25,6 +25,7 @@ function(rgbdflow_add_node)
   endif()
   set(target rgbdflow_${ARG_KIND}_${ARG_NAME})
   add_library(${target} MODULE ${ARG_SOURCES})
+  set_property(GLOBAL APPEND PROPERTY RGBDFLOW_PLUGIN_TARGETS ${target})  # every plugin of the build
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target})
   # The node SDK only: a plugin never depends on the runtime (loader, executor).
   if(TARGET rgbdflow_node)

@@ -75,7 +75,8 @@ endfunction()
 # At the top of a test or bench folder that runs node plugins: when the build leaves one of these
 # node types out (RGBDFLOW_NODES; ALL: any subset), prints which tests are not built and
 # why, and returns from the folder, so a subset build names every test it skips.
-# Otherwise sets `required_node_targets` (the plugin targets, for add_dependencies).
+# Otherwise sets `required_node_targets` (the plugin targets, for add_dependencies;
+# with ALL, every node and extension plugin of the build).
 macro(rgbdflow_requires_nodes)
   set(_rgbdflow_missing)
   set(required_node_targets)
@@ -84,6 +85,8 @@ macro(rgbdflow_requires_nodes)
       if(RGBDFLOW_NODES)
         list(APPEND _rgbdflow_missing "every node type (RGBDFLOW_NODES selects a subset)")
       endif()
+      get_property(_rgbdflow_all GLOBAL PROPERTY RGBDFLOW_PLUGIN_TARGETS)
+      list(APPEND required_node_targets ${_rgbdflow_all})
     elseif(TARGET rgbdflow_node_${_rgbdflow_node})
       list(APPEND required_node_targets rgbdflow_node_${_rgbdflow_node})
     else()

@@ -5,5 +5,4 @@ rgbdflow_requires_nodes(ALL)
 rgbdflow_add_gtest(NAME data_graph_test SOURCES data_graph_test.cpp
   LIBS rgbdflow::payloads rgbdflow_eval rgbdflow_io rgbdflow_io_test_util)
 target_compile_definitions(data_graph_test PRIVATE RGBDFLOW_DATA_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(data_graph_test rgbdflow_node_synthetic_rgbd rgbdflow_node_tum_rgbd rgbdflow_node_gt_pose
-  rgbdflow_node_trajectory_writer)
+add_dependencies(data_graph_test ${required_node_targets})
