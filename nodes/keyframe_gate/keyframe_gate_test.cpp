@@ -6,17 +6,12 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/sfm/testing/colour_frames.hpp"
+#include "camera_header.hpp"
 
 namespace rgbdflow {
-namespace {
 
-Header header_of(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
-  h.frame_id = "camera";
-  return h;
-}
+using test::camera_header;
+namespace {
 
 RelativePose true_motion(const std::vector<RgbdFrame>& f, std::size_t i) {
   RelativePose r;
@@ -32,8 +27,8 @@ TEST(KeyframeGateNode, DecidesEveryFrameFromTheDepthMotion) {
     Harness h("keyframe_gate",
               {{"min_tracked_share", 0.0}, {"min_overlap", min_overlap}, {"max_gap", std::int64_t{5}}});
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      h.push("frame", frames[i], header_of(i));
-      h.push("relative", true_motion(frames, i), header_of(i));
+      h.push("frame", frames[i], camera_header(i));
+      h.push("relative", true_motion(frames, i), camera_header(i));
     }
     h.run();
     const auto d = h.outputs<DetectDecision>("decision");
@@ -58,7 +53,7 @@ TEST(KeyframeGateNode, DecidesEveryFrameFromTheDepthMotion) {
 TEST(KeyframeGateNode, TracksTheKeyframeCornersByDefault) {
   const auto frames = colour::testing::render(12);
   Harness h("keyframe_gate");
-  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], header_of(i));
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], camera_header(i));
   h.run();
   const auto d = h.outputs<DetectDecision>("decision");
   ASSERT_EQ(d.size(), frames.size());
@@ -74,7 +69,7 @@ TEST(KeyframeGateNode, TracksTheKeyframeCornersByDefault) {
 TEST(KeyframeGateNode, WithoutDepthMotionEveryFrameIsDetectedAndCounted) {
   const auto frames = colour::testing::render(4);
   Harness h("keyframe_gate", {{"min_tracked_share", 0.0}, {"min_overlap", 0.5}});
-  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], header_of(i));
+  for (std::size_t i = 0; i < frames.size(); ++i) h.push("frame", frames[i], camera_header(i));
   h.run();
   const auto d = h.outputs<DetectDecision>("decision");
   ASSERT_EQ(d.size(), 4u);

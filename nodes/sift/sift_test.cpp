@@ -9,20 +9,15 @@
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/sfm/testing/colour_frames.hpp"
+#include "camera_header.hpp"
 
 namespace rgbdflow {
+
+using test::camera_header;
 namespace {
 
-Header header_of(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
-  h.frame_id = "camera";
-  return h;
-}
-
 void run(Harness& h, const std::vector<RgbdFrame>& frames) {
-  for (const auto& f : frames) h.push("frame", f, header_of(f.index));
+  for (const auto& f : frames) h.push("frame", f, camera_header(f.index));
   h.run();
 }
 
@@ -74,8 +69,8 @@ TEST(SiftNode, GateInputReplacesTheStride) {
     DetectDecision d;
     d.seq = f.index;
     d.detect = f.index == 1 || f.index == 4;  // not the stride's 0, 2, 4
-    h.push("frame", f, header_of(f.index));
-    h.push("gate", d, header_of(f.index));
+    h.push("frame", f, camera_header(f.index));
+    h.push("gate", d, camera_header(f.index));
   }
   h.run();
   const auto features = h.outputs<Features>("features");

@@ -1,11 +1,11 @@
 // Test helpers for the plane and quality nodes: synthetic room frames as the
-// synthetic_rgbd node renders them, and the headers of a 30 Hz camera.
+// synthetic_rgbd node renders them (and camera_header.hpp's 30 Hz headers).
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
-#include "rgbdflow/graph/message.hpp"
+#include "camera_header.hpp"
 #include "rgbdflow/synthetic/source.hpp"
 
 namespace rgbdflow::test {
@@ -16,15 +16,6 @@ inline std::vector<RgbdFrame> room_frames(int n, int step = 10) {
   std::vector<RgbdFrame> out;
   for (int k = 0; k < n; ++k) out.push_back(source.render(k * step).frame);
   return out;
-}
-
-/// The header of frame `seq` of a 30 Hz camera.
-inline Header camera_header(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33333333;
-  h.frame_id = "camera";
-  return h;
 }
 
 }  // namespace rgbdflow::test

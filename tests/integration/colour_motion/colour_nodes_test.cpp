@@ -10,22 +10,17 @@
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/sfm/testing/colour_frames.hpp"
 #include "rgbdflow/sfm/testing/synthetic_pair.hpp"
+#include "camera_header.hpp"
 
 namespace rgbdflow {
+
+using test::camera_header;
 namespace {
 
 using colour::testing::colour_truth;
 using colour::testing::direction_error_deg;
 using colour::testing::render;
 using colour::testing::rotation_error_deg;
-
-Header header_of(std::uint64_t seq) {
-  Header h;
-  h.seq = seq;
-  h.stamp_ns = static_cast<std::int64_t>(seq) * 33'333'333;
-  h.frame_id = "camera";
-  return h;
-}
 
 using Inputs = std::vector<std::pair<std::string, std::vector<Packet>>>;
 
@@ -49,7 +44,7 @@ NodeRun run_node(const std::string& type, const std::map<std::string, ParamValue
 std::vector<Packet> frame_packets(const std::vector<RgbdFrame>& frames) {
   std::vector<Packet> p;
   for (const auto& f : frames)
-    p.push_back(make_packet<RgbdFrame>(header_of(f.index), std::make_shared<const RgbdFrame>(f)));
+    p.push_back(make_packet<RgbdFrame>(camera_header(f.index), std::make_shared<const RgbdFrame>(f)));
   return p;
 }
 
@@ -129,7 +124,7 @@ TEST_F(ColourNodes, HalfOutlierMatchesRejected) {
     m->matches[i].cur = any(rng);
     injected.insert({m->matches[i].ref, m->matches[i].cur});
   }
-  const std::vector<Packet> in{make_packet<Matches>(header_of(3), m)};
+  const std::vector<Packet> in{make_packet<Matches>(camera_header(3), m)};
   const NodeRun r = five_point(in);
   const auto pose = r.out.at("pose")[0].as<RelativePose>();
   ASSERT_TRUE(pose->valid) << pose->status;
@@ -150,8 +145,8 @@ TEST_F(ColourNodes, HalfOutlierMatchesRejected) {
   prior.ref_seq = 0;
   prior.cur_seq = 3;
   prior.T_ref_cur = frames_->at(0).T_world_camera_gt->inverse() * *frames_->at(3).T_world_camera_gt;
-  const NodeRun rp =
-      five_point(in, {make_packet<RelativePose>(header_of(3), std::make_shared<const RelativePose>(prior))});
+  const NodeRun rp = five_point(
+      in, {make_packet<RelativePose>(camera_header(3), std::make_shared<const RelativePose>(prior))});
   const auto pp = rp.out.at("pose")[0].as<RelativePose>();
   ASSERT_TRUE(pp->valid) << pp->status;
   const auto pos = pp->status.find("prior rejected ");
@@ -171,7 +166,7 @@ TEST_F(ColourNodes, PerFramePriorsAreChainedToTheKeyframe) {
     p.cur_seq = static_cast<std::uint64_t>(i);
     p.T_ref_cur = frames_->at(i - 1).T_world_camera_gt->inverse() * *frames_->at(i).T_world_camera_gt;
     priors.push_back(
-        make_packet<RelativePose>(header_of(p.cur_seq), std::make_shared<const RelativePose>(p)));
+        make_packet<RelativePose>(camera_header(p.cur_seq), std::make_shared<const RelativePose>(p)));
   }
   const NodeRun r = five_point(*matches_, priors);
   for (const auto& p : r.out.at("pose")) {
@@ -241,7 +236,7 @@ TEST(ColourDegenerate, FewerThanFiveMatches) {
   auto few = std::make_shared<Matches>(*m[1].as<Matches>());
   ASSERT_TRUE(few->keyframe);
   few->matches.resize(4);
-  const NodeRun r = five_point({make_packet<Matches>(header_of(1), few)});
+  const NodeRun r = five_point({make_packet<Matches>(camera_header(1), few)});
   const auto pose = r.out.at("pose")[0].as<RelativePose>();
   EXPECT_FALSE(pose->valid);
   EXPECT_NE(pose->status.find("fewer than 5"), std::string::npos) << pose->status;
