@@ -258,32 +258,31 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   fig.chains_refused = json_int("chains_refused");
   fig.lag_releases = json_int("lag_releases");
   fig.trajectory_summary = taps.trajectory_summary;
-  // Final poses placed with a colour scale: at or between pose-graph vertices that are
-  // keyframes of a chain with a valid registration (the vertices with colour edges), or
-  // composed by eq. 11 ("sfm:...", final: eq11).
+  // Poses placed with a colour scale: inside the span of a chain with a valid
+  // registration (from its first to its last keyframe), where the chain's colour edges
+  // hold the pose graph, or composed by eq. 11 ("sfm:...", final: eq11).
   {
     std::set<std::string> registered;
     for (const auto& [seq, r] : taps.regs)
       if (r.valid && taps.ties.count(seq)) registered.insert(taps.ties.at(seq).sfm_frame);
-    std::set<std::uint64_t> colour_vertices;
+    std::map<std::string, std::pair<std::uint64_t, std::uint64_t>> spans;  // chain -> first, last keyframe
     for (const auto& [seq, t] : taps.ties)
       if (registered.count(t.sfm_frame)) {
-        colour_vertices.insert(t.ref_seq);
-        colour_vertices.insert(t.cur_seq);
+        auto [it, fresh] = spans.try_emplace(t.sfm_frame, t.ref_seq, t.cur_seq);
+        it->second.first = std::min({it->second.first, t.ref_seq, t.cur_seq});
+        it->second.second = std::max({it->second.second, t.ref_seq, t.cur_seq});
       }
-    const auto colour_placed = [&](const std::string& src) {
+    const auto colour_placed = [&](std::uint64_t seq, const std::string& src) {
       if (src.rfind("sfm:", 0) == 0) return true;
       if (src.rfind("graph:", 0) != 0) return false;
-      const std::string ids = src.substr(6);
-      const auto dash = ids.find('-');
-      const std::uint64_t a = std::stoull(ids.substr(0, dash));
-      const std::uint64_t b = dash == std::string::npos ? a : std::stoull(ids.substr(dash + 1));
-      return colour_vertices.count(a) != 0 || colour_vertices.count(b) != 0;
+      for (const auto& [chain, span] : spans)
+        if (span.first <= seq && seq <= span.second) return true;
+      return false;
     };
     fig.colour_final = 0;
-    for (const auto& [seq, src] : taps.final_source) fig.colour_final += colour_placed(src) ? 1 : 0;
+    for (const auto& [seq, src] : taps.final_source) fig.colour_final += colour_placed(seq, src) ? 1 : 0;
     fig.colour_frames = 0;
-    for (const auto& [seq, e] : taps.est_by_seq) fig.colour_frames += colour_placed(e.second) ? 1 : 0;
+    for (const auto& [seq, e] : taps.est_by_seq) fig.colour_frames += colour_placed(seq, e.second) ? 1 : 0;
   }
 
   for (const auto& [seq, r] : taps.regs) {

@@ -93,8 +93,9 @@ class IcpNode : public Node {
     if (!first && r.status != "ok")
       ctx.warn("icp: " + (pose.status = "frame " + std::to_string(seq) + ": " + r.status));
     ctx.emit(kPose, std::move(pose));
-    ctx.emit(kRelative, mapping::relative_pose(r, first ? seq : prev_seq_, seq));  // with its information
+    ctx.emit(kRelative, mapping::relative_pose(r, first ? seq : prev_seq_, seq, key_seq_));  // + information
     prev_seq_ = seq;
+    if (r.new_keyframe) key_seq_ = seq;
   }
 
   void flush(Context& ctx) override {
@@ -111,7 +112,7 @@ class IcpNode : public Node {
 
   Options o_;
   mapping::DepthTracker tracker_;
-  std::uint64_t prev_seq_ = 0;
+  std::uint64_t prev_seq_ = 0, key_seq_ = RelativePose::kSameAsRef;
 };
 
 }  // namespace rgbdflow

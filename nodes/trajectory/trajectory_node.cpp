@@ -72,7 +72,7 @@ class TrajectoryNode : public Node {
       headers_[h.seq] = h;
     }
     if (const auto r = ctx.get(kRelative)) {
-      if (r->valid) traj_.add_depth_information(r->cur_seq, r->information, r->inliers);
+      traj_.add_depth_motion(*r);
       traj_.add_information_upto(ctx.header_of(kRelative).seq);
     }
     if (const auto t = ctx.get(kTies)) traj_.add_tie_points(ctx.header_of(kTies).seq, *t);

@@ -50,7 +50,8 @@ Eigen::Matrix<double, 6, 6> move_information(const Eigen::Matrix<double, 6, 6>& 
   return ad_inv.transpose() * information_a * ad_inv;
 }
 
-RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq) {
+RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq,
+                           std::uint64_t keyframe_seq) {
   RelativePose rel;
   rel.ref_seq = ref_seq;
   rel.cur_seq = cur_seq;
@@ -65,6 +66,8 @@ RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uin
   rel.inliers = r.icp.inliers;
   rel.residual = r.icp.rms_m;
   rel.information = r.information_prev_cur;
+  if (r.valid && r.source == TrackSource::kKeyframe && keyframe_seq != ref_seq)
+    rel.measured_from_seq = keyframe_seq;
   return rel;
 }
 
@@ -213,6 +216,7 @@ TrackResult DepthTracker::track(const cv::Mat& depth_m, const PinholeCamera& k,
     if (opt_.reference == TrackReference::kKeyframe) {
       key_ = cur_;
       ++counts_.keyframes;
+      res.new_keyframe = true;
     }
     std::swap(prev_, cur_);
     return res;
@@ -346,6 +350,7 @@ TrackResult DepthTracker::track(const cv::Mat& depth_m, const PinholeCamera& k,
       key_ = cur_;
       T_world_key_ = res.T_world_camera;
       ++counts_.keyframes;
+      res.new_keyframe = true;
     }
   }
   std::swap(prev_, cur_);

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 namespace rgbdflow::mapping {
 
@@ -60,19 +63,83 @@ std::string FinalReport::summary() const {
 }
 
 void AbsoluteTrajectory::add_depth_information(std::uint64_t seq, const Information6d& information,
-                                               int inliers) {
+                                               int inliers, std::uint64_t measured_from) {
   if (inliers > 0 && information.allFinite() && information.trace() > 0)
-    depth_info_[seq] = information / static_cast<double>(inliers);
+    depth_info_[seq] = {information / static_cast<double>(inliers),
+                        measured_from < seq ? measured_from : RelativePose::kSameAsRef};
 }
 
-Information6d AbsoluteTrajectory::frame_information(std::uint64_t seq, bool* measured) const {
+void AbsoluteTrajectory::add_depth_motion(const RelativePose& r) {
+  if (r.valid && !r.up_to_scale)
+    add_depth_information(r.cur_seq, r.information, r.inliers, r.measured_from_seq);
+}
+
+AbsoluteTrajectory::DepthStep AbsoluteTrajectory::depth_step(std::uint64_t seq) const {
+  const auto it = depth_.find(seq);
+  DepthStep st;
+  st.from = std::prev(it)->first;  // callers never ask for the first frame
   const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
-  if (const auto it = depth_info_.find(seq); it != depth_info_.end()) {
-    *measured = true;
-    return it->second / s2;
+  const auto info = depth_info_.find(seq);
+  if (info == depth_info_.end()) {
+    st.information = isotropic(options_.depth_sigma_m, options_.depth_sigma_m);  // rotation: sigma per metre
+    return st;
   }
-  *measured = false;
-  return isotropic(options_.depth_sigma_m, options_.depth_sigma_m);  // rotation: sigma per metre of range
+  st.measured = true;
+  st.information = info->second.per_inlier / s2;  // of T_prev_cur
+  const std::uint64_t m = info->second.measured_from;
+  if (m != RelativePose::kSameAsRef && m < st.from && depth_.count(m) != 0) {
+    // Back in the keyframe's frame, where it was measured: T_prev_cur = T_prev_m T_m_cur
+    // with T_prev_m known, Lambda_m = Ad(T_prev_m)^T Lambda_prev Ad(T_prev_m).
+    const Eigen::Matrix<double, 6, 6> Ad = adjoint(depth_.at(st.from).second.inverse() * depth_.at(m).second);
+    st.information = Ad.transpose() * st.information * Ad;
+    st.from = m;
+  }
+  return st;
+}
+
+AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked_chained(std::uint64_t a, std::uint64_t b) const {
+  Tracked out;
+  MotionCovariance cov;
+  auto prev = depth_.find(a);
+  const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
+  for (auto it = std::next(prev); it != depth_.end() && it->first <= b; prev = it++) {
+    const auto info = depth_info_.find(it->first);
+    cov.append(prev->second.second.inverse() * it->second.second,
+               info != depth_info_.end() ? Information6d(info->second.per_inlier / s2)
+                                         : isotropic(options_.depth_sigma_m, options_.depth_sigma_m));
+  }
+  out.T_a_b = cov.motion();
+  out.covariance = cov.covariance();
+  return out;
+}
+
+AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked(std::uint64_t a, std::uint64_t b) const {
+  Tracked out;
+  const Eigen::Isometry3d& D_a = depth_.at(a).second;
+  out.T_a_b = D_a.inverse() * depth_.at(b).second;
+  // Walk both chains of measurements back to the frame they share (each step goes to an
+  // earlier frame, so both end at the first frame at the latest).
+  std::vector<std::pair<std::uint64_t, DepthStep>> chain_a, chain_b;
+  std::uint64_t pa = a, pb = b;
+  const auto back = [this](std::uint64_t& p, std::vector<std::pair<std::uint64_t, DepthStep>>& chain) {
+    chain.emplace_back(p, depth_step(p));
+    p = chain.back().second.from;
+  };
+  while (pa != pb) pa > pb ? back(pa, chain_a) : back(pb, chain_b);
+  const std::uint64_t shared = pa;
+  const auto covariance = [&](const std::vector<std::pair<std::uint64_t, DepthStep>>& chain) {
+    MotionCovariance cov;  // in the shared frame, composed from it outwards
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      out.measured += it->second.measured ? 1 : 0;
+      cov.append(depth_.at(it->second.from).second.inverse() * depth_.at(it->first).second,
+                 it->second.information);
+    }
+    return cov.covariance();
+  };
+  // T_a_b = T_s_a^-1 T_s_b: first order, xi_ab = Ad(T_a_s) (xi_b - xi_a).
+  const Eigen::Matrix<double, 6, 6> Ad = adjoint(D_a.inverse() * depth_.at(shared).second);
+  out.covariance = Ad * (covariance(chain_a) + covariance(chain_b)) * Ad.transpose();
+  return out;
 }
 
 std::vector<TrajectorySample> AbsoluteTrajectory::recompose_final(FinalReport* report) const {
@@ -113,6 +180,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   for (auto it = depth_.begin(); it != end; ++it)
     if ((it->first - first) % every == 0) vertices.insert(it->first);
   vertices.insert(std::prev(end)->first);
+  // The keyframes frames were aligned to: with them as vertices, every depth edge is
+  // the measurement of one alignment (or a chain of frame-to-frame ones), independent
+  // of the others.
+  for (const auto& [seq, info] : depth_info_)
+    if (seq <= upto && info.measured_from != RelativePose::kSameAsRef &&
+        depth_.count(info.measured_from) != 0)
+      vertices.insert(info.measured_from);
   std::map<std::string, std::vector<std::uint64_t>> chains;  // chain -> its usable keyframes in order
   for (const auto& [k, kf] : keyframes_) {
     if (k > upto) break;
@@ -120,23 +194,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     vertices.insert(k);
     chains[kf.chain].push_back(k);
   }
-  // The tracked motion a -> b and its covariance composed from the frames' ICP information.
-  const auto tracked = [&](std::uint64_t a, std::uint64_t b, int* measured_frames) {
-    MotionCovariance cov;
-    auto prev = depth_.find(a);
-    for (auto it = std::next(prev); it != depth_.end() && it->first <= b; prev = it++) {
-      bool measured = false;
-      const Information6d info = frame_information(it->first, &measured);
-      if (measured_frames) *measured_frames += measured ? 1 : 0;
-      cov.append(prev->second.second.inverse() * it->second.second, info);
-    }
-    return cov;
-  };
   PoseGraph graph;
   for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
-  for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b)
-    graph.add_edge({*a, *b, depth_.at(*a).second.inverse() * depth_.at(*b).second,
-                    tracked(*a, *b, &rep.depth_frames_with_information).information(), "depth", false});
+  for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
+    const Tracked d = tracked(*a, *b);
+    rep.depth_frames_with_information += d.measured;
+    graph.add_edge({*a, *b, d.T_a_b, invert_symmetric(d.covariance, 1e-300), "depth", false});
+  }
   // Colour edges: consecutive registered keyframes of a chain (scaled SFM motion), each
   // checked against the tracked motion over the same frames.
   const double sr = options_.colour_sigma_deg * M_PI / 180, st = options_.colour_sigma_m;
@@ -155,24 +219,24 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       const Eigen::Isometry3d Z_c =
           world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
       if (gate) {
-        const MotionCovariance cov = tracked(a, b, nullptr);
-        const Eigen::Matrix<double, 6, 1> r = discrepancy(Z_c, cov.motion());
-        const double d2 = r.dot((cov.covariance() + colour_cov).ldlt().solve(r));
+        const Tracked cov = tracked_chained(a, b);
+        const Eigen::Matrix<double, 6, 1> r = discrepancy(Z_c, cov.T_a_b);
+        const double d2 = r.dot((cov.covariance + colour_cov).ldlt().solve(r));
         if (!(d2 <= edge_limit)) {
           ++rep.colour_edges_refused;
           std::snprintf(buf, sizeof buf,
                         "colour edge %llu->%llu (%s) refused: %.1f mm, %.2f deg from depth tracking, "
                         "chi2 %.1f > %.1f",
                         static_cast<unsigned long long>(a), static_cast<unsigned long long>(b), chain.c_str(),
-                        r.tail<3>().norm() * 1e3, r.head<3>().norm() * 90 / M_PI, d2, edge_limit);
+                        r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI, d2, edge_limit);
           rep.refusals.emplace_back(buf);
           continue;
         }
         sum_d2 += d2;
         // Eq. (s): the factor s minimising sum |t_d - s t_c|^2 in the metric of the
         // summed translation covariances, and its variance 1 / sum t_c^T W t_c.
-        const Eigen::Matrix3d W = (cov.covariance() + colour_cov).bottomRightCorner<3, 3>().inverse();
-        scale_num += Z_c.translation().dot(W * cov.motion().translation());
+        const Eigen::Matrix3d W = (cov.covariance + colour_cov).bottomRightCorner<3, 3>().inverse();
+        scale_num += Z_c.translation().dot(W * cov.T_a_b.translation());
         scale_den += Z_c.translation().dot(W * Z_c.translation());
       }
       edges.push_back({a, b, Z_c, colour, "colour", true});

@@ -235,28 +235,31 @@ double chi_square_quantile(int dof, double p) {
 
 // Left perturbation, (rotation, translation) order: T_1 exp(xi) T_2 = exp(Ad_T1 xi) T_1 T_2,
 // Ad_T = [R 0; [t]x R  R].
-void MotionCovariance::append(const Eigen::Isometry3d& T_prev_cur, const Information6d& info) {
-  const Eigen::SelfAdjointEigenSolver<Information6d> eig(0.5 * (info + info.transpose()));
-  const Eigen::Matrix<double, 6, 1> inv = eig.eigenvalues().cwiseMax(floor_).cwiseInverse();
-  const Eigen::Matrix<double, 6, 6> cov =
-      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+Eigen::Matrix<double, 6, 6> adjoint(const Eigen::Isometry3d& T) {
   Eigen::Matrix<double, 6, 6> Ad = Eigen::Matrix<double, 6, 6>::Zero();
-  const Eigen::Matrix3d& R = T_.linear();
-  const Eigen::Vector3d& t = T_.translation();
+  const Eigen::Matrix3d& R = T.linear();
+  const Eigen::Vector3d& t = T.translation();
   Eigen::Matrix3d tx;
   tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
   Ad.topLeftCorner<3, 3>() = R;
   Ad.bottomRightCorner<3, 3>() = R;
   Ad.bottomLeftCorner<3, 3>() = tx * R;
-  covariance_ += Ad * cov * Ad.transpose();
+  return Ad;
+}
+
+Eigen::Matrix<double, 6, 6> invert_symmetric(const Eigen::Matrix<double, 6, 6>& m, double floor) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(0.5 * (m + m.transpose()));
+  const Eigen::Matrix<double, 6, 1> inv = eig.eigenvalues().cwiseMax(floor).cwiseInverse();
+  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+void MotionCovariance::append(const Eigen::Isometry3d& T_prev_cur, const Information6d& info) {
+  const Eigen::Matrix<double, 6, 6> Ad = adjoint(T_);
+  covariance_ += Ad * invert_symmetric(info, floor_) * Ad.transpose();
   T_ = T_ * T_prev_cur;
   ++steps_;
 }
 
-Information6d MotionCovariance::information() const {
-  const Eigen::SelfAdjointEigenSolver<Information6d> eig(0.5 * (covariance_ + covariance_.transpose()));
-  const Eigen::Matrix<double, 6, 1> inv = eig.eigenvalues().cwiseMax(1e-300).cwiseInverse();
-  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
-}
+Information6d MotionCovariance::information() const { return invert_symmetric(covariance_, 1e-300); }
 
 }  // namespace rgbdflow::mapping

@@ -152,6 +152,45 @@ TEST(MotionCovariance, ComposesCovariancesWithTheAdjoint) {
   EXPECT_EQ(turned.steps(), 2);
 }
 
+// Frame-to-keyframe tracking: every frame is one alignment against its keyframe, so the
+// motion between two frames of one keyframe has the covariance of those two alignments,
+// not of every frame in between; the gate's chained bound composes every frame.
+TEST(TrackedMotion, CovarianceFollowsTheFramesTheAlignmentsWereMadeAgainst) {
+  AbsoluteTrajectory t;
+  Information6d per_inlier = Information6d::Identity() * 1e-4;
+  for (int i = 0; i <= 20; ++i) {
+    const auto seq = static_cast<std::uint64_t>(i);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0.01 * i, 0, 0);
+    t.add_depth_pose(seq, 0.1 * i, T);
+    // Frames 1-10 aligned to keyframe 0, 11-20 to keyframe 10 (frame 10 itself to 0).
+    const std::uint64_t keyframe = i <= 10 ? 0 : 10;
+    if (i > 0) t.add_depth_information(seq, per_inlier * 100, 100, keyframe);
+  }
+  const double s2 = 0.003 * 0.003;  // TrajectoryOptions::depth_sigma_m
+  const double one = s2 / 1e-4;     // one alignment, per component: s2 / (information per inlier)
+  const auto a = t.tracked(0, 7);   // one alignment: 7 against keyframe 0
+  EXPECT_NEAR(a.covariance(3, 3), one, 1e-12);
+  EXPECT_EQ(a.measured, 1);
+  const auto b = t.tracked(3, 7);  // two alignments against the same keyframe
+  EXPECT_NEAR(b.covariance(3, 3), 2 * one, 1e-12);
+  EXPECT_EQ(b.measured, 2);
+  const auto c = t.tracked(5, 15);  // 5 -> 0 and 0 -> 10 -> 15
+  EXPECT_NEAR(c.covariance(3, 3), 3 * one, 1e-12);
+  EXPECT_NEAR((c.T_a_b.translation() - Eigen::Vector3d(0.1, 0, 0)).norm(), 0, 1e-12);
+  const auto chained = t.tracked_chained(5, 15);  // every frame between: ten alignments
+  EXPECT_NEAR(chained.covariance(3, 3), 10 * one, 1e-12);
+  // Without the keyframe the same information is a chain of frame-to-frame alignments.
+  AbsoluteTrajectory f2f;
+  for (int i = 0; i <= 20; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0.01 * i, 0, 0);
+    f2f.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, T);
+    if (i > 0) f2f.add_depth_information(static_cast<std::uint64_t>(i), per_inlier * 100, 100);
+  }
+  EXPECT_NEAR(f2f.tracked(5, 15).covariance(3, 3), 10 * one, 1e-12);
+}
+
 // With no colour edge the final trajectory is the depth one, exactly; with SFM keyframes
 // the pose graph removes a slip along the depth's weak direction.
 TEST(FinalTrajectory, PoseGraphNeverDepartsFromDepthWithoutColourAndFixesTheSlip) {

@@ -124,13 +124,19 @@ struct TrackResult {
   /// translation): the information of T_prev_cur for a pose graph; zero on a fallback
   /// to the prediction.
   Eigen::Matrix<double, 6, 6> information_prev_cur = Eigen::Matrix<double, 6, 6>::Zero();
+  /// This frame is the keyframe now (reference: keyframe; the first frame too): later
+  /// frames are aligned to it.
+  bool new_keyframe = false;
   bool fused = false;                  ///< integrated into the model (reference: model)
   double raycast_ms = 0, fuse_ms = 0;  ///< wall time of the model ray-cast and fusion [ms]
 };
 
 /// The metric motion of a tracked frame as a RelativePose from frame ref_seq to cur_seq
 /// with its information (the first frame: not valid, "first frame"; a fallback: r.status).
-RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq);
+/// `keyframe_seq`: the keyframe the frame was tracked against; it becomes
+/// measured_from_seq when the alignment was to the keyframe (source kKeyframe).
+RelativePose relative_pose(const TrackResult& r, std::uint64_t ref_seq, std::uint64_t cur_seq,
+                           std::uint64_t keyframe_seq = RelativePose::kSameAsRef);
 
 struct TrackerCounts {
   std::int64_t frames = 0;

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "rgbdflow/trajectory/pose_graph.hpp"
+#include "rgbdflow/types/pose.hpp"
 
 namespace rgbdflow::mapping {
 
@@ -53,9 +54,10 @@ struct TrajectoryOptions {
   /// The final trajectory (recompose_final, `trajectory.final_pose`):
   ///  kEq11: every frame composed again by eq. 11 with the final registrations;
   ///  kPoseGraph: the keyframe pose graph (PoseGraph) over depth keyframes (every
-  ///    graph_keyframe_frames frames, the last frame) and the registered SFM keyframes,
-  ///    with depth edges between consecutive vertices (the tracked motion, information
-  ///    from the ICP normal equations) and colour edges between consecutive SFM keyframes
+  ///    graph_keyframe_frames frames, the last frame, the keyframes depth tracking aligned
+  ///    to) and the registered SFM keyframes, with depth edges between consecutive
+  ///    vertices (the tracked motion, its covariance from the alignments it is made of:
+  ///    tracked()) and colour edges between consecutive SFM keyframes
   ///    of a chain (scaled five-point motion); frames in between follow the tracked motion,
   ///    bracketed between the two solved vertices.
   enum class Final { kEq11, kPoseGraph };
@@ -83,7 +85,7 @@ struct TrajectoryOptions {
   /// Consistency gate of colour edges against depth tracking: an edge whose discrepancy
   /// with the tracked motion over the same frames exceeds the chi-square quantile of
   /// 1 - colour_gate_p for 6 degrees of freedom, in the metric of the two covariances
-  /// summed (ICP information composed over the frames + the colour sigmas), is refused;
+  /// summed (tracked_chained(): every frame's alignment composed; + the colour sigmas), is refused;
   /// so is a whole chain whose accepted edges sum beyond the quantile for 6 n degrees of
   /// freedom (a scale error biases every edge of a chain a little). 0 = no gate.
   double colour_gate_p = 1e-3;
@@ -117,13 +119,43 @@ class AbsoluteTrajectory {
   explicit AbsoluteTrajectory(TrajectoryOptions options = {}) : options_(options) {}
 
   void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
-  /// The information of the depth motion that reached frame `seq` (ICP J^T W J, rotation
-  /// first, left perturbation in the reference frame) and the inliers it was summed over.
-  void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers);
+  /// The information of the depth motion that reached frame `seq` from the previous
+  /// depth frame (ICP J^T W J, rotation first, left perturbation in that frame) and the
+  /// inliers it was summed over; `measured_from`: the frame the alignment was made
+  /// against (a keyframe), when not the previous frame.
+  void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers,
+                             std::uint64_t measured_from = RelativePose::kSameAsRef);
+  /// The same from a depth tracker's RelativePose (icp.relative): cur_seq, information,
+  /// inliers, measured_from_seq; invalid ones are ignored.
+  void add_depth_motion(const RelativePose& r);
   /// A keyframe's pose in the SFM frame `chain` (SFM chains are registered separately).
   void add_keyframe(std::uint64_t seq, const Eigen::Isometry3d& T_sfm_camera,
                     const std::string& chain = "sfm");
   [[nodiscard]] bool has_keyframe(std::uint64_t seq) const { return keyframes_.count(seq) != 0; }
+  /// One depth measurement: frame seq against frame `from` (the previous frame, or the
+  /// keyframe it was aligned to), its information in `from`'s frame.
+  struct DepthStep {
+    std::uint64_t from = 0;
+    Information6d information = Information6d::Identity();
+    bool measured = false;  ///< from ICP; else the isotropic depth_sigma_m
+  };
+  [[nodiscard]] DepthStep depth_step(std::uint64_t seq) const;
+  /// The tracked motion T_a_b and its covariance (in a's frame) from the depth
+  /// measurements: the two chains of measurements from a and b back to the frame they
+  /// share, independent of each other (frame-to-keyframe tracking: one measurement per
+  /// frame against its keyframe, not a sum over the frames in between).
+  struct Tracked {
+    Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+    int measured = 0;  ///< steps with ICP information
+  };
+  [[nodiscard]] Tracked tracked(std::uint64_t a, std::uint64_t b) const;
+  /// The same motion with the pessimistic covariance of the consistency gate: every
+  /// frame's alignment from a to b an independent error, composed frame by frame (as
+  /// frame-to-frame tracking would be). An alignment that failed without being detected
+  /// (a corridor's repeated structure: a keyframe aligned one period off) breaks the
+  /// Gaussian model of tracked(); the gate refuses colour only against this bound.
+  [[nodiscard]] Tracked tracked_chained(std::uint64_t a, std::uint64_t b) const;
   /// The depth (ICP) pose of a frame, when it has arrived.
   [[nodiscard]] std::optional<Eigen::Isometry3d> depth_pose(std::uint64_t seq) const {
     const auto it = depth_.find(seq);
@@ -170,14 +202,17 @@ class AbsoluteTrajectory {
   std::vector<TrajectorySample> solve_graph(std::uint64_t from, std::uint64_t upto, FinalReport& rep) const;
   /// Frames in [from, upto] as the streaming option composes them with the data up to `upto`.
   std::vector<TrajectorySample> streaming(std::uint64_t from, std::uint64_t upto);
-  [[nodiscard]] Information6d frame_information(std::uint64_t seq, bool* measured) const;
   [[nodiscard]] const SfmToWorld* registration_upto(const std::string& chain, std::uint64_t upto) const;
   [[nodiscard]] bool usable(std::uint64_t keyframe_seq, std::uint64_t upto = kAll) const;
   [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq,
                                                          std::uint64_t upto = kAll) const;
   TrajectoryOptions options_;
   std::map<std::uint64_t, std::pair<double, Eigen::Isometry3d>> depth_;  ///< seq -> (stamp, ICP pose)
-  std::map<std::uint64_t, Information6d> depth_info_;  ///< seq -> ICP information per inlier
+  struct DepthInfo {
+    Information6d per_inlier;  ///< ICP information per inlier, of T_prev_cur
+    std::uint64_t measured_from = RelativePose::kSameAsRef;
+  };
+  std::map<std::uint64_t, DepthInfo> depth_info_;  ///< seq -> its depth measurement
   struct Keyframe {
     Eigen::Isometry3d T_sfm_camera;
     std::string chain;

@@ -94,6 +94,12 @@ class PoseGraph {
 /// `p` (dof 1: exact; else the Wilson-Hilferty approximation, within 1 % for dof >= 3).
 double chi_square_quantile(int dof, double p);
 
+/// The adjoint of T in the left-perturbation, (rotation, translation) convention:
+/// T exp(xi) = exp(Ad_T xi) T, Ad_T = [R 0; [t]x R  R].
+Eigen::Matrix<double, 6, 6> adjoint(const Eigen::Isometry3d& T);
+/// The inverse of a symmetric matrix with its eigenvalues floored at `floor` (> 0).
+Eigen::Matrix<double, 6, 6> invert_symmetric(const Eigen::Matrix<double, 6, 6>& m, double floor);
+
 /// The covariance of the composition of independent relative motions, each given by its
 /// information in its own `from` frame, expressed in the frame of the first (first-order
 /// propagation with the adjoint of the motion so far). Information that is not positive

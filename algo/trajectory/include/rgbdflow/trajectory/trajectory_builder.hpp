@@ -43,9 +43,7 @@ class TrajectoryBuilder {
   void add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> frame);
   void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
   /// The ICP information of the depth motion to frame `seq` (see AbsoluteTrajectory).
-  void add_depth_information(std::uint64_t seq, const Information6d& information, int inliers) {
-    traj_.add_depth_information(seq, information, inliers);
-  }
+  void add_depth_motion(const RelativePose& r) { traj_.add_depth_motion(r); }
   /// A depth motion (icp.relative) arrived for frame `seq`, valid or not.
   void add_information_upto(std::uint64_t seq) { traj_.add_information_upto(seq); }
   /// Which inputs the streaming trajectory waits for (those connected): the depth

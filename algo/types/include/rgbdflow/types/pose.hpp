@@ -31,6 +31,12 @@ struct RelativePose {
   /// [1/rad^2, 1/m^2] up to the residual variance), perturbation exp(xi) T_ref_cur with
   /// xi = (rotation, translation); zero = not given.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  /// The frame the measurement was made against, when that is not ref_seq (depth
+  /// tracking to a keyframe: the keyframe's seq; the motion from it is one measurement,
+  /// and T_ref_cur with `information` is that measurement expressed from ref_seq);
+  /// kSameAsRef otherwise.
+  static constexpr std::uint64_t kSameAsRef = ~std::uint64_t{0};
+  std::uint64_t measured_from_seq = kSameAsRef;
 };
 
 /// T_world_camera of a camera at `eye` looking at `target`: the optical axis (z) towards
