@@ -1,8 +1,8 @@
 // trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the
-// enhanced-mapping method): the keyframe pose graph over depth tracking and the scaled,
-// registered colour motion (streaming: up to the colour answer covering each frame; or
-// eq. 11), at end of stream the final one and the SFM and depth clouds (algo/trajectory).
-// sfm_points carries the last pose's header; one instance, `align: any`.
+// enhanced-mapping method): the keyframe pose graph over depth tracking, the scaled,
+// registered colour motion and loop closures (streaming: up to the colour answer covering
+// each frame; or eq. 11), at end of stream the final one and the SFM and depth clouds
+// (algo/trajectory). sfm_points carries the last pose's header; one instance, `align: any`.
 //   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
 //                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
 #include <map>
@@ -21,6 +21,7 @@ class TrajectoryNode : public Node {
   static constexpr Input<TiePoints> kTies{"tie_points", "keyframe SFM poses and far SFM points", true};
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
+  static constexpr Input<RelativePose> kLoops{"loops", "loop closures, one answer per frame", true};
   // A pose leaves once the colour chain answered at or after it (<= max_lag_frames): kLater.
   static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{"final_pose", "at end: every frame (pose graph or eq. 11)"};
@@ -32,7 +33,7 @@ class TrajectoryNode : public Node {
     using T = mapping::TrajectoryOptions;
     using C = mapping::CloudOptions;
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
-    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame);
+    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame).input(kLoops);
     s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints).output(kReport);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}}, "sfm | icp: depth unchanged");
     s.param(&T::between, "between_keyframes",
@@ -61,7 +62,7 @@ class TrajectoryNode : public Node {
 
   explicit TrajectoryNode(const NodeConfig& c)
       : traj_(options(c.params), c.params.bind<mapping::CloudOptions>()) {
-    traj_.set_waits(c.connected(kRelative), c.connected(kFrame));
+    traj_.set_waits(c.connected(kRelative), c.connected(kFrame), c.connected(kLoops));
   }
 
   void process(Context& ctx) override {
@@ -77,6 +78,7 @@ class TrajectoryNode : public Node {
     }
     if (const auto t = ctx.get(kTies)) traj_.add_tie_points(ctx.header_of(kTies).seq, *t);
     if (const auto r = ctx.get(kRegistration)) traj_.add_registration(ctx.header_of(kRegistration).seq, *r);
+    if (const auto l = ctx.get(kLoops)) traj_.add_loop(ctx.header_of(kLoops).seq, *l);
     emit_ready(ctx, false);
   }
 
@@ -98,9 +100,7 @@ class TrajectoryNode : public Node {
     o.graph = p.bind<mapping::PoseGraphOptions>();
     return o;
   }
-  static PoseStamped pose(const mapping::TrajectorySample& s) {
-    return {s.T_world_camera, s.stamp_s, true, s.source};
-  }
+  static PoseStamped pose(const auto& s) { return {s.T_world_camera, s.stamp_s, true, s.source}; }
 
   void emit_ready(Context& ctx, bool flush) {
     for (const auto& s : traj_.take_ready(flush)) {

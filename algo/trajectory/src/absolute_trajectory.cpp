@@ -52,10 +52,10 @@ std::string FinalReport::summary() const {
          " down-weighted";
     first = false;
   }
-  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; colour edges " +
-       std::to_string(colour_edges_used) + " used, " + std::to_string(colour_edges_refused) +
-       " refused by the depth consistency gate, " + std::to_string(chains_refused) +
-       " chains refused): " + result.status;
+  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; " +
+       std::to_string(loop_edges) + " loop edges; colour edges " + std::to_string(colour_edges_used) +
+       " used, " + std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
+       std::to_string(chains_refused) + " chains refused): " + result.status;
   return s;
 }
 
@@ -63,6 +63,15 @@ void AbsoluteTrajectory::add_depth_information(std::uint64_t seq, const Informat
                                                int inliers) {
   if (inliers > 0 && information.allFinite() && information.trace() > 0)
     depth_info_[seq] = information / static_cast<double>(inliers);
+}
+
+bool AbsoluteTrajectory::add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq,
+                                  const Eigen::Isometry3d& T_ref_cur, const Information6d& information,
+                                  int inliers) {
+  if (ref_seq >= cur_seq || inliers <= 0 || !information.allFinite() || !(information.trace() > 0))
+    return false;
+  loops_[{ref_seq, cur_seq}] = {T_ref_cur, information / static_cast<double>(inliers)};
+  return true;
 }
 
 Information6d AbsoluteTrajectory::frame_information(std::uint64_t seq, bool* measured) const {
@@ -120,6 +129,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     vertices.insert(k);
     chains[kf.chain].push_back(k);
   }
+  for (const auto& [ends, loop] : loops_)  // both ends of a loop closure up to `upto`
+    if (ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
+      vertices.insert(ends.first);
+      vertices.insert(ends.second);
+    }
   // The tracked motion a -> b and its covariance composed from the frames' ICP information.
   const auto tracked = [&](std::uint64_t a, std::uint64_t b, int* measured_frames) {
     MotionCovariance cov;
@@ -215,6 +229,22 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
         graph.add_edge({ks[0], ks[i],
                         world_pose_of_keyframe(ks[0], upto).inverse() * world_pose_of_keyframe(ks[i], upto),
                         colour, "registration", true});
+  }
+  // Loop edges (loop_closure): the verified motion between two depth frames, weighted like
+  // one tracked frame, under the robust loss (a closure that contradicts the rest of the
+  // graph is down-weighted, and counted so in edges_by_kind).
+  for (const auto& [ends, loop] : loops_) {
+    const auto [a, b] = ends;
+    if (b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+    const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
+    graph.add_edge({a, b, loop.T_ref_cur, loop.information / s2, "loop", true});
+    ++rep.loop_edges;
+    const Eigen::Matrix<double, 6, 1> r =
+        discrepancy(loop.T_ref_cur, depth_.at(a).second.inverse() * depth_.at(b).second);
+    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking",
+                  static_cast<unsigned long long>(a), static_cast<unsigned long long>(b),
+                  r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI);
+    rep.loops.emplace_back(buf);
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);
@@ -370,11 +400,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
     emit(depth_.rbegin()->first, depth_.rbegin()->first);
     return out;
   }
-  // Answers in seq order, each once the depth poses (and information) up to it are in:
+  // Answers in seq order, each once the depth poses (and information, loop answers) up to it are in:
   // the frames up to it composed with the data up to it.
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
-    if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r))) break;
+    if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
+        (wait_loops_ && (!loops_upto_ || *loops_upto_ < r)))
+      break;
     answers_.erase(answers_.begin());
     last_answer_ = r;
     emit(r, r);

@@ -23,13 +23,15 @@ std::string json_string(const std::string& v) {
 Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
   Report r;
   r.name = "trajectory";
-  std::string refusals;
+  std::string refusals, loops;
   for (const auto& why : f.refusals) refusals += (refusals.empty() ? "" : ", ") + json_string(why);
+  for (const auto& l : f.loops) loops += (loops.empty() ? "" : ", ") + json_string(l);
   r.json = "{\"pose_graph\": " + std::string(f.graph ? "true" : "false") +
            ", \"vertices\": " + std::to_string(f.vertices) +
            ", \"colour_edges_used\": " + std::to_string(f.colour_edges_used) +
            ", \"colour_edges_refused\": " + std::to_string(f.colour_edges_refused) +
            ", \"chains_refused\": " + std::to_string(f.chains_refused) +
+           ", \"loop_edges\": " + std::to_string(f.loop_edges) + ", \"loops\": [" + loops + "]" +
            ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
            ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
            "], \"summary\": " + json_string(f.summary()) + "}\n";
@@ -38,6 +40,8 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
                " frames released by max_lag_frames before the colour chain answered.\n";
   if (!f.refusals.empty()) r.markdown += "\nRefused by the depth consistency gate:\n\n";
   for (const auto& why : f.refusals) r.markdown += "- " + why + "\n";
+  if (!f.loops.empty()) r.markdown += "\nLoop edges:\n\n";
+  for (const auto& l : f.loops) r.markdown += "- " + l + "\n";
   return r;
 }
 

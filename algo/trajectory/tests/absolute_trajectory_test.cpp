@@ -243,6 +243,30 @@ TEST(Trajectory, StreamingDoesNotDependOnArrivalOrder) {
   }
 }
 
+// With wait_for_loops, a colour answer is used only once the loop closures have answered
+// up to it: the streaming solve over the data up to it then has every loop edge up to it.
+TEST(Trajectory, StreamingWaitsForTheLoopAnswers) {
+  const World w;
+  TrajectoryOptions o;
+  o.max_lag_frames = 1000;
+  AbsoluteTrajectory t(o);
+  t.set_wait_for_loops(true);
+  for (int i = 0; i < 20; ++i) {
+    t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+    if (i % 5 == 0) t.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  t.set_registration(15, "sfm/0", w.s);
+  t.add_loops_upto(14);
+  EXPECT_TRUE(t.take_ready().empty());
+  ASSERT_TRUE(t.add_loop(2, 15, gt_pose(2).inverse() * gt_pose(15), Information6d::Identity() * 100, 100));
+  t.add_loops_upto(15);
+  const auto out = t.take_ready();
+  ASSERT_EQ(out.size(), 16u);
+  EXPECT_EQ(out[2].source, "graph:2");  // the loop's end is a vertex
+  for (const auto& s : out)
+    EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-6) << s.seq;
+}
+
 TEST(Trajectory, CameraOffsetAppliedAfterTheSimilarity) {
   World w;
   Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();

@@ -1,8 +1,8 @@
 // The keyframe pose graph on synthetic chains with known truth: exact edges leave the
 // poses, a degenerate depth direction is filled in by colour edges, the robust loss
 // keeps a gross outlier from pulling the solution, the solve is bit for bit repeatable,
-// and the final trajectory of AbsoluteTrajectory never departs from the depth one
-// without other edges.
+// the final trajectory of AbsoluteTrajectory never departs from the depth one
+// without other edges, and a loop closure pulls a drifted chain back (a wrong one does not).
 #include "rgbdflow/trajectory/pose_graph.hpp"
 
 #include <gtest/gtest.h>
@@ -240,6 +240,75 @@ TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
   const auto pulled = ungated.recompose_final(&rep);
   EXPECT_EQ(rep.colour_edges_used, 5);
   EXPECT_GT((pulled.back().T_world_camera.translation() - truth(30).translation()).norm(), 0.01);
+}
+
+// Around a circle of 1 m radius and back (frame 60 revisits frame 0 from 5 cm away);
+// depth tracking turns 0.05 deg too far about the vertical each frame (3 deg at the end),
+// its information constraining translation 10x better than rotation (as the drift
+// says). A loop edge 0 -> 60 with the true motion pulls the chain back; a wrong one
+// (0.5 m off) is down-weighted by the robust loss and leaves it.
+Eigen::Isometry3d circle(int i) {
+  const double a = 2 * M_PI * i / 60.0;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(std::sin(a), 0, 1 - std::cos(a)) + Eigen::Vector3d(0, 0, 0.05) * i / 60.0;
+  return t;
+}
+
+TEST(FinalTrajectory, LoopEdgePullsADriftedChainBack) {
+  const Eigen::Isometry3d yaw_error(Eigen::AngleAxisd(0.05 * M_PI / 180, Eigen::Vector3d::UnitY()));
+  Information6d per_inlier = Information6d::Identity();
+  per_inlier.bottomRightCorner<3, 3>() *= 100;
+  const auto feed = [&](AbsoluteTrajectory& t) {
+    Eigen::Isometry3d tracked = circle(0);
+    for (int i = 0; i <= 60; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      if (i > 0) tracked = tracked * circle(i - 1).inverse() * circle(i) * yaw_error;
+      t.add_depth_pose(seq, 0.1 * i, tracked);
+      if (i > 0) t.add_depth_information(seq, per_inlier * 1000, 1000);
+    }
+  };
+  const auto worst = [](const std::vector<TrajectorySample>& out) {
+    double w = 0;
+    for (const auto& s : out)
+      w = std::max(w,
+                   (s.T_world_camera.translation() - circle(static_cast<int>(s.seq)).translation()).norm());
+    return w;
+  };
+  AbsoluteTrajectory depth_only;
+  feed(depth_only);
+  FinalReport rep;
+  const double drift = worst(depth_only.recompose_final(&rep));
+  EXPECT_GT(drift, 0.05);
+  EXPECT_EQ(rep.loop_edges, 0);
+
+  AbsoluteTrajectory closed;
+  feed(closed);
+  const Eigen::Isometry3d T_0_60 = circle(0).inverse() * circle(60);
+  EXPECT_FALSE(closed.add_loop(60, 0, T_0_60, Information6d::Identity() * 1000, 1000));  // ref after cur
+  EXPECT_FALSE(closed.add_loop(0, 60, T_0_60, Information6d::Zero(), 1000));             // no information
+  ASSERT_TRUE(closed.add_loop(0, 60, T_0_60, per_inlier * 1000, 1000));
+  const auto out = closed.recompose_final(&rep);
+  ASSERT_EQ(out.size(), 61u);
+  EXPECT_LT(worst(out), 0.5 * drift) << worst(out) << " vs " << drift << ": " << rep.summary();
+  const Eigen::Isometry3d loop = out[0].T_world_camera.inverse() * out[60].T_world_camera;
+  EXPECT_LT((loop.translation() - T_0_60.translation()).norm(), 0.005);
+  EXPECT_EQ(rep.loop_edges, 1);
+  EXPECT_EQ(rep.result.edges_by_kind.at("loop"), std::make_pair(1, 0));
+  ASSERT_EQ(rep.loops.size(), 1u);
+  EXPECT_NE(rep.loops[0].find("loop 0->60: "), std::string::npos) << rep.loops[0];
+  EXPECT_NE(rep.summary().find("1 loop edges"), std::string::npos) << rep.summary();
+
+  AbsoluteTrajectory wrong;
+  feed(wrong);
+  Eigen::Isometry3d off = T_0_60;
+  off.translation() += Eigen::Vector3d(0.5, 0, 0);
+  ASSERT_TRUE(wrong.add_loop(0, 60, off, per_inlier * 1000, 1000));
+  const auto kept = wrong.recompose_final(&rep);
+  EXPECT_EQ(rep.result.edges_by_kind.at("loop"), std::make_pair(1, 1));  // down-weighted
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    EXPECT_LT((kept[i].T_world_camera.translation() - depth_only.depth_pose(i)->translation()).norm(), 0.02)
+        << i;
 }
 
 TEST(ChiSquare, QuantilesMatchTheTables) {

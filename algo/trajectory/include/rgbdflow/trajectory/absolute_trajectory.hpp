@@ -99,7 +99,9 @@ struct FinalReport {
   int colour_edges_refused = 0;           ///< by the consistency gate, edge by edge
   int chains_refused = 0;                 ///< by the gate over a chain's edges
   int colour_edges_used = 0;              ///< in the graph after the gate
+  int loop_edges = 0;                     ///< loop closures in the graph
   std::vector<std::string> refusals;      ///< the reason of each refusal
+  std::vector<std::string> loops;         ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
 };
 
@@ -142,6 +144,19 @@ class AbsoluteTrajectory {
   /// wait_for_information, an answer is used only once the information reached it.
   void add_information_upto(std::uint64_t seq) { info_upto_ = seq; }
   void set_wait_for_information(bool wait) { wait_info_ = wait; }
+  /// A loop closure (loop_closure): T_ref_cur between the depth cameras of frames
+  /// ref_seq < cur_seq with its ICP information (J^T W J over `inliers`, as for
+  /// add_depth_information). Both frames become pose-graph vertices once their depth poses
+  /// are in, joined by a robust "loop" edge weighted like one tracked frame (information
+  /// per inlier / depth_sigma_m^2), in the final graph and in every streaming solve over
+  /// data up to at least cur_seq. Returns false (and keeps nothing) without information.
+  bool add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq, const Eigen::Isometry3d& T_ref_cur,
+                const Information6d& information, int inliers);
+  /// The loop closures have answered up to `seq` (valid or not); with wait_for_loops, an
+  /// answer is used only once they reached it (so that a streaming solve over the data up
+  /// to it has every loop up to it, whatever the timing).
+  void add_loops_upto(std::uint64_t seq) { loops_upto_ = seq; }
+  void set_wait_for_loops(bool wait) { wait_loops_ = wait; }
   /// Streaming frames released by max_lag_frames before the colour chain answered
   /// (their pose depends on timing: the fallback of a colour chain that lags).
   [[nodiscard]] int lag_releases() const { return lag_releases_; }
@@ -189,6 +204,13 @@ class AbsoluteTrajectory {
   std::optional<std::uint64_t> last_answer_;
   std::optional<std::uint64_t> info_upto_;
   bool wait_info_ = false;
+  struct Loop {
+    Eigen::Isometry3d T_ref_cur;
+    Information6d information;  ///< per inlier
+  };
+  std::map<std::pair<std::uint64_t, std::uint64_t>, Loop> loops_;  ///< (ref, cur) -> closure
+  std::optional<std::uint64_t> loops_upto_;
+  bool wait_loops_ = false;
   int lag_releases_ = 0, streaming_solves_ = 0;
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
   std::optional<std::uint64_t> emitted_upto_;

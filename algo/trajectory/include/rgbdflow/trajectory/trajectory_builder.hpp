@@ -48,11 +48,21 @@ class TrajectoryBuilder {
   }
   /// A depth motion (icp.relative) arrived for frame `seq`, valid or not.
   void add_information_upto(std::uint64_t seq) { traj_.add_information_upto(seq); }
+  /// A loop closure message (loop_closure.loop) with sequence number `seq`: a valid one
+  /// becomes a loop edge (AbsoluteTrajectory::add_loop); valid or not, the loop answers
+  /// reach `seq`.
+  void add_loop(std::uint64_t seq, const RelativePose& loop) {
+    if (loop.valid)
+      traj_.add_loop(loop.ref_seq, loop.cur_seq, loop.T_ref_cur, loop.information, loop.inliers);
+    traj_.add_loops_upto(seq);
+  }
   /// Which inputs the streaming trajectory waits for (those connected): the depth
-  /// information up to each colour answer, and a frame (the colour-depth extrinsics)
-  /// before the first registration is used (at end of stream: the extrinsics so far).
-  void set_waits(bool information, bool frames) {
+  /// information and the loop answers up to each colour answer, and a frame (the
+  /// colour-depth extrinsics) before the first registration is used (at end of stream:
+  /// the extrinsics so far).
+  void set_waits(bool information, bool frames, bool loops = false) {
     traj_.set_wait_for_information(information);
+    traj_.set_wait_for_loops(loops);
     wait_frames_ = frames;
   }
   [[nodiscard]] const AbsoluteTrajectory& trajectory() const { return traj_; }
