@@ -15,7 +15,8 @@
 # Writes into --out: trajectory.txt (TUM, streaming), trajectory_final.txt (every frame
 # again with the final registrations, at the end), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, ate.md, registration.json + registration.md (Table 2),
-# trajectory.json + trajectory.md (the pose graph's edges and refusals),
+# trajectory.json + trajectory.md (the pose graph's edges and refusals), loop_closure.json +
+# loop_closure.md (the loop candidates),
 # sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
 # preview.png.
 #
@@ -24,6 +25,7 @@
 #     ├─► icp ── relative ───────┘        └────────┐        │
 #     │    └──── pose ─────────────────────────► trajectory ◄┘ ─► trajectory.txt, PLYs
 #     └─────────────────────────────────────────────┘ (frames: depth cloud, extrinsics)
+#   match ─► loops (loop closures between keyframes) ─► trajectory
 graph: enhanced_rgbd_mapping
 nodes:
   camera:
@@ -92,7 +94,15 @@ nodes:
       tie_points: tri.tie_points
       registration: besl.registration
       frame: { from: camera.frame, queue: 16 }
+      loops: { from: loops.loop, queue: 16 }
     params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
+  # Loop closures (algo/loop_closure): each new keyframe of the matcher against the
+  # keyframes at least min_gap_frames (60: 2 s) older that look alike, verified in metric
+  # 3D (seeded RANSAC on both depths, then ICP that must agree); each closure is a robust
+  # loop edge of the pose graph, in the streaming solves too (an answer waits for them).
+  loops:
+    type: loop_closure
+    inputs: { matches: match.matches }
 
   # Outputs.
   trajectory_out:
@@ -127,6 +137,10 @@ nodes:
   trajectory_report:
     type: report_writer
     inputs: { report: trajectory.report }
+  # loop_closure.json / loop_closure.md: every loop candidate verified and why it was refused.
+  loops_report:
+    type: report_writer
+    inputs: { report: loops.report }
   sfm_ply:
     type: ply_writer
     inputs: { cloud: trajectory.sfm_points }

@@ -72,7 +72,15 @@ nodes:
       tie_points: tri.tie_points
       registration: besl.registration
       frame: { from: camera.frame, queue: 16 }
+      loops: { from: loops.loop, queue: 16 }
     params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
+  # Loop closures (algo/loop_closure): each new keyframe of the matcher against the
+  # keyframes at least min_gap_frames (60: 2 s) older that look alike, verified in metric
+  # 3D (seeded RANSAC on both depths, then ICP that must agree); each closure is a robust
+  # loop edge of the pose graph, in the streaming solves too (an answer waits for them).
+  loops:
+    type: loop_closure
+    inputs: { matches: match.matches }
 
   # Outputs.
   trajectory_out:
@@ -107,6 +115,10 @@ nodes:
   trajectory_report:
     type: report_writer
     inputs: { report: trajectory.report }
+  # loop_closure.json / loop_closure.md: every loop candidate verified and why it was refused.
+  loops_report:
+    type: report_writer
+    inputs: { report: loops.report }
   sfm_ply:
     type: ply_writer
     inputs: { cloud: trajectory.sfm_points }

@@ -10,6 +10,8 @@
 //                    the final registrations) vs ground truth, rigid Horn alignment
 //                    (TUM evaluate_ate definition; corridor target < 2 cm); the depth-only
 //                    (ICP) trajectory's ATE side by side
+//   loops            closures the loop_closure node found, loop edges in the final pose
+//                    graph, candidates refused, its CPU per keyframe (when the graph has one)
 //
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
@@ -66,6 +68,8 @@ struct Taps {
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
   int fallback_frame = 0, fallback_velocity = 0;
   std::string trajectory_json, trajectory_summary;  // trajectory.report
+  std::string loops_json, loops_summary;            // the loop_closure node's report, when there is one
+  std::vector<RelativePose> loops;                  // the closures it found
 };
 
 struct Figures {
@@ -97,6 +101,13 @@ struct Figures {
   /// chains refused) and the streaming poses the lag bound released (trajectory.report).
   int edges_used = -1, edges_refused = -1, chains_refused = -1, lag_releases = -1;
   std::string trajectory_summary;
+  /// Loop closures: found by the loop_closure node, loop edges in the final pose graph,
+  /// candidates refused, CPU per keyframe (-1: no loop_closure node in the graph).
+  int loops_found = -1, loop_edges = -1, loops_refused = -1;
+  double loop_cpu_ms = -1;
+  std::string loops_summary;
+  double loop_err_mm_max = 0, loop_err_deg_max = 0;  ///< of the closures against the ground truth
+  std::string loop_errors;                           ///< each closure's error against the ground truth
   double ate_o3d = -1;  ///< Open3D hybrid RGB-D odometry, frame to frame, same frames
   int o3d_failures = 0;
   double o3d_cpu_s = 0;
@@ -225,6 +236,20 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                        taps.trajectory_json = p.as<Report>()->json;
                        taps.trajectory_summary = p.as<Report>()->markdown;
                      }});
+  for (const auto& n : graph.nodes)
+    if (n.type == "loop_closure")
+      eo.taps.push_back({n.name + ".report", [&](const Packet& p) {
+                           std::lock_guard<std::mutex> l(taps.m);
+                           taps.loops_json = p.as<Report>()->json;
+                           taps.loops_summary = p.as<Report>()->markdown;
+                         }});
+  for (const auto& n : graph.nodes)
+    if (n.type == "loop_closure")
+      eo.taps.push_back({n.name + ".loop", [&](const Packet& p) {
+                           if (!p.as<RelativePose>()->valid) return;
+                           std::lock_guard<std::mutex> l(taps.m);
+                           taps.loops.push_back(*p.as<RelativePose>());
+                         }});
   eo.taps.push_back({"icp.pose", [&](const Packet& p) {
                        const auto q = p.as<PoseStamped>();
                        std::lock_guard<std::mutex> l(taps.m);
@@ -258,6 +283,33 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   fig.chains_refused = json_int("chains_refused");
   fig.lag_releases = json_int("lag_releases");
   fig.trajectory_summary = taps.trajectory_summary;
+  if (!taps.loops_json.empty()) {
+    const auto loops_number = [&](const char* key) {
+      const auto at = taps.loops_json.find(std::string("\"") + key + "\": ");
+      return at == std::string::npos ? -1.0 : std::atof(taps.loops_json.c_str() + at + std::strlen(key) + 4);
+    };
+    fig.loops_found = static_cast<int>(loops_number("loops"));
+    fig.loops_refused = static_cast<int>(loops_number("refused_total"));
+    fig.loop_cpu_ms = loops_number("cpu_ms_per_keyframe");
+    fig.loop_edges = json_int("loop_edges");
+    fig.loops_summary = taps.loops_summary;
+  }
+  // Each closure against the ground truth of its two frames.
+  for (const auto& l : taps.loops) {
+    const auto a = taps.gt.find(l.ref_seq), b = taps.gt.find(l.cur_seq);
+    if (a == taps.gt.end() || b == taps.gt.end()) continue;
+    const Eigen::Isometry3d truth = a->second.second.inverse() * b->second.second;
+    const Eigen::Isometry3d e = truth.inverse() * l.T_ref_cur;
+    const double t_mm = e.translation().norm() * 1e3,
+                 r_deg = Eigen::AngleAxisd(e.linear()).angle() * 180 / M_PI;
+    fig.loop_err_mm_max = std::max(fig.loop_err_mm_max, t_mm);
+    fig.loop_err_deg_max = std::max(fig.loop_err_deg_max, r_deg);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s%llu->%llu %.1f mm / %.2f deg", fig.loop_errors.empty() ? "" : ", ",
+                  static_cast<unsigned long long>(l.ref_seq), static_cast<unsigned long long>(l.cur_seq),
+                  t_mm, r_deg);
+    fig.loop_errors += buf;
+  }
   // Final poses placed with a colour scale: at or between pose-graph vertices that are
   // keyframes of a chain with a valid registration (the vertices with colour edges), or
   // composed by eq. 11 ("sfm:...", final: eq11).
@@ -564,15 +616,23 @@ int main(int argc, char** argv) {
       "placed with colour scale, streaming / final | colour edges used / refused (chains refused) | "
       "streaming poses released by the lag bound | keyframe pairs | SFM chains | scale error %% (< 0.5) | "
       "reg. mean abs err X / Y / Z mm (< 10) | check "
-      "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame |\n");
+      "points | pipeline frames/s (wall, under load) | Open3D CPU ms/frame | loops found / in the final "
+      "graph / candidates refused | loop closure CPU ms/keyframe |\n");
   std::printf(
-      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|--"
+      "-:|"
+      "\n");
   for (const auto& f : figs) {
     if (!f.ran) {
       std::printf("| %s | failed: %s |\n", f.name.c_str(), f.error.c_str());
       continue;
     }
-    char scale[64] = "no scale accepted", reg[96] = "-", o3d[32] = "-", ratio[32] = "-", o3d_ms[32] = "-";
+    char scale[64] = "no scale accepted", reg[96] = "-", o3d[32] = "-", ratio[32] = "-", o3d_ms[32] = "-",
+         loops[64] = "-", loop_ms[32] = "-";
+    if (f.loops_found >= 0) {
+      std::snprintf(loops, sizeof loops, "%d / %d / %d", f.loops_found, f.loop_edges, f.loops_refused);
+      std::snprintf(loop_ms, sizeof loop_ms, "%.1f", f.loop_cpu_ms);
+    }
     if (f.scale_err >= 0) std::snprintf(scale, sizeof scale, "%.3f", f.scale_err * 100);
     if (f.reg_err.x() >= 0)
       std::snprintf(reg, sizeof reg, "%.2f / %.2f / %.2f", f.reg_err.x() * 1e3, f.reg_err.y() * 1e3,
@@ -586,14 +646,20 @@ int main(int argc, char** argv) {
     std::printf(
         "| %s | %d | %.1f | %.1f | %.1f | %s | %s | %.2f | %d / %d | %d / %d | %d / %d (%d) | %d | %d | %d | "
         "%s "
-        "| %s | %d | %.1f | %s |\n",
+        "| %s | %d | %.1f | %s | %s | %s |\n",
         f.name.c_str(), f.frames, f.ate * 1e3, f.ate_final * 1e3, f.ate_icp * 1e3, o3d, ratio,
         f.ate_final / f.ate_icp, f.fallback_frame, f.fallback_velocity, f.colour_frames, f.colour_final,
         f.edges_used, f.edges_refused, f.chains_refused, f.lag_releases, f.keyframes, f.chains, scale, reg,
-        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
+        f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms, loops, loop_ms);
   }
   for (const auto& f : figs)
     if (!f.trajectory_summary.empty()) std::printf("\n%s: %s", f.name.c_str(), f.trajectory_summary.c_str());
+  for (const auto& f : figs)
+    if (!f.loops_summary.empty()) std::printf("\n%s: %s", f.name.c_str(), f.loops_summary.c_str());
+  for (const auto& f : figs)
+    if (!f.loop_errors.empty())
+      std::printf("\n%s loop closures against the ground truth (max %.1f mm / %.2f deg): %s\n",
+                  f.name.c_str(), f.loop_err_mm_max, f.loop_err_deg_max, f.loop_errors.c_str());
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)
       std::printf(

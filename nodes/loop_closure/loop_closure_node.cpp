@@ -49,6 +49,8 @@ class LoopClosureNode : public Node {
     ranged(&O::icp_max_rms_m, "icp_max_rms_m", "ICP point-to-plane RMS", 1e-4, 1, "m");
     ranged(&O::max_correction_m, "max_correction_m", "ICP vs RANSAC translation", 1e-4, 10, "m");
     ranged(&O::max_correction_deg, "max_correction_deg", "ICP vs RANSAC rotation", 1e-3, 180, "deg");
+    ranged(&O::support_m, "support_m", "min_inliers matches must be this close under the ICP motion", 1e-4, 1,
+           "m");
   }
 
   explicit LoopClosureNode(const NodeConfig& c) : loops_(c.params.bind<loop::LoopOptions>()) {}

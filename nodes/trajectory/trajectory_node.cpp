@@ -1,8 +1,7 @@
-// trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the
-// enhanced-mapping method): the keyframe pose graph over depth tracking, the scaled,
-// registered colour motion and loop closures (streaming: up to the colour answer covering
-// each frame; or eq. 11), at end of stream the final one and the SFM and depth clouds
-// (algo/trajectory). sfm_points carries the last pose's header; one instance, `align: any`.
+// trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the enhanced-mapping
+// method): the keyframe pose graph over depth tracking, the scaled, registered colour motion and loop
+// closures (streaming: up to the colour answer covering each frame; or eq. 11), at end of stream the
+// final one and the SFM and depth clouds (algo/trajectory). sfm_points: the last pose's header; `align: any`.
 //   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
 //                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
 #include <map>
@@ -22,8 +21,7 @@ class TrajectoryNode : public Node {
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
   static constexpr Input<RelativePose> kLoops{"loops", "loop closures, one answer per frame", true};
-  // A pose leaves once the colour chain answered at or after it (<= max_lag_frames): kLater.
-  static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame", Emits::kLater};
+  static constexpr Output<PoseStamped> kPose{"pose", "each frame, once colour has answered", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{"final_pose", "at end: every frame (pose graph or eq. 11)"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points", "far SFM points, at end", Emits::kLater};
   static constexpr Output<PointCloud> kDepthPoints{"depth_points", "depth points at the absolute poses"};
@@ -53,6 +51,7 @@ class TrajectoryNode : public Node {
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
+    s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");
     ranged(&mapping::PoseGraphOptions::loss_scale, "graph_loss_scale", "robust beyond (sigmas)", 0.1, 100);
     ranged(&C::cloud_voxel_m, "cloud_voxel_m", "voxel of the output clouds", 1e-4, 10, "m");

@@ -195,10 +195,10 @@ LoopResult LoopDetector::add(const Features& f) {
       char buf[320];
       std::snprintf(buf, sizeof buf,
                     "keyframe %llu vs %llu: score %d, %d matches, %d inliers, ICP %d (%.2f), rms %.1f mm, "
-                    "%.1f mm / %.2f deg from RANSAC: %s",
+                    "%.1f mm / %.2f deg from RANSAC, support %d: %s",
                     static_cast<unsigned long long>(f.seq), static_cast<unsigned long long>(c.ref_seq),
                     c.score, c.matches, c.ransac_inliers, c.icp_inliers, c.icp_inlier_share,
-                    c.icp_rms_m * 1e3, c.correction_m * 1e3, c.correction_deg,
+                    c.icp_rms_m * 1e3, c.correction_m * 1e3, c.correction_deg, c.support,
                     c.refused.empty() ? "verified" : c.refused.c_str());
       counts_.events.emplace_back(buf);
       res.candidates.push_back(std::move(c));
@@ -284,6 +284,7 @@ LoopCandidate LoopDetector::verify(const Keyframe& ref, const Keyframe& cur,
     in = inliers_of(best, a, b, thr, nullptr);
   }
   c.ransac_inliers = static_cast<int>(in.size());
+  c.T_ransac = best;
   const double share = static_cast<double>(in.size()) / static_cast<double>(a.size());
   if (c.ransac_inliers < options_.min_inliers)
     return refuse("few inliers",
@@ -304,6 +305,7 @@ LoopCandidate LoopDetector::verify(const Keyframe& ref, const Keyframe& cur,
   c.icp_inliers = icp.inliers;
   c.icp_inlier_share = icp.inlier_share;
   c.icp_rms_m = icp.rms_m;
+  c.T_icp = icp.T_ref_cur;
   const Eigen::Isometry3d d = best.inverse() * icp.T_ref_cur;
   c.correction_m = d.translation().norm();
   c.correction_deg = angle_deg(d.linear());
@@ -318,6 +320,12 @@ LoopCandidate LoopDetector::verify(const Keyframe& ref, const Keyframe& cur,
                   c.correction_m * 1e3, c.correction_deg, options_.max_correction_m * 1e3,
                   options_.max_correction_deg);
     return refuse("ICP disagrees", buf);
+  }
+  c.support = static_cast<int>(inliers_of(icp.T_ref_cur, a, b, options_.support_m, nullptr).size());
+  if (c.support < options_.min_inliers) {
+    std::snprintf(buf, sizeof buf, "%d matches within %.0f mm of the ICP motion < %d", c.support,
+                  options_.support_m * 1e3, options_.min_inliers);
+    return refuse("ICP unsupported", buf);
   }
   // Verified: the one with the most ICP inliers becomes the closure.
   if (!res->found || icp.inliers > res->icp_inliers) {

@@ -24,7 +24,6 @@ TEST(LoopDetector, FindsARevisitWithTheTrueRelativePose) {
   LoopResult last;
   for (const auto& [seq, T] : s.poses) last = det.add(keyframe(T, seq));
   ASSERT_TRUE(last.found) << last.status << "\n" << det.counts().summary();
-  for (const auto& e : det.counts().events) std::printf("%s\n", e.c_str());
   EXPECT_EQ(last.ref_seq, 0u);
   EXPECT_EQ(last.cur_seq, 100u);
   const Eigen::Isometry3d truth = s.poses[0].second.inverse() * s.poses[3].second;

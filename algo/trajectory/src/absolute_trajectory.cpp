@@ -129,8 +129,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     vertices.insert(k);
     chains[kf.chain].push_back(k);
   }
+  // Loop edges: in the final graph; in a streaming solve only with streaming_loops (or
+  // when nothing has been emitted yet, i.e. the same solve as the final one).
+  const bool loops = options_.streaming_loops || (from == 0 && upto == kAll);
   for (const auto& [ends, loop] : loops_)  // both ends of a loop closure up to `upto`
-    if (ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
+    if (loops && ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
       vertices.insert(ends.first);
       vertices.insert(ends.second);
     }
@@ -235,7 +238,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   // graph is down-weighted, and counted so in edges_by_kind).
   for (const auto& [ends, loop] : loops_) {
     const auto [a, b] = ends;
-    if (b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+    if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
     const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
     graph.add_edge({a, b, loop.T_ref_cur, loop.information / s2, "loop", true});
     ++rep.loop_edges;
@@ -405,7 +408,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
     if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
-        (wait_loops_ && (!loops_upto_ || *loops_upto_ < r)))
+        (wait_loops_ && options_.streaming_loops && (!loops_upto_ || *loops_upto_ < r)))
       break;
     answers_.erase(answers_.begin());
     last_answer_ = r;

@@ -243,12 +243,14 @@ TEST(Trajectory, StreamingDoesNotDependOnArrivalOrder) {
   }
 }
 
-// With wait_for_loops, a colour answer is used only once the loop closures have answered
-// up to it: the streaming solve over the data up to it then has every loop edge up to it.
+// With streaming_loops and wait_for_loops, a colour answer is used only once the loop
+// closures have answered up to it: the streaming solve over the data up to it then has
+// every loop edge up to it. Without streaming_loops they are left to the final graph.
 TEST(Trajectory, StreamingWaitsForTheLoopAnswers) {
   const World w;
   TrajectoryOptions o;
   o.max_lag_frames = 1000;
+  o.streaming_loops = true;
   AbsoluteTrajectory t(o);
   t.set_wait_for_loops(true);
   for (int i = 0; i < 20; ++i) {
@@ -265,6 +267,27 @@ TEST(Trajectory, StreamingWaitsForTheLoopAnswers) {
   EXPECT_EQ(out[2].source, "graph:2");  // the loop's end is a vertex
   for (const auto& s : out)
     EXPECT_LT((s.T_world_camera.matrix() - gt_pose(static_cast<int>(s.seq)).matrix()).norm(), 1e-6) << s.seq;
+}
+
+TEST(Trajectory, LoopsLeftToTheFinalGraphByDefault) {
+  const World w;
+  TrajectoryOptions o;
+  o.max_lag_frames = 1000;
+  AbsoluteTrajectory t(o);
+  t.set_wait_for_loops(true);  // no effect without streaming_loops
+  for (int i = 0; i < 20; ++i) {
+    t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+    if (i % 5 == 0) t.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+  }
+  ASSERT_TRUE(t.add_loop(2, 15, gt_pose(2).inverse() * gt_pose(15), Information6d::Identity() * 100, 100));
+  t.set_registration(15, "sfm/0", w.s);
+  const auto out = t.take_ready();
+  ASSERT_EQ(out.size(), 16u);
+  EXPECT_EQ(out[2].source, "graph:0-5");  // not a vertex: no loop edge in the streaming solve
+  FinalReport rep;
+  const auto final_poses = t.recompose_final(&rep);
+  EXPECT_EQ(rep.loop_edges, 1);
+  EXPECT_EQ(final_poses[2].source, "graph:2");
 }
 
 TEST(Trajectory, CameraOffsetAppliedAfterTheSimilarity) {

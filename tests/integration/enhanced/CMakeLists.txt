@@ -1,7 +1,7 @@
 # The README's main job, examples/enhanced_rgbd_mapping.yaml, end to end on a short
 # synthetic sequence through the real plugins.
 rgbdflow_requires_nodes(synthetic_rgbd tum_rgbd icp sift matcher five_point triangulation pauta besl trajectory
-  trajectory_writer gt_pose ate report_writer ply_writer vdb_fusion)
+  loop_closure trajectory_writer gt_pose ate report_writer ply_writer vdb_fusion)
 rgbdflow_add_gtest(NAME integration_enhanced_mapping_test SOURCES enhanced_mapping_test.cpp TIMEOUT 600
   LABELS integration)
 target_compile_definitions(integration_enhanced_mapping_test PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")

@@ -58,8 +58,13 @@ struct LoopOptions {
   double depth_scale = 0.5;           ///< keyframe depth kept at this resolution for the ICP
   double icp_min_inlier_share = 0.4;  ///< associations / valid source pixels at the finest level
   double icp_max_rms_m = 0.015;       ///< RMS point-to-plane residual of the inliers [m]
-  double max_correction_m = 0.05;     ///< ICP vs RANSAC motion: translation [m]
-  double max_correction_deg = 3.0;    ///< ICP vs RANSAC motion: rotation [deg]
+  /// ICP vs RANSAC motion. The sparse estimate is the start only: on Kinect v1 depth at
+  /// 2-3 m its keypoint depth noise leaves it several cm / 2-3 deg off (kitchen-300).
+  double max_correction_m = 0.10;   ///< translation [m]
+  double max_correction_deg = 5.0;  ///< rotation [deg]
+  /// The ICP motion must keep at least min_inliers of the matches within support_m: the
+  /// appearance agrees with the dense alignment.
+  double support_m = 0.06;
 };
 
 /// One candidate keyframe examined for a new keyframe.
@@ -71,7 +76,10 @@ struct LoopCandidate {
   int icp_inliers = 0;
   double icp_inlier_share = 0, icp_rms_m = 0;
   double correction_m = 0, correction_deg = 0;  ///< ICP vs RANSAC
-  std::string refused;                          ///< the reason ("" = verified)
+  int support = 0;                              ///< matches within support_m under the ICP motion
+  Eigen::Isometry3d T_ransac = Eigen::Isometry3d::Identity();  ///< T_ref_cur of the RANSAC (when reached)
+  Eigen::Isometry3d T_icp = Eigen::Isometry3d::Identity();     ///< T_ref_cur of the ICP (when reached)
+  std::string refused;                                         ///< the reason ("" = verified)
   std::string reason;  ///< the refusal class ("few matches", "few inliers", ...), for counting
 };
 

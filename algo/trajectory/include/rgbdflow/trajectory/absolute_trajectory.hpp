@@ -72,6 +72,11 @@ struct TrajectoryOptions {
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
   Final final_mode = Final::kPoseGraph;
   int graph_keyframe_frames = 10;  ///< a depth vertex every this many frames
+  /// Loop closures in the streaming solves too (each then waits for the loop answers up to
+  /// its colour answer); false: in the final pose graph only. A closure moves frames
+  /// already emitted, which the streaming output cannot take back: the frames after it
+  /// jump to the corrected past (measured on kitchen-300: docs/benchmarks/main-job.md).
+  bool streaming_loops = false;
   /// Depth edge of one frame: information = ICP J^T W J / (inliers * depth_sigma_m^2);
   /// frames without one (fallbacks): isotropic depth_sigma_m (rotation: per metre).
   double depth_sigma_m = 0.003;
