@@ -50,6 +50,7 @@ class TrajectoryNode : public Node {
     ranged(&T::colour_sigma_m, "colour_sigma_m", "colour edge: translation sigma", 1e-6, 10, "m");
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
+    ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
     s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");

@@ -53,8 +53,9 @@ std::string FinalReport::summary() const {
     first = false;
   }
   s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; " +
-       std::to_string(loop_edges) + " loop edges; colour edges " + std::to_string(colour_edges_used) +
-       " used, " + std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
+       std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
+       " refused by the gate); colour edges " + std::to_string(colour_edges_used) + " used, " +
+       std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
        std::to_string(chains_refused) + " chains refused): " + result.status;
   return s;
 }
@@ -240,14 +241,26 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     const auto [a, b] = ends;
     if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
     const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
-    graph.add_edge({a, b, loop.T_ref_cur, loop.information / s2, "loop", true});
-    ++rep.loop_edges;
-    const Eigen::Matrix<double, 6, 1> r =
-        discrepancy(loop.T_ref_cur, depth_.at(a).second.inverse() * depth_.at(b).second);
-    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking",
+    const Information6d info = loop.information / s2;
+    const MotionCovariance chain = tracked(a, b, nullptr);
+    const Eigen::Matrix<double, 6, 1> r = discrepancy(loop.T_ref_cur, chain.motion());
+    MotionCovariance own;  // the closure's covariance, regularised like the chain's
+    own.append(Eigen::Isometry3d::Identity(), info);
+    const double d2 = r.dot((chain.covariance() + own.covariance()).ldlt().solve(r));
+    const double limit = options_.loop_gate_p > 0 ? chi_square_quantile(6, options_.loop_gate_p) : 0;
+    const bool refused = options_.loop_gate_p > 0 && !(d2 <= limit);
+    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.1f%s",
                   static_cast<unsigned long long>(a), static_cast<unsigned long long>(b),
-                  r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI);
+                  r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI, d2,
+                  refused ? (" > " + std::to_string(limit) + ": refused").c_str() : "");
     rep.loops.emplace_back(buf);
+    if (refused) {
+      ++rep.loop_edges_refused;
+      rep.refusals.emplace_back(buf);
+      continue;
+    }
+    graph.add_edge({a, b, loop.T_ref_cur, info, "loop", true});
+    ++rep.loop_edges;
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);

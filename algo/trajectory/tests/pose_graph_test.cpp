@@ -246,7 +246,8 @@ TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
 // depth tracking turns 0.05 deg too far about the vertical each frame (3 deg at the end),
 // its information constraining translation 10x better than rotation (as the drift
 // says). A loop edge 0 -> 60 with the true motion pulls the chain back; a wrong one
-// (0.5 m off) is down-weighted by the robust loss and leaves it.
+// (0.5 m off) is refused by the consistency gate, and without it down-weighted by the
+// robust loss: it leaves the chain.
 Eigen::Isometry3d circle(int i) {
   const double a = 2 * M_PI * i / 60.0;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -299,10 +300,23 @@ TEST(FinalTrajectory, LoopEdgePullsADriftedChainBack) {
   EXPECT_NE(rep.loops[0].find("loop 0->60: "), std::string::npos) << rep.loops[0];
   EXPECT_NE(rep.summary().find("1 loop edges"), std::string::npos) << rep.summary();
 
-  AbsoluteTrajectory wrong;
-  feed(wrong);
   Eigen::Isometry3d off = T_0_60;
   off.translation() += Eigen::Vector3d(0.5, 0, 0);
+  AbsoluteTrajectory gated;  // the consistency gate refuses it
+  feed(gated);
+  ASSERT_TRUE(gated.add_loop(0, 60, off, per_inlier * 1000, 1000));
+  const auto refused = gated.recompose_final(&rep);
+  EXPECT_EQ(rep.loop_edges, 0);
+  EXPECT_EQ(rep.loop_edges_refused, 1);
+  ASSERT_EQ(rep.refusals.size(), 1u);
+  EXPECT_NE(rep.refusals[0].find("refused"), std::string::npos) << rep.refusals[0];
+  for (std::size_t i = 0; i < refused.size(); ++i)
+    EXPECT_LT((refused[i].T_world_camera.matrix() - depth_only.depth_pose(i)->matrix()).norm(), 1e-9) << i;
+
+  TrajectoryOptions no_gate;  // without the gate the robust loss down-weights it
+  no_gate.loop_gate_p = 0;
+  AbsoluteTrajectory wrong(no_gate);
+  feed(wrong);
   ASSERT_TRUE(wrong.add_loop(0, 60, off, per_inlier * 1000, 1000));
   const auto kept = wrong.recompose_final(&rep);
   EXPECT_EQ(rep.result.edges_by_kind.at("loop"), std::make_pair(1, 1));  // down-weighted

@@ -92,6 +92,11 @@ struct TrajectoryOptions {
   /// so is a whole chain whose accepted edges sum beyond the quantile for 6 n degrees of
   /// freedom (a scale error biases every edge of a chain a little). 0 = no gate.
   double colour_gate_p = 1e-3;
+  /// The same gate for loop edges: a closure whose discrepancy with the tracked motion
+  /// between its two frames exceeds the 6-dof chi-square quantile of 1 - loop_gate_p, in
+  /// the metric of the composed ICP covariance plus the closure's own, is refused (a
+  /// wrong closure: a similar-looking place elsewhere). 0 = no gate.
+  double loop_gate_p = 1e-3;
   PoseGraphOptions graph;
 };
 
@@ -105,6 +110,7 @@ struct FinalReport {
   int chains_refused = 0;                 ///< by the gate over a chain's edges
   int colour_edges_used = 0;              ///< in the graph after the gate
   int loop_edges = 0;                     ///< loop closures in the graph
+  int loop_edges_refused = 0;             ///< by the consistency gate
   std::vector<std::string> refusals;      ///< the reason of each refusal
   std::vector<std::string> loops;         ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
