@@ -1,6 +1,7 @@
 // Loop closure on real frames against the ground truth: LoopDetector (default options)
 // over every N-th frame of a TUM-layout sequence as keyframes; for every candidate it
-// verified, the RANSAC and the ICP motion against the ground-truth relative pose, and
+// verified (several per keyframe may pass; the closure is the one with the most ICP
+// inliers), the RANSAC and the ICP motion against the ground-truth relative pose, and
 // where projective ICP of the same two depth images converges when started at the
 // ground truth (how far the depth data's own optimum lies from the ground truth); the
 // CPU time per keyframe.
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
       if (reached_icp) std::snprintf(icp_cell, sizeof icp_cell, "%.1f / %.2f", e_i.mm, e_i.deg);
       std::printf("| %llu -> %zu | %.0f / %.1f | %s | %s | %s | %s |\n",
                   static_cast<unsigned long long>(c.ref_seq), i, apart.mm, apart.deg,
-                  c.refused.empty() ? "closure" : c.refused.c_str(), ransac, icp_cell, from_truth);
+                  c.refused.empty() ? "verified" : c.refused.c_str(), ransac, icp_cell, from_truth);
       if (c.refused.empty()) {
         ++verified;
         sum_icp.mm += e_i.mm;
@@ -138,8 +139,8 @@ int main(int argc, char** argv) {
   const loop::LoopCounts& n = detector.counts();
   std::printf("\n%s\n", n.summary().c_str());
   if (verified > 0)
-    std::printf("closures against the truth: mean %.1f mm / %.2f deg over %d\n", sum_icp.mm / verified,
-                sum_icp.deg / verified, verified);
+    std::printf("verified candidates against the truth: mean %.1f mm / %.2f deg over %d\n",
+                sum_icp.mm / verified, sum_icp.deg / verified, verified);
   if (with_truth > 0)
     std::printf(
         "ICP started at the truth moves a mean %.1f mm / %.2f deg (the same %d pairs that reached ICP)\n",

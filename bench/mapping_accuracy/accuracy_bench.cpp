@@ -304,10 +304,18 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
                  r_deg = Eigen::AngleAxisd(e.linear()).angle() * 180 / M_PI;
     fig.loop_err_mm_max = std::max(fig.loop_err_mm_max, t_mm);
     fig.loop_err_deg_max = std::max(fig.loop_err_deg_max, r_deg);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s%llu->%llu %.1f mm / %.2f deg", fig.loop_errors.empty() ? "" : ", ",
-                  static_cast<unsigned long long>(l.ref_seq), static_cast<unsigned long long>(l.cur_seq),
-                  t_mm, r_deg);
+    // The depth-only trajectory over the same pair, for comparison.
+    double d_mm = -1, d_deg = -1;
+    const auto ia = taps.icp_by_seq.find(l.ref_seq), ib = taps.icp_by_seq.find(l.cur_seq);
+    if (ia != taps.icp_by_seq.end() && ib != taps.icp_by_seq.end()) {
+      const Eigen::Isometry3d d = truth.inverse() * (ia->second.inverse() * ib->second);
+      d_mm = d.translation().norm() * 1e3;
+      d_deg = Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI;
+    }
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s%llu->%llu %.1f mm / %.2f deg (depth only %.1f mm / %.2f deg)",
+                  fig.loop_errors.empty() ? "" : ", ", static_cast<unsigned long long>(l.ref_seq),
+                  static_cast<unsigned long long>(l.cur_seq), t_mm, r_deg, d_mm, d_deg);
     fig.loop_errors += buf;
   }
   // Final poses placed with a colour scale: at or between pose-graph vertices that are
@@ -658,8 +666,10 @@ int main(int argc, char** argv) {
     if (!f.loops_summary.empty()) std::printf("\n%s: %s", f.name.c_str(), f.loops_summary.c_str());
   for (const auto& f : figs)
     if (!f.loop_errors.empty())
-      std::printf("\n%s loop closures against the ground truth (max %.1f mm / %.2f deg): %s\n",
-                  f.name.c_str(), f.loop_err_mm_max, f.loop_err_deg_max, f.loop_errors.c_str());
+      std::printf(
+          "\n%s loop closures against the ground truth, and the depth-only trajectory over the same "
+          "pairs (max %.1f mm / %.2f deg): %s\n",
+          f.name.c_str(), f.loop_err_mm_max, f.loop_err_deg_max, f.loop_errors.c_str());
   for (const auto& f : figs)
     if (f.tie_depth_err >= 0)
       std::printf(

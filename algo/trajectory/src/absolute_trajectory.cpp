@@ -249,7 +249,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     const double d2 = r.dot((chain.covariance() + own.covariance()).ldlt().solve(r));
     const double limit = options_.loop_gate_p > 0 ? chi_square_quantile(6, options_.loop_gate_p) : 0;
     const bool refused = options_.loop_gate_p > 0 && !(d2 <= limit);
-    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.1f%s",
+    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.3g%s",
                   static_cast<unsigned long long>(a), static_cast<unsigned long long>(b),
                   r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI, d2,
                   refused ? (" > " + std::to_string(limit) + ": refused").c_str() : "");
