@@ -1,8 +1,7 @@
-// trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the
-// enhanced-mapping method): the keyframe pose graph over depth tracking and the scaled,
-// registered colour motion (streaming: up to the colour answer covering each frame; or
-// eq. 11), at end of stream the final one and the SFM and depth clouds (algo/trajectory).
-// sfm_points carries the last pose's header; one instance, `align: any`.
+// trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the enhanced-mapping
+// method): the keyframe pose graph over depth tracking, the scaled, registered colour motion and loop
+// closures (streaming: up to the colour answer covering each frame; or eq. 11), at end of stream the
+// final one and the SFM and depth clouds (algo/trajectory). sfm_points: the last pose's header; `align: any`.
 //   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
 //                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
 #include <map>
@@ -21,8 +20,8 @@ class TrajectoryNode : public Node {
   static constexpr Input<TiePoints> kTies{"tie_points", "keyframe SFM poses and far SFM points", true};
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
-  // A pose leaves once the colour chain answered at or after it (<= max_lag_frames): kLater.
-  static constexpr Output<PoseStamped> kPose{"pose", "absolute T_world_camera of every frame", Emits::kLater};
+  static constexpr Input<RelativePose> kLoops{"loops", "loop closures, one answer per frame", true};
+  static constexpr Output<PoseStamped> kPose{"pose", "each frame, once colour has answered", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{"final_pose", "at end: every frame (pose graph or eq. 11)"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points", "far SFM points, at end", Emits::kLater};
   static constexpr Output<PointCloud> kDepthPoints{"depth_points", "depth points at the absolute poses"};
@@ -32,7 +31,7 @@ class TrajectoryNode : public Node {
     using T = mapping::TrajectoryOptions;
     using C = mapping::CloudOptions;
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
-    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame);
+    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame).input(kLoops);
     s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints).output(kReport);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}}, "sfm | icp: depth unchanged");
     s.param(&T::between, "between_keyframes",
@@ -51,7 +50,9 @@ class TrajectoryNode : public Node {
     ranged(&T::colour_sigma_m, "colour_sigma_m", "colour edge: translation sigma", 1e-6, 10, "m");
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
+    ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
+    s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");
     ranged(&mapping::PoseGraphOptions::loss_scale, "graph_loss_scale", "robust beyond (sigmas)", 0.1, 100);
     ranged(&C::cloud_voxel_m, "cloud_voxel_m", "voxel of the output clouds", 1e-4, 10, "m");
@@ -61,7 +62,7 @@ class TrajectoryNode : public Node {
 
   explicit TrajectoryNode(const NodeConfig& c)
       : traj_(options(c.params), c.params.bind<mapping::CloudOptions>()) {
-    traj_.set_waits(c.connected(kRelative), c.connected(kFrame));
+    traj_.set_waits(c.connected(kRelative), c.connected(kFrame), c.connected(kLoops));
   }
 
   void process(Context& ctx) override {
@@ -77,6 +78,7 @@ class TrajectoryNode : public Node {
     }
     if (const auto t = ctx.get(kTies)) traj_.add_tie_points(ctx.header_of(kTies).seq, *t);
     if (const auto r = ctx.get(kRegistration)) traj_.add_registration(ctx.header_of(kRegistration).seq, *r);
+    if (const auto l = ctx.get(kLoops)) traj_.add_loop(ctx.header_of(kLoops).seq, *l);
     emit_ready(ctx, false);
   }
 
@@ -98,9 +100,7 @@ class TrajectoryNode : public Node {
     o.graph = p.bind<mapping::PoseGraphOptions>();
     return o;
   }
-  static PoseStamped pose(const mapping::TrajectorySample& s) {
-    return {s.T_world_camera, s.stamp_s, true, s.source};
-  }
+  static PoseStamped pose(const auto& s) { return {s.T_world_camera, s.stamp_s, true, s.source}; }
 
   void emit_ready(Context& ctx, bool flush) {
     for (const auto& s : traj_.take_ready(flush)) {

@@ -55,10 +55,11 @@ std::string FinalReport::summary() const {
          " down-weighted";
     first = false;
   }
-  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; colour edges " +
-       std::to_string(colour_edges_used) + " used, " + std::to_string(colour_edges_refused) +
-       " refused by the depth consistency gate, " + std::to_string(chains_refused) +
-       " chains refused): " + result.status;
+  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; " +
+       std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
+       " refused by the gate); colour edges " + std::to_string(colour_edges_used) + " used, " +
+       std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
+       std::to_string(chains_refused) + " chains refused): " + result.status;
   return s;
 }
 
@@ -67,6 +68,15 @@ void AbsoluteTrajectory::add_depth_information(std::uint64_t seq, const Informat
   if (inliers > 0 && information.allFinite() && information.trace() > 0)
     depth_info_[seq] = {information / static_cast<double>(inliers),
                         measured_from < seq ? measured_from : RelativePose::kSameAsRef};
+}
+
+bool AbsoluteTrajectory::add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq,
+                                  const Eigen::Isometry3d& T_ref_cur, const Information6d& information,
+                                  int inliers) {
+  if (ref_seq >= cur_seq || inliers <= 0 || !information.allFinite() || !(information.trace() > 0))
+    return false;
+  loops_[{ref_seq, cur_seq}] = {T_ref_cur, information / static_cast<double>(inliers)};
+  return true;
 }
 
 void AbsoluteTrajectory::add_depth_motion(const RelativePose& r) {
@@ -194,6 +204,14 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     vertices.insert(k);
     chains[kf.chain].push_back(k);
   }
+  // Loop edges: in the final graph; in a streaming solve only with streaming_loops (or
+  // when nothing has been emitted yet, i.e. the same solve as the final one).
+  const bool loops = options_.streaming_loops || (from == 0 && upto == kAll);
+  for (const auto& [ends, loop] : loops_)  // both ends of a loop closure up to `upto`
+    if (loops && ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
+      vertices.insert(ends.first);
+      vertices.insert(ends.second);
+    }
   PoseGraph graph;
   for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
   for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
@@ -279,6 +297,34 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
         graph.add_edge({ks[0], ks[i],
                         world_pose_of_keyframe(ks[0], upto).inverse() * world_pose_of_keyframe(ks[i], upto),
                         colour, "registration", true});
+  }
+  // Loop edges (loop_closure): the verified motion between two depth frames, weighted like
+  // one tracked frame, under the robust loss (a closure that contradicts the rest of the
+  // graph is down-weighted, and counted so in edges_by_kind).
+  for (const auto& [ends, loop] : loops_) {
+    const auto [a, b] = ends;
+    if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+    const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
+    const Information6d info = loop.information / s2;
+    const Tracked chain = tracked_chained(a, b);  // the colour gate's pessimistic bound
+    const Eigen::Matrix<double, 6, 1> r = discrepancy(loop.T_ref_cur, chain.T_a_b);
+    MotionCovariance own;  // the closure's covariance, regularised like the chain's
+    own.append(Eigen::Isometry3d::Identity(), info);
+    const double d2 = r.dot((chain.covariance + own.covariance()).ldlt().solve(r));
+    const double limit = options_.loop_gate_p > 0 ? chi_square_quantile(6, options_.loop_gate_p) : 0;
+    const bool refused = options_.loop_gate_p > 0 && !(d2 <= limit);
+    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.3g%s",
+                  static_cast<unsigned long long>(a), static_cast<unsigned long long>(b),
+                  r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI, d2,
+                  refused ? (" > " + std::to_string(limit) + ": refused").c_str() : "");
+    rep.loops.emplace_back(buf);
+    if (refused) {
+      ++rep.loop_edges_refused;
+      rep.refusals.emplace_back(buf);
+      continue;
+    }
+    graph.add_edge({a, b, loop.T_ref_cur, info, "loop", true});
+    ++rep.loop_edges;
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);
@@ -434,11 +480,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
     emit(depth_.rbegin()->first, depth_.rbegin()->first);
     return out;
   }
-  // Answers in seq order, each once the depth poses (and information) up to it are in:
+  // Answers in seq order, each once the depth poses (and information, loop answers) up to it are in:
   // the frames up to it composed with the data up to it.
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
-    if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r))) break;
+    if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
+        (wait_loops_ && options_.streaming_loops && (!loops_upto_ || *loops_upto_ < r)))
+      break;
     answers_.erase(answers_.begin());
     last_answer_ = r;
     emit(r, r);

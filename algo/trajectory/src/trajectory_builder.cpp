@@ -23,14 +23,17 @@ std::string json_string(const std::string& v) {
 Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
   Report r;
   r.name = "trajectory";
-  std::string refusals;
+  std::string refusals, loops;
   for (const auto& why : f.refusals) refusals += (refusals.empty() ? "" : ", ") + json_string(why);
+  for (const auto& l : f.loops) loops += (loops.empty() ? "" : ", ") + json_string(l);
   r.json = "{\"pose_graph\": " + std::string(f.graph ? "true" : "false") +
            ", \"vertices\": " + std::to_string(f.vertices) +
            ", \"colour_edges_used\": " + std::to_string(f.colour_edges_used) +
            ", \"colour_edges_refused\": " + std::to_string(f.colour_edges_refused) +
            ", \"chains_refused\": " + std::to_string(f.chains_refused) +
-           ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
+           ", \"loop_edges\": " + std::to_string(f.loop_edges) +
+           ", \"loop_edges_refused\": " + std::to_string(f.loop_edges_refused) + ", \"loops\": [" + loops +
+           "]" + ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
            ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
            "], \"summary\": " + json_string(f.summary()) + "}\n";
   r.markdown = "# Trajectory\n\n" + f.summary() + "\n\nStreaming: " + std::to_string(t.streaming_solves()) +
@@ -38,6 +41,8 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
                " frames released by max_lag_frames before the colour chain answered.\n";
   if (!f.refusals.empty()) r.markdown += "\nRefused by the depth consistency gate:\n\n";
   for (const auto& why : f.refusals) r.markdown += "- " + why + "\n";
+  if (!f.loops.empty()) r.markdown += "\nLoop edges:\n\n";
+  for (const auto& l : f.loops) r.markdown += "- " + l + "\n";
   return r;
 }
 

@@ -74,6 +74,11 @@ struct TrajectoryOptions {
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
   Final final_mode = Final::kPoseGraph;
   int graph_keyframe_frames = 10;  ///< a depth vertex every this many frames
+  /// Loop closures in the streaming solves too (each then waits for the loop answers up to
+  /// its colour answer); false: in the final pose graph only. A closure moves frames
+  /// already emitted, which the streaming output cannot take back: the frames after it
+  /// jump to the corrected past (measured on kitchen-300: docs/benchmarks/main-job.md).
+  bool streaming_loops = false;
   /// Depth edge of one frame: information = ICP J^T W J / (inliers * depth_sigma_m^2);
   /// frames without one (fallbacks): isotropic depth_sigma_m (rotation: per metre).
   double depth_sigma_m = 0.003;
@@ -89,6 +94,11 @@ struct TrajectoryOptions {
   /// so is a whole chain whose accepted edges sum beyond the quantile for 6 n degrees of
   /// freedom (a scale error biases every edge of a chain a little). 0 = no gate.
   double colour_gate_p = 1e-3;
+  /// The same gate for loop edges: a closure whose discrepancy with the tracked motion
+  /// between its two frames exceeds the 6-dof chi-square quantile of 1 - loop_gate_p, in
+  /// the metric of the composed ICP covariance plus the closure's own, is refused (a
+  /// wrong closure: a similar-looking place elsewhere). 0 = no gate.
+  double loop_gate_p = 1e-3;
   PoseGraphOptions graph;
 };
 
@@ -101,7 +111,10 @@ struct FinalReport {
   int colour_edges_refused = 0;           ///< by the consistency gate, edge by edge
   int chains_refused = 0;                 ///< by the gate over a chain's edges
   int colour_edges_used = 0;              ///< in the graph after the gate
+  int loop_edges = 0;                     ///< loop closures in the graph
+  int loop_edges_refused = 0;             ///< by the consistency gate
   std::vector<std::string> refusals;      ///< the reason of each refusal
+  std::vector<std::string> loops;         ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
 };
 
@@ -174,6 +187,19 @@ class AbsoluteTrajectory {
   /// wait_for_information, an answer is used only once the information reached it.
   void add_information_upto(std::uint64_t seq) { info_upto_ = seq; }
   void set_wait_for_information(bool wait) { wait_info_ = wait; }
+  /// A loop closure (loop_closure): T_ref_cur between the depth cameras of frames
+  /// ref_seq < cur_seq with its ICP information (J^T W J over `inliers`, as for
+  /// add_depth_information). Both frames become pose-graph vertices once their depth poses
+  /// are in, joined by a robust "loop" edge weighted like one tracked frame (information
+  /// per inlier / depth_sigma_m^2), in the final graph and in every streaming solve over
+  /// data up to at least cur_seq. Returns false (and keeps nothing) without information.
+  bool add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq, const Eigen::Isometry3d& T_ref_cur,
+                const Information6d& information, int inliers);
+  /// The loop closures have answered up to `seq` (valid or not); with wait_for_loops, an
+  /// answer is used only once they reached it (so that a streaming solve over the data up
+  /// to it has every loop up to it, whatever the timing).
+  void add_loops_upto(std::uint64_t seq) { loops_upto_ = seq; }
+  void set_wait_for_loops(bool wait) { wait_loops_ = wait; }
   /// Streaming frames released by max_lag_frames before the colour chain answered
   /// (their pose depends on timing: the fallback of a colour chain that lags).
   [[nodiscard]] int lag_releases() const { return lag_releases_; }
@@ -224,6 +250,13 @@ class AbsoluteTrajectory {
   std::optional<std::uint64_t> last_answer_;
   std::optional<std::uint64_t> info_upto_;
   bool wait_info_ = false;
+  struct Loop {
+    Eigen::Isometry3d T_ref_cur;
+    Information6d information;  ///< per inlier
+  };
+  std::map<std::pair<std::uint64_t, std::uint64_t>, Loop> loops_;  ///< (ref, cur) -> closure
+  std::optional<std::uint64_t> loops_upto_;
+  bool wait_loops_ = false;
   int lag_releases_ = 0, streaming_solves_ = 0;
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
   std::optional<std::uint64_t> emitted_upto_;
