@@ -81,6 +81,7 @@ void Executor::Impl::build(const Registry& registry) {
       detail::InputView& v = n->views[i];
       EdgeRt* e = n->in_edges[i];
       v.optional = n->spec->inputs()[i].optional;
+      v.alone = n->spec->inputs()[i].joins == Joins::kAlone;
       if (e) {
         v.queue = &e->queue;
         v.dropped_unmatched = &e->m.dropped_unmatched;

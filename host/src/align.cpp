@@ -2,6 +2,7 @@
 #include "rgbdflow/graph/align.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace rgbdflow {
 
@@ -184,15 +185,32 @@ AlignOutcome align_step(std::vector<InputView>& inputs, AlignBy by, double toler
                         std::vector<Packet>& taken, std::vector<Clock::time_point>& enqueued) {
   taken.assign(inputs.size(), Packet{});
   enqueued.assign(inputs.size(), Clock::time_point{});
-  switch (by) {
-    case AlignBy::kAny:
-      return align_any(inputs, taken, enqueued);
-    case AlignBy::kStamp:
-      return align_stamp(inputs, tolerance_s, taken, enqueued);
-    case AlignBy::kSeq:
-      break;
+  if (by == AlignBy::kAny) return align_any(inputs, taken, enqueued);
+  // Inputs that join nothing: the oldest queued message is a step of its own; the join
+  // runs over the others (alone inputs hidden), and its end waits for theirs.
+  std::size_t alone = inputs.size();
+  bool alone_open = false;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const InputView& in = inputs[i];
+    if (!in.alone || in.queue == nullptr) continue;
+    if (!in.queue->empty()) {
+      if (alone == inputs.size() || in.queue->front().enqueued < inputs[alone].queue->front().enqueued)
+        alone = i;
+    } else if (!in.ended) {
+      alone_open = true;
+    }
   }
-  return align_seq(inputs, taken, enqueued);
+  if (alone != inputs.size()) {
+    take(inputs[alone], alone, taken, enqueued);
+    return AlignOutcome::kStep;
+  }
+  std::vector<std::pair<std::size_t, std::deque<QueuedPacket>*>> hidden;
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    if (inputs[i].alone && inputs[i].queue) hidden.emplace_back(i, std::exchange(inputs[i].queue, nullptr));
+  const AlignOutcome joined = by == AlignBy::kStamp ? align_stamp(inputs, tolerance_s, taken, enqueued)
+                                                    : align_seq(inputs, taken, enqueued);
+  for (const auto& [i, q] : hidden) inputs[i].queue = q;
+  return joined == AlignOutcome::kExhausted && alone_open ? AlignOutcome::kWait : joined;
 }
 
 }  // namespace detail

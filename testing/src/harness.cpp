@@ -120,6 +120,7 @@ Harness::Harness(const std::string& type, const std::map<std::string, ParamValue
   im.outputs.resize(spec.outputs().size());
   for (std::size_t i = 0; i < n_in; ++i) {
     im.views[i].optional = spec.inputs()[i].optional;
+    im.views[i].alone = spec.inputs()[i].joins == Joins::kAlone;
     im.views[i].dropped_unmatched = &im.dropped[i];
   }
 }

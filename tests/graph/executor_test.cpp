@@ -310,6 +310,29 @@ TEST(Executor, HeldOutputPairsEveryMessageWithRequiredPartner) {
   EXPECT_EQ(edge_metrics(r, "join.b").dropped_unmatched, 0u);
 }
 
+// An input declared Joins::kAlone takes what a producer emits at its end of stream for
+// seqs the node's join consumed long ago: each message a step of its own, all of them
+// before the node's flush (a seq-joined optional input would drop them as unmatched).
+TEST(Executor, AloneInputDeliversEndOfStreamMessagesBeforeTheFlush) {
+  for (const int threads : {1, 2}) {
+    collected().clear();
+    GraphBuilder b;
+    b.node("src", "counter", {{"count", std::int64_t{60}}});
+    b.node("late", "hold", {{"hold", std::int64_t{1000}}}).node("tally", "tally");
+    b.edge("src.out", "tally.in", 8).edge("src.out", "late.in").edge("late.out", "tally.late", 4);
+    b.edge("src.out", "tally.other", 8);
+    const RunResult r = run_with_timeout(b, threads);
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+    ASSERT_EQ(collected().flushes["tally"], 1);
+    EXPECT_EQ(collected().values["tally.in"], std::vector<std::int64_t>{60});
+    const auto& late = collected().seqs["tally.late"];
+    ASSERT_EQ(late.size(), 60u) << threads << " threads";
+    for (std::size_t i = 0; i < late.size(); ++i) EXPECT_EQ(late[i], i);
+    EXPECT_EQ(edge_metrics(r, "tally.late").dropped_unmatched, 0u);
+    EXPECT_EQ(edge_metrics(r, "tally.other").dropped_unmatched, 0u);
+  }
+}
+
 // A held port that skips a message releases it at once: the join goes on without the
 // partner and never waits for its queue to fill.
 TEST(Executor, HeldOutputThatSkipsReleasesPartnersAtOnce) {

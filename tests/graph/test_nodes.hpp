@@ -250,7 +250,36 @@ class Hold : public Node {
   std::vector<std::pair<Header, std::int64_t>> buffered_;
 };
 
+/// Counts aligned `in` messages and the messages of an input that joins nothing
+/// (Joins::kAlone, e.g. what a producer emits at its end of stream); at flush records
+/// both counts under "<name>.in" / "<name>.late" (the late seqs under "<name>.late").
+class Tally : public Node {
+ public:
+  static constexpr Input<std::int64_t> kIn{"in", "aligned input"};
+  static constexpr Input<std::int64_t> kOther{"other", "aligned optional input", true};
+  static constexpr Input<std::int64_t> kLate{"late", "steps of its own", true, Joins::kAlone};
+  static void describe(NodeSpec& s) { s.doc("Tallies.").traits(kSink).input(kIn).input(kOther).input(kLate); }
+  explicit Tally(const NodeConfig& c) : name_(c.name) {}
+  void process(Context& ctx) override {
+    if (ctx.has(kLate) && (ctx.has(kIn) || ctx.has(kOther))) throw std::logic_error("alone input joined");
+    if (ctx.has(kIn)) ++in_;
+    if (ctx.has(kLate)) late_.push_back(ctx.header_of(kLate).seq);
+  }
+  void flush(Context&) override {
+    std::lock_guard lk(collected().mu);
+    collected().values[name_ + ".in"].push_back(in_);
+    collected().seqs[name_ + ".late"] = late_;
+    ++collected().flushes[name_];
+  }
+
+ private:
+  std::string name_;
+  std::int64_t in_ = 0;
+  std::vector<std::uint64_t> late_;
+};
+
 inline void register_test_nodes(Registry& r) {
+  r.add_node<Tally>("tally");
   r.add_node<Hold>("hold");
   r.add_node<Rendezvous>("rendezvous");
   r.add_node<CounterSource>("counter");

@@ -49,7 +49,7 @@ void print_ports(std::ostream& os, const char* title, const std::vector<PortSpec
   for (const auto& p : ports) {
     os << "  " << std::left << std::setw(static_cast<int>(w)) << p.name << "  "
        << std::setw(static_cast<int>(tw)) << p.type << "  " << p.doc << (p.optional ? " [optional]" : "")
-       << '\n';
+       << (p.joins == Joins::kAlone ? " [alone]" : "") << '\n';
   }
 }
 

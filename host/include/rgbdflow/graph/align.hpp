@@ -1,7 +1,8 @@
 // Input alignment, shared by every host of nodes (the executor and the harness), so a
 // node sees the same steps in a graph and in its unit test. Forms one step from a
 // node's input queues: by sequence number, by nearest timestamp within a tolerance,
-// or one message at a time. Messages that can never be matched are dropped and
+// or one message at a time; an input declared Joins::kAlone gives steps of its own
+// beside any of these. Messages that can never be matched are dropped and
 // counted; optional inputs without a partner are absent. Not for node code.
 #pragma once
 
@@ -36,6 +37,9 @@ struct QueuedPacket {
 struct InputView {
   std::deque<QueuedPacket>* queue = nullptr;  ///< nullptr: port not connected
   bool optional = false;
+  /// Joins::kAlone: joined with nothing; each message is a step of its own, and the
+  /// node is not exhausted while this input may still deliver.
+  bool alone = false;
   bool ended = false;  ///< producer finished: nothing more will arrive
   /// Producer's progress: it will never emit a message with seq <= bound_seq or
   /// stamp <= bound_stamp_ns again (a skipped or gated message releases partners).

@@ -46,7 +46,7 @@
 namespace rgbdflow {
 
 /// Bumped whenever a change to the headers breaks binary compatibility of plugins.
-inline constexpr int kAbiVersion = 4;
+inline constexpr int kAbiVersion = 5;
 
 enum Traits : unsigned {
   kNoTraits = 0,
@@ -69,18 +69,30 @@ enum class Emits : unsigned char {
   kLater,
 };
 
+/// How an input port takes part in the node's alignment (`align:` seq or stamp).
+enum class Joins : unsigned char {
+  kAligned,  ///< joined with the other inputs of a step (by seq or stamp)
+  /// Joined with nothing: each message is a step of its own (every other input absent),
+  /// taken as soon as it arrives, and the node flushes only after this input ended —
+  /// also after its aligned inputs ended. For what a producer emits at its end of
+  /// stream for seqs long consumed (e.g. trajectory.final_pose), which a seq join
+  /// could never pair any more. Optional inputs only.
+  kAlone,
+};
+
 struct PortDecl {
   const char* name;
   const char* doc;
   bool optional;                  ///< an input that may stay unconnected (get() returns nullptr)
   Emits emits = Emits::kPerStep;  ///< outputs only
+  Joins joins = Joins::kAligned;  ///< inputs only
 };
 
 template <class T>
 struct Input : PortDecl {
   using type = T;
-  constexpr Input(const char* n, const char* d = "", bool opt = false)
-      : PortDecl{n, d, opt, Emits::kPerStep} {}
+  constexpr Input(const char* n, const char* d = "", bool opt = false, Joins j = Joins::kAligned)
+      : PortDecl{n, d, opt || j == Joins::kAlone, Emits::kPerStep, j} {}
 };
 
 template <class T>
@@ -96,6 +108,7 @@ struct PortSpec {
   std::string doc;
   bool optional = false;
   Emits emits = Emits::kPerStep;  ///< outputs: how the progress bound moves
+  Joins joins = Joins::kAligned;  ///< inputs: joined with the others, or steps of its own
 };
 
 class NodeSpec;
@@ -168,7 +181,8 @@ class NodeSpec {
 
   template <class T>
   NodeSpec& input(const Input<T>& port) {
-    inputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, port.optional});
+    inputs_.push_back({&port, port.name, std::string(PayloadName<T>::value), port.doc, port.optional,
+                       Emits::kPerStep, port.joins});
     return *this;
   }
   template <class T>
