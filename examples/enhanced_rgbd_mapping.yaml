@@ -141,10 +141,14 @@ nodes:
   # of every second frame (frame_stride 2: consecutive frames at 30 Hz overlap). A frame
   # waits for its pose: `trajectory` emits it up to max_lag_frames (30) later, so the
   # lossless frame queue holds more than that.
+  # reintegrate: final keeps each fused frame compact (16-bit PNG depth, JPEG colour)
+  # and, once trajectory.final_pose has come at end of stream, fuses them again at the
+  # final poses (the pose graph's solution) before map.vdb and mesh.ply are written.
   fuse:
     type: vdb_fusion
     inputs:
       frame: { from: camera.frame, queue: 40 }
       pose: trajectory.pose
+      final_pose: trajectory.final_pose
       points: trajectory.sfm_points
-    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2 }
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2, reintegrate: final }

@@ -119,10 +119,13 @@ nodes:
   # The map: depth frames at their absolute poses plus the registered colour
   # points beyond the depth range, in a sparse OpenVDB TSDF. `trajectory` may hold
   # poses back by up to 30 frames, hence the deep lossless frame queue.
+  # reintegrate: final fuses the kept frames again at trajectory.final_pose at the end,
+  # as in enhanced_rgbd_mapping.yaml.
   fuse:
     type: vdb_fusion
     inputs:
       frame: { from: camera.frame, queue: 40 }
       pose: trajectory.pose
+      final_pose: trajectory.final_pose
       points: trajectory.sfm_points
-    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2 }
+    params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2, reintegrate: final }

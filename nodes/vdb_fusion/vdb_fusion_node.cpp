@@ -2,9 +2,10 @@
 // depth) into a sparse OpenVDB TSDF, weighted (Curless & Levoy 1996) or winner-take-all
 // by a Quality score (vdb::MapFusion, algo/tsdf); at end of stream (flush: also on
 // error and Ctrl-C) writes map.vdb, mesh.ply and preview.png; `frame_stride` fuses every
-// n-th frame's depth. Threading: one instance (stateful sink); integration on TBB's arena.
-//
-//   fuse: { type: vdb_fusion, inputs: { frame: camera.frame, pose: trajectory.pose }, params: { mode: wta } }
+// n-th frame's depth; `reintegrate: final` fuses the kept frames again at the final poses
+// (final_pose: Joins::kAlone, it comes at the producer's end). One instance; TBB's arena.
+//   fuse: { type: vdb_fusion, inputs: { frame: camera.frame, pose: trajectory.pose,
+//           final_pose: trajectory.final_pose }, params: { reintegrate: final } }
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/tsdf/map_fusion.hpp"
@@ -17,8 +18,9 @@ class VdbFusionNode : public Node {
   static constexpr Input<PoseStamped> kPose{"pose", "T_world_camera of the frame (pose_source: input)", true};
   static constexpr Input<Quality> kQuality{"quality", "per-frame quality score (mode wta)", true};
   static constexpr Input<PointCloud> kPoints{"points", "triangulated points beyond the depth range", true};
-  static constexpr Input<StereoDepth> kStereo{"stereo", "dense depth from colour beyond the depth range",
-                                              true};
+  static constexpr Input<StereoDepth> kStereo{"stereo", "far-field depth from colour", true};
+  static constexpr Input<PoseStamped> kFinal{"final_pose", "final T_world_camera (reintegrate)", true,
+                                             Joins::kAlone};
   static constexpr Output<TsdfMap> kMap{"map", "TSDF map snapshot"};
   static constexpr Output<MapUpdate> kUpdate{"update", "leaf blocks changed since the previous update"};
   static constexpr Output<TriangleMesh> kMesh{"mesh", "mesh of the zero level set (end of stream)"};
@@ -30,7 +32,7 @@ class VdbFusionNode : public Node {
     s.doc("Sparse OpenVDB TSDF fusion (weighted or winner-take-all); writes .vdb, mesh, preview")
         .traits(kSink);
     s.input(kFrame).input(kPose).input(kQuality).input(kPoints).output(kMap).output(kUpdate).output(kMesh);
-    s.input(kStereo);
+    s.input(kStereo).input(kFinal);
     s.param(&F::pose_source, "pose_source",
             {{"input", vdb::PoseSource::kInput}, {"ground_truth", vdb::PoseSource::kGroundTruth}},
             "a frame's pose: the pose input (frames without one are not fused), or its ground truth");
@@ -46,16 +48,23 @@ class VdbFusionNode : public Node {
     s.param(&T::wta_band, "wta_band", "wta: relative score band averaged instead of replaced").range(0, 10);
     s.param(&T::alloc_stride_px, "alloc_stride_px", "allocate from every n-th pixel").range(1, 16).unit("px");
     s.param(&T::points_weight, "points_weight", "observation weight of a triangulated point").range(0, 1e3);
-    s.param(&T::points_radius_m, "points_radius_m", "a point updates voxels this near its ray")
-        .range(0, 1)
-        .unit("m");
+    s.param(&T::points_radius_m, "points_radius_m", "radius about a point's ray").range(0, 1).unit("m");
     s.param(&F::stereo_far_m, "stereo_far_m", "stereo: farther depth is not fused").min(0).unit("m");
     s.param(&F::stereo_max_voxel_weight, "stereo_max_voxel_weight", "stereo: heavier voxels are kept").min(0);
-    s.param(&F::frame_stride, "frame_stride", "fuse the depth of every n-th frame (seq % n == 0)")
+    s.param(&F::frame_stride, "frame_stride", "fuse every n-th frame (seq % n == 0)")
         .range(1, 1000)
         .unit("frames");
     s.param(&F::map_every, "map_every", "frames between TsdfMap snapshots (copies); 0 = at the end").min(0);
     s.param(&F::update_every, "update_every", "frames between MapUpdate messages; 0 = never").min(0);
+    using D = vdb::DepthStorage;
+    using C = vdb::ColorStorage;
+    s.param(&F::reintegrate, "reintegrate",
+            {{"off", vdb::Reintegrate::kOff}, {"final", vdb::Reintegrate::kFinal}},
+            "final: keep the fused frames, fuse them again at their final poses at end of stream");
+    s.param(&F::reintegrate_budget_mb, "reintegrate_budget_mb", "kept frames at most").min(0).unit("MB");
+    s.param(&F::reintegrate_depth, "reintegrate_depth", {{"png", D::kPng}, {"raw", D::kRaw}}, "kept depth");
+    s.param(&F::reintegrate_color, "reintegrate_color",
+            {{"jpeg", C::kJpeg}, {"png", C::kPng}, {"raw", C::kRaw}, {"none", C::kNone}}, "kept colour");
     s.param(&W::vdb_file, "vdb_file", "OpenVDB file (\"\" = none; relative: output directory)");
     s.param(&W::mesh_file, "mesh_file", "binary PLY mesh (\"\" = none)");
     s.param(&W::preview_file, "preview_file", "ray-cast preview picture (\"\" = none)");
@@ -65,12 +74,10 @@ class VdbFusionNode : public Node {
     s.param(&W::preview_fov_deg, "preview_fov_deg", "preview vertical view angle").range(5, 170).unit("deg");
     s.param(&W::preview_pose, "preview_pose", "preview T_world_camera: tx ty tz qx qy qz qw; [] = automatic");
     s.check([](const NodeConfig& c, ParamErrors& e) {
-      if (const auto n = c.params.bind<W>().preview_pose.size(); n != 0 && n != 7)
-        e.error("preview_pose", "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
-      if (c.params.bind<F>().pose_source == vdb::PoseSource::kInput && !c.connected(kPose))
-        e.error("pose_source",
-                "'input' needs input 'pose' connected (connect it, or set pose_source: ground_truth to fuse "
-                "at the frames' true poses)");
+      const vdb::FusionInputs in{c.connected(kPose), c.connected(kFinal)};
+      for (const auto& [param, message] :
+           vdb::check_options(c.params.bind<T>(), c.params.bind<F>(), c.params.bind<W>(), in))
+        e.error(param, message);
     });
   }
 
@@ -82,7 +89,7 @@ class VdbFusionNode : public Node {
   void process(Context& ctx) override {
     const vdb::StepResult r =
         fusion_.step({ctx.header().seq, ctx.get(kFrame).get(), ctx.get(kPose).get(), ctx.get(kQuality).get(),
-                      ctx.get(kPoints).get(), ctx.get(kStereo).get()});
+                      ctx.get(kPoints).get(), ctx.get(kStereo).get(), ctx.get(kFinal).get()});
     for (const std::string& w : r.warnings) ctx.warn(w);
     if (r.update) ctx.emit(kUpdate, r.update);
     if (r.map) ctx.emit(kMap, r.map);

@@ -248,6 +248,111 @@ TEST(VdbFusionNode, FramesWithoutPoseAreNotFusedAtTheirGroundTruth) {
   EXPECT_NE(h.warnings()[2].find("2 of 4 frames had no pose"), std::string::npos) << h.warnings()[2];
 }
 
+// reintegrate: final through the plugin. Frames of the box orbit arrive with streaming
+// poses, every second one 6 cm and 3 degrees off its truth; the final poses (the truth)
+// come after all frames, on the final_pose input that joins nothing. The map that is
+// written is fused at the final poses: its mesh lies on the true surfaces; the streaming
+// map (reintegrate: off, the same inputs) does not.
+double mean_mesh_error(const TriangleMesh& m, const vdb::test::Scene& scene) {
+  double sum = 0;
+  for (const auto& v : m.vertices) sum += scene.distance(v.cast<double>());
+  return m.vertices.empty() ? 1e9 : sum / static_cast<double>(m.vertices.size());
+}
+
+TEST(VdbFusionNode, ReintegrationFusesTheKeptFramesAtTheirFinalPoses) {
+  const auto scene = box_on_floor();
+  double error[2] = {0, 0};
+  for (const bool reintegrate : {false, true}) {
+    TempDir dir;
+    Harness h("vdb_fusion",
+              {{"voxel_m", 0.01},
+               {"truncation_m", 0.04},
+               {"reintegrate", std::string(reintegrate ? "final" : "off")},
+               {"preview_file", std::string()}},
+              dir.path.string());
+    std::vector<Eigen::Isometry3d> truth;
+    for (int i = 0; i < 8; ++i) {
+      const double a = 0.4 * i;
+      const auto seq = static_cast<std::uint64_t>(i);
+      truth.push_back(
+          look_at(Eigen::Vector3d(1.2 * std::cos(a), 1.2 * std::sin(a), 0.9), Eigen::Vector3d(0, 0, 0.1)));
+      RgbdFrame f = make_frame(scene, truth.back(), seq);
+      f.T_world_camera_gt.reset();
+      h.push("frame", f, hdr(seq));
+      PoseStamped streaming;
+      streaming.T_world_camera = truth.back();
+      if (i % 2 == 1) {
+        streaming.T_world_camera.translation() += Eigen::Vector3d(0.06, -0.03, 0.02);
+        streaming.T_world_camera.linear() =
+            Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitZ()) * streaming.T_world_camera.linear();
+      }
+      h.push("pose", streaming, hdr(seq));
+    }
+    h.run(SIZE_MAX, false);  // every frame fused while streaming
+    for (int i = 0; i < 8; ++i) {
+      PoseStamped fin;
+      fin.T_world_camera = truth[static_cast<std::size_t>(i)];
+      h.push("final_pose", fin, hdr(static_cast<std::uint64_t>(i)));
+    }
+    h.run();
+    if (reintegrate) {
+      for (const auto& w : h.warnings()) ADD_FAILURE() << w;
+    } else {  // the final poses are counted, not used
+      ASSERT_EQ(h.warnings().size(), 1u);
+      EXPECT_EQ(h.warnings()[0].rfind("8 final poses arrived and were not used", 0), 0u) << h.warnings()[0];
+    }
+    const auto maps = h.outputs<TsdfMap>("map");
+    ASSERT_EQ(maps.size(), 1u);
+    EXPECT_EQ(maps[0]->frames_reintegrated, reintegrate ? 8 : 0);
+    EXPECT_EQ(maps[0]->frames_integrated, 8);
+    const auto top = maps[0]->volume->tsdf_at(Eigen::Vector3d(0.05, 0.02, 0.3));  // the box top
+    ASSERT_TRUE(top.has_value());
+    if (reintegrate) {
+      EXPECT_NEAR(*top, 0.0, 0.003);
+    }
+    error[reintegrate] = mean_mesh_error(*h.outputs<TriangleMesh>("mesh").at(0), scene);
+    // the written mesh is the one emitted
+    EXPECT_TRUE(fs::exists(dir.path / "mesh.ply"));
+    EXPECT_TRUE(fs::exists(dir.path / "map.vdb"));
+  }
+  EXPECT_LT(error[1], 0.003);  // within a third of a voxel of the true surfaces
+  EXPECT_GT(error[0], 2 * error[1]);
+}
+
+TEST(VdbFusionNode, ReintegrationBudgetOverflowIsCountedAndTheStreamingMapWritten) {
+  Harness h("vdb_fusion", {{"pose_source", std::string("ground_truth")},
+                           {"reintegrate", std::string("final")},
+                           {"reintegrate_budget_mb", 0.05},
+                           {"reintegrate_color", std::string("raw")},
+                           {"vdb_file", std::string()},
+                           {"mesh_file", std::string()},
+                           {"preview_file", std::string()}});
+  push_orbit(h, 4);  // 320x240: raw colour alone is 0.22 MB a frame
+  for (std::uint64_t i = 0; i < 4; ++i) h.push("final_pose", PoseStamped{}, hdr(i));
+  h.run();
+  ASSERT_EQ(h.warnings().size(), 2u);
+  EXPECT_EQ(
+      h.warnings()[0].rfind("frame 0: the kept frames exceed reintegrate_budget_mb (0.05 MB after 0", 0), 0u)
+      << h.warnings()[0];
+  EXPECT_EQ(h.warnings()[1].rfind("re-integration did not run: 4 fused frames took more than", 0), 0u)
+      << h.warnings()[1];
+  const auto maps = h.outputs<TsdfMap>("map");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0]->frames_integrated, 4);  // the streaming map, whole
+  EXPECT_EQ(maps[0]->frames_reintegrated, 0);
+  EXPECT_EQ(maps[0]->store_bytes, 0);
+}
+
+TEST(VdbFusionNode, ReintegrationKeepsNoDepthBeyondWhatItsStoreHolds) {
+  try {
+    Harness h("vdb_fusion", {{"reintegrate", std::string("final")}, {"depth_max_m", 20.0}});
+    ADD_FAILURE() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("reintegrate: final keeps depth up to 13.1"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(VdbFusionNode, BadPreviewPoseIsRejected) {
   EXPECT_ANY_THROW(Harness("vdb_fusion", {{"preview_pose", std::vector<double>{1, 2, 3}}}));
 }

@@ -556,6 +556,13 @@ nodes:
                           "needs input 'pose' connected"),
             std::string::npos)
       << r.output;
+  // Re-integration needs the final poses connected.
+  r = rgbdflow("validate '" + example + "' --set fuse.reintegrate=final");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set fuse.reintegrate=final: error: node 'fuse' parameter 'reintegrate': 'final' "
+                          "needs input 'final_pose' connected"),
+            std::string::npos)
+      << r.output;
   // An integer beyond int's range, on the real source.
   r = rgbdflow("validate '" + example + "' --set camera.frames=4294967297");
   EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -1,6 +1,9 @@
 // MapFusion: one stream fused into a TsdfVolume (see map_fusion.hpp).
 #include "rgbdflow/tsdf/map_fusion.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <string_view>
 #include <utility>
 
@@ -11,8 +14,55 @@
 
 namespace rgbdflow::vdb {
 
+namespace {
+
+FrameStoreOptions store_options(const MapFusionOptions& o) {
+  FrameStoreOptions s;
+  s.budget_bytes = static_cast<std::int64_t>(o.reintegrate_budget_mb * 1024 * 1024);
+  s.depth = o.reintegrate_depth;
+  s.color = o.reintegrate_color;
+  return s;
+}
+
+std::string mb(double bytes) {
+  char buf[32];
+  const double m = bytes / (1024.0 * 1024.0);
+  std::snprintf(buf, sizeof buf, m >= 10 ? "%.0f MB" : "%.2f MB", m);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> check_options(const TsdfOptions& tsdf,
+                                                               const MapFusionOptions& fusion,
+                                                               const MapFileOptions& files,
+                                                               const FusionInputs& in) {
+  std::vector<std::pair<std::string, std::string>> e;
+  if (const auto n = files.preview_pose.size(); n != 0 && n != 7)
+    e.emplace_back("preview_pose",
+                   "expected 0 or 7 numbers (tx ty tz qx qy qz qw), got " + std::to_string(n));
+  if (fusion.pose_source == PoseSource::kInput && !in.pose)
+    e.emplace_back(
+        "pose_source",
+        "'input' needs input 'pose' connected (connect it, or set pose_source: ground_truth to fuse "
+        "at the frames' true poses)");
+  const bool on = fusion.reintegrate == Reintegrate::kFinal;
+  if (on && !in.final_pose)
+    e.emplace_back(
+        "reintegrate",
+        "'final' needs input 'final_pose' connected (the final poses, e.g. trajectory.final_pose)");
+  if (on && tsdf.depth_max_m > kStoreDepthMaxM) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "reintegrate: final keeps depth up to %.1f m (16 bits of 0.2 mm); got %.1f m",
+                  kStoreDepthMaxM, tsdf.depth_max_m);
+    e.emplace_back("depth_max_m", buf);
+  }
+  return e;
+}
+
 MapFusion::MapFusion(const TsdfOptions& tsdf, const MapFusionOptions& options)
-    : opt_(options), volume_(std::make_shared<TsdfVolume>(tsdf)) {
+    : opt_(options), volume_(std::make_shared<TsdfVolume>(tsdf)), store_(store_options(options)) {
   far_.near_m = tsdf.depth_max_m;
   far_.far_m = opt_.stereo_far_m;
   far_.max_voxel_weight = opt_.stereo_max_voxel_weight;
@@ -20,6 +70,16 @@ MapFusion::MapFusion(const TsdfOptions& tsdf, const MapFusionOptions& options)
 
 StepResult MapFusion::step(const FusionStep& in) {
   StepResult out;
+  if (const PoseStamped* f = in.final_pose) {
+    if (opt_.reintegrate == Reintegrate::kOff) {
+      ++unused_final_;
+    } else if (f->valid) {
+      final_[in.seq] = f->T_world_camera;
+    } else {
+      ++invalid_final_;
+    }
+  }
+  const bool keep = opt_.reintegrate == Reintegrate::kFinal;
   // Frames off the stride bring their pose and points only.
   const RgbdFrame* frame =
       opt_.frame_stride <= 1 || in.seq % static_cast<std::uint64_t>(opt_.frame_stride) == 0 ? in.frame
@@ -37,7 +97,11 @@ StepResult MapFusion::step(const FusionStep& in) {
                                    "none arrived for this seq (it lagged more than the frame queue holds, "
                                    "or its producer skipped the frame)");
   }
-  if (T_wc) last_pose_ = T_wc;
+  if (T_wc) {
+    last_pose_ = T_wc;
+    last_pose_seq_ = in.seq;
+    if (keep) streaming_[in.seq] = *T_wc;
+  }
   const bool gated = in.quality && in.quality->gated;
   const std::string seq = std::to_string(in.seq);
 
@@ -56,6 +120,12 @@ StepResult MapFusion::step(const FusionStep& in) {
       const IntegrateResult r = volume_->integrate(obs);
       if (!r.integrated) out.warnings.push_back("frame " + seq + ": " + r.status + ", nothing fused");
       if (r.integrated) poses_.push_back(*T_wc);
+      if (r.integrated && keep && !store_.add(in.seq, obs) && store_.refused() == 1)
+        out.warnings.push_back("frame " + seq + ": the kept frames exceed reintegrate_budget_mb (" +
+                               mb(static_cast<double>(store_.options().budget_bytes)) + " after " +
+                               std::to_string(store_.released()) +
+                               " frames): they are let go, the map will not be re-integrated at the final "
+                               "poses and stays the streaming one");
     }
   }
   if (in.points && last_pose_ && !gated) {
@@ -64,12 +134,33 @@ StepResult MapFusion::step(const FusionStep& in) {
       const Eigen::Isometry3f T = last_pose_->cast<float>();
       for (auto& q : world) q = T * q;
     }
-    volume_->integrate_points(world, in.points->colors, last_pose_->translation(),
-                              in.quality ? std::optional<double>(in.quality->score) : std::nullopt);
+    const std::optional<double> score = in.quality ? std::optional<double>(in.quality->score) : std::nullopt;
+    volume_->integrate_points(world, in.points->colors, last_pose_->translation(), score);
+    if (keep)
+      kept_points_.push_back({in.points->points, in.points->colors, in.points->frame == "world",
+                              last_pose_seq_, *last_pose_, score});
   }
   if (const StereoDepth* st = in.stereo) {
     const FarFieldObservation ff{st->depth, st->sigma_m, st->camera, st->color, st->T_world_camera};
-    if (const IntegrateResult r = volume_->integrate_far_field(ff, far_); !r.integrated)
+    const IntegrateResult r = volume_->integrate_far_field(ff, far_);
+    if (r.integrated && keep) {
+      KeptFarField k{st->ref_seq,       st->depth.clone(), st->sigma_m.clone(),
+                     st->color.clone(), st->camera,        st->T_world_camera};
+      const auto bytes = [](const cv::Mat& m) { return static_cast<std::int64_t>(m.total() * m.elemSize()); };
+      if (store_.charge(bytes(k.depth) + bytes(k.sigma_m) + bytes(k.color))) {
+        kept_far_.push_back(std::move(k));
+      } else {
+        kept_far_.clear();
+        if (store_.refused() == 1)
+          out.warnings.push_back(
+              "stereo depth of keyframe " + std::to_string(st->ref_seq) +
+              ": the kept frames exceed reintegrate_budget_mb (" +
+              mb(static_cast<double>(store_.options().budget_bytes)) +
+              "): they are let go, the map will not be re-integrated at the final poses and "
+              "stays the streaming one");
+      }
+    }
+    if (!r.integrated)
       out.warnings.push_back("stereo depth of keyframe " + std::to_string(st->ref_seq) + ": " + r.status +
                              ", nothing fused");
   }
@@ -85,6 +176,12 @@ FinishResult MapFusion::finish(double mesh_adaptivity) {
   if (no_pose_ > 0)
     out.warnings.push_back(std::to_string(no_pose_) + " of " + std::to_string(frames_in_) +
                            " frames had no pose and were not fused");
+  if (opt_.reintegrate == Reintegrate::kFinal) reintegrate(out.warnings);
+  if (unused_final_ > 0)
+    out.warnings.push_back(
+        std::to_string(unused_final_) +
+        " final poses arrived and were not used (reintegrate: off): the map is fused at the "
+        "streaming poses");
   if (opt_.update_every > 0) out.update = take_update();
   // Nothing writes to the volume again: share it instead of copying.
   out.map = std::make_shared<TsdfMap>(snapshot(volume_));
@@ -142,6 +239,78 @@ std::string MapFusion::write_files(const MapFileOptions& files, const TriangleMe
   return errors;
 }
 
+void MapFusion::reintegrate(std::vector<std::string>& warnings) {
+  const std::string kept = std::to_string(store_.size()) + " kept frames";
+  if (invalid_final_ > 0)
+    warnings.push_back(std::to_string(invalid_final_) + " final poses were invalid (not used)");
+  if (store_.overflowed()) {
+    const double per_frame = static_cast<double>(store_.bytes_at_overflow()) /
+                             static_cast<double>(std::max<std::int64_t>(1, store_.released()));
+    warnings.push_back("re-integration did not run: " + std::to_string(store_.released() + store_.refused()) +
+                       " fused frames took more than reintegrate_budget_mb (" +
+                       mb(static_cast<double>(store_.options().budget_bytes)) + ", about " +
+                       mb(per_frame * static_cast<double>(store_.released() + store_.refused())) +
+                       " needed); the map is the streaming one");
+    return;
+  }
+  if (store_.size() == 0) return;
+  if (final_.empty()) {
+    warnings.push_back("re-integration did not run: no final pose arrived for the " + kept +
+                       " (is final_pose connected to a producer that emits one per frame?); the map is the "
+                       "streaming one");
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto fresh = std::make_shared<TsdfVolume>(volume_->options());
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<std::uint64_t> missing;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    const auto f = final_.find(store_.seq(i));
+    if (f == final_.end()) {
+      missing.push_back(store_.seq(i));
+      continue;
+    }
+    if (fresh->integrate(store_.observation(i, f->second)).integrated) poses.push_back(f->second);
+  }
+  for (const KeptPoints& k : kept_points_) {
+    // World points as they came; camera-frame points at the final pose of their frame.
+    const auto f = final_.find(k.pose_seq);
+    const Eigen::Isometry3d T = k.world || f == final_.end() ? k.T_world_camera : f->second;
+    std::vector<Eigen::Vector3f> world = k.points;
+    if (!k.world)
+      for (auto& q : world) q = T.cast<float>() * q;
+    fresh->integrate_points(world, k.colors, T.translation(), k.score);
+  }
+  // Far-field depth after the sensor's frames (it never overrides them), moved by the
+  // correction of its keyframe.
+  std::int64_t far_missing = 0;
+  for (const KeptFarField& k : kept_far_) {
+    const auto f = final_.find(k.ref_seq);
+    const auto st = streaming_.find(k.ref_seq);
+    if (f == final_.end() || st == streaming_.end()) {
+      ++far_missing;
+      continue;
+    }
+    const Eigen::Isometry3d T = f->second * st->second.inverse() * k.T_world_camera;
+    fresh->integrate_far_field({k.depth, k.sigma_m, k.camera, k.color, T}, far_);
+  }
+  reintegrate_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  no_final_ = static_cast<std::int64_t>(missing.size());
+  if (!missing.empty())
+    warnings.push_back(std::to_string(missing.size()) + " of the " + kept +
+                       " had no final pose (first: frame " + std::to_string(missing.front()) +
+                       "): not in the re-integrated map");
+  if (far_missing > 0)
+    warnings.push_back(
+        std::to_string(far_missing) + " of " + std::to_string(kept_far_.size()) +
+        " far-field (stereo) depth maps belong to a keyframe without a streaming and a final pose: "
+        "not in the re-integrated map");
+  reintegrated_ = static_cast<std::int64_t>(poses.size());
+  volume_ = std::move(fresh);
+  poses_ = std::move(poses);
+  full_update_ = true;
+}
+
 TsdfMap MapFusion::snapshot(std::shared_ptr<const TsdfVolume> v) const {
   const TsdfStats s = v->stats();
   TsdfMap m;
@@ -152,12 +321,15 @@ TsdfMap MapFusion::snapshot(std::shared_ptr<const TsdfVolume> v) const {
   m.leaf_count = s.leaf_count;
   m.memory_bytes = static_cast<std::int64_t>(s.memory_bytes);
   m.frames_integrated = s.frames_integrated;
-  m.frames_skipped = s.frames_skipped + no_pose_;
+  m.frames_skipped = s.frames_skipped + no_pose_ + no_final_;
   m.frames_gated = gated_;
   m.points_integrated = s.points_integrated;
   m.bbox_min_m = s.bbox_min_m;
   m.bbox_max_m = s.bbox_max_m;
   m.revision = static_cast<std::uint64_t>(s.frames_integrated);
+  m.frames_reintegrated = reintegrated_;
+  m.reintegrate_ms = reintegrate_ms_;
+  m.store_bytes = store_.bytes();
   m.volume = std::move(v);
   return m;
 }
@@ -169,6 +341,7 @@ std::shared_ptr<const MapUpdate> MapFusion::take_update() {
   u->voxel_m = volume_->options().voxel_m;
   u->truncation_m = volume_->options().truncation_m;
   u->revision = ++revision_;
+  u->full = std::exchange(full_update_, false);
   const bool color = volume_->options().color;
   u->blocks.resize(origins.size());
   for (std::size_t i = 0; i < origins.size(); ++i) {

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "analytic_scene.hpp"
 
@@ -184,6 +185,255 @@ TEST(MapFusion, FilesOfAMapAndOfAnEmptyMap) {
               "the map is empty: none of 1 frames was fused (1 without a pose, 0 gated)");
   }
   fs::remove_all(dir);
+}
+
+// Re-integration: a frame fused at a wrong streaming pose (0.25 m too far along z) is
+// fused again at its final pose at end of stream; the map then holds one wall where the
+// final poses put it, and none where the streaming pose did.
+struct WallCount {
+  std::size_t at_1_00 = 0, at_1_25 = 0, elsewhere = 0;
+};
+WallCount mesh_walls(const TriangleMesh& m) {
+  WallCount c;
+  for (const auto& v : m.vertices) {
+    if (std::abs(v.z() - 1.0f) < 0.01f) {
+      ++c.at_1_00;
+    } else if (std::abs(v.z() - 1.25f) < 0.01f) {
+      ++c.at_1_25;
+    } else {
+      ++c.elsewhere;
+    }
+  }
+  return c;
+}
+
+TEST(MapFusion, ReintegrationMovesAFrameFromItsStreamingPoseToItsFinalPose) {
+  const RgbdFrame f = wall_frame();  // the wall 1 m in front of the camera
+  PoseStamped right, wrong;
+  wrong.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.25);
+  for (const Reintegrate mode : {Reintegrate::kOff, Reintegrate::kFinal}) {
+    MapFusionOptions o;
+    o.reintegrate = mode;
+    MapFusion fusion(coarse(), o);
+    EXPECT_TRUE(fusion.step({0, &f, &wrong}).warnings.empty());  // streaming: the wall at z = 1.25
+    FusionStep fin;
+    fin.seq = 0;
+    fin.final_pose = &right;  // final: the wall at z = 1
+    EXPECT_TRUE(fusion.step(fin).warnings.empty());
+    const FinishResult end = fusion.finish(0.0);
+    if (mode == Reintegrate::kOff) {  // the final pose is counted, not used
+      ASSERT_EQ(end.warnings.size(), 1u);
+      EXPECT_EQ(end.warnings[0].rfind("1 final poses arrived and were not used (reintegrate: off)", 0), 0u);
+    } else {
+      EXPECT_TRUE(end.warnings.empty()) << end.warnings[0];
+    }
+    const WallCount c = mesh_walls(*end.mesh);
+    const std::optional<float> at_final = fusion.volume().tsdf_at(Eigen::Vector3d(0.05, -0.03, 1.0));
+    const std::optional<float> at_streaming = fusion.volume().tsdf_at(Eigen::Vector3d(0.05, -0.03, 1.25));
+    if (mode == Reintegrate::kOff) {
+      EXPECT_GT(c.at_1_25, 100u);
+      EXPECT_EQ(c.at_1_00, 0u);
+      EXPECT_EQ(end.map->frames_reintegrated, 0);
+      ASSERT_TRUE(at_streaming.has_value());
+      EXPECT_NEAR(*at_streaming, 0.0, 0.002);
+    } else {
+      EXPECT_GT(c.at_1_00, 100u);
+      EXPECT_EQ(c.at_1_25, 0u);
+      EXPECT_EQ(c.elsewhere, 0u);
+      ASSERT_TRUE(at_final.has_value());
+      EXPECT_NEAR(*at_final, 0.0, 0.002);  // the zero crossing where the final pose puts the wall
+      EXPECT_FALSE(at_streaming.has_value() && std::abs(*at_streaming) < 0.05f);
+      EXPECT_EQ(end.map->frames_reintegrated, 1);
+      EXPECT_GT(end.map->store_bytes, 0);
+      EXPECT_EQ(fusion.frames_reintegrated(), 1);
+    }
+  }
+}
+
+// The same frames at the same poses: the re-integrated map equals the streaming one up to
+// the store's 0.2 mm depth step, also in winner-take-all mode (each frame keeps its score,
+// so the best observation wins again).
+TEST(MapFusion, ReintegrationAtTheStreamingPosesKeepsTheMapAndTheWtaWinners) {
+  TsdfOptions t = coarse();
+  t.mode = FusionMode::kWta;
+  const RgbdFrame near = wall_frame(1.0), far = wall_frame(1.1);
+  Quality good, poor;
+  good.score = 10;
+  poor.score = 1;
+  const PoseStamped p;
+  MapFusionOptions off, on;
+  on.reintegrate = Reintegrate::kFinal;
+  MapFusion streaming(t, off), again(t, on);
+  for (MapFusion* m : {&streaming, &again}) {
+    m->step({0, &near, &p, &good});
+    m->step({1, &far, &p, &poor});  // discarded where the near wall's voxels won
+    FusionStep a, b;
+    a.seq = 0;
+    b.seq = 1;
+    a.final_pose = b.final_pose = &p;
+    m->step(a);
+    m->step(b);
+    m->finish(0.0);
+  }
+  EXPECT_EQ(again.frames_reintegrated(), 2);
+  int compared = 0;
+  for (double z = 0.9; z <= 1.2; z += 0.01)
+    for (double x = -0.1; x <= 0.1; x += 0.05) {
+      const Eigen::Vector3d q(x, 0.02, z);
+      const auto a = streaming.volume().tsdf_at(q), b = again.volume().tsdf_at(q);
+      ASSERT_EQ(a.has_value(), b.has_value()) << q.transpose();
+      if (!a) continue;
+      EXPECT_NEAR(*a, *b, 2e-4) << q.transpose();
+      ++compared;
+    }
+  EXPECT_GT(compared, 50);
+  const auto wall = again.volume().tsdf_at(Eigen::Vector3d(0, 0.02, 1.0));
+  ASSERT_TRUE(wall.has_value());
+  EXPECT_NEAR(*wall, 0.0, 0.003);  // the near (better) wall won
+}
+
+TEST(MapFusion, FramesOverTheBudgetAreCountedAndTheStreamingMapIsKept) {
+  const RgbdFrame f = wall_frame();
+  PoseStamped wrong, right;
+  wrong.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.25);
+  FrameStore probe(FrameStoreOptions{});
+  DepthObservation obs{f.depth, f.depth_camera, f.color, f.color_camera, f.T_color_depth, {}, std::nullopt};
+  ASSERT_TRUE(probe.add(0, obs));
+  MapFusionOptions o;
+  o.reintegrate = Reintegrate::kFinal;
+  o.reintegrate_budget_mb = 2.5 * static_cast<double>(probe.bytes()) / (1024.0 * 1024.0);  // two frames fit
+  MapFusion fusion(coarse(), o);
+  std::vector<std::string> warnings;
+  for (std::uint64_t seq = 0; seq < 5; ++seq) {
+    const StepResult r = fusion.step({seq, &f, &wrong});
+    warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
+  }
+  ASSERT_EQ(warnings.size(), 1u);  // once, at the first frame that did not fit
+  EXPECT_EQ(warnings[0].rfind("frame 2: the kept frames exceed reintegrate_budget_mb", 0), 0u) << warnings[0];
+  EXPECT_EQ(fusion.store().refused(), 3);   // frames 2, 3, 4
+  EXPECT_EQ(fusion.store().released(), 2);  // 0 and 1, let go
+  EXPECT_EQ(fusion.store().size(), 0u);
+  EXPECT_EQ(fusion.store().bytes(), 0);
+  for (std::uint64_t seq = 0; seq < 5; ++seq) {
+    FusionStep s;
+    s.seq = seq;
+    s.final_pose = &right;
+    fusion.step(s);
+  }
+  const FinishResult end = fusion.finish(0.0);
+  ASSERT_EQ(end.warnings.size(), 1u);
+  EXPECT_EQ(end.warnings[0].rfind("re-integration did not run: 5 fused frames took more than "
+                                  "reintegrate_budget_mb",
+                                  0),
+            0u)
+      << end.warnings[0];
+  EXPECT_NE(end.warnings[0].find("the map is the streaming one"), std::string::npos);
+  EXPECT_EQ(end.map->frames_reintegrated, 0);
+  EXPECT_EQ(end.map->frames_integrated, 5);  // the streaming map, whole
+  EXPECT_GT(mesh_walls(*end.mesh).at_1_25, 100u);
+}
+
+TEST(MapFusion, FramesWithoutAFinalPoseAreCountedAndWithNoneTheStreamingMapIsKept) {
+  const RgbdFrame f = wall_frame();
+  const PoseStamped p;
+  MapFusionOptions o;
+  o.reintegrate = Reintegrate::kFinal;
+  {
+    MapFusion fusion(coarse(), o);
+    fusion.step({0, &f, &p});
+    fusion.step({1, &f, &p});
+    const FinishResult end = fusion.finish(0.0);
+    ASSERT_EQ(end.warnings.size(), 1u);
+    EXPECT_EQ(
+        end.warnings[0].rfind("re-integration did not run: no final pose arrived for the 2 kept frames", 0),
+        0u)
+        << end.warnings[0];
+    EXPECT_EQ(end.map->frames_integrated, 2);
+  }
+  {
+    MapFusion fusion(coarse(), o);
+    fusion.step({0, &f, &p});
+    fusion.step({1, &f, &p});
+    FusionStep s;
+    s.seq = 1;
+    s.final_pose = &p;
+    fusion.step(s);
+    const FinishResult end = fusion.finish(0.0);
+    ASSERT_EQ(end.warnings.size(), 1u);
+    EXPECT_EQ(end.warnings[0],
+              "1 of the 2 kept frames had no final pose (first: frame 0): not in the re-integrated map");
+    EXPECT_EQ(fusion.frames_without_final_pose(), 1);
+    EXPECT_EQ(end.map->frames_integrated, 1);
+    EXPECT_EQ(end.map->frames_reintegrated, 1);
+  }
+}
+
+// Far-field depth is kept too and fused again after the frames, at its keyframe's pose
+// moved by that keyframe's correction (final * streaming^-1).
+TEST(MapFusion, ReintegrationMovesFarFieldDepthWithItsKeyframe) {
+  const RgbdFrame f = wall_frame();
+  PoseStamped right, wrong;
+  wrong.T_world_camera.translation() = Eigen::Vector3d(0, 0, 0.25);
+  MapFusionOptions o;
+  o.reintegrate = Reintegrate::kFinal;
+  MapFusion fusion(coarse(), o);  // sensor range: depth_max_m 4 m
+  fusion.step({3, &f, &wrong});
+  StereoDepth st;
+  st.camera = test::test_camera(320, 240);  // rays 4 px apart (alloc_stride_px) within a leaf at 6 m
+  st.depth = cv::Mat(240, 320, CV_32F, cv::Scalar(6.0f));
+  st.sigma_m = cv::Mat(240, 320, CV_32F, cv::Scalar(0.05f));
+  st.ref_seq = 3;
+  st.T_world_camera = wrong.T_world_camera;  // the keyframe's streaming pose
+  EXPECT_TRUE(fusion.step({4, nullptr, nullptr, nullptr, nullptr, &st}).warnings.empty());
+  EXPECT_GT(fusion.volume().weight_at(Eigen::Vector3d(0, 0, 6.25)), 0.0f);
+  FusionStep fin;
+  fin.seq = 3;
+  fin.final_pose = &right;
+  fusion.step(fin);
+  const FinishResult end = fusion.finish(0.0);
+  EXPECT_TRUE(end.warnings.empty()) << end.warnings[0];
+  EXPECT_EQ(fusion.volume().stats().far_field_integrated, 1);
+  EXPECT_GT(fusion.volume().weight_at(Eigen::Vector3d(0, 0, 6.0)), 0.0f);
+  EXPECT_EQ(fusion.volume().weight_at(Eigen::Vector3d(0, 0, 6.25)), 0.0f);
+  EXPECT_GT(fusion.store().bytes(), 320 * 240 * 8);
+}
+
+TEST(FrameStore, DepthKeepsItsFifthOfAMillimetreAndColourItsPixels) {
+  RgbdFrame f = wall_frame(1.23456);
+  f.depth.at<float>(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  f.depth.at<float>(5, 6) = 20.0f;  // beyond what the store holds: missing
+  cv::randu(f.color, cv::Scalar::all(0), cv::Scalar::all(255));
+  const DepthObservation obs{f.depth, f.depth_camera, f.color, f.color_camera, f.T_color_depth, {}, 3.5};
+  for (const DepthStorage d : {DepthStorage::kPng, DepthStorage::kRaw})
+    for (const ColorStorage c :
+         {ColorStorage::kRaw, ColorStorage::kPng, ColorStorage::kJpeg, ColorStorage::kNone}) {
+      FrameStoreOptions so;
+      so.depth = d;
+      so.color = c;
+      FrameStore store(so);
+      ASSERT_TRUE(store.add(9, obs));
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(1, 2, 3);
+      const DepthObservation back = store.observation(0, T);
+      EXPECT_EQ(store.seq(0), 9u);
+      EXPECT_TRUE(back.T_world_camera.isApprox(T));
+      ASSERT_TRUE(back.score.has_value());
+      EXPECT_EQ(*back.score, 3.5);
+      EXPECT_EQ(back.depth.at<float>(3, 4), 0.0f);
+      EXPECT_EQ(back.depth.at<float>(5, 6), 0.0f);
+      double max_err = 0;
+      for (int v = 10; v < f.depth.rows; ++v)
+        for (int u = 10; u < f.depth.cols; ++u)
+          max_err = std::max(max_err, std::abs(double(back.depth.at<float>(v, u)) - f.depth.at<float>(v, u)));
+      EXPECT_LE(max_err, 0.5 * kStoreDepthUnitM + 1e-6);
+      if (c == ColorStorage::kNone) {
+        EXPECT_TRUE(back.color.empty());
+      } else if (c == ColorStorage::kJpeg) {
+        EXPECT_EQ(back.color.size(), f.color.size());
+      } else {
+        EXPECT_EQ(cv::norm(back.color, f.color, cv::NORM_INF), 0.0);
+      }
+    }
 }
 
 }  // namespace

@@ -114,12 +114,20 @@ INSTANTIATE_TEST_SUITE_P(Examples, ExampleGraph, ::testing::ValuesIn(example_fil
 
 // The main job's map comes from its own trajectory: every frame waits for its pose
 // (trajectory.pose is a held output), none goes without it, and none is fused at its
-// ground truth; the far SFM points reach the map while it streams, none dropped.
+// ground truth; the far SFM points reach the map while it streams, none dropped; and at
+// the end every final pose reaches the map (fuse.final_pose joins nothing: none is
+// dropped as unmatched) before it is written, re-integrated (no warning from fuse: a
+// re-integration that could not run warns).
 TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
   const ExampleRun run = run_example("examples/enhanced_rgbd_mapping.yaml", 40);
   ASSERT_EQ(run.result.status, RunStatus::kOk) << run.result.error;
-  bool found = false, points = false;
+  bool found = false, points = false, final_poses = false;
   for (const auto& e : run.result.metrics.edges) {
+    if (e.to == "fuse.final_pose") {
+      final_poses = true;
+      EXPECT_EQ(e.delivered, 40u);
+      EXPECT_EQ(e.dropped_unmatched, 0u);
+    }
     if (e.to == "fuse.points") {
       points = true;
       EXPECT_GT(e.delivered, 0u) << e.from << " -> fuse.points";
@@ -133,6 +141,7 @@ TEST(MainJob, MapIsFusedFromTheEstimatedTrajectory) {
   }
   EXPECT_TRUE(found);
   EXPECT_TRUE(points);
+  EXPECT_TRUE(final_poses);
   for (const auto& n : run.result.metrics.nodes)
     if (n.name == "fuse") {
       EXPECT_EQ(n.warnings, 0u) << "a frame went unfused";
