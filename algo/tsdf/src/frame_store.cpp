@@ -57,8 +57,13 @@ bool FrameStore::add(std::uint64_t seq, const DepthObservation& obs) {
     }
   }
   f.depth_size = d16.size();
+  // zlib level 1 with run-length matches only: on Kinect depth faster and smaller than
+  // the default strategy (docs/benchmarks/main-job.md, "The map").
   f.depth =
-      opt_.depth == DepthStorage::kPng ? encode(d16, ".png", {cv::IMWRITE_PNG_COMPRESSION, 1}) : raw(d16);
+      opt_.depth == DepthStorage::kPng
+          ? encode(d16, ".png",
+                   {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE})
+          : raw(d16);
   if (!obs.color.empty() && opt_.color != ColorStorage::kNone) {
     f.color_size = obs.color.size();
     switch (opt_.color) {

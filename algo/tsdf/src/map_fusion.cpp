@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <string_view>
 #include <utility>
 
@@ -22,6 +23,13 @@ FrameStoreOptions store_options(const MapFusionOptions& o) {
   s.depth = o.reintegrate_depth;
   s.color = o.reintegrate_color;
   return s;
+}
+
+/// CPU time of the calling thread [ms] (keeping a frame runs on it alone).
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
 }
 
 std::string mb(double bytes) {
@@ -120,7 +128,11 @@ StepResult MapFusion::step(const FusionStep& in) {
       const IntegrateResult r = volume_->integrate(obs);
       if (!r.integrated) out.warnings.push_back("frame " + seq + ": " + r.status + ", nothing fused");
       if (r.integrated) poses_.push_back(*T_wc);
-      if (r.integrated && keep && !store_.add(in.seq, obs) && store_.refused() == 1)
+      const double t_keep = thread_cpu_ms();
+      const bool kept = !(r.integrated && keep) || store_.add(in.seq, obs);
+      store_ms_ += thread_cpu_ms() - t_keep;
+      if (!kept) kept_far_.clear();  // let go with the frames
+      if (!kept && store_.refused() == 1)
         out.warnings.push_back("frame " + seq + ": the kept frames exceed reintegrate_budget_mb (" +
                                mb(static_cast<double>(store_.options().budget_bytes)) + " after " +
                                std::to_string(store_.released()) +
@@ -260,6 +272,15 @@ void MapFusion::reintegrate(std::vector<std::string>& warnings) {
                        "streaming one");
     return;
   }
+  std::size_t with_final = 0;
+  for (std::size_t i = 0; i < store_.size(); ++i) with_final += final_.count(store_.seq(i));
+  if (with_final == 0) {
+    warnings.push_back("re-integration did not run: none of the " + kept + " has a final pose (" +
+                       std::to_string(final_.size()) +
+                       " final poses arrived, for other frames); the map is the "
+                       "streaming one");
+    return;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto fresh = std::make_shared<TsdfVolume>(volume_->options());
   std::vector<Eigen::Isometry3d> poses;
@@ -330,6 +351,7 @@ TsdfMap MapFusion::snapshot(std::shared_ptr<const TsdfVolume> v) const {
   m.frames_reintegrated = reintegrated_;
   m.reintegrate_ms = reintegrate_ms_;
   m.store_bytes = store_.bytes();
+  m.store_ms = store_ms_;
   m.volume = std::move(v);
   return m;
 }

@@ -366,6 +366,22 @@ TEST(MapFusion, FramesWithoutAFinalPoseAreCountedAndWithNoneTheStreamingMapIsKep
     EXPECT_EQ(end.map->frames_integrated, 1);
     EXPECT_EQ(end.map->frames_reintegrated, 1);
   }
+  {  // final poses only for frames that were not kept: the streaming map, not an empty one
+    MapFusion fusion(coarse(), o);
+    fusion.step({0, &f, &p});
+    FusionStep s;
+    s.seq = 7;
+    s.final_pose = &p;
+    fusion.step(s);
+    const FinishResult end = fusion.finish(0.0);
+    ASSERT_EQ(end.warnings.size(), 1u);
+    EXPECT_EQ(
+        end.warnings[0].rfind("re-integration did not run: none of the 1 kept frames has a final pose", 0),
+        0u)
+        << end.warnings[0];
+    EXPECT_EQ(end.map->frames_integrated, 1);
+    EXPECT_EQ(fusion.empty_map_error(), "");
+  }
 }
 
 // Far-field depth is kept too and fused again after the frames, at its keyframe's pose

@@ -20,7 +20,7 @@
 namespace rgbdflow::vdb {
 
 enum class DepthStorage {
-  kPng,  ///< 16-bit PNG (lossless, zlib level 1)
+  kPng,  ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
   kRaw,  ///< 16-bit raw
 };
 enum class ColorStorage {

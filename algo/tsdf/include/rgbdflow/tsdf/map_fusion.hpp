@@ -175,7 +175,7 @@ class MapFusion {
   std::map<std::uint64_t, Eigen::Isometry3d> final_;      ///< seq -> final T_world_camera
   std::map<std::uint64_t, Eigen::Isometry3d> streaming_;  ///< seq -> streaming T_world_camera (kept)
   std::int64_t invalid_final_ = 0, unused_final_ = 0, reintegrated_ = 0, no_final_ = 0;
-  double reintegrate_ms_ = 0;
+  double reintegrate_ms_ = 0, store_ms_ = 0;
   bool full_update_ = false;              ///< the next update carries the whole (re-integrated) map
   std::vector<Eigen::Isometry3d> poses_;  ///< of the fused frames (preview viewpoint)
 };

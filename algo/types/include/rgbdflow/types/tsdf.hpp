@@ -36,10 +36,12 @@ struct TsdfMap {
   std::uint64_t revision = 0;  ///< frames integrated when the snapshot was taken
   /// Re-integration at end of stream (vdb_fusion reintegrate: final): frames fused again
   /// at their final poses (0: it did not run, the map is the streaming one), the time it
-  /// took [ms] and the bytes the kept frames took in memory.
+  /// took [ms, wall], the bytes the kept frames took in memory and the CPU time spent
+  /// keeping (encoding) them while streaming [ms].
   std::int64_t frames_reintegrated = 0;
   double reintegrate_ms = 0;
   std::int64_t store_bytes = 0;
+  double store_ms = 0;
 };
 
 /// One 8x8x8 leaf block; voxel i = x * 64 + y * 8 + z from `origin` (index space,
