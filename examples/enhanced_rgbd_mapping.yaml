@@ -16,8 +16,8 @@
 # again with the final registrations, at the end), trajectory_icp.txt (the depth-only
 # trajectory), groundtruth.txt, ate.md, registration.json + registration.md (Table 2),
 # trajectory.json + trajectory.md (the pose graph's edges and refusals),
-# sfm_points_beyond_depth.ply, depth_points.ply, and the map: map.vdb, mesh.ply,
-# preview.png.
+# sfm_points_beyond_depth.ply, depth_points.ply, and the map, fused again at the final
+# poses at the end: map.vdb, mesh.ply, preview.png.
 #
 #   camera ─► sift ─► match ─► motion ─► tri ─► pauta ─► besl ─► report
 #     │                          ▲        │                 │

@@ -10,10 +10,18 @@
 //                    the final registrations) vs ground truth, rigid Horn alignment
 //                    (TUM evaluate_ate definition; corridor target < 2 cm); the depth-only
 //                    (ICP) trajectory's ATE side by side
+//   map              the TSDF mesh of `fuse` (re-integrated at the final poses with
+//                    reintegrate: final) and, in the same run, of two copies of `fuse` with
+//                    its parameters: reintegrate off (the streaming map) and pose_source
+//                    ground_truth, frames only (the reference): Chamfer distance to the
+//                    reference mesh (mean of both directions, each vertex's nearest vertex
+//                    within 20 cm; the shares beyond 20 cm apart), and on the synthetic
+//                    scenes the mean distance of the mesh to the exact surfaces (capped at
+//                    20 cm); the re-integration's time and memory per frame
 //
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
-//                          [--set node.param=value]...
+//                          [--set node.param=value]... [--maps off]
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
 // source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
@@ -24,11 +32,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/resource.h>
@@ -38,6 +49,7 @@
 #include "rgbdflow/graph/loader.hpp"
 #include "rgbdflow/graph/registry.hpp"
 #include "rgbdflow/payloads.hpp"
+#include "point_grid.hpp"
 #include "run_graph.hpp"
 #ifdef RGBDFLOW_HAVE_SYNTH
 #include "rgbdflow/synthetic/scene.hpp"
@@ -65,7 +77,17 @@ struct Taps {
   std::map<std::uint64_t, std::pair<Eigen::Isometry3d, std::string>> est_by_seq;  // seq -> (pose, source)
   std::map<std::uint64_t, Eigen::Isometry3d> icp_by_seq;
   int fallback_frame = 0, fallback_velocity = 0;
-  std::string trajectory_json, trajectory_summary;  // trajectory.report
+  std::string trajectory_json, trajectory_summary;                    // trajectory.report
+  std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes;  // fuse node -> its mesh
+  std::shared_ptr<const TsdfMap> map;                                 // fuse.map at the end
+};
+
+/// The map figures of one fusion node's mesh [m]; -1: not measured.
+struct MapFigures {
+  double chamfer = -1, to_ref = -1, from_ref = -1, to_truth = -1;
+  double off_ref = 0,
+         missed = 0;  ///< shares: vertices with no reference vertex within kMapCap, and the reverse
+  std::size_t vertices = 0;
 };
 
 struct Figures {
@@ -101,7 +123,62 @@ struct Figures {
   int o3d_failures = 0;
   double o3d_cpu_s = 0;
   std::string params;  ///< the per-sequence overrides, printed under the table
+  bool maps = false;   ///< the map figures below were measured
+  MapFigures map_streaming, map_final, map_gt;
+  std::int64_t reintegrated = 0, store_bytes = 0, fused = 0;
+  double reintegrate_ms = 0, store_ms = 0;
 };
+
+constexpr double kMapCap = 0.2;  ///< nearest-vertex distances are capped here [m]
+
+/// Of each of `a`'s points the distance to its nearest point of `b`: the mean over those
+/// within kMapCap, and the share of `a` farther than that (*beyond).
+double mean_nearest(const std::vector<Eigen::Vector3d>& a, const bench::PointGrid& b, double* beyond) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& p : a) {
+    double d = 0;
+    if (b.nearest(p, kMapCap, &d) < 0) continue;
+    sum += d;
+    ++n;
+  }
+  *beyond = a.empty() ? 0 : 1.0 - static_cast<double>(n) / static_cast<double>(a.size());
+  return n ? sum / static_cast<double>(n) : -1;
+}
+
+std::vector<Eigen::Vector3d> vertices_of(const TriangleMesh& m) {
+  std::vector<Eigen::Vector3d> v;
+  v.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) v.push_back(p.cast<double>());
+  return v;
+}
+
+// The streaming map and the reference in the same run: copies of `fuse` with its
+// parameters and inputs, `fuse_streaming` without re-integration and `fuse_gt` at the
+// frames' ground truth (frames only), neither writing files. False when the graph has no
+// `fuse` that re-integrates.
+bool add_map_variants(GraphDef& g) {
+  const NodeDef* fuse = g.find_node("fuse");
+  if (!fuse || !fuse->params.has("reintegrate") || fuse->params.get<std::string>("reintegrate") != "final")
+    return false;
+  std::vector<EdgeDef> edges;
+  for (const auto& [name, gt] : {std::pair<const char*, bool>{"fuse_streaming", false}, {"fuse_gt", true}}) {
+    NodeDef n = *fuse;
+    n.name = name;
+    n.params.set("reintegrate", std::string("off"));
+    if (gt) n.params.set("pose_source", std::string("ground_truth"));
+    for (const char* f : {"vdb_file", "mesh_file", "preview_file"}) n.params.set(f, std::string());
+    g.nodes.push_back(n);
+    for (const EdgeDef& e : g.edges) {
+      if (e.to_node != "fuse" || e.to_port == "final_pose" || (gt && e.to_port != "frame")) continue;
+      EdgeDef c = e;
+      c.to_node = name;
+      edges.push_back(c);
+    }
+  }
+  g.edges.insert(g.edges.end(), edges.begin(), edges.end());
+  return true;
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream f(path);
@@ -161,7 +238,7 @@ void write_per_frame(const Taps& taps, const std::string& file) {
 }
 
 Figures run(const std::string& name, std::string yaml, const std::vector<std::string>& overrides,
-            const std::string& out_dir, int threads) {
+            const std::string& out_dir, int threads, bool maps) {
   Figures fig;
   fig.name = name;
   Registry registry;
@@ -181,6 +258,18 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   eo.threads = threads;
   eo.output_dir = out_dir;
   eo.enable_extensions = false;
+  fig.maps = maps && add_map_variants(graph);
+  if (fig.maps) {
+    for (const char* n : {"fuse", "fuse_streaming", "fuse_gt"})
+      eo.taps.push_back({std::string(n) + ".mesh", [&taps, n](const Packet& p) {
+                           std::lock_guard<std::mutex> l(taps.m);
+                           taps.meshes[n] = p.as<TriangleMesh>();
+                         }});
+    eo.taps.push_back({"fuse.map", [&taps](const Packet& p) {
+                         std::lock_guard<std::mutex> l(taps.m);
+                         taps.map = p.as<TsdfMap>();
+                       }});
+  }
   eo.taps.push_back({"camera.frame", [&](const Packet& p) {
                        const auto f = p.as<RgbdFrame>();
                        if (!f || !f->T_world_camera_gt) return;
@@ -248,6 +337,40 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   if (const auto a = eval::evaluate_ate(gt, taps.final_est); a.ok) fig.ate_final = a.stats.rmse;
   fig.fallback_frame = taps.fallback_frame;
   fig.fallback_velocity = taps.fallback_velocity;
+  if (fig.maps && taps.map && taps.meshes.size() == 3) {
+    fig.reintegrated = taps.map->frames_reintegrated;
+    fig.fused = taps.map->frames_integrated;
+    fig.reintegrate_ms = taps.map->reintegrate_ms;
+    fig.store_bytes = taps.map->store_bytes;
+    fig.store_ms = taps.map->store_ms;
+    const std::vector<Eigen::Vector3d> ref = vertices_of(*taps.meshes.at("fuse_gt"));
+    const bench::PointGrid ref_grid(ref, 0.05);
+#ifdef RGBDFLOW_HAVE_SYNTH
+    std::optional<synth::Scene> scene;
+    if (name == "corridor" || name == "room") {
+      synth::SequenceOptions so;
+      so.kind = synth::parse_scene_kind(name);
+      scene = synth::Sequence(so).static_scene();
+    }
+#endif
+    for (const auto& [node, out] : {std::pair<const char*, MapFigures*>{"fuse_streaming", &fig.map_streaming},
+                                    {"fuse", &fig.map_final},
+                                    {"fuse_gt", &fig.map_gt}}) {
+      const std::vector<Eigen::Vector3d> v = vertices_of(*taps.meshes.at(node));
+      const bench::PointGrid grid(v, 0.05);
+      out->vertices = v.size();
+      out->to_ref = mean_nearest(v, ref_grid, &out->off_ref);
+      out->from_ref = mean_nearest(ref, grid, &out->missed);
+      if (out->to_ref >= 0 && out->from_ref >= 0) out->chamfer = 0.5 * (out->to_ref + out->from_ref);
+#ifdef RGBDFLOW_HAVE_SYNTH
+      if (scene && !v.empty()) {
+        double sum = 0;
+        for (const auto& p : v) sum += std::min(kMapCap, synth::distance_to_surface(*scene, p));
+        out->to_truth = sum / static_cast<double>(v.size());
+      }
+#endif
+    }
+  }
   write_per_frame(taps, out_dir + "/per_frame.csv");
   const auto json_int = [&](const char* key) {
     const auto at = taps.trajectory_json.find(std::string("\"") + key + "\": ");
@@ -501,6 +624,7 @@ int main(int argc, char** argv) {
   std::string only;
   int threads = 2;
   [[maybe_unused]] bool no_peer = false;  // read only with Open3D
+  bool maps = true;                       // --maps off: no map variants (the pipeline alone)
   std::vector<std::string> extra;         // --set node.param=value, every sequence
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -510,6 +634,7 @@ int main(int argc, char** argv) {
     if (a == "--threads") threads = std::atoi(argv[i + 1]);
     if (a == "--set") extra.push_back(argv[i + 1]);
     if (a == "--peer") no_peer = std::string(argv[i + 1]) == "off";
+    if (a == "--maps") maps = std::string(argv[i + 1]) != "off";
   }
   const std::string yaml = read_file(graph_file);
   if (yaml.empty()) {
@@ -548,7 +673,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
     std::vector<std::string> overrides = c.overrides;
     overrides.insert(overrides.end(), extra.begin(), extra.end());
-    figs.push_back(run(c.name, g, overrides, out, threads));
+    figs.push_back(run(c.name, g, overrides, out, threads, maps));
 #ifdef RGBDFLOW_HAVE_OPEN3D
     if (!no_peer) {
       std::fprintf(stderr, "running Open3D hybrid odometry on %s ...\n", c.name.c_str());
@@ -591,6 +716,43 @@ int main(int argc, char** argv) {
         f.ate_final / f.ate_icp, f.fallback_frame, f.fallback_velocity, f.colour_frames, f.colour_final,
         f.edges_used, f.edges_refused, f.chains_refused, f.lag_releases, f.keyframes, f.chains, scale, reg,
         f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms);
+  }
+  bool any_map = false;
+  for (const auto& f : figs) any_map = any_map || f.maps;
+  if (any_map) {
+    std::printf(
+        "\n## The map: streaming vs re-integrated at the final poses (fuse), against the map at the true "
+        "poses\n\n| sequence | map | Chamfer mm to the true-pose map | mesh -> it mm | it -> mesh mm | mesh "
+        "vertices farther than 20 cm from it %% | its vertices farther than 20 cm from the mesh %% | mesh -> "
+        "exact "
+        "surface mm | vertices |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    const auto mm = [](double m) {
+      char b[32] = "-";
+      if (m >= 0) std::snprintf(b, sizeof b, "%.2f", m * 1e3);
+      return std::string(b);
+    };
+    for (const auto& f : figs) {
+      if (!f.maps) continue;
+      for (const auto& [label, m] :
+           {std::pair<const char*, const MapFigures*>{"streaming poses", &f.map_streaming},
+            {"re-integrated, final poses", &f.map_final},
+            {"true poses (reference)", &f.map_gt}})
+        std::printf("| %s | %s | %s | %s | %s | %.2f | %.2f | %s | %zu |\n", f.name.c_str(), label,
+                    mm(m->chamfer).c_str(), mm(m->to_ref).c_str(), mm(m->from_ref).c_str(), m->off_ref * 100,
+                    m->missed * 100, mm(m->to_truth).c_str(), m->vertices);
+    }
+    std::printf(
+        "\n| sequence | frames fused / re-integrated | re-integration ms (wall, under load) | ms per frame | "
+        "keeping CPU ms per frame (while streaming) | kept KB per frame | kept MB "
+        "|\n|---|---:|---:|---:|---:|---:|---:|\n");
+    for (const auto& f : figs) {
+      if (!f.maps) continue;
+      const double n = static_cast<double>(std::max<std::int64_t>(1, f.reintegrated));
+      std::printf("| %s | %lld / %lld | %.0f | %.2f | %.2f | %.0f | %.1f |\n", f.name.c_str(),
+                  static_cast<long long>(f.fused), static_cast<long long>(f.reintegrated), f.reintegrate_ms,
+                  f.reintegrate_ms / n, f.store_ms / n, static_cast<double>(f.store_bytes) / n / 1024.0,
+                  static_cast<double>(f.store_bytes) / (1024.0 * 1024.0));
+    }
   }
   for (const auto& f : figs)
     if (!f.trajectory_summary.empty()) std::printf("\n%s: %s", f.name.c_str(), f.trajectory_summary.c_str());
