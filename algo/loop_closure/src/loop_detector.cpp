@@ -88,14 +88,8 @@ std::vector<int> inliers_of(const Eigen::Isometry3d& T, const std::vector<Eigen:
 
 // Second principal standard deviation of the selected points [m].
 double spread(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& idx) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (int i : idx) c += p[static_cast<std::size_t>(i)];
-  c /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : idx)
-    cov += (p[static_cast<std::size_t>(i)] - c) * (p[static_cast<std::size_t>(i)] - c).transpose();
-  cov /= static_cast<double>(idx.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov, Eigen::EigenvaluesOnly);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mapping::point_scatter(p, idx),
+                                                          Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, es.eigenvalues()[1]));
 }
 

@@ -38,16 +38,20 @@ Eigen::Isometry3d rigid_svd(const std::vector<Eigen::Vector3d>& a, const std::ve
   return t;
 }
 
-namespace {
-
-double collinearity(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& idx) {
+Eigen::Matrix3d point_scatter(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& idx) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int i : idx) c += p[static_cast<std::size_t>(i)];
   c /= static_cast<double>(idx.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (int i : idx)
     cov += (p[static_cast<std::size_t>(i)] - c) * (p[static_cast<std::size_t>(i)] - c).transpose();
-  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(cov).singularValues();
+  return cov / static_cast<double>(idx.size());
+}
+
+namespace {
+
+double collinearity(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& idx) {
+  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(point_scatter(p, idx)).singularValues();
   if (!(sv[0] > 0)) return 0.0;
   return std::sqrt(sv[1] / sv[0]);  // ratio of the spreads along the two main axes
 }

@@ -48,6 +48,10 @@ struct BeslResult {
 Eigen::Isometry3d rigid_svd(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
                             const std::vector<int>& indices = {});
 
+/// Scatter of the selected points about their centroid: (1/n) sum (p_i - c)(p_i - c)^T
+/// [m^2]; its eigenvalues are the squared spreads along the principal axes.
+Eigen::Matrix3d point_scatter(const std::vector<Eigen::Vector3d>& p, const std::vector<int>& indices);
+
 /// Scales `sfm` by `scale_xyz` (eq. 5; isotropic when all equal), then registers it to
 /// `depth` with iterative threshold rejection.
 BeslResult register_points(const std::vector<Eigen::Vector3d>& sfm, const std::vector<Eigen::Vector3d>& depth,
