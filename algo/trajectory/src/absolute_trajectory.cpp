@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -190,9 +189,9 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   for (auto it = depth_.begin(); it != end; ++it)
     if ((it->first - first) % every == 0) vertices.insert(it->first);
   vertices.insert(std::prev(end)->first);
-  // The keyframes frames were aligned to: with them as vertices, every depth edge is
-  // the measurement of one alignment (or a chain of frame-to-frame ones), independent
-  // of the others.
+  // The keyframes frames were aligned to: with them as vertices, a depth edge spans a
+  // few alignments. Consecutive edges can share one (two vertices aligned to the same
+  // keyframe: K -> v and v -> v' both contain v's); the graph treats them as independent.
   for (const auto& [seq, info] : depth_info_)
     if (seq <= upto && info.measured_from != RelativePose::kSameAsRef &&
         depth_.count(info.measured_from) != 0)
