@@ -54,7 +54,7 @@ std::string FinalReport::summary() const {
          " down-weighted";
     first = false;
   }
-  s += "; " + std::to_string(depth_frames_with_information) + " frames with ICP information; " +
+  s += "; " + std::to_string(depth_frames_with_information) + " ICP alignments in the depth edges; " +
        std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
        " refused by the gate); colour edges " + std::to_string(colour_edges_used) + " used, " +
        std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +

@@ -107,14 +107,15 @@ struct FinalReport {
   bool graph = false;  ///< the pose graph ran
   PoseGraphResult result;
   int vertices = 0;
-  int depth_frames_with_information = 0;  ///< frames whose depth edge used the ICP information
-  int colour_edges_refused = 0;           ///< by the consistency gate, edge by edge
-  int chains_refused = 0;                 ///< by the gate over a chain's edges
-  int colour_edges_used = 0;              ///< in the graph after the gate
-  int loop_edges = 0;                     ///< loop closures in the graph
-  int loop_edges_refused = 0;             ///< by the consistency gate
-  std::vector<std::string> refusals;      ///< the reason of each refusal
-  std::vector<std::string> loops;         ///< each loop edge and its discrepancy with depth tracking
+  int depth_frames_with_information =
+      0;  ///< ICP alignments summed into the depth edges (one shared by two consecutive edges counts twice)
+  int colour_edges_refused = 0;       ///< by the consistency gate, edge by edge
+  int chains_refused = 0;             ///< by the gate over a chain's edges
+  int colour_edges_used = 0;          ///< in the graph after the gate
+  int loop_edges = 0;                 ///< loop closures in the graph
+  int loop_edges_refused = 0;         ///< by the consistency gate
+  std::vector<std::string> refusals;  ///< the reason of each refusal
+  std::vector<std::string> loops;     ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
 };
 
