@@ -55,6 +55,8 @@ class TrajectoryNode : public Node {
     s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");
     ranged(&mapping::PoseGraphOptions::loss_scale, "graph_loss_scale", "robust beyond (sigmas)", 0.1, 100);
+    s.param(&mapping::PoseGraphOptions::warm_start, "graph_warm_start",
+            "least squares first, the robust loss from that solution");
     ranged(&C::cloud_voxel_m, "cloud_voxel_m", "voxel of the output clouds", 1e-4, 10, "m");
     ranged(&C::depth_stride, "depth_stride", "pixel stride of the depth cloud", 1, 64);
     ranged(&C::depth_max_m, "depth_max_m", "farther depth is not put in the depth cloud", 0.1, 100, "m");

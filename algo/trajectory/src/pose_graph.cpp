@@ -128,70 +128,91 @@ PoseGraphResult PoseGraph::solve(const PoseGraphOptions& o) {
     res.status = "no edges: nothing to solve";
     return res;
   }
-  ceres::Problem::Options popt;
-  popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
-  const auto param = [&](Vertex& v) {
-    if (!problem.HasParameterBlock(v.q.coeffs().data())) {
-      problem.AddParameterBlock(v.q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
-      problem.AddParameterBlock(v.t.data(), 3);
+  // One solve; `robust`: with the robust loss on the edges that ask for it.
+  const auto run = [&](bool robust) {
+    ceres::Problem::Options popt;
+    popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(popt);
+    const auto param = [&](Vertex& v) {
+      if (!problem.HasParameterBlock(v.q.coeffs().data())) {
+        problem.AddParameterBlock(v.q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
+        problem.AddParameterBlock(v.t.data(), 3);
+      }
+    };
+    for (const auto& e : edges_) {
+      Vertex &a = vertices_.at(e.from), &b = vertices_.at(e.to);
+      param(a);
+      param(b);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativeCost, 6, 4, 3, 4, 3>(
+                                   new RelativeCost(e.T_from_to, e.information)),
+                               make_loss(o, robust && e.robust), a.q.coeffs().data(), a.t.data(),
+                               b.q.coeffs().data(), b.t.data());
     }
-  };
-  for (const auto& e : edges_) {
-    Vertex &a = vertices_.at(e.from), &b = vertices_.at(e.to);
-    param(a);
-    param(b);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativeCost, 6, 4, 3, 4, 3>(
-                                 new RelativeCost(e.T_from_to, e.information)),
-                             make_loss(o, e.robust), a.q.coeffs().data(), a.t.data(), b.q.coeffs().data(),
-                             b.t.data());
-  }
-  for (const auto& p : priors_) {
-    Vertex& v = vertices_.at(p.vertex);
-    param(v);
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PriorCost, 6, 4, 3>(new PriorCost(p.T_world_vertex, p.information)),
-        make_loss(o, p.robust), v.q.coeffs().data(), v.t.data());
-  }
-  // Gauge: the fixed vertices (without a prior and none fixed: the first vertex).
-  bool any_fixed = false;
-  for (auto& [id, v] : vertices_)
-    if (v.fixed && problem.HasParameterBlock(v.t.data())) {
-      problem.SetParameterBlockConstant(v.q.coeffs().data());
-      problem.SetParameterBlockConstant(v.t.data());
-      any_fixed = true;
+    for (const auto& p : priors_) {
+      Vertex& v = vertices_.at(p.vertex);
+      param(v);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PriorCost, 6, 4, 3>(new PriorCost(p.T_world_vertex, p.information)),
+          make_loss(o, robust && p.robust), v.q.coeffs().data(), v.t.data());
     }
-  if (!any_fixed && priors_.empty()) {
+    // Gauge: the fixed vertices (without a prior and none fixed: the first vertex).
+    bool any_fixed = false;
     for (auto& [id, v] : vertices_)
-      if (problem.HasParameterBlock(v.t.data())) {
+      if (v.fixed && problem.HasParameterBlock(v.t.data())) {
         problem.SetParameterBlockConstant(v.q.coeffs().data());
         problem.SetParameterBlockConstant(v.t.data());
-        break;
+        any_fixed = true;
       }
-  }
-  ceres::Solver::Options so;
-  so.max_num_iterations = o.max_iterations;
-  // Tight tolerances: depth edges are 1e6x stronger in some directions than in their
-  // degenerate ones, and the default relative cost tolerance stops before the weak
-  // directions have moved.
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.num_threads = 1;  // deterministic, and the runtime owns the cores
-  so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-                                  ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
-                              ? ceres::SPARSE_NORMAL_CHOLESKY
-                              : ceres::DENSE_QR;
-  so.minimizer_progress_to_stdout = false;
-  so.logging_type = ceres::SILENT;
+    if (!any_fixed && priors_.empty()) {
+      for (auto& [id, v] : vertices_)
+        if (problem.HasParameterBlock(v.t.data())) {
+          problem.SetParameterBlockConstant(v.q.coeffs().data());
+          problem.SetParameterBlockConstant(v.t.data());
+          break;
+        }
+    }
+    ceres::Solver::Options so;
+    so.max_num_iterations = o.max_iterations;
+    // Tight tolerances: depth edges are 1e6x stronger in some directions than in their
+    // degenerate ones, and the default relative cost tolerance stops before the weak
+    // directions have moved.
+    so.function_tolerance = 1e-12;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = 1;  // deterministic, and the runtime owns the cores
+    so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                                    ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
+                                ? ceres::SPARSE_NORMAL_CHOLESKY
+                                : ceres::DENSE_QR;
+    so.minimizer_progress_to_stdout = false;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    return summary;
+  };
+  // Without the robust loss first, then with it from that solution (warm_start): judged at
+  // the tracked poses the graph starts from, an edge that repairs a tracking failure is
+  // many sigmas off and Cauchy would drop it for good; judged at the least-squares
+  // solution, only edges that disagree with the rest of the graph are.
+  bool any_robust = false;
+  for (const auto& e : edges_) any_robust = any_robust || e.robust;
+  for (const auto& p : priors_) any_robust = any_robust || p.robust;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  int iterations = 0;
+  if (o.warm_start && any_robust && o.loss != RobustLoss::kNone) {
+    summary = run(false);
+    iterations += static_cast<int>(summary.iterations.size());
+    res.initial_cost = summary.initial_cost;
+  }
+  const double first_cost = iterations > 0 ? res.initial_cost : 0;
+  summary = run(true);
+  iterations += static_cast<int>(summary.iterations.size());
   res.solved = summary.IsSolutionUsable();
   res.status = summary.BriefReport();
-  res.iterations = static_cast<int>(summary.iterations.size());
-  res.initial_cost = summary.initial_cost;
+  res.iterations = iterations;
+  res.initial_cost = first_cost > 0 ? first_cost : summary.initial_cost;
   res.final_cost = summary.final_cost;
   for (auto& [id, v] : vertices_) v.q.normalize();
   // Which edges the robust loss down-weights (whitened residual beyond loss_scale).

@@ -1,12 +1,14 @@
 // The keyframe pose graph on synthetic chains with known truth: exact edges leave the
 // poses, a degenerate depth direction is filled in by colour edges, the robust loss
-// keeps a gross outlier from pulling the solution, the solve is bit for bit repeatable,
+// keeps a gross outlier from pulling the solution (and, warm-started, keeps the edges
+// that repair a tracking slip), the solve is bit for bit repeatable,
 // the final trajectory of AbsoluteTrajectory never departs from the depth one
 // without other edges, and a loop closure pulls a drifted chain back (a wrong one does not).
 #include "rgbdflow/trajectory/pose_graph.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "rgbdflow/trajectory/absolute_trajectory.hpp"
@@ -101,6 +103,50 @@ TEST(PoseGraph, RobustLossKeepsAnOutlierFromPullingTheSolution) {
   const PoseGraphResult r = huber.g.solve(o);
   EXPECT_LT(huber.max_error(), plain.max_error());
   EXPECT_GE(r.edges_by_kind.at("colour").second, 1);
+}
+
+// Depth tracking slips 0.1 m per step over four steps, along the direction it measures
+// worst (aliasing along a corridor), and the graph starts from the tracked poses. The
+// exact colour edge across the slip is 40 sigma off there (the depth chain: 6.7 sigma):
+// with the robust loss from the start Cauchy drops it and the slip stays; least squares
+// first and Cauchy from that solution keep it.
+TEST(PoseGraph, WarmStartKeepsTheEdgesThatRepairATrackingSlip) {
+  const auto slip = [](int i) { return 0.1 * std::clamp(i - 4, 0, 4); };  // vertices 5..8
+  const auto solve = [&slip](bool warm_start) {
+    PoseGraph g;
+    for (int i = 0; i <= 12; ++i) {
+      Eigen::Isometry3d tracked = truth(i);
+      tracked.translation().x() -= slip(i);
+      g.add_vertex(static_cast<std::uint64_t>(i), tracked, i == 0);
+    }
+    Information6d depth = corridor_information();
+    depth(3, 3) = 1 / (0.03 * 0.03);  // x: 3 cm
+    for (int i = 1; i <= 12; ++i) {
+      Eigen::Isometry3d d = truth(i - 1).inverse() * truth(i);
+      d.translation() -= truth(i - 1).linear().transpose() * Eigen::Vector3d(slip(i) - slip(i - 1), 0, 0);
+      g.add_edge(
+          {static_cast<std::uint64_t>(i - 1), static_cast<std::uint64_t>(i), d, depth, "depth", false});
+    }
+    Information6d colour = Information6d::Zero();
+    colour.diagonal() << Eigen::Vector3d::Constant(1e4), Eigen::Vector3d::Constant(1e4);  // 1 cm, 0.6 deg
+    for (int i : {4, 8, 12})
+      g.add_edge({static_cast<std::uint64_t>(i - 4), static_cast<std::uint64_t>(i),
+                  truth(i - 4).inverse() * truth(i), colour, "colour", true});
+    PoseGraphOptions o;
+    o.warm_start = warm_start;
+    const PoseGraphResult r = g.solve(o);
+    EXPECT_TRUE(r.solved) << r.status;
+    double e = 0;
+    for (int i = 0; i <= 12; ++i)
+      e = std::max(e, (g.pose(static_cast<std::uint64_t>(i)).translation() - truth(i).translation()).norm());
+    return std::make_pair(e, r.edges_by_kind.at("colour").second);
+  };
+  const auto [cold, cold_dropped] = solve(false);
+  const auto [warm, warm_dropped] = solve(true);
+  EXPECT_GT(cold, 0.25);  // most of the 0.4 m slip stays
+  EXPECT_GE(cold_dropped, 1);
+  EXPECT_LT(warm, 0.015);  // least squares: 0.4 m * 1 cm^2 / (1 cm^2 + 4 * (3 cm)^2) = 10.8 mm
+  EXPECT_EQ(warm_dropped, 0);
 }
 
 TEST(PoseGraph, SolvesBitForBitTheSame) {

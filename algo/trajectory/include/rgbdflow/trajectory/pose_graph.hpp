@@ -32,7 +32,10 @@ std::vector<std::pair<std::string, RobustLoss>> robust_loss_names();
 struct PoseGraphOptions {
   RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale = 3.0;  ///< of the whitened residual (in standard deviations) where the loss turns robust
-  int max_iterations = 100;
+  int max_iterations = 100;  ///< per solve
+  /// Solve without the robust loss first and then with it from that solution (else with
+  /// it from the given poses, where an edge repairing a tracking failure looks like an outlier).
+  bool warm_start = true;
 };
 
 struct PoseGraphEdge {
