@@ -1,9 +1,7 @@
 // trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the enhanced-mapping
-// method): the keyframe pose graph over depth tracking, the scaled, registered colour motion and loop
-// closures (streaming: up to the colour answer covering each frame; or eq. 11), at end of stream the
-// final one and the SFM and depth clouds (algo/trajectory). sfm_points: the last pose's header; `align: any`.
-//   trajectory: { type: trajectory, align: any, inputs: { pose: icp.pose, relative: icp.relative,
-//                 tie_points: tri.tie_points, registration: besl.registration, frame: camera.frame } }
+// method; algo/trajectory): the keyframe pose graph over depth tracking, scaled registered colour
+// motion, loop closures and feature motions (streaming: up to the colour answer covering each frame,
+// or eq. 11); at end of stream the final one and the clouds. sfm_points: the last pose's header.
 #include <map>
 #include <optional>
 
@@ -21,6 +19,7 @@ class TrajectoryNode : public Node {
   static constexpr Input<Registration> kRegistration{"registration", "scale + T_depth_sfm (besl)", true};
   static constexpr Input<RgbdFrame> kFrame{"frame", "frames for the depth cloud", true};
   static constexpr Input<RelativePose> kLoops{"loops", "loop closures, one answer per frame", true};
+  static constexpr Input<RelativePose> kFeatures{"feature_motion", "frame vs keyframe, one per frame", true};
   static constexpr Output<PoseStamped> kPose{"pose", "each frame, once colour has answered", Emits::kLater};
   static constexpr Output<PoseStamped> kFinalPose{"final_pose", "at end: every frame (pose graph or eq. 11)"};
   static constexpr Output<PointCloud> kSfmPoints{"sfm_points", "far SFM points, at end", Emits::kLater};
@@ -31,12 +30,13 @@ class TrajectoryNode : public Node {
     using T = mapping::TrajectoryOptions;
     using C = mapping::CloudOptions;
     s.doc("Absolute camera trajectory for every frame (eq. 11) and the SFM / depth point clouds.");
-    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration).input(kFrame).input(kLoops);
+    s.input(kDepthPose).input(kRelative).input(kTies).input(kRegistration);
+    s.input(kFrame).input(kLoops).input(kFeatures);
     s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints).output(kReport);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}}, "sfm | icp: depth unchanged");
     s.param(&T::between, "between_keyframes",
             {{"bracket", T::Between::kBracket}, {"forward", T::Between::kForward}},
-            "between keyframes: bracket (ICP motion corrected towards the next) | forward (eq. 11)");
+            "ICP motion corrected towards the next keyframe | forward (eq. 11)");
     const auto ranged = [&s](auto member, const char* name, const char* doc, double lo, double hi,
                              const char* unit = "") { s.param(member, name, doc).range(lo, hi).unit(unit); };
     ranged(&T::max_lag_frames, "max_lag_frames", "a frame waits at most this for the colour chain", 0, 1e9);
@@ -51,20 +51,21 @@ class TrajectoryNode : public Node {
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
     ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);
+    ranged(&T::feature_gate_p, "feature_gate_p", "depth consistency gate of feature edges (0 = off)", 0, 0.5);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
     s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");
     ranged(&mapping::PoseGraphOptions::loss_scale, "graph_loss_scale", "robust beyond (sigmas)", 0.1, 100);
-    s.param(&mapping::PoseGraphOptions::warm_start, "graph_warm_start",
-            "least squares first, the robust loss from that solution");
+    s.param(&mapping::PoseGraphOptions::warm_start, "graph_warm_start", "least squares, then the loss");
     ranged(&C::cloud_voxel_m, "cloud_voxel_m", "voxel of the output clouds", 1e-4, 10, "m");
     ranged(&C::depth_stride, "depth_stride", "pixel stride of the depth cloud", 1, 64);
     ranged(&C::depth_max_m, "depth_max_m", "farther depth is not put in the depth cloud", 0.1, 100, "m");
   }
 
   explicit TrajectoryNode(const NodeConfig& c)
-      : traj_(options(c.params), c.params.bind<mapping::CloudOptions>()) {
-    traj_.set_waits(c.connected(kRelative), c.connected(kFrame), c.connected(kLoops));
+      : traj_(c.params.bind<mapping::TrajectoryOptions>(), c.params.bind<mapping::PoseGraphOptions>(),
+              c.params.bind<mapping::CloudOptions>()) {
+    traj_.set_waits(c.connected(kRelative), c.connected(kFrame), c.connected(kLoops), c.connected(kFeatures));
   }
 
   void process(Context& ctx) override {
@@ -81,6 +82,7 @@ class TrajectoryNode : public Node {
     if (const auto t = ctx.get(kTies)) traj_.add_tie_points(ctx.header_of(kTies).seq, *t);
     if (const auto r = ctx.get(kRegistration)) traj_.add_registration(ctx.header_of(kRegistration).seq, *r);
     if (const auto l = ctx.get(kLoops)) traj_.add_loop(ctx.header_of(kLoops).seq, *l);
+    if (const auto m = ctx.get(kFeatures)) traj_.add_feature_motion(ctx.header_of(kFeatures).seq, *m);
     emit_ready(ctx, false);
   }
 
@@ -97,11 +99,6 @@ class TrajectoryNode : public Node {
   }
 
  private:
-  static mapping::TrajectoryOptions options(const Params& p) {
-    auto o = p.bind<mapping::TrajectoryOptions>();
-    o.graph = p.bind<mapping::PoseGraphOptions>();
-    return o;
-  }
   static PoseStamped pose(const auto& s) { return {s.T_world_camera, s.stamp_s, true, s.source}; }
 
   void emit_ready(Context& ctx, bool flush) {

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <ctime>
 #include <numeric>
-#include <random>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -15,6 +14,7 @@
 
 #include "rgbdflow/features/matching.hpp"
 #include "rgbdflow/rigid/besl.hpp"
+#include "rgbdflow/rigid/rigid_ransac.hpp"
 #include "rgbdflow/sfm/depth_lookup.hpp"
 
 namespace rgbdflow::loop {
@@ -68,22 +68,6 @@ std::vector<std::pair<int, int>> ratio_matches(const colour::DescriptorIndex& in
   for (const auto& [train, dq] : best) out.emplace_back(dq.second, train);
   std::sort(out.begin(), out.end());
   return out;
-}
-
-// Inliers of T (|T a_i - b_i| < thr) and their summed squared error.
-std::vector<int> inliers_of(const Eigen::Isometry3d& T, const std::vector<Eigen::Vector3d>& a,
-                            const std::vector<Eigen::Vector3d>& b, double thr, double* cost) {
-  std::vector<int> in;
-  double c = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double e2 = (T * a[i] - b[i]).squaredNorm();
-    if (e2 < thr * thr) {
-      in.push_back(static_cast<int>(i));
-      c += e2;
-    }
-  }
-  if (cost) *cost = c;
-  return in;
 }
 
 // Second principal standard deviation of the selected points [m].
@@ -239,44 +223,14 @@ LoopCandidate LoopDetector::verify(const Keyframe& ref, const Keyframe& cur,
     b.push_back(ref.points[static_cast<std::size_t>(r)]);
   }
   // Seeded 3-point RANSAC (the same samples on every run and any thread), Horn's closed
-  // form (eq. 6) per sample; pairwise distances must agree before a sample is solved.
-  std::mt19937_64 rng(options_.seed ^ (ref.seq * 0x9E3779B97F4A7C15ull) ^ (cur.seq + 0x632BE59BD9B4E019ull));
-  const auto n = static_cast<std::uint64_t>(a.size());
-  Eigen::Isometry3d best = Eigen::Isometry3d::Identity();
-  std::size_t best_count = 0;
-  double best_cost = 0;
-  const double thr = options_.inlier_m;
-  for (int it = 0; it < options_.ransac_iterations; ++it) {
-    const int i = static_cast<int>(rng() % n), j = static_cast<int>(rng() % n),
-              k = static_cast<int>(rng() % n);
-    if (i == j || j == k || i == k) continue;
-    const auto& A = a;
-    const auto& B = b;
-    const auto rigid_pair = [&](int p, int q) {
-      return std::abs((A[static_cast<std::size_t>(p)] - A[static_cast<std::size_t>(q)]).norm() -
-                      (B[static_cast<std::size_t>(p)] - B[static_cast<std::size_t>(q)]).norm()) < 2 * thr;
-    };
-    if (!rigid_pair(i, j) || !rigid_pair(j, k) || !rigid_pair(i, k)) continue;
-    // A triangle lower than 2 thr over its longest side leaves the rotation about that
-    // side to the noise.
-    const Eigen::Vector3d e1 = B[static_cast<std::size_t>(j)] - B[static_cast<std::size_t>(i)],
-                          e2 = B[static_cast<std::size_t>(k)] - B[static_cast<std::size_t>(i)];
-    const double longest = std::max({e1.norm(), e2.norm(), (e2 - e1).norm()});
-    if (!(e1.cross(e2).norm() >= 2 * thr * longest)) continue;
-    const Eigen::Isometry3d T = mapping::rigid_svd(a, b, {i, j, k});
-    double cost = 0;
-    const std::size_t count = inliers_of(T, a, b, thr, &cost).size();
-    if (count > best_count || (count == best_count && count > 0 && cost < best_cost)) {
-      best = T;
-      best_count = count;
-      best_cost = cost;
-    }
-  }
-  std::vector<int> in = inliers_of(best, a, b, thr, nullptr);
-  for (int refit = 0; refit < 2 && in.size() >= 3; ++refit) {
-    best = mapping::rigid_svd(a, b, in);
-    in = inliers_of(best, a, b, thr, nullptr);
-  }
+  // form (eq. 6) per sample and on the inliers (rigid/rigid_ransac.hpp).
+  mapping::RigidRansacOptions ro;
+  ro.inlier_m = options_.inlier_m;
+  ro.iterations = options_.ransac_iterations;
+  ro.seed = options_.seed ^ (ref.seq * 0x9E3779B97F4A7C15ull) ^ (cur.seq + 0x632BE59BD9B4E019ull);
+  const mapping::RigidRansacResult ransac = mapping::rigid_ransac(a, b, ro);
+  const Eigen::Isometry3d best = ransac.T;
+  const std::vector<int>& in = ransac.inliers;
   c.ransac_inliers = static_cast<int>(in.size());
   c.T_ransac = best;
   const double share = static_cast<double>(in.size()) / static_cast<double>(a.size());
@@ -315,7 +269,7 @@ LoopCandidate LoopDetector::verify(const Keyframe& ref, const Keyframe& cur,
                   options_.max_correction_deg);
     return refuse("ICP disagrees", buf);
   }
-  c.support = static_cast<int>(inliers_of(icp.T_ref_cur, a, b, options_.support_m, nullptr).size());
+  c.support = static_cast<int>(mapping::rigid_inliers(icp.T_ref_cur, a, b, options_.support_m).size());
   if (c.support < options_.min_inliers) {
     std::snprintf(buf, sizeof buf, "%d matches within %.0f mm of the ICP motion < %d", c.support,
                   options_.support_m * 1e3, options_.min_inliers);

@@ -56,9 +56,11 @@ std::string FinalReport::summary() const {
   }
   s += "; " + std::to_string(depth_frames_with_information) + " ICP alignments in the depth edges; " +
        std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
-       " refused by the gate); colour edges " + std::to_string(colour_edges_used) + " used, " +
-       std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
-       std::to_string(chains_refused) + " chains refused): " + result.status;
+       " refused by the gate); " + std::to_string(feature_edges) + " feature edges (" +
+       std::to_string(feature_edges_refused) + " refused by the gate); colour edges " +
+       std::to_string(colour_edges_used) + " used, " + std::to_string(colour_edges_refused) +
+       " refused by the depth consistency gate, " + std::to_string(chains_refused) +
+       " chains refused): " + result.status;
   return s;
 }
 
@@ -75,6 +77,25 @@ bool AbsoluteTrajectory::add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq,
   if (ref_seq >= cur_seq || inliers <= 0 || !information.allFinite() || !(information.trace() > 0))
     return false;
   loops_[{ref_seq, cur_seq}] = {T_ref_cur, information / static_cast<double>(inliers)};
+  return true;
+}
+
+bool AbsoluteTrajectory::add_feature_motion(std::uint64_t ref_seq, std::uint64_t cur_seq,
+                                            const Eigen::Isometry3d& T_ref_cur,
+                                            const Information6d& information, int inliers, double rms_m) {
+  if (ref_seq >= cur_seq || inliers <= 0 || !information.allFinite() || !(information.trace() > 0))
+    return false;
+  // Translation only: the marginal of one pair's information (the inverse of the
+  // translation block of its covariance), at max(rms, depth_sigma_m); stored like the
+  // other per-inlier informations, which the solve divides by depth_sigma_m^2.
+  const Information6d per_pair = information / static_cast<double>(inliers);
+  const Eigen::Matrix3d cov_t = invert_symmetric(per_pair, 1e-12).bottomRightCorner<3, 3>();
+  const double sigma = std::max(rms_m, options_.depth_sigma_m);
+  Information6d stored = Information6d::Zero();
+  stored.bottomRightCorner<3, 3>() =
+      cov_t.inverse() * (options_.depth_sigma_m * options_.depth_sigma_m / (sigma * sigma));
+  if (!stored.allFinite()) return false;
+  features_[{ref_seq, cur_seq}] = {T_ref_cur, stored};
   return true;
 }
 
@@ -211,6 +232,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       vertices.insert(ends.first);
       vertices.insert(ends.second);
     }
+  for (const auto& [ends, f] : features_)  // both ends of a feature motion up to `upto`
+    if (ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
+      vertices.insert(ends.first);
+      vertices.insert(ends.second);
+    }
   PoseGraph graph;
   for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
   for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
@@ -297,33 +323,48 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
                         world_pose_of_keyframe(ks[0], upto).inverse() * world_pose_of_keyframe(ks[i], upto),
                         colour, "registration", true});
   }
-  // Loop edges (loop_closure): the verified motion between two depth frames, weighted like
-  // one tracked frame, under the robust loss (a closure that contradicts the rest of the
-  // graph is down-weighted, and counted so in edges_by_kind).
-  for (const auto& [ends, loop] : loops_) {
-    const auto [a, b] = ends;
-    if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+  // Loop and feature edges: a metric motion between two depth frames, checked against the
+  // tracked motion between them (the colour gate's pessimistic bound) and refused beyond
+  // the 6-dof quantile of 1 - p.
+  const auto add_metric_edge = [&](std::uint64_t a, std::uint64_t b, const Loop& m, const char* kind,
+                                   double p, int& used, int& refused_count,
+                                   std::vector<std::string>* listed) {
     const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
-    const Information6d info = loop.information / s2;
-    const Tracked chain = tracked_chained(a, b);  // the colour gate's pessimistic bound
-    const Eigen::Matrix<double, 6, 1> r = discrepancy(loop.T_ref_cur, chain.T_a_b);
-    MotionCovariance own;  // the closure's covariance, regularised like the chain's
+    const Information6d info = m.information / s2;
+    const Tracked chain = tracked_chained(a, b);
+    const Eigen::Matrix<double, 6, 1> r = discrepancy(m.T_ref_cur, chain.T_a_b);
+    MotionCovariance own;  // the edge's covariance, regularised like the chain's
     own.append(Eigen::Isometry3d::Identity(), info);
     const double d2 = r.dot((chain.covariance + own.covariance()).ldlt().solve(r));
-    const double limit = options_.loop_gate_p > 0 ? chi_square_quantile(6, options_.loop_gate_p) : 0;
-    const bool refused = options_.loop_gate_p > 0 && !(d2 <= limit);
-    std::snprintf(buf, sizeof buf, "loop %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.3g%s",
+    const double limit = p > 0 ? chi_square_quantile(6, p) : 0;
+    const bool refused = p > 0 && !(d2 <= limit);
+    std::snprintf(buf, sizeof buf, "%s %llu->%llu: %.1f mm, %.2f deg from depth tracking, chi2 %.3g%s", kind,
                   static_cast<unsigned long long>(a), static_cast<unsigned long long>(b),
                   r.tail<3>().norm() * 1e3, r.head<3>().norm() * 180 / M_PI, d2,
                   refused ? (" > " + std::to_string(limit) + ": refused").c_str() : "");
-    rep.loops.emplace_back(buf);
+    if (listed) listed->emplace_back(buf);
     if (refused) {
-      ++rep.loop_edges_refused;
+      ++refused_count;
       rep.refusals.emplace_back(buf);
-      continue;
+      return;
     }
-    graph.add_edge({a, b, loop.T_ref_cur, info, "loop", true});
-    ++rep.loop_edges;
+    graph.add_edge({a, b, m.T_ref_cur, info, kind, true});
+    ++used;
+  };
+  // Loop edges (loop_closure): weighted like one tracked frame, under the robust loss (a
+  // closure that contradicts the rest of the graph is down-weighted, and counted so).
+  for (const auto& [ends, loop] : loops_) {
+    const auto [a, b] = ends;
+    if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+    add_metric_edge(a, b, loop, "loop", options_.loop_gate_p, rep.loop_edges, rep.loop_edges_refused,
+                    &rep.loops);
+  }
+  // Feature edges (feature_motion): a frame against its colour keyframe, in every solve.
+  for (const auto& [ends, f] : features_) {
+    const auto [a, b] = ends;
+    if (b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
+    add_metric_edge(a, b, f, "feature", options_.feature_gate_p, rep.feature_edges, rep.feature_edges_refused,
+                    nullptr);
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);
@@ -484,7 +525,8 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
     if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
-        (wait_loops_ && options_.streaming_loops && (!loops_upto_ || *loops_upto_ < r)))
+        (wait_loops_ && options_.streaming_loops && (!loops_upto_ || *loops_upto_ < r)) ||
+        (wait_features_ && (!features_upto_ || *features_upto_ < r)))
       break;
     answers_.erase(answers_.begin());
     last_answer_ = r;

@@ -3,7 +3,8 @@
 // keeps a gross outlier from pulling the solution (and, warm-started, keeps the edges
 // that repair a tracking slip), the solve is bit for bit repeatable,
 // the final trajectory of AbsoluteTrajectory never departs from the depth one
-// without other edges, and a loop closure pulls a drifted chain back (a wrong one does not).
+// without other edges, a loop closure pulls a drifted chain back (a wrong one does not),
+// and feature edges place frames where depth tracking slid.
 #include "rgbdflow/trajectory/pose_graph.hpp"
 
 #include <gtest/gtest.h>
@@ -408,6 +409,48 @@ TEST(FinalTrajectory, LoopEdgePullsADriftedChainBack) {
   for (std::size_t i = 0; i < kept.size(); ++i)
     EXPECT_LT((kept[i].T_world_camera.translation() - depth_only.depth_pose(i)->translation()).norm(), 0.02)
         << i;
+}
+
+// Depth tracking slides 3 cm per frame along its weak axis (x) over frames 5-8; feature
+// motions from each keyframe (every 4th frame) to the frames after it carry the true
+// translation and a rotation 1 degree off. The feature edges are translation-only: the
+// final poses take x from them and the rotation from depth.
+TEST(FinalTrajectory, FeatureEdgesPlaceFramesWhereDepthSlid) {
+  const auto slip = [](int i) { return 0.03 * std::clamp(i - 4, 0, 4); };
+  Information6d per_inlier = corridor_information() * 1e-6;  // x: 1 km, else 1 m / 1 rad per inlier
+  const auto feed = [&](AbsoluteTrajectory& t) {
+    for (int i = 0; i <= 12; ++i) {
+      Eigen::Isometry3d tracked = truth(i);
+      tracked.translation() -= truth(i).linear() * Eigen::Vector3d(slip(i), 0, 0);
+      t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, tracked);
+      if (i > 0) t.add_depth_information(static_cast<std::uint64_t>(i), per_inlier * 1000, 1000);
+    }
+  };
+  AbsoluteTrajectory depth_only, with_features;
+  feed(depth_only);
+  feed(with_features);
+  const Eigen::Isometry3d rot_error(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitZ()));
+  Information6d points = Information6d::Identity() * 200;  // 200 pairs: rotation and translation
+  EXPECT_FALSE(with_features.add_feature_motion(4, 2, truth(4), points, 200, 0.003));  // ref after cur
+  EXPECT_FALSE(with_features.add_feature_motion(0, 2, truth(2), Information6d::Zero(), 200, 0.003));
+  for (int k : {0, 4, 8})
+    for (int i = k + 1; i <= k + 4; ++i)
+      ASSERT_TRUE(
+          with_features.add_feature_motion(static_cast<std::uint64_t>(k), static_cast<std::uint64_t>(i),
+                                           truth(k).inverse() * truth(i) * rot_error, points, 200, 0.003));
+  FinalReport rep;
+  const auto slid = depth_only.recompose_final(&rep);
+  const auto out = with_features.recompose_final(&rep);
+  ASSERT_EQ(out.size(), 13u);
+  EXPECT_GT((slid[8].T_world_camera.translation() - truth(8).translation()).norm(), 0.1);
+  for (int i = 0; i <= 12; ++i) {
+    const Eigen::Isometry3d d = truth(i).inverse() * out[static_cast<std::size_t>(i)].T_world_camera;
+    EXPECT_LT(d.translation().norm(), 0.01) << i << ": " << rep.summary();
+    EXPECT_LT(Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI, 0.05) << i;
+  }
+  EXPECT_EQ(rep.feature_edges, 12);
+  EXPECT_EQ(rep.feature_edges_refused, 0);
+  EXPECT_NE(rep.summary().find("12 feature edges (0 refused"), std::string::npos) << rep.summary();
 }
 
 TEST(ChiSquare, QuantilesMatchTheTables) {

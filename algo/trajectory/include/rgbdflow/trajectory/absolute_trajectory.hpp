@@ -99,6 +99,9 @@ struct TrajectoryOptions {
   /// the metric of the composed ICP covariance plus the closure's own, is refused (a
   /// wrong closure: a similar-looking place elsewhere). 0 = no gate.
   double loop_gate_p = 1e-3;
+  /// The same gate for feature edges (feature_motion: a frame against its colour keyframe
+  /// from keypoints with depth). 0 = no gate.
+  double feature_gate_p = 1e-3;
   PoseGraphOptions graph;
 };
 
@@ -114,6 +117,8 @@ struct FinalReport {
   int colour_edges_used = 0;          ///< in the graph after the gate
   int loop_edges = 0;                 ///< loop closures in the graph
   int loop_edges_refused = 0;         ///< by the consistency gate
+  int feature_edges = 0;              ///< feature motions (frame against its keyframe) in the graph
+  int feature_edges_refused = 0;      ///< by the consistency gate
   std::vector<std::string> refusals;  ///< the reason of each refusal
   std::vector<std::string> loops;     ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
@@ -201,6 +206,21 @@ class AbsoluteTrajectory {
   /// to it has every loop up to it, whatever the timing).
   void add_loops_upto(std::uint64_t seq) { loops_upto_ = seq; }
   void set_wait_for_loops(bool wait) { wait_loops_ = wait; }
+  /// A feature motion (feature_motion): T_ref_cur between the depth cameras of a colour
+  /// keyframe ref_seq < cur_seq and a later frame from matched keypoints with depth, with
+  /// its information (sum of J^T J over `inliers` keypoint pairs) and the inliers' RMS
+  /// residual. Both frames become vertices, joined by a robust "feature" edge on the
+  /// translation only: the marginal translation information of one keypoint pair at
+  /// max(rms, depth_sigma_m) (the rotation from near keypoints alone is weaker than the
+  /// colour chain's and the ICP's). Gated by feature_gate_p like loop edges, in every
+  /// solve over data up to at least cur_seq. Returns false (and keeps nothing) without
+  /// information.
+  bool add_feature_motion(std::uint64_t ref_seq, std::uint64_t cur_seq, const Eigen::Isometry3d& T_ref_cur,
+                          const Information6d& information, int inliers, double rms_m);
+  /// The feature motions have answered up to `seq`; with wait_for_features an answer is
+  /// used only once they reached it (every streaming solve has all of them up to it).
+  void add_features_upto(std::uint64_t seq) { features_upto_ = seq; }
+  void set_wait_for_features(bool wait) { wait_features_ = wait; }
   /// Streaming frames released by max_lag_frames before the colour chain answered
   /// (their pose depends on timing: the fallback of a colour chain that lags).
   [[nodiscard]] int lag_releases() const { return lag_releases_; }
@@ -258,6 +278,9 @@ class AbsoluteTrajectory {
   std::map<std::pair<std::uint64_t, std::uint64_t>, Loop> loops_;  ///< (ref, cur) -> closure
   std::optional<std::uint64_t> loops_upto_;
   bool wait_loops_ = false;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, Loop> features_;  ///< (keyframe, frame) -> motion
+  std::optional<std::uint64_t> features_upto_;
+  bool wait_features_ = false;
   int lag_releases_ = 0, streaming_solves_ = 0;
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
   std::optional<std::uint64_t> emitted_upto_;

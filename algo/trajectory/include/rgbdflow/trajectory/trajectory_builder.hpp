@@ -38,6 +38,9 @@ std::vector<std::string> trajectory_warnings(const FinalReport& final_report,
 class TrajectoryBuilder {
  public:
   TrajectoryBuilder(const TrajectoryOptions& trajectory, const CloudOptions& cloud);
+  /// The same with the pose graph's options given apart (trajectory.graph replaced).
+  TrajectoryBuilder(TrajectoryOptions trajectory, const PoseGraphOptions& graph, const CloudOptions& cloud)
+      : TrajectoryBuilder((trajectory.graph = graph, trajectory), cloud) {}
 
   /// A frame (depth cloud and colour-depth extrinsics): placed when its pose is known.
   void add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> frame);
@@ -54,13 +57,22 @@ class TrajectoryBuilder {
       traj_.add_loop(loop.ref_seq, loop.cur_seq, loop.T_ref_cur, loop.information, loop.inliers);
     traj_.add_loops_upto(seq);
   }
+  /// A feature motion message (feature_motion.motion) with sequence number `seq`: a valid
+  /// one becomes a feature edge (AbsoluteTrajectory::add_feature_motion); valid or not,
+  /// the feature answers reach `seq`.
+  void add_feature_motion(std::uint64_t seq, const RelativePose& m) {
+    if (m.valid)
+      traj_.add_feature_motion(m.ref_seq, m.cur_seq, m.T_ref_cur, m.information, m.inliers, m.residual);
+    traj_.add_features_upto(seq);
+  }
   /// Which inputs the streaming trajectory waits for (those connected): the depth
-  /// information and the loop answers up to each colour answer, and a frame (the
-  /// colour-depth extrinsics) before the first registration is used (at end of stream:
-  /// the extrinsics so far).
-  void set_waits(bool information, bool frames, bool loops = false) {
+  /// information, the loop and feature-motion answers up to each colour answer, and a
+  /// frame (the colour-depth extrinsics) before the first registration is used (at end
+  /// of stream: the extrinsics so far).
+  void set_waits(bool information, bool frames, bool loops = false, bool features = false) {
     traj_.set_wait_for_information(information);
     traj_.set_wait_for_loops(loops);
+    traj_.set_wait_for_features(features);
     wait_frames_ = frames;
   }
   [[nodiscard]] const AbsoluteTrajectory& trajectory() const { return traj_; }
