@@ -9,6 +9,7 @@ find_package(OpenVDB 10 REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
 rgbdflow_add_algo(NAME tsdf
   SOURCES src/tsdf_volume.cpp src/tsdf_extract.cpp src/tsdf_raycast.cpp src/map_fusion.cpp src/frame_store.cpp
+    src/depth_codec.cpp
   DEPS rgbdflow::types Eigen3::Eigen opencv_core
   PRIVATE_DEPS OpenVDB::openvdb TBB::tbb rgbdflow_io opencv_imgcodecs)
 target_compile_features(rgbdflow_tsdf PUBLIC cxx_std_20)

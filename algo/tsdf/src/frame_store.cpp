@@ -1,11 +1,12 @@
 // FrameStore: fused frames kept compact for re-integration (see frame_store.hpp).
 #include "rgbdflow/tsdf/frame_store.hpp"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "rgbdflow/tsdf/depth_codec.hpp"
 
 namespace rgbdflow::vdb {
 
@@ -21,6 +22,17 @@ std::vector<std::uint8_t> encode(const cv::Mat& image, const char* ext, const st
 std::vector<std::uint8_t> raw(const cv::Mat& image) {
   const cv::Mat c = image.isContinuous() ? image : image.clone();
   return {c.data, c.data + c.total() * c.elemSize()};
+}
+
+/// z [m] -> units of 0.2 mm, rounded half away from zero (std::lround of z / unit, without
+/// its call: trunc(x + 0.5), one down where the addition rounded up past x + 0.5).
+inline std::uint16_t to_store_units(float depth_m) {
+  const double z = depth_m;
+  if (!(z > 0 && z <= kStoreDepthMaxM)) return 0;  // NaN, missing, beyond the store
+  const double x = z / kStoreDepthUnitM;
+  auto r = static_cast<std::uint32_t>(x + 0.5);
+  if (static_cast<double>(r) - x > 0.5) --r;
+  return static_cast<std::uint16_t>(r);
 }
 
 cv::Mat decode(const std::vector<std::uint8_t>& bytes, bool encoded, cv::Size size, int type) {
@@ -49,21 +61,24 @@ bool FrameStore::add(std::uint64_t seq, const DepthObservation& obs) {
   for (int v = 0; v < obs.depth.rows; ++v) {
     const float* in = obs.depth.ptr<float>(v);
     std::uint16_t* out = d16.ptr<std::uint16_t>(v);
-    for (int u = 0; u < obs.depth.cols; ++u) {
-      const double z = in[u];
-      out[u] = std::isfinite(z) && z > 0 && z <= kStoreDepthMaxM
-                   ? static_cast<std::uint16_t>(std::lround(z / kStoreDepthUnitM))
-                   : std::uint16_t{0};
-    }
+    for (int u = 0; u < obs.depth.cols; ++u) out[u] = to_store_units(in[u]);
   }
   f.depth_size = d16.size();
-  // zlib level 1 with run-length matches only: on Kinect depth faster and smaller than
-  // the default strategy (docs/benchmarks/main-job.md, "The map").
-  f.depth =
-      opt_.depth == DepthStorage::kPng
-          ? encode(d16, ".png",
-                   {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE})
-          : raw(d16);
+  switch (opt_.depth) {
+    case DepthStorage::kRice:
+      f.depth = encode_depth16(d16);
+      break;
+    case DepthStorage::kPng:
+      // zlib level 1 with run-length matches only: on Kinect depth faster and smaller
+      // than the default strategy.
+      f.depth =
+          encode(d16, ".png",
+                 {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+      break;
+    default:
+      f.depth = raw(d16);
+      break;
+  }
   if (!obs.color.empty() && opt_.color != ColorStorage::kNone) {
     f.color_size = obs.color.size();
     switch (opt_.color) {
@@ -110,7 +125,9 @@ bool FrameStore::overflow(std::int64_t n) {
 DepthObservation FrameStore::observation(std::size_t i, const Eigen::Isometry3d& T_world_camera) const {
   const Frame& f = frames_.at(i);
   DepthObservation obs;
-  cv::Mat d16 = decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);
+  cv::Mat d16 = opt_.depth == DepthStorage::kRice
+                    ? decode_depth16(f.depth, f.depth_size)
+                    : decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);
   d16.convertTo(obs.depth, CV_32FC1, kStoreDepthUnitM);
   obs.depth_camera = f.depth_camera;
   if (!f.color.empty()) {

@@ -1,7 +1,7 @@
 // The fused frames of a stream kept compact in memory, so that the map can be fused
 // again at end of stream at poses that arrived later (a pose graph's final
 // trajectory): depth as 16-bit integers of 0.2 mm (TUM's 1/5000 m: lossless for TUM
-// PNGs; 13.1 m at most), losslessly PNG-compressed or raw; colour as an in-memory JPEG,
+// PNGs; 13.1 m at most), losslessly compressed (depth_codec.hpp, or PNG) or raw; colour as an in-memory JPEG,
 // PNG or raw BGR (cv::imencode). The store stops at a byte budget: the first frame that
 // does not fit is refused and so is every later one (a re-integration without them
 // would leave holes), each counted.
@@ -20,8 +20,9 @@
 namespace rgbdflow::vdb {
 
 enum class DepthStorage {
-  kPng,  ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
-  kRaw,  ///< 16-bit raw
+  kRice,  ///< MED prediction + adaptive Golomb-Rice codes (lossless, depth_codec.hpp)
+  kPng,   ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
+  kRaw,   ///< 16-bit raw
 };
 enum class ColorStorage {
   kJpeg,  ///< JPEG, quality FrameStoreOptions::jpeg_quality (lossy)
@@ -32,7 +33,7 @@ enum class ColorStorage {
 
 struct FrameStoreOptions {
   std::int64_t budget_bytes = std::int64_t{1} << 30;  ///< encoded bytes kept at most
-  DepthStorage depth = DepthStorage::kPng;
+  DepthStorage depth = DepthStorage::kRice;
   ColorStorage color = ColorStorage::kJpeg;
   int jpeg_quality = 95;  ///< [0, 100]
 };

@@ -55,7 +55,7 @@ struct MapFusionOptions {
   int update_every = 10;                 ///< steps between MapUpdates (changes accumulate); 0 = never
   Reintegrate reintegrate = Reintegrate::kOff;
   double reintegrate_budget_mb = 2048;                   ///< memory of the kept frames at most [MB]
-  DepthStorage reintegrate_depth = DepthStorage::kPng;   ///< how a kept frame's depth is stored
+  DepthStorage reintegrate_depth = DepthStorage::kRice;  ///< how a kept frame's depth is stored
   ColorStorage reintegrate_color = ColorStorage::kJpeg;  ///< how a kept frame's colour is stored
 };
 
