@@ -16,7 +16,8 @@
 // waited for a core), so a speed-up that costs accuracy, or work that moved elsewhere,
 // shows in the same table.
 //
-//   bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--set node.param=value]...
+//   bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--retain-freed-mb N]
+//                  [--set node.param=value]...
 // Inputs default to the synthetic corridor and ../shared/data/kitchen-300 (or
 // $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR replaces the `camera` node by a
 // tum_rgbd source reading that folder.
@@ -56,6 +57,7 @@ struct Args {
   std::vector<std::string> inputs;
   std::vector<std::string> overrides;
   int threads = 2;
+  long retain_freed_mb = -1;  ///< ExecutorOptions::retain_freed_mb; -1: its default
 };
 
 struct Taps {
@@ -161,6 +163,7 @@ int run_child(const Args& a, const std::string& input, int fd) {
   Taps t;
   ExecutorOptions eo;
   eo.threads = a.threads;
+  if (a.retain_freed_mb >= 0) eo.retain_freed_mb = static_cast<std::size_t>(a.retain_freed_mb);
   eo.enable_extensions = false;
   eo.output_dir = (fs::temp_directory_path() / "rgbdflow_main_job_bench").string();
   fs::create_directories(eo.output_dir);
@@ -294,12 +297,15 @@ int main(int argc, char** argv) {
       a.inputs.emplace_back(argv[++i]);
     else if (k == "--threads" && more)
       a.threads = std::atoi(argv[++i]);
+    else if (k == "--retain-freed-mb" && more)
+      a.retain_freed_mb = std::atol(argv[++i]);
     else if (k == "--set" && more)
       a.overrides.emplace_back(argv[++i]);
     else {
-      std::fprintf(
-          stderr,
-          "usage: bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--set k=v]...\n");
+      std::fprintf(stderr,
+                   "usage: bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] "
+                   "[--retain-freed-mb N] "
+                   "[--set k=v]...\n");
       return 1;
     }
   }

@@ -5,6 +5,10 @@
 #include <map>
 #include <thread>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "executor_impl.hpp"
 #include "rgbdflow/graph/log.hpp"
 
@@ -144,8 +148,29 @@ void Executor::Impl::build(const Registry& registry) {
   }
 }
 
+namespace {
+
+/// ExecutorOptions::retain_freed_mb: glibc returns the top of a heap to the kernel past
+/// M_TRIM_THRESHOLD (a worker thread's arena by madvise) and serves blocks past
+/// M_MMAP_THRESHOLD by mmap / munmap, so a buffer of several MB freed and allocated again
+/// on every frame is faulted in (and zeroed by the kernel) page by page each time.
+void retain_freed_memory(std::size_t mb) {
+#if defined(__GLIBC__)
+  if (mb == 0) return;
+  constexpr int kMmapThresholdMax = 32 * 1024 * 1024;  // glibc's maximum on 64-bit
+  const auto bytes = static_cast<int>(std::min<std::size_t>(mb, 2047) * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, bytes);
+  mallopt(M_MMAP_THRESHOLD, std::min(bytes, kMmapThresholdMax));
+#else
+  (void)mb;
+#endif
+}
+
+}  // namespace
+
 Executor::Executor(const GraphDef& graph, const Registry& registry, ExecutorOptions options)
     : impl_(std::make_unique<Impl>(graph, std::move(options))) {
+  retain_freed_memory(impl_->options.retain_freed_mb);
   impl_->build(registry);
 }
 

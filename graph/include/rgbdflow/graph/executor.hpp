@@ -27,6 +27,14 @@ struct ExecutorOptions {
   /// Max steps a worker forms and runs at once for a node whose steps average under
   /// 2 us (others run one step at a time; see docs/architecture.md, "Scheduling").
   std::size_t batch = 16;
+  /// Freed memory the process keeps for its next allocations instead of returning it to
+  /// the kernel [MB] (glibc: mallopt M_TRIM_THRESHOLD, and M_MMAP_THRESHOLD at its 32 MB
+  /// maximum so that frame-sized blocks come from the heap). Nodes that allocate
+  /// frame-sized buffers on every step (OpenCV's SIFT pyramids) otherwise have those pages
+  /// unmapped and faulted in again, zeroed, on every frame (docs/benchmarks/main-job.md,
+  /// "Where the CPU goes"). Process-wide, set when an Executor is constructed; 0 leaves the
+  /// allocator's own policy.
+  std::size_t retain_freed_mb = 256;
 };
 
 enum class RunStatus { kOk, kFailed, kInterrupted };
