@@ -65,7 +65,7 @@ bool FrameStore::add(std::uint64_t seq, const DepthObservation& obs) {
   }
   f.depth_size = d16.size();
   switch (opt_.depth) {
-    case DepthStorage::kRice:
+    case DepthStorage::kJpegLs:
       f.depth = encode_depth16(d16);
       break;
     case DepthStorage::kPng:
@@ -125,7 +125,7 @@ bool FrameStore::overflow(std::int64_t n) {
 DepthObservation FrameStore::observation(std::size_t i, const Eigen::Isometry3d& T_world_camera) const {
   const Frame& f = frames_.at(i);
   DepthObservation obs;
-  cv::Mat d16 = opt_.depth == DepthStorage::kRice
+  cv::Mat d16 = opt_.depth == DepthStorage::kJpegLs
                     ? decode_depth16(f.depth, f.depth_size)
                     : decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);
   d16.convertTo(obs.depth, CV_32FC1, kStoreDepthUnitM);

@@ -1,6 +1,6 @@
-// Algorithm tests of the lossless depth codec (depth_codec.hpp): bit-exact round trips
-// on images with known content (smooth surfaces, steps, holes, every 16-bit value, the
-// escapes of large residuals) and on real Kinect depth (kitchen-50, skipped when absent);
+// Algorithm tests of the lossless depth codec (depth_codec.hpp, JPEG-LS through CharLS):
+// bit-exact round trips on images with known content (smooth surfaces, steps, holes,
+// every 16-bit value, large residuals) and on real Kinect depth (kitchen-50, skipped when absent);
 // cut-short and mistyped input refused.
 #include <gtest/gtest.h>
 

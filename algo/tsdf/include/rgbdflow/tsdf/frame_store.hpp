@@ -20,9 +20,9 @@
 namespace rgbdflow::vdb {
 
 enum class DepthStorage {
-  kRice,  ///< MED prediction + adaptive Golomb-Rice codes (lossless, depth_codec.hpp)
-  kPng,   ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
-  kRaw,   ///< 16-bit raw
+  kJpegLs,  ///< JPEG-LS through CharLS (lossless, depth_codec.hpp)
+  kPng,     ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
+  kRaw,     ///< 16-bit raw
 };
 enum class ColorStorage {
   kJpeg,  ///< JPEG, quality FrameStoreOptions::jpeg_quality (lossy)
@@ -33,7 +33,7 @@ enum class ColorStorage {
 
 struct FrameStoreOptions {
   std::int64_t budget_bytes = std::int64_t{1} << 30;  ///< encoded bytes kept at most
-  DepthStorage depth = DepthStorage::kRice;
+  DepthStorage depth = DepthStorage::kJpegLs;
   ColorStorage color = ColorStorage::kJpeg;
   int jpeg_quality = 95;  ///< [0, 100]
 };
