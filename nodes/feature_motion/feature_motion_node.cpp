@@ -62,6 +62,8 @@ class FeatureMotionNode : public Node {
     j["pairs"] = n.pairs;
     j["accepted"] = n.accepted;
     j["refused"] = n.refused;
+    j["gt_translation_error_m"] = n.gt_translation_error_m;
+    j["gt_rotation_error_deg"] = n.gt_rotation_error_deg;
     j["summary"] = n.summary();
     ctx.emit(kReport,
              Report{"feature_motion", j.dump(2) + "\n", "# Feature motion\n\n" + n.summary() + "\n"});

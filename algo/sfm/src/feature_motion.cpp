@@ -12,14 +12,36 @@
 
 namespace rgbdflow::colour {
 
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
 std::string FeatureMotionCounts::summary() const {
   std::string s = "feature motion: " + std::to_string(accepted) + " of " + std::to_string(pairs) +
                   " frames placed against their keyframe; refused:";
-  if (refused.empty()) return s + " none";
+  if (refused.empty()) s += " none";
   bool first = true;
   for (const auto& [why, n] : refused) {
     s += (first ? " " : ", ") + why + " " + std::to_string(n);
     first = false;
+  }
+  if (!gt_translation_error_m.empty()) {
+    char buf[256];
+    std::snprintf(
+        buf, sizeof buf,
+        "; against the ground truth (%zu): translation error median %.1f mm, 90 %% %.1f mm, max %.1f mm; "
+        "rotation median %.3f deg, max %.3f deg",
+        gt_translation_error_m.size(), quantile(gt_translation_error_m, 0.5) * 1e3,
+        quantile(gt_translation_error_m, 0.9) * 1e3, quantile(gt_translation_error_m, 1.0) * 1e3,
+        quantile(gt_rotation_error_deg, 0.5), quantile(gt_rotation_error_deg, 1.0));
+    s += buf;
   }
   return s;
 }
@@ -107,6 +129,13 @@ FeatureMotion FeatureMotionEstimator::estimate(const Matches& m) {
   r.valid = true;
   r.status = "ok";
   ++counts_.accepted;
+  const auto& ga = m.ref->frame->T_world_camera_gt;
+  const auto& gb = m.cur->frame->T_world_camera_gt;
+  if (ga && gb) {
+    const Eigen::Isometry3d d = (ga->inverse() * *gb).inverse() * r.T_ref_cur;
+    counts_.gt_translation_error_m.push_back(d.translation().norm());
+    counts_.gt_rotation_error_deg.push_back(Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI);
+  }
   return r;
 }
 

@@ -40,6 +40,9 @@ TEST(FeatureMotion, EachFrameAgainstItsKeyframeMatchesTheTruth) {
   EXPECT_EQ(valid, 6);
   EXPECT_EQ(fm.counts().accepted, 6);
   EXPECT_EQ(fm.counts().pairs, 6);
+  ASSERT_EQ(fm.counts().gt_translation_error_m.size(), 6u);  // the rendered frames carry their truth
+  EXPECT_NE(fm.counts().summary().find("against the ground truth (6)"), std::string::npos)
+      << fm.counts().summary();
   // Seeded: a second estimator gives the same bits.
   FeatureMotionEstimator again;
   for (const auto& m : matches) {

@@ -56,6 +56,9 @@ struct FeatureMotion {
 struct FeatureMotionCounts {
   int pairs = 0, accepted = 0;
   std::map<std::string, int> refused;
+  /// Of the accepted motions whose two frames carry a ground-truth pose: the translation
+  /// [m] and rotation [deg] errors against the true motion (a check on the method).
+  std::vector<double> gt_translation_error_m, gt_rotation_error_deg;
   [[nodiscard]] std::string summary() const;
 };
 
