@@ -37,8 +37,10 @@
 // re-run after the graph on up to 12 of the pairs the `stereo` node formed (same images,
 // poses and parameters, bound from the loaded graph).
 //
-//   bench_stereo [--only corridor|room|kitchen-50|kitchen-300] [--data DIR] [--threads N]
-//                [--gt-only] [--in-graph] [--set node.param=value]...
+//   bench_stereo [--graph FILE] [--only corridor|room|kitchen-50|kitchen-300] [--data DIR]
+//                [--threads N] [--gt-only] [--in-graph] [--set node.param=value]...
+// --graph: the main job's graph (default examples/enhanced_rgbd_mapping.yaml; its camera
+// block must be the example's).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -439,7 +441,7 @@ struct Case {
 
 int main(int argc, char** argv) {
   const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
-  const std::string graph_file =
+  std::string graph_file =
       std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
   std::string data =
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
@@ -458,6 +460,8 @@ int main(int argc, char** argv) {
       in_graph = true;
     } else if (has_value && a == "--data") {
       data = argv[++i];
+    } else if (has_value && a == "--graph") {
+      graph_file = argv[++i];
     } else if (has_value && a == "--only") {
       only = argv[++i];
     } else if (has_value && a == "--threads") {
@@ -467,7 +471,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: bench_stereo [--only corridor|room|kitchen-50|kitchen-300] [--data DIR] "
+          "usage: bench_stereo [--graph FILE] [--only corridor|room|kitchen-50|kitchen-300] [--data DIR] "
           "[--threads N] [--gt-only] [--stereo-only] [--in-graph] [--set node.param=value]...\n(unknown or "
           "incomplete argument '%s')\n",
           a.c_str());
@@ -475,10 +479,15 @@ int main(int argc, char** argv) {
     }
   }
   const std::string yaml = read_file(graph_file);
+  if (yaml.empty()) {
+    std::fprintf(stderr, "cannot read the graph %s\n", graph_file.c_str());
+    return 1;
+  }
   const std::string cam_block =
       "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n";
   if (yaml.find(cam_block) == std::string::npos) {
-    std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
+    std::fprintf(stderr, "%s: its camera block is not the example graph's; update the benchmark\n",
+                 graph_file.c_str());
     return 1;
   }
   // kitchen: the main job as it is, the depth range at 2 m, and stereo planes to 5 m with
