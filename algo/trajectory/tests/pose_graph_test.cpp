@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "rgbdflow/trajectory/absolute_trajectory.hpp"
+#include "rgbdflow/trajectory/trajectory_builder.hpp"
 
 namespace rgbdflow::mapping {
 namespace {
@@ -451,6 +452,8 @@ TEST(FinalTrajectory, FeatureEdgesPlaceFramesWhereDepthSlid) {
   EXPECT_EQ(rep.feature_edges, 12);
   EXPECT_EQ(rep.feature_edges_refused, 0);
   EXPECT_NE(rep.summary().find("12 feature edges (0 refused"), std::string::npos) << rep.summary();
+  const std::string json = trajectory_report(rep, with_features).json;
+  EXPECT_NE(json.find("\"feature_edges\": 12, \"feature_edges_refused\": 0"), std::string::npos) << json;
 }
 
 TEST(ChiSquare, QuantilesMatchTheTables) {
