@@ -70,8 +70,12 @@ int main(int argc, char** argv) {
   fflush(stdout);
 
   int n_poses = 0, n_telemetry = 0, pose_eos = 0, telemetry_eos = 0;
+  unsigned long long eos_seq = 0; /* the end-of-stream marker's seq: the number of poses before it */
   const dds_time_t deadline = dds_time() + (dds_duration_t)(timeout_s * 1e9);
-  while ((!pose_eos || !telemetry_eos) && dds_time() < deadline) {
+  /* Reliable delivery may repair the first samples after the marker has arrived (the
+     writer sent them before this reader had matched it; a heartbeat, ~3 s, repairs
+     them): wait for every pose the marker counts, not just for the marker. */
+  while ((!pose_eos || (unsigned long long)n_poses < eos_seq || !telemetry_eos) && dds_time() < deadline) {
     void* samples[MAX_SAMPLES] = {NULL};
     dds_sample_info_t infos[MAX_SAMPLES];
     int got = 0;
@@ -81,6 +85,7 @@ int main(int argc, char** argv) {
       const rgbdflow_msgs_Pose* p = samples[i];
       if (p->header.end_of_stream) {
         pose_eos = 1;
+        eos_seq = (unsigned long long)p->header.seq;
         printf("pose_eos seq=%llu\n", (unsigned long long)p->header.seq);
         continue;
       }
