@@ -68,8 +68,7 @@ FeatureMotion FeatureMotionEstimator::estimate(const Matches& m) {
   ++counts_.pairs;
   if (!m.ref->frame || !m.cur->frame) return refuse(r, "no frames", "the features carry no source frame");
   if (m.ref->seq != ref_seq_ || !ref_depth_) {
-    auto d = colour_depth(m.ref->frame.get(), depth_options());
-    ref_depth_ = d ? std::make_shared<const ColourDepth>(std::move(*d)) : nullptr;
+    ref_depth_ = colour_depth(m.ref->frame.get(), depth_options());
     ref_seq_ = m.ref->seq;
   }
   const auto cur_depth = colour_depth(m.cur->frame.get(), depth_options());

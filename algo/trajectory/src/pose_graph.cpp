@@ -199,20 +199,13 @@ PoseGraphResult PoseGraph::solve(const PoseGraphOptions& o) {
   bool any_robust = false;
   for (const auto& e : edges_) any_robust = any_robust || e.robust;
   for (const auto& p : priors_) any_robust = any_robust || p.robust;
-  ceres::Solver::Summary summary;
-  int iterations = 0;
-  if (o.warm_start && any_robust && o.loss != RobustLoss::kNone) {
-    summary = run(false);
-    iterations += static_cast<int>(summary.iterations.size());
-    res.initial_cost = summary.initial_cost;
-  }
-  const double first_cost = iterations > 0 ? res.initial_cost : 0;
-  summary = run(true);
-  iterations += static_cast<int>(summary.iterations.size());
+  const bool warm = o.warm_start && any_robust && o.loss != RobustLoss::kNone;
+  const ceres::Solver::Summary first = warm ? run(false) : ceres::Solver::Summary{};
+  const ceres::Solver::Summary summary = run(true);
   res.solved = summary.IsSolutionUsable();
   res.status = summary.BriefReport();
-  res.iterations = iterations;
-  res.initial_cost = first_cost > 0 ? first_cost : summary.initial_cost;
+  res.iterations = static_cast<int>(first.iterations.size() + summary.iterations.size());
+  res.initial_cost = warm ? first.initial_cost : summary.initial_cost;  // of the poses as given
   res.final_cost = summary.final_cost;
   for (auto& [id, v] : vertices_) v.q.normalize();
   // Which edges the robust loss down-weights (whitened residual beyond loss_scale).

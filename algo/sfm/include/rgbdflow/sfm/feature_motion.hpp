@@ -12,7 +12,7 @@
 
 #include <cstdint>
 #include <map>
-#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -78,7 +78,7 @@ class FeatureMotionEstimator {
   FeatureMotionOptions options_;
   FeatureMotionCounts counts_;
   std::uint64_t ref_seq_ = ~std::uint64_t{0};  ///< the keyframe whose depth lookup is kept
-  std::shared_ptr<const ColourDepth> ref_depth_;
+  std::optional<ColourDepth> ref_depth_;
 };
 
 }  // namespace rgbdflow::colour
