@@ -94,6 +94,7 @@ nodes:
       registration: besl.registration
       frame: { from: camera.frame, queue: 16 }
       loops: { from: loops.loop, queue: 16 }
+      feature_motion: { from: features.motion, queue: 16 }
     params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
   # Loop closures (algo/loop_closure): each new keyframe of the matcher against the
   # keyframes at least min_gap_frames (60: 2 s) older that look alike, verified in metric
@@ -101,6 +102,14 @@ nodes:
   # loop edge of the pose graph, in the streaming solves too (an answer waits for them).
   loops:
     type: loop_closure
+    inputs: { matches: match.matches }
+  # Feature motions (algo/sfm): each frame against its colour keyframe from the matched
+  # keypoints with depth at both ends (seeded 3-point RANSAC, then Horn). The pose graph
+  # takes them as translation edges only along the directions ICP leaves degenerate
+  # between the two frames (feature_degenerate_share: the corridor's long axis, where
+  # point-to-plane slides); where depth observes every direction they are left out.
+  features:
+    type: feature_motion
     inputs: { matches: match.matches }
 
   # Outputs.
@@ -140,6 +149,11 @@ nodes:
   loops_report:
     type: report_writer
     inputs: { report: loops.report }
+  # feature_motion.json / feature_motion.md: refusals by reason and, with ground truth,
+  # the accepted motions' errors against it.
+  features_report:
+    type: report_writer
+    inputs: { report: features.report }
   sfm_ply:
     type: ply_writer
     inputs: { cloud: trajectory.sfm_points }

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 namespace rgbdflow::mapping {
 
 namespace {
@@ -57,10 +59,11 @@ std::string FinalReport::summary() const {
   s += "; " + std::to_string(depth_frames_with_information) + " ICP alignments in the depth edges; " +
        std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
        " refused by the gate); " + std::to_string(feature_edges) + " feature edges (" +
-       std::to_string(feature_edges_refused) + " refused by the gate); colour edges " +
-       std::to_string(colour_edges_used) + " used, " + std::to_string(colour_edges_refused) +
-       " refused by the depth consistency gate, " + std::to_string(chains_refused) +
-       " chains refused): " + result.status;
+       std::to_string(feature_edges_refused) + " refused by the gate, " +
+       std::to_string(feature_edges_depth_observed) +
+       " left out where depth observes every direction); colour edges " + std::to_string(colour_edges_used) +
+       " used, " + std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
+       std::to_string(chains_refused) + " chains refused): " + result.status;
   return s;
 }
 
@@ -141,6 +144,36 @@ AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked_chained(std::uint64_t a,
   out.T_a_b = cov.motion();
   out.covariance = cov.covariance();
   return out;
+}
+
+Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std::uint64_t b) const {
+  const double share = options_.feature_degenerate_share;
+  if (share >= 1) return Eigen::Matrix3d::Identity();
+  // Every alignment's degenerate directions as unit projectors in frame a, summed; the
+  // directions at least half an alignment's worth degenerate span the result (nearly
+  // parallel weak axes of consecutive frames add up to one direction, not three).
+  Eigen::Matrix3d weak = Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d R_a_world = depth_.at(a).second.linear().transpose();
+  auto prev = depth_.find(a);
+  for (auto it = std::next(prev); it != depth_.end() && it->first <= b; prev = it++) {
+    const auto info = depth_info_.find(it->first);
+    if (info == depth_info_.end()) return Eigen::Matrix3d::Identity();  // not measured: nothing observed
+    const std::uint64_t m = info->second.measured_from;
+    const std::uint64_t ref = m != RelativePose::kSameAsRef && depth_.count(m) ? m : prev->first;
+    const Eigen::Matrix3d R = R_a_world * depth_.at(ref).second.linear();  // the measurement's frame -> a
+    const Eigen::Matrix3d M = info->second.per_inlier.bottomRightCorner<3, 3>();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (M + M.transpose()));
+    for (int k = 0; k < 3; ++k)
+      if (eig.eigenvalues()(k) < share * M.trace()) {
+        const Eigen::Vector3d v = R * eig.eigenvectors().col(k);
+        weak += v * v.transpose();
+      }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(weak);
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (eig.eigenvalues()(k) >= 0.5) P += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+  return P;
 }
 
 AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked(std::uint64_t a, std::uint64_t b) const {
@@ -232,11 +265,22 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       vertices.insert(ends.first);
       vertices.insert(ends.second);
     }
-  for (const auto& [ends, f] : features_)  // both ends of a feature motion up to `upto`
-    if (ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
-      vertices.insert(ends.first);
-      vertices.insert(ends.second);
+  // Feature motions up to `upto`, on the translation directions depth tracking leaves
+  // degenerate between their frames (none: left out, and their frames are no vertices).
+  std::vector<std::pair<std::pair<std::uint64_t, std::uint64_t>, Loop>> features;
+  for (const auto& [ends, f] : features_) {
+    if (ends.second > upto || !depth_.count(ends.first) || !depth_.count(ends.second)) continue;
+    const Eigen::Matrix3d P = degenerate_translation(ends.first, ends.second);
+    if (P.isZero()) {
+      ++rep.feature_edges_depth_observed;
+      continue;
     }
+    Loop weak = f;
+    weak.information.bottomRightCorner<3, 3>() = P * f.information.bottomRightCorner<3, 3>() * P;
+    features.emplace_back(ends, weak);
+    vertices.insert(ends.first);
+    vertices.insert(ends.second);
+  }
   PoseGraph graph;
   for (const std::uint64_t v : vertices) graph.add_vertex(v, depth_.at(v).second, v == first);
   for (auto a = vertices.begin(), b = std::next(a); b != vertices.end(); ++a, ++b) {
@@ -360,11 +404,10 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
                     &rep.loops);
   }
   // Feature edges (feature_motion): a frame against its colour keyframe, in every solve.
-  for (const auto& [ends, f] : features_) {
+  for (const auto& [ends, weak] : features) {
     const auto [a, b] = ends;
-    if (b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
-    add_metric_edge(a, b, f, "feature", options_.feature_gate_p, rep.feature_edges, rep.feature_edges_refused,
-                    nullptr);
+    add_metric_edge(a, b, weak, "feature", options_.feature_gate_p, rep.feature_edges,
+                    rep.feature_edges_refused, nullptr);
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);

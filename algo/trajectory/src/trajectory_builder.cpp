@@ -34,8 +34,10 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
            ", \"loop_edges\": " + std::to_string(f.loop_edges) +
            ", \"loop_edges_refused\": " + std::to_string(f.loop_edges_refused) +
            ", \"feature_edges\": " + std::to_string(f.feature_edges) +
-           ", \"feature_edges_refused\": " + std::to_string(f.feature_edges_refused) + ", \"loops\": [" +
-           loops + "]" + ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
+           ", \"feature_edges_refused\": " + std::to_string(f.feature_edges_refused) +
+           ", \"feature_edges_depth_observed\": " + std::to_string(f.feature_edges_depth_observed) +
+           ", \"loops\": [" + loops + "]" +
+           ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
            ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
            "], \"summary\": " + json_string(f.summary()) + "}\n";
   r.markdown = "# Trajectory\n\n" + f.summary() + "\n\nStreaming: " + std::to_string(t.streaming_solves()) +

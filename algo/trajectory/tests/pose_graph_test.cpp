@@ -456,6 +456,55 @@ TEST(FinalTrajectory, FeatureEdgesPlaceFramesWhereDepthSlid) {
   EXPECT_NE(json.find("\"feature_edges\": 12, \"feature_edges_refused\": 0"), std::string::npos) << json;
 }
 
+// Depth tracking is exact; the feature motions carry the true translation plus 3 cm
+// along y. Where ICP observes y (the corridor information: only x is weak) the edges act
+// on x alone and y keeps depth's; with feature_degenerate_share 1 they pull y off. Where
+// ICP observes every direction, the edges are left out and the poses are depth's. (With
+// every direction the gate refuses most of them; it is off there.)
+TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
+  const auto run = [](const Information6d& per_inlier, double share, FinalReport& rep) {
+    TrajectoryOptions o;
+    o.feature_degenerate_share = share;
+    o.feature_gate_p = share < 1 ? 1e-3 : 0;
+    AbsoluteTrajectory t(o);
+    for (int i = 0; i <= 12; ++i) {
+      t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, truth(i));
+      if (i > 0) t.add_depth_information(static_cast<std::uint64_t>(i), per_inlier * 1000, 1000);
+    }
+    const Information6d points = Information6d::Identity() * 200;
+    for (int k : {0, 4, 8})
+      for (int i = k + 1; i <= k + 4; ++i) {
+        Eigen::Isometry3d m = truth(k).inverse() * truth(i);
+        m.translation().y() += 0.03;
+        EXPECT_TRUE(t.add_feature_motion(static_cast<std::uint64_t>(k), static_cast<std::uint64_t>(i), m,
+                                         points, 200, 0.003));
+      }
+    return t.recompose_final(&rep);
+  };
+  const auto worst_y = [](const std::vector<TrajectorySample>& out) {
+    double worst = 0;
+    for (std::size_t i = 0; i < out.size(); ++i)
+      worst = std::max(
+          worst, std::abs((truth(static_cast<int>(i)).inverse() * out[i].T_world_camera).translation().y()));
+    return worst;
+  };
+  FinalReport rep;
+  const auto weak_x = run(corridor_information() * 1e-6, 0.03, rep);
+  EXPECT_EQ(rep.feature_edges, 12) << rep.summary();
+  EXPECT_EQ(rep.feature_edges_depth_observed, 0);
+  EXPECT_LT(worst_y(weak_x), 1e-3) << rep.summary();
+  const auto every_direction = run(corridor_information() * 1e-6, 1.0, rep);
+  EXPECT_EQ(rep.feature_edges, 12);
+  EXPECT_GT(worst_y(every_direction), 5e-3) << rep.summary();
+  const auto observed = run(Information6d::Identity(), 0.03, rep);
+  EXPECT_EQ(rep.feature_edges, 0);
+  EXPECT_EQ(rep.feature_edges_depth_observed, 12);
+  EXPECT_NE(rep.summary().find("12 left out where depth observes every direction"), std::string::npos)
+      << rep.summary();
+  for (std::size_t i = 0; i < observed.size(); ++i)
+    EXPECT_LT((observed[i].T_world_camera.matrix() - truth(static_cast<int>(i)).matrix()).norm(), 1e-9) << i;
+}
+
 TEST(ChiSquare, QuantilesMatchTheTables) {
   EXPECT_NEAR(chi_square_quantile(6, 1e-3), 22.458, 0.3);
   EXPECT_NEAR(chi_square_quantile(6, 0.05), 12.592, 0.15);

@@ -102,6 +102,14 @@ struct TrajectoryOptions {
   /// The same gate for feature edges (feature_motion: a frame against its colour keyframe
   /// from keypoints with depth). 0 = no gate.
   double feature_gate_p = 1e-3;
+  /// Feature edges constrain only the translation directions depth tracking leaves
+  /// degenerate over their span: a direction whose share of an alignment's translation
+  /// information (an eigenvalue of the translation block of J^T J over its trace: for
+  /// point-to-plane, the share of the normals' energy along it) is below this, in any
+  /// alignment between the edge's two frames, or any frame there without an alignment.
+  /// Where depth observes every direction the edge is left out and counted
+  /// (FinalReport::feature_edges_depth_observed). 1 = every direction, always.
+  double feature_degenerate_share = 0.03;
   PoseGraphOptions graph;
 };
 
@@ -112,15 +120,16 @@ struct FinalReport {
   int vertices = 0;
   int depth_frames_with_information =
       0;  ///< ICP alignments summed into the depth edges (one shared by two consecutive edges counts twice)
-  int colour_edges_refused = 0;       ///< by the consistency gate, edge by edge
-  int chains_refused = 0;             ///< by the gate over a chain's edges
-  int colour_edges_used = 0;          ///< in the graph after the gate
-  int loop_edges = 0;                 ///< loop closures in the graph
-  int loop_edges_refused = 0;         ///< by the consistency gate
-  int feature_edges = 0;              ///< feature motions (frame against its keyframe) in the graph
-  int feature_edges_refused = 0;      ///< by the consistency gate
-  std::vector<std::string> refusals;  ///< the reason of each refusal
-  std::vector<std::string> loops;     ///< each loop edge and its discrepancy with depth tracking
+  int colour_edges_refused = 0;          ///< by the consistency gate, edge by edge
+  int chains_refused = 0;                ///< by the gate over a chain's edges
+  int colour_edges_used = 0;             ///< in the graph after the gate
+  int loop_edges = 0;                    ///< loop closures in the graph
+  int loop_edges_refused = 0;            ///< by the consistency gate
+  int feature_edges = 0;                 ///< feature motions (frame against its keyframe) in the graph
+  int feature_edges_refused = 0;         ///< by the consistency gate
+  int feature_edges_depth_observed = 0;  ///< left out: depth tracking observes every direction of their span
+  std::vector<std::string> refusals;     ///< the reason of each refusal
+  std::vector<std::string> loops;        ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
 };
 
@@ -175,6 +184,10 @@ class AbsoluteTrajectory {
   /// (a corridor's repeated structure: a keyframe aligned one period off) breaks the
   /// Gaussian model of tracked(); the gate refuses colour only against this bound.
   [[nodiscard]] Tracked tracked_chained(std::uint64_t a, std::uint64_t b) const;
+  /// The projector onto the translation directions (in frame a) that depth tracking leaves
+  /// degenerate between frames a and b (TrajectoryOptions::feature_degenerate_share);
+  /// zero where it observes every direction.
+  [[nodiscard]] Eigen::Matrix3d degenerate_translation(std::uint64_t a, std::uint64_t b) const;
   /// The depth (ICP) pose of a frame, when it has arrived.
   [[nodiscard]] std::optional<Eigen::Isometry3d> depth_pose(std::uint64_t seq) const {
     const auto it = depth_.find(seq);
