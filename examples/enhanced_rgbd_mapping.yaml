@@ -79,7 +79,8 @@ nodes:
     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
   # The keyframe pose graph (depth edges weighted by the ICP information, colour edges
   # between registered SFM keyframes that agree with depth tracking within both
-  # uncertainties, Cauchy loss): trajectory.pose (streaming) solves it over the data up to
+  # uncertainties, loop edges, feature edges on the directions ICP leaves degenerate,
+  # Cauchy loss): trajectory.pose (streaming) solves it over the data up to
   # the colour chain's answer covering each frame, trajectory.final_pose at end of stream;
   # frames between keyframes follow the ICP motion, corrected towards the next keyframe
   # (ICP alone slips along the corridor, where point-to-plane is degenerate).

@@ -56,13 +56,16 @@ std::string FinalReport::summary() const {
          " down-weighted";
     first = false;
   }
+  char share_text[32];
+  std::snprintf(share_text, sizeof share_text, "%.3f", depth_weakest_share);
   s += "; " + std::to_string(depth_frames_with_information) + " ICP alignments in the depth edges; " +
        std::to_string(loop_edges) + " loop edges (" + std::to_string(loop_edges_refused) +
        " refused by the gate); " + std::to_string(feature_edges) + " feature edges (" +
        std::to_string(feature_edges_refused) + " refused by the gate, " +
-       std::to_string(feature_edges_depth_observed) +
-       " left out where depth observes every direction); colour edges " + std::to_string(colour_edges_used) +
-       " used, " + std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
+       std::to_string(feature_edges_depth_observed) + " left out where depth observes every direction; " +
+       std::to_string(depth_weak_alignments) + " ICP alignments degenerate, weakest translation share " +
+       share_text + "); colour edges " + std::to_string(colour_edges_used) + " used, " +
+       std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
        std::to_string(chains_refused) + " chains refused): " + result.status;
   return s;
 }
@@ -146,6 +149,23 @@ AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked_chained(std::uint64_t a,
   return out;
 }
 
+namespace {
+
+// The translation block of a per-point information, its eigen decomposition, and each
+// eigenvalue's share of the block's trace.
+struct TranslationShares {
+  explicit TranslationShares(const Information6d& per_inlier) {
+    const Eigen::Matrix3d M = per_inlier.bottomRightCorner<3, 3>();
+    eig.compute(0.5 * (M + M.transpose()));
+    const double trace = M.trace();
+    for (int k = 0; k < 3; ++k) share(k) = trace > 0 ? eig.eigenvalues()(k) / trace : 0;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  Eigen::Vector3d share;
+};
+
+}  // namespace
+
 Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std::uint64_t b) const {
   const double share = options_.feature_degenerate_share;
   if (share >= 1) return Eigen::Matrix3d::Identity();
@@ -161,11 +181,10 @@ Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std:
     const std::uint64_t m = info->second.measured_from;
     const std::uint64_t ref = m != RelativePose::kSameAsRef && depth_.count(m) ? m : prev->first;
     const Eigen::Matrix3d R = R_a_world * depth_.at(ref).second.linear();  // the measurement's frame -> a
-    const Eigen::Matrix3d M = info->second.per_inlier.bottomRightCorner<3, 3>();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (M + M.transpose()));
+    const TranslationShares t(info->second.per_inlier);
     for (int k = 0; k < 3; ++k)
-      if (eig.eigenvalues()(k) < share * M.trace()) {
-        const Eigen::Vector3d v = R * eig.eigenvectors().col(k);
+      if (t.share(k) < share) {
+        const Eigen::Vector3d v = R * t.eig.eigenvectors().col(k);
         weak += v * v.transpose();
       }
   }
@@ -265,6 +284,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       vertices.insert(ends.first);
       vertices.insert(ends.second);
     }
+  for (auto it = depth_info_.begin(); it != depth_info_.end() && it->first <= upto; ++it) {
+    const double weakest = TranslationShares(it->second.per_inlier).share.minCoeff();
+    rep.depth_weakest_share = std::min(rep.depth_weakest_share, weakest);
+    rep.depth_weak_alignments += weakest < options_.feature_degenerate_share ? 1 : 0;
+  }
   // Feature motions up to `upto`, on the translation directions depth tracking leaves
   // degenerate between their frames (none: left out, and their frames are no vertices).
   std::vector<std::pair<std::pair<std::uint64_t, std::uint64_t>, Loop>> features;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
 
 namespace rgbdflow::mapping {
@@ -16,6 +17,12 @@ std::string json_string(const std::string& v) {
     out += c;
   }
   return out + "\"";
+}
+
+std::string json_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 }  // namespace
@@ -36,8 +43,9 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
            ", \"feature_edges\": " + std::to_string(f.feature_edges) +
            ", \"feature_edges_refused\": " + std::to_string(f.feature_edges_refused) +
            ", \"feature_edges_depth_observed\": " + std::to_string(f.feature_edges_depth_observed) +
-           ", \"loops\": [" + loops + "]" +
-           ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
+           ", \"depth_weak_alignments\": " + std::to_string(f.depth_weak_alignments) +
+           ", \"depth_weakest_share\": " + json_number(f.depth_weakest_share) + ", \"loops\": [" + loops +
+           "]" + ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
            ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
            "], \"summary\": " + json_string(f.summary()) + "}\n";
   r.markdown = "# Trajectory\n\n" + f.summary() + "\n\nStreaming: " + std::to_string(t.streaming_solves()) +

@@ -492,6 +492,8 @@ TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
   const auto weak_x = run(corridor_information() * 1e-6, 0.03, rep);
   EXPECT_EQ(rep.feature_edges, 12) << rep.summary();
   EXPECT_EQ(rep.feature_edges_depth_observed, 0);
+  EXPECT_EQ(rep.depth_weak_alignments, 12);
+  EXPECT_LT(rep.depth_weakest_share, 1e-6);
   EXPECT_LT(worst_y(weak_x), 1e-3) << rep.summary();
   const auto every_direction = run(corridor_information() * 1e-6, 1.0, rep);
   EXPECT_EQ(rep.feature_edges, 12);
@@ -499,6 +501,8 @@ TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
   const auto observed = run(Information6d::Identity(), 0.03, rep);
   EXPECT_EQ(rep.feature_edges, 0);
   EXPECT_EQ(rep.feature_edges_depth_observed, 12);
+  EXPECT_EQ(rep.depth_weak_alignments, 0);
+  EXPECT_NEAR(rep.depth_weakest_share, 1.0 / 3, 1e-9);
   EXPECT_NE(rep.summary().find("12 left out where depth observes every direction"), std::string::npos)
       << rep.summary();
   for (std::size_t i = 0; i < observed.size(); ++i)

@@ -128,8 +128,12 @@ struct FinalReport {
   int feature_edges = 0;                 ///< feature motions (frame against its keyframe) in the graph
   int feature_edges_refused = 0;         ///< by the consistency gate
   int feature_edges_depth_observed = 0;  ///< left out: depth tracking observes every direction of their span
-  std::vector<std::string> refusals;     ///< the reason of each refusal
-  std::vector<std::string> loops;        ///< each loop edge and its discrepancy with depth tracking
+  /// ICP alignments with a translation direction below feature_degenerate_share of their
+  /// translation information, and the smallest such share of any alignment (1 = none)
+  int depth_weak_alignments = 0;
+  double depth_weakest_share = 1;
+  std::vector<std::string> refusals;  ///< the reason of each refusal
+  std::vector<std::string> loops;     ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
 };
 
