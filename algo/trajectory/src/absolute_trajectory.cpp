@@ -47,6 +47,32 @@ Information6d isotropic(double sigma_rad, double sigma_m) {
 
 }  // namespace
 
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+std::string FinalReport::gt_summary() const {
+  std::string s;
+  for (const auto& [kind, e] : gt_edge_errors) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "%s%s (%zu): translation median %.1f mm, 90 %% %.1f mm; rotation median %.3f deg, 90 %% "
+                  "%.3f deg",
+                  s.empty() ? "against the ground truth: " : "; ", kind.c_str(), e.translation_m.size(),
+                  quantile(e.translation_m, 0.5) * 1e3, quantile(e.translation_m, 0.9) * 1e3,
+                  quantile(e.rotation_deg, 0.5), quantile(e.rotation_deg, 0.9));
+    s += buf;
+  }
+  return s;
+}
+
 std::string FinalReport::summary() const {
   if (!graph) return "final trajectory: eq. 11 with the final registrations";
   std::string s = "final trajectory: pose graph of " + std::to_string(vertices) + " keyframes (";
@@ -67,6 +93,7 @@ std::string FinalReport::summary() const {
        share_text + "); colour edges " + std::to_string(colour_edges_used) + " used, " +
        std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
        std::to_string(chains_refused) + " chains refused): " + result.status;
+  if (!gt_edge_errors.empty()) s += "; " + gt_summary();
   return s;
 }
 
@@ -321,6 +348,15 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   const bool gate = options_.colour_gate_p > 0;
   const double edge_limit = gate ? chi_square_quantile(6, options_.colour_gate_p) : 0;
   char buf[256];
+  const auto gt_check = [&](const std::string& kind, std::uint64_t a, std::uint64_t b,
+                            const Eigen::Isometry3d& T_a_b) {
+    const auto ga = gt_.find(a), gb = gt_.find(b);
+    if (upto != kAll || ga == gt_.end() || gb == gt_.end()) return;
+    const Eigen::Isometry3d d = (ga->second.inverse() * gb->second).inverse() * T_a_b;
+    auto& e = rep.gt_edge_errors[kind];
+    e.translation_m.push_back(d.translation().norm());
+    e.rotation_deg.push_back(Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI);
+  };
   for (const auto& [chain, ks] : chains) {
     std::vector<PoseGraphEdge> edges;
     double sum_d2 = 0;
@@ -383,7 +419,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
         continue;
       }
     }
-    for (const auto& e : edges) graph.add_edge(e);
+    for (const auto& e : edges) {
+      graph.add_edge(e);
+      gt_check("colour edges", e.from, e.to, e.T_from_to);
+      gt_check("depth tracking over their spans", e.from, e.to, tracked_chained(e.from, e.to).T_a_b);
+    }
     rep.colour_edges_used += static_cast<int>(edges.size());
     if (options_.registration_edges && !edges.empty())
       for (std::size_t i = 1; i < ks.size(); ++i)
@@ -417,6 +457,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       return;
     }
     graph.add_edge({a, b, m.T_ref_cur, info, kind, true});
+    gt_check(std::string(kind) + " edges", a, b, m.T_ref_cur);
     ++used;
   };
   // Loop edges (loop_closure): weighted like one tracked frame, under the robust loss (a

@@ -47,7 +47,8 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
            ", \"depth_weakest_share\": " + json_number(f.depth_weakest_share) + ", \"loops\": [" + loops +
            "]" + ", \"streaming_solves\": " + std::to_string(t.streaming_solves()) +
            ", \"lag_releases\": " + std::to_string(t.lag_releases()) + ", \"refusals\": [" + refusals +
-           "], \"summary\": " + json_string(f.summary()) + "}\n";
+           "], \"gt_edge_errors\": " + json_string(f.gt_summary()) +
+           ", \"summary\": " + json_string(f.summary()) + "}\n";
   r.markdown = "# Trajectory\n\n" + f.summary() + "\n\nStreaming: " + std::to_string(t.streaming_solves()) +
                " pose-graph solves, " + std::to_string(t.lag_releases()) +
                " frames released by max_lag_frames before the colour chain answered.\n";
@@ -76,6 +77,7 @@ TrajectoryBuilder::TrajectoryBuilder(const TrajectoryOptions& trajectory, const 
 
 void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdFrame> f) {
   traj_.set_camera_offset(f->T_color_depth);  // SFM tracks the colour camera
+  if (f->T_world_camera_gt) traj_.add_ground_truth(seq, *f->T_world_camera_gt);
   T_color_depth_ = f->T_color_depth;
   have_extrinsics_ = true;
   if (const auto done = emitted_.find(seq); done != emitted_.end()) {

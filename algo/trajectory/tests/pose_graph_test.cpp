@@ -471,6 +471,7 @@ TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
       t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, truth(i));
       if (i > 0) t.add_depth_information(static_cast<std::uint64_t>(i), per_inlier * 1000, 1000);
     }
+    for (int i = 0; i <= 12; ++i) t.add_ground_truth(static_cast<std::uint64_t>(i), truth(i));
     const Information6d points = Information6d::Identity() * 200;
     for (int k : {0, 4, 8})
       for (int i = k + 1; i <= k + 4; ++i) {
@@ -495,6 +496,11 @@ TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
   EXPECT_EQ(rep.depth_weak_alignments, 12);
   EXPECT_LT(rep.depth_weakest_share, 1e-6);
   EXPECT_LT(worst_y(weak_x), 1e-3) << rep.summary();
+  ASSERT_EQ(rep.gt_edge_errors.count("feature edges"), 1u) << rep.summary();  // the motions' own error
+  EXPECT_NEAR(rep.gt_edge_errors.at("feature edges").translation_m.at(5), 0.03, 1e-9);
+  EXPECT_NE(rep.summary().find("against the ground truth: feature edges (12): translation median 30.0 mm"),
+            std::string::npos)
+      << rep.summary();
   const auto every_direction = run(corridor_information() * 1e-6, 1.0, rep);
   EXPECT_EQ(rep.feature_edges, 12);
   EXPECT_GT(worst_y(every_direction), 5e-3) << rep.summary();

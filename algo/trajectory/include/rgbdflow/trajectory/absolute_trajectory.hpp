@@ -132,9 +132,18 @@ struct FinalReport {
   /// translation information, and the smallest such share of any alignment (1 = none)
   int depth_weak_alignments = 0;
   double depth_weakest_share = 1;
+  /// The final graph's edges against the ground truth, by kind, where both of an edge's
+  /// frames carry one (AbsoluteTrajectory::add_ground_truth): a check on the edge
+  /// weights. Keys: "colour edges", "depth tracking over their spans" (the tracked motion
+  /// composed over each colour edge's frames), "loop edges", "feature edges".
+  struct GtErrors {
+    std::vector<double> translation_m, rotation_deg;
+  };
+  std::map<std::string, GtErrors> gt_edge_errors;
   std::vector<std::string> refusals;  ///< the reason of each refusal
   std::vector<std::string> loops;     ///< each loop edge and its discrepancy with depth tracking
   [[nodiscard]] std::string summary() const;
+  [[nodiscard]] std::string gt_summary() const;  ///< gt_edge_errors in one line; empty without
 };
 
 struct TrajectorySample {
@@ -151,6 +160,11 @@ class AbsoluteTrajectory {
   explicit AbsoluteTrajectory(TrajectoryOptions options = {}) : options_(options) {}
 
   void add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T_world_camera);
+  /// The true pose of a frame (depth camera -> world), for FinalReport::gt_edge_errors only:
+  /// nothing is placed by it.
+  void add_ground_truth(std::uint64_t seq, const Eigen::Isometry3d& T_world_camera) {
+    gt_[seq] = T_world_camera;
+  }
   /// The information of the depth motion that reached frame `seq` from the previous
   /// depth frame (ICP J^T W J, rotation first, left perturbation in that frame) and the
   /// inliers it was summed over; `measured_from`: the frame the alignment was made
@@ -277,6 +291,7 @@ class AbsoluteTrajectory {
     std::uint64_t measured_from = RelativePose::kSameAsRef;
   };
   std::map<std::uint64_t, DepthInfo> depth_info_;  ///< seq -> its depth measurement
+  std::map<std::uint64_t, Eigen::Isometry3d> gt_;  ///< seq -> ground truth, for the report only
   struct Keyframe {
     Eigen::Isometry3d T_sfm_camera;
     std::string chain;
