@@ -709,10 +709,13 @@ int main(int argc, char** argv) {
       "| sequence | map | band completeness (<= 2 voxels) | band accuracy mm | band vertices | in range: "
       "completeness | in range: accuracy mm | in range: Chamfer mm |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
-  for (const Row& r : rows)
-    std::printf("| %s | %s | %.1f %% | %.1f | %zu | %.1f %% | %.2f | %.2f |\n", r.seq.c_str(),
-                r.config.c_str(), 100 * r.f.band_completeness, 1e3 * r.f.band_accuracy_m, r.f.band_vertices,
-                100 * r.f.near_completeness, 1e3 * r.f.near_accuracy_m, 1e3 * r.f.near_chamfer_m);
+  for (const Row& r : rows) {
+    char accuracy[32] = "-";  // no mesh vertex in the band: no accuracy
+    if (r.f.band_vertices) std::snprintf(accuracy, sizeof accuracy, "%.1f", 1e3 * r.f.band_accuracy_m);
+    std::printf("| %s | %s | %.1f %% | %s | %zu | %.1f %% | %.2f | %.2f |\n", r.seq.c_str(), r.config.c_str(),
+                100 * r.f.band_completeness, accuracy, r.f.band_vertices, 100 * r.f.near_completeness,
+                1e3 * r.f.near_accuracy_m, 1e3 * r.f.near_chamfer_m);
+  }
   std::printf("\n");
   for (const auto& n : notes) std::printf("- %s\n", n.c_str());
   if (!extra.empty()) {
