@@ -45,10 +45,6 @@ Information6d isotropic(double sigma_rad, double sigma_m) {
   return info;
 }
 
-}  // namespace
-
-namespace {
-
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   const auto k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
