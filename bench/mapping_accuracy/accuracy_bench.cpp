@@ -24,8 +24,8 @@
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
 //                          [--set node.param=value]... [--maps off]
-// Each sequence also leaves per_frame.csv (unaligned per-frame errors, keyframe flags, the
-// source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
+// Each sequence also leaves per_frame.csv (unaligned per-frame errors of the streaming
+// poses, keyframe flags, the source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
