@@ -107,7 +107,7 @@ nodes:
   # Feature motions (algo/sfm): each frame against its colour keyframe from the matched
   # keypoints with depth at both ends (seeded 3-point RANSAC, then Horn). The pose graph
   # takes them as translation edges only along the directions ICP leaves degenerate
-  # between the two frames (feature_degenerate_share: the corridor's long axis, where
+  # between the two frames (degenerate_share: the corridor's long axis, where
   # point-to-plane slides); where depth observes every direction they are left out.
   features:
     type: feature_motion

@@ -52,7 +52,7 @@ class TrajectoryNode : public Node {
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
     ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);
     ranged(&T::feature_gate_p, "feature_gate_p", "depth consistency gate of feature edges (0 = off)", 0, 0.5);
-    ranged(&T::feature_degenerate_share, "feature_degenerate_share", "feature edges: ICP's weak axes", 0, 1);
+    ranged(&T::degenerate_share, "degenerate_share", "ICP's weak axes: feature edges, open gates", 0, 1);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
     s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");

@@ -190,8 +190,9 @@ struct TranslationShares {
 }  // namespace
 
 Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std::uint64_t b) const {
-  const double share = options_.feature_degenerate_share;
+  const double share = options_.degenerate_share;
   if (share >= 1) return Eigen::Matrix3d::Identity();
+  if (share <= 0) return Eigen::Matrix3d::Zero();
   // Every alignment's degenerate directions as unit projectors in frame a, summed; the
   // directions at least half an alignment's worth degenerate span the result (nearly
   // parallel weak axes of consecutive frames add up to one direction, not three).
@@ -216,6 +217,16 @@ Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std:
   for (int k = 0; k < 3; ++k)
     if (eig.eigenvalues()(k) >= 0.5) P += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
   return P;
+}
+
+AbsoluteTrajectory::Tracked AbsoluteTrajectory::gate_bound(std::uint64_t a, std::uint64_t b) const {
+  Tracked out = tracked_chained(a, b);
+  // Along a degenerate direction depth tracking cannot vouch for or against another
+  // motion (a corridor's keyframe aligned one door spacing off looks like any other):
+  // the bound leaves it open.
+  const Eigen::Matrix3d P = degenerate_translation(a, b);
+  out.covariance.bottomRightCorner<3, 3>() += kOpenVariance_m2 * P;
+  return out;
 }
 
 AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked(std::uint64_t a, std::uint64_t b) const {
@@ -310,7 +321,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   for (auto it = depth_info_.begin(); it != depth_info_.end() && it->first <= upto; ++it) {
     const double weakest = TranslationShares(it->second.per_inlier).share.minCoeff();
     rep.depth_weakest_share = std::min(rep.depth_weakest_share, weakest);
-    rep.depth_weak_alignments += weakest < options_.feature_degenerate_share ? 1 : 0;
+    rep.depth_weak_alignments += weakest < options_.degenerate_share ? 1 : 0;
   }
   // Feature motions up to `upto`, on the translation directions depth tracking leaves
   // degenerate between their frames (none: left out, and their frames are no vertices).
@@ -362,7 +373,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       const Eigen::Isometry3d Z_c =
           world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
       if (gate) {
-        const Tracked cov = tracked_chained(a, b);
+        const Tracked cov = gate_bound(a, b);
         const Eigen::Matrix<double, 6, 1> r = discrepancy(Z_c, cov.T_a_b);
         const double d2 = r.dot((cov.covariance + colour_cov).ldlt().solve(r));
         if (!(d2 <= edge_limit)) {
@@ -429,13 +440,17 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   }
   // Loop and feature edges: a metric motion between two depth frames, checked against the
   // tracked motion between them (the colour gate's pessimistic bound) and refused beyond
-  // the 6-dof quantile of 1 - p.
+  // the 6-dof quantile of 1 - p. Feature edges, like colour edges, against gate_bound();
+  // loop edges against the bound closed on every direction: a closure is a place
+  // recognition hypothesis, and its failure is the alias along repeated structure, i.e.
+  // along the direction depth tracking is weak in (the corridor's doors: metres off
+  // after a hundred frames, which only that bound refuses).
   const auto add_metric_edge = [&](std::uint64_t a, std::uint64_t b, const Loop& m, const char* kind,
-                                   double p, int& used, int& refused_count,
-                                   std::vector<std::string>* listed) {
+                                   double p, int& used, int& refused_count, std::vector<std::string>* listed,
+                                   bool open_degenerate) {
     const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
     const Information6d info = m.information / s2;
-    const Tracked chain = tracked_chained(a, b);
+    const Tracked chain = open_degenerate ? gate_bound(a, b) : tracked_chained(a, b);
     const Eigen::Matrix<double, 6, 1> r = discrepancy(m.T_ref_cur, chain.T_a_b);
     MotionCovariance own;  // the edge's covariance, regularised like the chain's
     own.append(Eigen::Isometry3d::Identity(), info);
@@ -462,13 +477,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     const auto [a, b] = ends;
     if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
     add_metric_edge(a, b, loop, "loop", options_.loop_gate_p, rep.loop_edges, rep.loop_edges_refused,
-                    &rep.loops);
+                    &rep.loops, false);
   }
   // Feature edges (feature_motion): a frame against its colour keyframe, in every solve.
   for (const auto& [ends, weak] : features) {
     const auto [a, b] = ends;
     add_metric_edge(a, b, weak, "feature", options_.feature_gate_p, rep.feature_edges,
-                    rep.feature_edges_refused, nullptr);
+                    rep.feature_edges_refused, nullptr, true);
   }
   rep.vertices = static_cast<int>(vertices.size());
   rep.result = graph.solve(options_.graph);

@@ -329,6 +329,50 @@ TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
   EXPECT_GT((pulled.back().T_world_camera.translation() - truth(30).translation()).norm(), 0.01);
 }
 
+// A corridor tracked with x (its axis) weak: 0.5 % of each alignment's translation
+// information, below degenerate_share. Between frames 8 and 9 the tracker slides 0.5 m
+// along x (a keyframe aligned one door spacing off), seven sigmas of the chained bound.
+// The colour edge 6 -> 12 across it is right; the gate, open along x, takes it and the
+// final trajectory is repaired from the keyframe after the slide on (the frames between
+// share the correction by their covariance). With degenerate_share 0 the gate is closed
+// on every direction and refuses it, and the slide stays.
+TEST(FinalTrajectory, ColourGateLeavesTheDegenerateDirectionOpen) {
+  const auto run = [](double share, FinalReport& rep) {
+    TrajectoryOptions o;
+    o.degenerate_share = share;
+    AbsoluteTrajectory t(o);
+    Information6d per_inlier = Information6d::Identity();
+    per_inlier(3, 3) = 1e-2;
+    for (int i = 0; i <= 30; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+      slip.translation() = Eigen::Vector3d(i >= 9 ? -0.5 : 0, 0, 0);
+      t.add_depth_pose(seq, 0.1 * i, slip * truth(i));
+      if (i > 0) t.add_depth_information(seq, per_inlier * 1000, 1000);
+      if (i % 6 == 0) t.add_keyframe(seq, truth(0).inverse() * truth(i), "sfm/0");
+    }
+    SfmToWorld s;
+    s.T_world_sfm = truth(0);
+    t.set_registration(30, "sfm/0", s);
+    return t.recompose_final(&rep);
+  };
+  FinalReport rep;
+  const auto open = run(0.03, rep);
+  EXPECT_EQ(rep.colour_edges_refused, 0) << rep.summary();
+  EXPECT_EQ(rep.depth_weak_alignments, 30);
+  const auto error = [](const TrajectorySample& s) {
+    return (s.T_world_camera.translation() - truth(static_cast<int>(s.seq)).translation()).norm();
+  };
+  ASSERT_EQ(open.size(), 31u);
+  for (std::size_t i = 12; i < open.size(); ++i)
+    EXPECT_LT(error(open[i]), 0.02) << i << ": " << rep.summary();
+  const auto closed = run(0, rep);
+  EXPECT_GT(error(closed.back()), 0.4);  // the slide stays
+  EXPECT_GE(rep.colour_edges_refused, 1) << rep.summary();
+  ASSERT_FALSE(rep.refusals.empty());
+  EXPECT_NE(rep.refusals[0].find("6->12"), std::string::npos) << rep.refusals[0];
+}
+
 // Around a circle of 1 m radius and back (frame 60 revisits frame 0 from 5 cm away);
 // depth tracking turns 0.05 deg too far about the vertical each frame (3 deg at the end),
 // its information constraining translation 10x better than rotation (as the drift
@@ -458,13 +502,13 @@ TEST(FinalTrajectory, FeatureEdgesPlaceFramesWhereDepthSlid) {
 
 // Depth tracking is exact; the feature motions carry the true translation plus 3 cm
 // along y. Where ICP observes y (the corridor information: only x is weak) the edges act
-// on x alone and y keeps depth's; with feature_degenerate_share 1 they pull y off. Where
+// on x alone and y keeps depth's; with degenerate_share 1 they pull y off. Where
 // ICP observes every direction, the edges are left out and the poses are depth's. (With
 // every direction the gate refuses most of them; it is off there.)
 TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
   const auto run = [](const Information6d& per_inlier, double share, FinalReport& rep) {
     TrajectoryOptions o;
-    o.feature_degenerate_share = share;
+    o.degenerate_share = share;
     o.feature_gate_p = share < 1 ? 1e-3 : 0;
     AbsoluteTrajectory t(o);
     for (int i = 0; i <= 12; ++i) {

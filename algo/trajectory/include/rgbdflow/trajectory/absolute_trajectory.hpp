@@ -102,14 +102,15 @@ struct TrajectoryOptions {
   /// The same gate for feature edges (feature_motion: a frame against its colour keyframe
   /// from keypoints with depth). 0 = no gate.
   double feature_gate_p = 1e-3;
-  /// Feature edges constrain only the translation directions depth tracking leaves
-  /// degenerate over their span: a direction whose share of an alignment's translation
-  /// information (an eigenvalue of the translation block of J^T J over its trace: for
-  /// point-to-plane, the share of the normals' energy along it) is below this, in any
-  /// alignment between the edge's two frames, or any frame there without an alignment.
-  /// Where depth observes every direction the edge is left out and counted
-  /// (FinalReport::feature_edges_depth_observed). 1 = every direction, always.
-  double feature_degenerate_share = 0.03;
+  /// The translation directions depth tracking leaves degenerate between two frames: a
+  /// direction whose share of an alignment's translation information (an eigenvalue of
+  /// the translation block of J^T J over its trace: for point-to-plane, the share of the
+  /// normals' energy along it) is below this, in any alignment between them, or any frame
+  /// there without an alignment. Feature edges constrain only those directions (where
+  /// there is none the edge is left out and counted, FinalReport::feature_edges_depth_observed),
+  /// and the colour and feature gates leave them open (gate_bound()); loop gates do not.
+  /// 1 = every direction, always; 0 = none.
+  double degenerate_share = 0.03;
   PoseGraphOptions graph;
 };
 
@@ -128,7 +129,7 @@ struct FinalReport {
   int feature_edges = 0;                 ///< feature motions (frame against its keyframe) in the graph
   int feature_edges_refused = 0;         ///< by the consistency gate
   int feature_edges_depth_observed = 0;  ///< left out: depth tracking observes every direction of their span
-  /// ICP alignments with a translation direction below feature_degenerate_share of their
+  /// ICP alignments with a translation direction below degenerate_share of their
   /// translation information, and the smallest such share of any alignment (1 = none)
   int depth_weak_alignments = 0;
   double depth_weakest_share = 1;
@@ -202,8 +203,13 @@ class AbsoluteTrajectory {
   /// (a corridor's repeated structure: a keyframe aligned one period off) breaks the
   /// Gaussian model of tracked(); the gate refuses colour only against this bound.
   [[nodiscard]] Tracked tracked_chained(std::uint64_t a, std::uint64_t b) const;
+  /// What the consistency gates compare colour, loop and feature edges with:
+  /// tracked_chained(), its translation open (kOpenVariance_m2) along the directions
+  /// degenerate_translation() finds.
+  [[nodiscard]] Tracked gate_bound(std::uint64_t a, std::uint64_t b) const;
+  static constexpr double kOpenVariance_m2 = 1e6;  ///< (1 km)^2: no bound
   /// The projector onto the translation directions (in frame a) that depth tracking leaves
-  /// degenerate between frames a and b (TrajectoryOptions::feature_degenerate_share);
+  /// degenerate between frames a and b (TrajectoryOptions::degenerate_share);
   /// zero where it observes every direction.
   [[nodiscard]] Eigen::Matrix3d degenerate_translation(std::uint64_t a, std::uint64_t b) const;
   /// The depth (ICP) pose of a frame, when it has arrived.
