@@ -246,11 +246,13 @@ class AbsoluteTrajectory {
   /// A feature motion (feature_motion): T_ref_cur between the depth cameras of a colour
   /// keyframe ref_seq < cur_seq and a later frame from matched keypoints with depth, with
   /// its information (sum of J^T J over `inliers` keypoint pairs) and the inliers' RMS
-  /// residual. Both frames become vertices, joined by a robust "feature" edge on the
-  /// translation only: the marginal translation information of one keypoint pair at
-  /// max(rms, depth_sigma_m) (the rotation from near keypoints alone is weaker than the
-  /// colour chain's and the ICP's). Gated by feature_gate_p like loop edges, in every
-  /// solve over data up to at least cur_seq. Returns false (and keeps nothing) without
+  /// residual. In every solve over data up to at least cur_seq, where depth tracking
+  /// leaves a translation direction between the two frames degenerate
+  /// (TrajectoryOptions::degenerate_share), both frames become vertices, joined by a
+  /// robust "feature" edge on those directions only: the marginal translation
+  /// information of one keypoint pair at max(rms, depth_sigma_m) (the rotation from near
+  /// keypoints alone is weaker than the colour chain's and the ICP's), gated by
+  /// feature_gate_p against gate_bound(). Returns false (and keeps nothing) without
   /// information.
   bool add_feature_motion(std::uint64_t ref_seq, std::uint64_t cur_seq, const Eigen::Isometry3d& T_ref_cur,
                           const Information6d& information, int inliers, double rms_m);
