@@ -453,7 +453,13 @@ TEST(DdsPubSub, KilledSubscriberDoesNotStallThePublisher) {
     std::this_thread::sleep_for(2ms);  // a 500 Hz source
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto s = ext.stats().at(0);
+  // The writer thread may still be writing the last packet (neither published nor
+  // dropped yet): wait until the accounting is complete, 5 s at most.
+  auto s = ext.stats().at(0);
+  for (int k = 0; k < 500 && s.offered != s.published + s.dropped_queue_full + s.errors; ++k) {
+    std::this_thread::sleep_for(10ms);
+    s = ext.stats().at(0);
+  }
   EXPECT_EQ(s.offered, 300u);
   std::sort(tap_ms.begin(), tap_ms.end());
   EXPECT_LT(tap_ms[tap_ms.size() / 2], 1.0);  // a tap only queues a shared pointer
