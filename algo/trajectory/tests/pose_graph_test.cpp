@@ -504,7 +504,7 @@ TEST(FinalTrajectory, FeatureEdgesPlaceFramesWhereDepthSlid) {
 // along y. Where ICP observes y (the corridor information: only x is weak) the edges act
 // on x alone and y keeps depth's; with degenerate_share 1 they pull y off. Where
 // ICP observes every direction, the edges are left out and the poses are depth's. (With
-// every direction the gate refuses most of them; it is off there.)
+// share 1 the gate is open on every translation; it is also switched off there.)
 TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
   const auto run = [](const Information6d& per_inlier, double share, FinalReport& rep) {
     TrajectoryOptions o;
