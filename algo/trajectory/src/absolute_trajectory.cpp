@@ -95,9 +95,21 @@ std::string FinalReport::summary() const {
 
 void AbsoluteTrajectory::add_depth_information(std::uint64_t seq, const Information6d& information,
                                                int inliers, std::uint64_t measured_from) {
-  if (inliers > 0 && information.allFinite() && information.trace() > 0)
-    depth_info_[seq] = {information / static_cast<double>(inliers),
-                        measured_from < seq ? measured_from : RelativePose::kSameAsRef};
+  if (!(inliers > 0 && information.allFinite() && information.trace() > 0)) return;
+  DepthInfo d{information / static_cast<double>(inliers),
+              measured_from < seq ? measured_from : RelativePose::kSameAsRef};
+  // The translation block's eigenvalues as shares of its trace; those below
+  // degenerate_share are the alignment's weak directions.
+  const Eigen::Matrix3d M = d.per_inlier.bottomRightCorner<3, 3>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (M + M.transpose()));
+  const double trace = M.trace();
+  for (int k = 0; k < 3; ++k) {
+    const double share = trace > 0 ? eig.eigenvalues()(k) / trace : 0;
+    d.weakest_share = std::min(d.weakest_share, share);
+    if (share < options_.degenerate_share)
+      d.weak += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+  }
+  depth_info_[seq] = d;
 }
 
 bool AbsoluteTrajectory::add_loop(std::uint64_t ref_seq, std::uint64_t cur_seq,
@@ -172,23 +184,6 @@ AbsoluteTrajectory::Tracked AbsoluteTrajectory::tracked_chained(std::uint64_t a,
   return out;
 }
 
-namespace {
-
-// The translation block of a per-point information, its eigen decomposition, and each
-// eigenvalue's share of the block's trace.
-struct TranslationShares {
-  explicit TranslationShares(const Information6d& per_inlier) {
-    const Eigen::Matrix3d M = per_inlier.bottomRightCorner<3, 3>();
-    eig.compute(0.5 * (M + M.transpose()));
-    const double trace = M.trace();
-    for (int k = 0; k < 3; ++k) share(k) = trace > 0 ? eig.eigenvalues()(k) / trace : 0;
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  Eigen::Vector3d share;
-};
-
-}  // namespace
-
 Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std::uint64_t b) const {
   const double share = options_.degenerate_share;
   if (share >= 1) return Eigen::Matrix3d::Identity();
@@ -205,12 +200,7 @@ Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std:
     const std::uint64_t m = info->second.measured_from;
     const std::uint64_t ref = m != RelativePose::kSameAsRef && depth_.count(m) ? m : prev->first;
     const Eigen::Matrix3d R = R_a_world * depth_.at(ref).second.linear();  // the measurement's frame -> a
-    const TranslationShares t(info->second.per_inlier);
-    for (int k = 0; k < 3; ++k)
-      if (t.share(k) < share) {
-        const Eigen::Vector3d v = R * t.eig.eigenvectors().col(k);
-        weak += v * v.transpose();
-      }
+    weak += R * info->second.weak * R.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(weak);
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
@@ -319,9 +309,8 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       vertices.insert(ends.second);
     }
   for (auto it = depth_info_.begin(); it != depth_info_.end() && it->first <= upto; ++it) {
-    const double weakest = TranslationShares(it->second.per_inlier).share.minCoeff();
-    rep.depth_weakest_share = std::min(rep.depth_weakest_share, weakest);
-    rep.depth_weak_alignments += weakest < options_.degenerate_share ? 1 : 0;
+    rep.depth_weakest_share = std::min(rep.depth_weakest_share, it->second.weakest_share);
+    rep.depth_weak_alignments += it->second.weakest_share < options_.degenerate_share ? 1 : 0;
   }
   // Feature motions up to `upto`, on the translation directions depth tracking leaves
   // degenerate between their frames (none: left out, and their frames are no vertices).

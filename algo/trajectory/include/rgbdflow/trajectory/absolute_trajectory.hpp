@@ -297,6 +297,10 @@ class AbsoluteTrajectory {
   struct DepthInfo {
     Information6d per_inlier;  ///< ICP information per inlier, of T_prev_cur
     std::uint64_t measured_from = RelativePose::kSameAsRef;
+    /// Its translation directions below degenerate_share (sum of v v^T, in the frame it
+    /// was measured in) and its smallest share: computed once, when it arrives.
+    Eigen::Matrix3d weak = Eigen::Matrix3d::Zero();
+    double weakest_share = 1;
   };
   std::map<std::uint64_t, DepthInfo> depth_info_;  ///< seq -> its depth measurement
   std::map<std::uint64_t, Eigen::Isometry3d> gt_;  ///< seq -> ground truth, for the report only
