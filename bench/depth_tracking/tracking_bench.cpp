@@ -3,7 +3,7 @@
 // frame side by side, in one run.
 //
 //   bench_depth_tracking [--data DIR] [--only NAME] [--refs model,keyframe,frame]
-//                        [--frames N] [--threads N] [--oracle] [--trace]
+//                        [--frames N] [--threads N] [--oracle [--poses FILE]] [--trace]
 //
 // Sequences: the synthetic corridor and room (depth <= 3 m), ../shared/data/kitchen-50
 // and kitchen-300 (depth <= 3 m, as examples/depth_tracking_tum.yaml; skipped if absent).
@@ -13,6 +13,10 @@
 // --oracle: per frame, the model reference alone against a TSDF fused at the ground-truth
 // poses of the frames before (ray-cast at the previous frame's ground truth): the error
 // of one alignment without drift feeding back, and the ray-cast's own CPU time.
+// --poses FILE (TUM trajectory, e.g. an output's trajectory_final.txt; with --only): the
+// same with the model fused at those poses and the error against them: how well a
+// trajectory agrees with the depth it was made from (the ground truth's own figure is
+// the run without --poses).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +29,7 @@
 
 #include "depth_sequence.hpp"
 #include "rgbdflow/depth_tracking/depth_tracker.hpp"
+#include "rgbdflow/io/trajectory.hpp"
 #include "rgbdflow/tsdf/tsdf_volume.hpp"
 
 using namespace rgbdflow;
@@ -54,6 +59,7 @@ struct Args {
   int frames = 0;
   int threads = 1;
   bool oracle = false;
+  std::string poses;  ///< --poses: the oracle's poses instead of the ground truth
   bool trace = false;
   TrackerOptions tracker;    ///< --set name=value changes these
   double depth_gain = 1.0;   ///< --depth-gain: real depth multiplied by this (calibration check)
@@ -141,7 +147,24 @@ Row track(const Sequence& s, TrackReference ref, const Args& a) {
 }
 
 // One alignment per frame against a model fused at ground truth: no drift feeds back.
-void oracle(const Sequence& s, const Args& a) {
+void oracle(const Sequence& seq, const Args& a) {
+  Sequence s = seq;
+  if (!a.poses.empty()) {  // the poses of a trajectory file, by timestamp
+    const io::TrajectoryReadResult t = io::read_tum_trajectory(a.poses);
+    if (!t.ok) {
+      std::fprintf(stderr, "%s\n", t.error.c_str());
+      std::exit(2);
+    }
+    std::vector<double> stamps;
+    for (const auto& p : t.poses) stamps.push_back(p.stamp_s);
+    const auto pairs = io::associate(s.stamps, stamps, 0, 0.02);
+    if (pairs.size() != s.depth.size()) {
+      std::fprintf(stderr, "%s: %zu of the %zu frames of %s have a pose\n", a.poses.c_str(), pairs.size(),
+                   s.depth.size(), s.name.c_str());
+      std::exit(2);
+    }
+    for (const auto& [i, j] : pairs) s.gt[i] = t.poses[j].T_world_camera;
+  }
   const TrackerOptions& to = a.tracker;
   vdb::TsdfOptions t;
   t.voxel_m = to.model_voxel_m;
@@ -219,12 +242,12 @@ void oracle(const Sequence& s, const Args& a) {
   }
   bias /= static_cast<double>(std::max<std::size_t>(1, err_mm.size()));
   std::printf(
-      "| %s | oracle (model at ground truth) | ray-cast %.1f ms median | ICP %.1f ms | error %.2f mm mean, "
+      "| %s | oracle (model at %s) | ray-cast %.1f ms median | ICP %.1f ms | error %.2f mm mean, "
       "%.2f "
       "median, %.2f max; %.3f deg mean | mean error vector (%.2f, %.2f, %.2f) mm |\n",
-      s.name.c_str(), median(cast_ms), median(icp_ms), mean(err_mm), median(err_mm),
-      err_mm.empty() ? 0 : *std::max_element(err_mm.begin(), err_mm.end()), mean(err_deg), bias.x(), bias.y(),
-      bias.z());
+      s.name.c_str(), a.poses.empty() ? "ground truth" : a.poses.c_str(), median(cast_ms), median(icp_ms),
+      mean(err_mm), median(err_mm), err_mm.empty() ? 0 : *std::max_element(err_mm.begin(), err_mm.end()),
+      mean(err_deg), bias.x(), bias.y(), bias.z());
   std::printf(
       "| %s | ray-cast depth - previous frame's depth | %.2f mm median of medians, %.2f mm mean | "
       "frame-to-frame "
@@ -264,6 +287,8 @@ int main(int argc, char** argv) {
       a.threads = std::max(1, std::atoi(argv[++i]));
     else if (k == "--oracle")
       a.oracle = true;
+    else if (k == "--poses" && has)
+      a.poses = argv[++i];
     else if (k == "--trace")
       a.trace = true;
     else if (k == "--depth-gain" && has)

@@ -1,7 +1,6 @@
-// trajectory: the absolute camera trajectory of every frame (section 3.4.4 of the enhanced-mapping
-// method; algo/trajectory): the keyframe pose graph over depth tracking, scaled registered colour
-// motion, loop closures and feature motions (streaming: up to the colour answer covering each frame,
-// or eq. 11); at end of stream the final one and the clouds. sfm_points: the last pose's header.
+// trajectory: every frame's absolute pose (section 3.4.4; algo/trajectory): the keyframe pose graph of depth
+// tracking, scaled registered colour motion, loops and feature motions (streaming: up to the colour answer
+// covering each frame, or eq. 11); at end of stream the final one and the clouds (last pose's header).
 #include <map>
 #include <optional>
 
@@ -49,6 +48,7 @@ class TrajectoryNode : public Node {
     ranged(&T::depth_sigma_m, "depth_sigma_m", "per-frame sigma of the ICP information", 1e-6, 1, "m");
     ranged(&T::colour_sigma_m, "colour_sigma_m", "colour edge: translation sigma", 1e-6, 10, "m");
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
+    ranged(&T::colour_weight_rounds, "colour_weight_rounds", "colour sigmas from residuals: rounds", 0, 20);
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
     ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);
     ranged(&T::feature_gate_p, "feature_gate_p", "depth consistency gate of feature edges (0 = off)", 0, 0.5);

@@ -89,6 +89,14 @@ std::string FinalReport::summary() const {
        share_text + "); colour edges " + std::to_string(colour_edges_used) + " used, " +
        std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
        std::to_string(chains_refused) + " chains refused): " + result.status;
+  if (!result.sigma_factors.empty()) {
+    s += "; colour sigmas from the residuals (factor on colour_sigma, redundancy):";
+    for (const auto& [group, f] : result.sigma_factors) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " %s %.3g (%.1f)", group.c_str(), f.first, f.second);
+      s += buf;
+    }
+  }
   if (!gt_edge_errors.empty()) s += "; " + gt_summary();
   return s;
 }
@@ -475,7 +483,10 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
                     rep.feature_edges_refused, nullptr, true);
   }
   rep.vertices = static_cast<int>(vertices.size());
-  rep.result = graph.solve(options_.graph);
+  PoseGraphOptions solve_options = options_.graph;
+  solve_options.weight_rounds = options_.colour_weight_rounds;
+  solve_options.weight_kinds = {"colour"};
+  rep.result = graph.solve(solve_options);
   // Every frame: the tracked motion from the vertex before it, bracketed towards the next.
   for (auto it = depth_.lower_bound(from); it != end; ++it) {
     const auto& [seq, sd] = *it;

@@ -4,13 +4,15 @@
 // that repair a tracking slip), the solve is bit for bit repeatable,
 // the final trajectory of AbsoluteTrajectory never departs from the depth one
 // without other edges, a loop closure pulls a drifted chain back (a wrong one does not),
-// and feature edges place frames where depth tracking slid.
+// feature edges place frames where depth tracking slid, and the colour edges' sigmas
+// estimated from the residuals come out as the noise they were made with.
 #include "rgbdflow/trajectory/pose_graph.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
+#include <random>
 
 #include "rgbdflow/trajectory/absolute_trajectory.hpp"
 #include "rgbdflow/trajectory/trajectory_builder.hpp"
@@ -162,6 +164,75 @@ TEST(PoseGraph, SolvesBitForBitTheSame) {
   }
 }
 
+// Depth edges between consecutive vertices with the noise their information states
+// (1 mrad, 1 mm); colour edges two vertices apart whose stated sigmas are wrong: 0.2 mrad
+// for 1 mrad of rotation noise, 10 mm for 2 mm of translation noise. Variance component
+// estimation on the colour kind finds both factors (5 and 0.2) and the poses improve.
+// (Each colour edge is checked by the two depth edges beside it, 1.4 mrad and 1.4 mm:
+// a colour group far more precise than that would leave its factor undetermined.)
+struct MisweightedColour {
+  PoseGraph g;
+  explicit MisweightedColour(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01(0, 1);
+    const auto noisy = [&](const Eigen::Isometry3d& T, double s_rot, double s_t) {
+      const Eigen::Vector3d w(n01(rng), n01(rng), n01(rng)), t(n01(rng), n01(rng), n01(rng));
+      Eigen::Isometry3d out = T;
+      out.linear() = T.linear() * Eigen::AngleAxisd(s_rot * w.norm(), w.normalized()).toRotationMatrix();
+      out.translation() += s_t * t;
+      return out;
+    };
+    Information6d depth = Information6d::Zero(), colour = Information6d::Zero();
+    depth.diagonal() << 1e6, 1e6, 1e6, 1e6, 1e6, 1e6;
+    colour.diagonal() << 2.5e7, 2.5e7, 2.5e7, 1e4, 1e4, 1e4;  // stated: 0.2 mrad, 10 mm
+    for (int i = 0; i <= 40; ++i) g.add_vertex(static_cast<std::uint64_t>(i), truth(i), i == 0);
+    for (int i = 1; i <= 40; ++i)
+      g.add_edge({static_cast<std::uint64_t>(i - 1), static_cast<std::uint64_t>(i),
+                  noisy(truth(i - 1).inverse() * truth(i), 1e-3, 1e-3), depth, "depth", false});
+    for (int i = 2; i <= 40; ++i)
+      g.add_edge({static_cast<std::uint64_t>(i - 2), static_cast<std::uint64_t>(i),
+                  noisy(truth(i - 2).inverse() * truth(i), 1e-3, 2e-3), colour, "colour", true});
+  }
+  double rotation_error() const {
+    double sum = 0;
+    for (int i = 0; i <= 40; ++i)
+      sum += Eigen::AngleAxisd(truth(i).linear().transpose() * g.pose(static_cast<std::uint64_t>(i)).linear())
+                 .angle();
+    return sum / 41;
+  }
+};
+
+TEST(PoseGraph, EstimatedColourSigmasMatchTheirNoise) {
+  PoseGraphOptions o;
+  o.loss = RobustLoss::kNone;
+  MisweightedColour fixed(3), estimated(3);
+  const PoseGraphResult r0 = fixed.g.solve(o);
+  ASSERT_TRUE(r0.solved) << r0.status;
+  EXPECT_TRUE(r0.sigma_factors.empty());  // weight_rounds 0: the informations as given
+  o.weight_rounds = 5;
+  o.weight_kinds = {"colour"};
+  const PoseGraphResult r = estimated.g.solve(o);
+  ASSERT_TRUE(r.solved) << r.status;
+  ASSERT_EQ(r.sigma_factors.count("colour rotation"), 1u);
+  ASSERT_EQ(r.sigma_factors.count("colour translation"), 1u);
+  EXPECT_EQ(r.sigma_factors.count("depth"), 0u);  // the reference: not estimated
+  EXPECT_NEAR(r.sigma_factors.at("colour rotation").first, 5.0, 1.0);
+  EXPECT_NEAR(r.sigma_factors.at("colour translation").first, 0.2, 0.05);
+  EXPECT_GT(r.sigma_factors.at("colour rotation").second, 2.0);  // redundancy
+  // The weights are right on average, not in every draw: the mean error over draws.
+  double sum_fixed = 0, sum_estimated = 0;
+  for (std::uint32_t seed = 1; seed <= 8; ++seed) {
+    MisweightedColour a(seed), b(seed);
+    PoseGraphOptions as_given = o;
+    as_given.weight_rounds = 0;
+    a.g.solve(as_given);
+    b.g.solve(o);
+    sum_fixed += a.rotation_error();
+    sum_estimated += b.rotation_error();
+  }
+  EXPECT_LT(sum_estimated, 0.97 * sum_fixed);
+}
+
 TEST(PoseGraph, RejectsEdgesToUnknownVertices) {
   PoseGraph g;
   g.add_vertex(0, Eigen::Isometry3d::Identity());
@@ -294,7 +365,8 @@ TEST(FinalTrajectory, PoseGraphNeverDepartsFromDepthWithoutColourAndFixesTheSlip
 // Depth tracking constrained in every direction and exact; the colour chain's scale is
 // 20 % off (a wrong Pauta scale): every colour edge, and the chain as a whole, disagrees
 // with the tracked motion beyond both uncertainties. The gate refuses them, says why, and
-// the final trajectory is the depth one; without the gate the colour edges pull it off.
+// the final trajectory is the depth one; without the gate the colour edges pull it off
+// (less when their sigmas are estimated from the residuals).
 TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
   const auto feed = [](AbsoluteTrajectory& t) {
     for (int i = 0; i <= 30; ++i) {
@@ -322,11 +394,21 @@ TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
 
   TrajectoryOptions off;
   off.colour_gate_p = 0;
+  off.colour_weight_rounds = 0;
   AbsoluteTrajectory ungated(off);
   feed(ungated);
   const auto pulled = ungated.recompose_final(&rep);
   EXPECT_EQ(rep.colour_edges_used, 5);
-  EXPECT_GT((pulled.back().T_world_camera.translation() - truth(30).translation()).norm(), 0.01);
+  const double pull = (pulled.back().T_world_camera.translation() - truth(30).translation()).norm();
+  EXPECT_GT(pull, 0.01);
+  // With the colour sigmas estimated from the residuals the wrong edges weigh less.
+  off.colour_weight_rounds = 1;
+  AbsoluteTrajectory estimated(off);
+  feed(estimated);
+  const auto less = estimated.recompose_final(&rep);
+  ASSERT_EQ(rep.result.sigma_factors.count("colour translation"), 1u) << rep.summary();
+  EXPECT_GT(rep.result.sigma_factors.at("colour translation").first, 1.0);
+  EXPECT_LT((less.back().T_world_camera.translation() - truth(30).translation()).norm(), pull);
 }
 
 // A corridor tracked with x (its axis) weak: 0.5 % of each alignment's translation

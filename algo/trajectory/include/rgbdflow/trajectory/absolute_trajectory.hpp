@@ -84,6 +84,12 @@ struct TrajectoryOptions {
   double depth_sigma_m = 0.003;
   double colour_sigma_m = 0.01;   ///< translation sigma of a colour edge [m]
   double colour_sigma_deg = 0.5;  ///< rotation sigma of a colour edge [deg]
+  /// The colour edges' sigmas from their residuals against the rest of the graph
+  /// (variance component estimation, PoseGraphOptions::weight_rounds; rotation and
+  /// translation apart, the depth, loop and feature edges the reference): this many
+  /// rounds, each a least-squares solve and the estimate; 0: colour_sigma_m / _deg as
+  /// given. The factors are in FinalReport::result.sigma_factors.
+  int colour_weight_rounds = 0;
   /// Also an edge from each chain's origin keyframe to every registered keyframe of the
   /// chain (eq. 11 relative to the origin: the Besl registration included).
   bool registration_edges = false;

@@ -36,6 +36,18 @@ struct PoseGraphOptions {
   /// Solve without the robust loss first and then with it from that solution (else with
   /// it from the given poses, where an edge repairing a tracking failure looks like an outlier).
   bool warm_start = true;
+  /// Variance component estimation (Foerstner): after a least-squares solve, each group
+  /// of edges (a kind; its rotation and translation rows apart when its information has
+  /// no rotation-translation block) gets the factor sum(r^2) / sum(redundancy) on its
+  /// variance from its whitened residuals r and redundancy numbers (1 - the diagonal of
+  /// J (J^T J)^-1 J^T: what of each residual the other edges check), and the graph is
+  /// solved again with the informations divided by the factors; this many rounds (0: the
+  /// informations as given). A group with less than min_redundancy keeps its factor.
+  int weight_rounds = 0;
+  double min_redundancy = 2.0;
+  /// The kinds whose factors are estimated (empty: every kind); the others keep their
+  /// informations and are the reference.
+  std::vector<std::string> weight_kinds;
 };
 
 struct PoseGraphEdge {
@@ -64,6 +76,10 @@ struct PoseGraphResult {
   /// Per edge kind: edges, and edges whose whitened residual after the solve exceeds
   /// loss_scale (down-weighted by the robust loss).
   std::map<std::string, std::pair<int, int>> edges_by_kind;
+  /// weight_rounds: per group ("colour rotation", "colour translation", "depth", ...) the
+  /// estimated factor on its standard deviations (the square root of the variance factor,
+  /// all rounds multiplied) and the group's redundancy in the last round.
+  std::map<std::string, std::pair<double, double>> sigma_factors;
 };
 
 class PoseGraph {
