@@ -1,6 +1,5 @@
-// trajectory: every frame's absolute pose (section 3.4.4; algo/trajectory): the keyframe pose graph of depth
-// tracking, scaled registered colour motion, loops and feature motions (streaming: up to the colour answer
-// covering each frame, or eq. 11); at end of stream the final one and the clouds (last pose's header).
+// trajectory: every frame's absolute pose (section 3.4.4), the pose graph of algo/trajectory: streaming up to
+// the colour answer covering each frame; at end of stream the final trajectory and the clouds.
 #include <map>
 #include <optional>
 
@@ -48,6 +47,7 @@ class TrajectoryNode : public Node {
     ranged(&T::depth_sigma_m, "depth_sigma_m", "per-frame sigma of the ICP information", 1e-6, 1, "m");
     ranged(&T::colour_sigma_m, "colour_sigma_m", "colour edge: translation sigma", 1e-6, 10, "m");
     ranged(&T::colour_sigma_deg, "colour_sigma_deg", "colour edge: rotation sigma", 1e-4, 90, "deg");
+    s.param(&T::colour_full_translation, "colour_full_translation", "colour translation on all axes");
     ranged(&T::colour_weight_rounds, "colour_weight_rounds", "colour sigmas from residuals: rounds", 0, 20);
     ranged(&T::colour_gate_p, "colour_gate_p", "depth consistency gate (0 = off)", 0, 0.5);
     ranged(&T::loop_gate_p, "loop_gate_p", "depth consistency gate of loop edges (0 = off)", 0, 0.5);

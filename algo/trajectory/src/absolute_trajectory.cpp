@@ -390,7 +390,13 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
         scale_num += Z_c.translation().dot(W * cov.T_a_b.translation());
         scale_den += Z_c.translation().dot(W * Z_c.translation());
       }
-      edges.push_back({a, b, Z_c, colour, "colour", true});
+      Information6d info = colour;
+      if (!options_.colour_full_translation) {
+        // Translation only where depth tracking cannot see it (as the feature edges).
+        const Eigen::Matrix3d P = degenerate_translation(a, b);
+        info.bottomRightCorner<3, 3>() = P * colour.bottomRightCorner<3, 3>() * P;
+      }
+      edges.push_back({a, b, Z_c, info, "colour", true});
     }
     if (gate && !edges.empty() && scale_den > 0) {
       // The chain's scale against depth tracking: a wrong scale biases every edge a

@@ -366,7 +366,8 @@ TEST(FinalTrajectory, PoseGraphNeverDepartsFromDepthWithoutColourAndFixesTheSlip
 // 20 % off (a wrong Pauta scale): every colour edge, and the chain as a whole, disagrees
 // with the tracked motion beyond both uncertainties. The gate refuses them, says why, and
 // the final trajectory is the depth one; without the gate the colour edges pull it off
-// (less when their sigmas are estimated from the residuals).
+// when they carry translation on every axis (less when their sigmas are estimated from
+// the residuals); with translation only on depth's degenerate axes they cannot.
 TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
   const auto feed = [](AbsoluteTrajectory& t) {
     for (int i = 0; i <= 30; ++i) {
@@ -395,12 +396,22 @@ TEST(FinalTrajectory, ConsistencyGateRefusesAColourChainWithAWrongScale) {
   TrajectoryOptions off;
   off.colour_gate_p = 0;
   off.colour_weight_rounds = 0;
+  off.colour_full_translation = true;  // default: no colour translation where depth sees every axis
   AbsoluteTrajectory ungated(off);
   feed(ungated);
   const auto pulled = ungated.recompose_final(&rep);
   EXPECT_EQ(rep.colour_edges_used, 5);
   const double pull = (pulled.back().T_world_camera.translation() - truth(30).translation()).norm();
   EXPECT_GT(pull, 0.01);
+  // With the default translation (only on the axes depth leaves degenerate: none here)
+  // the wrongly scaled edges hold rotations alone, which the scale does not touch.
+  TrajectoryOptions rotation_only;
+  rotation_only.colour_gate_p = 0;
+  AbsoluteTrajectory unpulled(rotation_only);
+  feed(unpulled);
+  for (const auto& s : unpulled.recompose_final(&rep))
+    EXPECT_LT((s.T_world_camera.matrix() - truth(static_cast<int>(s.seq)).matrix()).norm(), 1e-6) << s.seq;
+  EXPECT_EQ(rep.colour_edges_used, 5);
   // With the colour sigmas estimated from the residuals the wrong edges weigh less.
   off.colour_weight_rounds = 1;
   AbsoluteTrajectory estimated(off);

@@ -84,6 +84,10 @@ struct TrajectoryOptions {
   double depth_sigma_m = 0.003;
   double colour_sigma_m = 0.01;   ///< translation sigma of a colour edge [m]
   double colour_sigma_deg = 0.5;  ///< rotation sigma of a colour edge [deg]
+  /// The translation of a colour edge in every direction (true), or only on the
+  /// directions depth tracking leaves degenerate between its keyframes (false: as the
+  /// feature edges, degenerate_share; none there: the edge holds the rotation alone).
+  bool colour_full_translation = false;
   /// The colour edges' sigmas from their residuals against the rest of the graph
   /// (variance component estimation, PoseGraphOptions::weight_rounds; rotation and
   /// translation apart, the depth, loop and feature edges the reference): this many
