@@ -490,7 +490,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   }
   rep.vertices = static_cast<int>(vertices.size());
   PoseGraphOptions solve_options = options_.graph;
-  solve_options.weight_rounds = options_.colour_weight_rounds;
+  solve_options.weight_rounds = from == 0 && upto == kAll ? options_.colour_weight_rounds : 0;
   solve_options.weight_kinds = {"colour"};
   rep.result = graph.solve(solve_options);
   // Every frame: the tracked motion from the vertex before it, bracketed towards the next.

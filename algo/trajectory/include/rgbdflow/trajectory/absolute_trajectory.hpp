@@ -90,10 +90,12 @@ struct TrajectoryOptions {
   bool colour_full_translation = false;
   /// The colour edges' sigmas from their residuals against the rest of the graph
   /// (variance component estimation, PoseGraphOptions::weight_rounds; rotation and
-  /// translation apart, the depth, loop and feature edges the reference): this many
-  /// rounds, each a least-squares solve and the estimate; 0: colour_sigma_m / _deg as
-  /// given. The factors are in FinalReport::result.sigma_factors.
-  int colour_weight_rounds = 0;
+  /// translation apart, the depth, loop and feature edges the reference), in the final
+  /// graph only (as the loop edges: a streaming solve has neither, and without the loops
+  /// a colour rotation bias shared by the chain is not seen): this many rounds, each a
+  /// least-squares solve and the estimate; 0: colour_sigma_m / _deg as given. The
+  /// factors are in FinalReport::result.sigma_factors.
+  int colour_weight_rounds = 1;
   /// Also an edge from each chain's origin keyframe to every registered keyframe of the
   /// chain (eq. 11 relative to the origin: the Besl registration included).
   bool registration_edges = false;
