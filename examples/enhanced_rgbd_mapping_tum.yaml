@@ -58,8 +58,9 @@ nodes:
     params: { thresholds_m: [0.2, 0.1, 0.05], ransac: true }
   # The keyframe pose graph (depth edges weighted by the ICP information, colour edges
   # between registered SFM keyframes that agree with depth tracking within both
-  # uncertainties, loop edges, feature edges on the directions ICP leaves degenerate,
-  # Cauchy loss): trajectory.pose (streaming) solves it over the data up to
+  # uncertainties: their rotation, their translation only on the directions ICP leaves
+  # degenerate, their sigmas re-estimated from the final graph's residuals; loop edges,
+  # feature edges on those degenerate directions, Cauchy loss): trajectory.pose (streaming) solves it over the data up to
   # the colour chain's answer covering each frame, trajectory.final_pose at end of stream;
   # frames between keyframes follow the ICP motion, corrected towards the next keyframe
   # (ICP alone slips along the corridor, where point-to-plane is degenerate).

@@ -217,12 +217,12 @@ Eigen::Matrix3d AbsoluteTrajectory::degenerate_translation(std::uint64_t a, std:
   return P;
 }
 
-AbsoluteTrajectory::Tracked AbsoluteTrajectory::gate_bound(std::uint64_t a, std::uint64_t b) const {
+AbsoluteTrajectory::Tracked AbsoluteTrajectory::gate_bound(std::uint64_t a, std::uint64_t b,
+                                                           const Eigen::Matrix3d& P) const {
   Tracked out = tracked_chained(a, b);
   // Along a degenerate direction depth tracking cannot vouch for or against another
   // motion (a corridor's keyframe aligned one door spacing off looks like any other):
   // the bound leaves it open.
-  const Eigen::Matrix3d P = degenerate_translation(a, b);
   out.covariance.bottomRightCorner<3, 3>() += kOpenVariance_m2 * P;
   return out;
 }
@@ -310,7 +310,8 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   }
   // Loop edges: in the final graph; in a streaming solve only with streaming_loops (or
   // when nothing has been emitted yet, i.e. the same solve as the final one).
-  const bool loops = options_.streaming_loops || (from == 0 && upto == kAll);
+  const bool final_graph = from == 0 && upto == kAll;
+  const bool loops = options_.streaming_loops || final_graph;
   for (const auto& [ends, loop] : loops_)  // both ends of a loop closure up to `upto`
     if (loops && ends.second <= upto && depth_.count(ends.first) && depth_.count(ends.second)) {
       vertices.insert(ends.first);
@@ -322,7 +323,12 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   }
   // Feature motions up to `upto`, on the translation directions depth tracking leaves
   // degenerate between their frames (none: left out, and their frames are no vertices).
-  std::vector<std::pair<std::pair<std::uint64_t, std::uint64_t>, Loop>> features;
+  struct FeatureEdge {
+    std::uint64_t a, b;
+    Loop weak;          ///< its translation information on P only
+    Eigen::Matrix3d P;  ///< degenerate_translation(a, b), for the gate
+  };
+  std::vector<FeatureEdge> features;
   for (const auto& [ends, f] : features_) {
     if (ends.second > upto || !depth_.count(ends.first) || !depth_.count(ends.second)) continue;
     const Eigen::Matrix3d P = degenerate_translation(ends.first, ends.second);
@@ -332,7 +338,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     }
     Loop weak = f;
     weak.information.bottomRightCorner<3, 3>() = P * f.information.bottomRightCorner<3, 3>() * P;
-    features.emplace_back(ends, weak);
+    features.push_back({ends.first, ends.second, weak, P});
     vertices.insert(ends.first);
     vertices.insert(ends.second);
   }
@@ -369,8 +375,9 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
       const std::uint64_t a = ks[i - 1], b = ks[i];
       const Eigen::Isometry3d Z_c =
           world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
+      const Eigen::Matrix3d P = degenerate_translation(a, b);
       if (gate) {
-        const Tracked cov = gate_bound(a, b);
+        const Tracked cov = gate_bound(a, b, P);
         const Eigen::Matrix<double, 6, 1> r = discrepancy(Z_c, cov.T_a_b);
         const double d2 = r.dot((cov.covariance + colour_cov).ldlt().solve(r));
         if (!(d2 <= edge_limit)) {
@@ -391,11 +398,8 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
         scale_den += Z_c.translation().dot(W * Z_c.translation());
       }
       Information6d info = colour;
-      if (!options_.colour_full_translation) {
-        // Translation only where depth tracking cannot see it (as the feature edges).
-        const Eigen::Matrix3d P = degenerate_translation(a, b);
+      if (!options_.colour_full_translation)  // translation only where depth cannot see it (as feature edges)
         info.bottomRightCorner<3, 3>() = P * colour.bottomRightCorner<3, 3>() * P;
-      }
       edges.push_back({a, b, Z_c, info, "colour", true});
     }
     if (gate && !edges.empty() && scale_den > 0) {
@@ -450,10 +454,10 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   // after a hundred frames, which only that bound refuses).
   const auto add_metric_edge = [&](std::uint64_t a, std::uint64_t b, const Loop& m, const char* kind,
                                    double p, int& used, int& refused_count, std::vector<std::string>* listed,
-                                   bool open_degenerate) {
+                                   const Eigen::Matrix3d* open) {
     const double s2 = options_.depth_sigma_m * options_.depth_sigma_m;
     const Information6d info = m.information / s2;
-    const Tracked chain = open_degenerate ? gate_bound(a, b) : tracked_chained(a, b);
+    const Tracked chain = open ? gate_bound(a, b, *open) : tracked_chained(a, b);
     const Eigen::Matrix<double, 6, 1> r = discrepancy(m.T_ref_cur, chain.T_a_b);
     MotionCovariance own;  // the edge's covariance, regularised like the chain's
     own.append(Eigen::Isometry3d::Identity(), info);
@@ -480,17 +484,15 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     const auto [a, b] = ends;
     if (!loops || b > upto || !graph.has_vertex(a) || !graph.has_vertex(b)) continue;
     add_metric_edge(a, b, loop, "loop", options_.loop_gate_p, rep.loop_edges, rep.loop_edges_refused,
-                    &rep.loops, false);
+                    &rep.loops, nullptr);
   }
   // Feature edges (feature_motion): a frame against its colour keyframe, in every solve.
-  for (const auto& [ends, weak] : features) {
-    const auto [a, b] = ends;
-    add_metric_edge(a, b, weak, "feature", options_.feature_gate_p, rep.feature_edges,
-                    rep.feature_edges_refused, nullptr, true);
-  }
+  for (const auto& f : features)
+    add_metric_edge(f.a, f.b, f.weak, "feature", options_.feature_gate_p, rep.feature_edges,
+                    rep.feature_edges_refused, nullptr, &f.P);
   rep.vertices = static_cast<int>(vertices.size());
   PoseGraphOptions solve_options = options_.graph;
-  solve_options.weight_rounds = from == 0 && upto == kAll ? options_.colour_weight_rounds : 0;
+  solve_options.weight_rounds = final_graph ? options_.colour_weight_rounds : 0;
   solve_options.weight_kinds = {"colour"};
   rep.result = graph.solve(solve_options);
   // Every frame: the tracked motion from the vertex before it, bracketed towards the next.

@@ -215,10 +215,10 @@ class AbsoluteTrajectory {
   /// (a corridor's repeated structure: a keyframe aligned one period off) breaks the
   /// Gaussian model of tracked(); the gate refuses colour only against this bound.
   [[nodiscard]] Tracked tracked_chained(std::uint64_t a, std::uint64_t b) const;
-  /// What the consistency gates compare colour, loop and feature edges with:
-  /// tracked_chained(), its translation open (kOpenVariance_m2) along the directions
-  /// degenerate_translation() finds.
-  [[nodiscard]] Tracked gate_bound(std::uint64_t a, std::uint64_t b) const;
+  /// What the consistency gates compare colour and feature edges with:
+  /// tracked_chained(), its translation open (kOpenVariance_m2) along the directions of
+  /// P, degenerate_translation(a, b) (the caller has it already).
+  [[nodiscard]] Tracked gate_bound(std::uint64_t a, std::uint64_t b, const Eigen::Matrix3d& P) const;
   static constexpr double kOpenVariance_m2 = 1e6;  ///< (1 km)^2: no bound
   /// The projector onto the translation directions (in frame a) that depth tracking leaves
   /// degenerate between frames a and b (TrajectoryOptions::degenerate_share);
