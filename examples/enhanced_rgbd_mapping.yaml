@@ -165,8 +165,21 @@ nodes:
     inputs: { cloud: trajectory.depth_points }
     params: { file: depth_points.ply }
 
+  # Dense stereo beyond the depth range (the PMVS role of the method): keyframes every
+  # 0.3 m on the streaming poses, each paired with one 1.2-3 m back; the pair's relative
+  # pose refined from the two frames' SIFT features (those of `sift`, no second
+  # detection), then a plane sweep 2.5-8 m (ZNCC, left-right check). `fuse` takes its
+  # depth beyond 3 m only, weighted by its uncertainty, and moves it with its keyframe at
+  # the re-integration (docs/benchmarks/stereo.md).
+  stereo:
+    type: dense_stereo
+    inputs:
+      frame: { from: camera.frame, queue: 40 }
+      pose: trajectory.pose
+      features: { from: sift.features, queue: 40 }
+
   # The map: depth frames at their absolute poses (never at the ground truth) plus the
-  # registered colour points beyond the depth range, in a sparse OpenVDB TSDF; the depth
+  # registered colour points and the dense stereo beyond the depth range, in a sparse OpenVDB TSDF; the depth
   # of every second frame (frame_stride 2: consecutive frames at 30 Hz overlap). A frame
   # waits for its pose: `trajectory` emits it up to max_lag_frames (30) later, so the
   # lossless frame queue holds more than that.
@@ -180,4 +193,5 @@ nodes:
       pose: trajectory.pose
       final_pose: trajectory.final_pose
       points: trajectory.sfm_points
+      stereo: stereo.depth
     params: { voxel_m: 0.02, truncation_m: 0.08, depth_max_m: 3.0, frame_stride: 2, reintegrate: final }

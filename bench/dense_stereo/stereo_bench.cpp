@@ -62,6 +62,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rgbdflow/stereo/pair_refine.hpp"
 #include "rgbdflow/stereo/plane_sweep.hpp"
 #include "rgbdflow/graph/executor.hpp"
 #include "rgbdflow/graph/loader.hpp"
@@ -154,13 +155,20 @@ Figures measure(const TriangleMesh& mesh, const Truth& truth) {
 struct Stage1 {
   std::mutex m;
   std::map<std::uint64_t, std::shared_ptr<const RgbdFrame>> frames;
-  std::map<std::uint64_t, std::shared_ptr<const PoseStamped>> pose;  ///< trajectory.pose
+  std::map<std::uint64_t, std::shared_ptr<const PoseStamped>> pose;        ///< trajectory.pose
+  std::map<std::uint64_t, std::shared_ptr<const PoseStamped>> final_pose;  ///< trajectory.final_pose
+  std::map<std::uint64_t, std::shared_ptr<const Features>> features;       ///< sift.features (detected)
+  bool stereo_features = false;  ///< the `stereo` node takes sift.features (refines with them)
+  /// stereo.depth's pairs swept again at the final poses (stage 2, before the maps)
+  std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> stereo_final;
+  std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> stereo_final_gtrel;  ///< diagnostic
   std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> stereo, stereo_gt;
   std::vector<std::shared_ptr<const PointCloud>> sfm_points;
   std::map<std::string, TriangleMesh> meshes;  ///< of the graph's vdb_fusion nodes
   vdb::TsdfOptions tsdf;                       ///< the `fuse` node's, bound from the graph
   vdb::MapFusionOptions fusion;                ///< the `fuse` node's, bound from the graph
   stereo::SweepOptions sweep;                  ///< the `stereo` (or `stereo_gt`) node's
+  stereo::PairRefineOptions refine;            ///< the `stereo` node's
 };
 
 struct RunOut {
@@ -192,9 +200,12 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
       s.tsdf = p->bind<vdb::TsdfOptions>();
       s.fusion = p->bind<vdb::MapFusionOptions>();
     }
-    if (const auto p = bound("stereo"))
+    if (const auto p = bound("stereo")) {
       s.sweep = p->bind<stereo::SweepOptions>();
-    else if (const auto g = bound("stereo_gt"))
+      s.refine = p->bind<stereo::PairRefineOptions>();
+      for (const EdgeDef& e : graph.edges)
+        if (e.to_node == "stereo" && e.to_port == "features") s.stereo_features = true;
+    } else if (const auto g = bound("stereo_gt"))
       s.sweep = g->bind<stereo::SweepOptions>();
   } catch (const std::exception& e) {
     out.error = e.what();
@@ -215,6 +226,16 @@ RunOut run_graph(const std::string& name, const std::string& yaml, const std::ve
   tap("trajectory.pose", [&s](const Packet& p) {
     std::lock_guard<std::mutex> l(s.m);
     s.pose[p.header().seq] = p.as<PoseStamped>();
+  });
+  tap("sift.features", [&s](const Packet& p) {
+    auto f = p.as<Features>();
+    if (!f->detected) return;
+    std::lock_guard<std::mutex> l(s.m);
+    s.features[p.header().seq] = std::move(f);
+  });
+  tap("trajectory.final_pose", [&s](const Packet& p) {
+    std::lock_guard<std::mutex> l(s.m);
+    s.final_pose[p.header().seq] = p.as<PoseStamped>();
   });
   tap("trajectory.sfm_points", [&s](const Packet& p) {
     std::lock_guard<std::mutex> l(s.m);
@@ -245,8 +266,13 @@ struct MapConfig {
   const char* node;   ///< vdb_fusion node name (--in-graph; "fuse" is the main job's)
   const char* label;  ///< row label
   bool gt_poses, points;
-  const char* stereo;                  ///< "", "stereo" or "stereo_gt"
+  const char* stereo;                  ///< "", "stereo", "stereo_final" or "stereo_gt"
   float stereo_max_voxel_weight = -1;  ///< >= 0: instead of the `fuse` node's (stage 2 only)
+  /// Poses of the main job: kStreaming (trajectory.pose), kReintegrated (fused at
+  /// trajectory.pose, then re-integrated at trajectory.final_pose as `fuse` does, stereo
+  /// moved by its keyframe's correction), kFinal (fused at trajectory.final_pose, the
+  /// stereo of stereo_final after the sensor's frames and the points).
+  enum Poses { kStreaming, kReintegrated, kFinal } poses = kStreaming;
 };
 const MapConfig kMaps[] = {
     {"fuse_depth", "sensor depth only", false, false, ""},
@@ -255,9 +281,24 @@ const MapConfig kMaps[] = {
     {"fuse_dense_only", "sensor + dense stereo (no sparse)", false, false, "stereo"},
     {"fuse_dense_free", "+ sparse + dense stereo on voxels the sensor never saw", false, true, "stereo",
      0.0f},
+    {"fuse_reint_sparse", "final poses (re-integrated): + sparse SFM points", false, true, "", -1,
+     MapConfig::kReintegrated},
+    {"fuse_reint_dense", "final poses (re-integrated): + sparse + dense stereo moved", false, true, "stereo",
+     -1, MapConfig::kReintegrated},
+    {"fuse_final_dense", "final poses: + sparse + dense stereo swept at the final poses", false, true,
+     "stereo_final", -1, MapConfig::kFinal},
+    {"fuse_final_dense_only", "final poses: sensor + dense stereo swept at the final poses", false, false,
+     "stereo_final", -1, MapConfig::kFinal},
+    {"fuse_final_gtrel", "final poses: sensor + dense stereo, each pair's relative pose from GT (diagnostic)",
+     false, false, "stereo_final_gtrel", -1, MapConfig::kFinal},
     {"fuse_gt_depth", "GT poses: sensor depth only", true, false, ""},
     {"fuse_gt_dense", "GT poses: sensor + dense stereo", true, false, "stereo_gt"},
 };
+
+/// Whether --in-graph can run the map as a vdb_fusion node of the stage-1 graph.
+bool in_graph_map(const MapConfig& c) {
+  return c.stereo_max_voxel_weight < 0 && c.poses == MapConfig::kStreaming;
+}
 
 /// Stage 2: one map fused by vdb::MapFusion from what stage 1 kept.
 TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* stereo_maps, double* cpu_s) {
@@ -266,15 +307,22 @@ TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* ste
   if (c.stereo_max_voxel_weight >= 0) fo.stereo_max_voxel_weight = c.stereo_max_voxel_weight;
   fo.pose_source = c.gt_poses ? vdb::PoseSource::kGroundTruth : vdb::PoseSource::kInput;
   fo.update_every = 0;  // no MapUpdates (they do not change the map)
+  fo.reintegrate = c.poses == MapConfig::kReintegrated ? vdb::Reintegrate::kFinal : vdb::Reintegrate::kOff;
   vdb::MapFusion fusion(s.tsdf, fo);
-  const auto& st = std::string(c.stereo) == "stereo" ? s.stereo : s.stereo_gt;
+  const std::string which = c.stereo;
+  const auto& st = which == "stereo"               ? s.stereo
+                   : which == "stereo_final"       ? s.stereo_final
+                   : which == "stereo_final_gtrel" ? s.stereo_final_gtrel
+                                                   : s.stereo_gt;
+  const bool final_poses = c.poses == MapConfig::kFinal;
+  const auto& poses = final_poses ? s.final_pose : s.pose;
   std::uint64_t last = 0;
   for (const auto& [seq, frame] : s.frames) {
     vdb::FusionStep step;
     step.seq = last = seq;
     step.frame = frame.get();
-    if (const auto p = s.pose.find(seq); p != s.pose.end()) step.pose = p->second.get();
-    if (c.stereo[0] != '\0')
+    if (const auto p = poses.find(seq); p != poses.end()) step.pose = p->second.get();
+    if (!which.empty() && !final_poses)
       if (const auto d = st.find(seq); d != st.end()) step.stereo = d->second.get();
     fusion.step(step);
   }
@@ -285,18 +333,82 @@ TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* ste
       step.points = pc.get();
       fusion.step(step);
     }
+  if (final_poses)  // swept at the end of stream: after the sensor's frames, as a re-integration fuses it
+    for (const auto& [seq, d] : st) {
+      vdb::FusionStep step;
+      step.seq = seq;
+      step.stereo = d.get();
+      fusion.step(step);
+    }
+  if (c.poses == MapConfig::kReintegrated)
+    for (const auto& [seq, p] : s.final_pose) {
+      vdb::FusionStep step;
+      step.seq = seq;
+      step.final_pose = p.get();
+      fusion.step(step);
+    }
   const vdb::FinishResult r = fusion.finish(0.0);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "  %s: %s\n", c.node, w.c_str());
   *stereo_maps = fusion.volume().stats().far_field_integrated;
   *cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   return *r.mesh;
 }
 
+/// stereo.depth's pairs swept again with both keyframes at their final poses (what a
+/// dense_stereo on trajectory.final_pose would give at end of stream).
+/// The `stereo` node's features of keyframe `seq` handed to `refiner` (when it takes sift.features).
+void give_features(const Stage1& s, stereo::PairRefiner& refiner, std::uint64_t seq) {
+  if (!s.stereo_features || refiner.has_features(seq)) return;
+  if (const auto f = s.features.find(seq); f != s.features.end())
+    refiner.add_features(seq, f->second->keypoints, f->second->descriptors, f->second->camera);
+}
+
+/// gt_relative: the partner placed by the ground truth's relative pose from the keyframe's
+/// final pose (a diagnostic: the pair's own pose error removed, the placement kept).
+std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> sweep_at_final(const Stage1& s,
+                                                                           bool gt_relative) {
+  std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> out;
+  stereo::PairRefiner refiner(s.refine);
+  for (const auto& [seq, d] : s.stereo) {
+    const auto fr = s.frames.find(d->ref_seq), fs = s.frames.find(d->src_seq);
+    const auto pr = s.final_pose.find(d->ref_seq), ps = s.final_pose.find(d->src_seq);
+    if (fr == s.frames.end() || fs == s.frames.end() || pr == s.final_pose.end() ||
+        ps == s.final_pose.end() || !pr->second->valid || !ps->second->valid)
+      continue;
+    const RgbdFrame& a = *fr->second;
+    const RgbdFrame& b = *fs->second;
+    const Eigen::Isometry3d Ta = pr->second->T_world_camera * a.T_color_depth.inverse();
+    Eigen::Isometry3d Tb = ps->second->T_world_camera * b.T_color_depth.inverse();
+    if (gt_relative) {
+      if (!a.T_world_camera_gt || !b.T_world_camera_gt) continue;
+      Tb = pr->second->T_world_camera * a.T_world_camera_gt->inverse() * *b.T_world_camera_gt *
+           b.T_color_depth.inverse();
+    }
+    const stereo::View ra{a.color, a.color_camera, Ta, a.depth, a.depth_camera, a.T_color_depth};
+    const stereo::View sb{b.color, b.color_camera, Tb, b.depth, b.depth_camera, b.T_color_depth};
+    stereo::PairRefineOptions ro = s.refine;
+    ro.enabled = ro.enabled && !gt_relative;
+    refiner.set_options(ro);
+    give_features(s, refiner, d->ref_seq);
+    give_features(s, refiner, d->src_seq);
+    const stereo::PairOutcome o = stereo::refine_and_sweep(refiner, s.sweep, d->ref_seq, ra, d->src_seq, sb);
+    if (!o.sweep.ok) continue;
+    const stereo::SweepResult& r = o.sweep;
+    const stereo::PairRefineResult& p = o.refine;
+    out[seq] = std::make_shared<StereoDepth>(
+        StereoDepth{r.depth, r.sigma_m, r.confidence, r.color, r.camera, Ta, d->ref_seq, d->src_seq,
+                    r.baseline_m, p.refined, p.inliers, p.rotation_change_deg, p.direction_change_deg});
+  }
+  return out;
+}
+
 /// Extra nodes appended to the main job (the `nodes:` map is the last block of the file).
-std::string stereo_nodes(bool main_job) {
+std::string stereo_nodes(bool main_job, bool has_stereo = false) {
   std::string y =
       "\n  stereo_gt:\n    type: dense_stereo\n"
-      "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n";
-  if (main_job)
+      "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: gt.pose }\n"
+      "    params: { refine: false }\n";  // the true poses: nothing to refine
+  if (main_job && !has_stereo)
     y += "  stereo:\n    type: dense_stereo\n"
          "    inputs: { frame: { from: camera.frame, queue: 40 }, pose: trajectory.pose }\n";
   return y;
@@ -306,7 +418,7 @@ std::string stereo_nodes(bool main_job) {
 std::string fusion_nodes() {
   std::string y;
   for (const MapConfig& c : kMaps) {
-    if (c.stereo_max_voxel_weight >= 0) continue;  // stage 2 only
+    if (!in_graph_map(c)) continue;  // stage 2 only
     y += "  " + std::string(c.node) + ":\n    type: vdb_fusion\n    inputs:\n" +
          "      frame: { from: camera.frame, queue: 40 }\n      pose: " +
          (c.gt_poses ? "gt.pose" : "trajectory.pose") + "\n";
@@ -318,11 +430,15 @@ std::string fusion_nodes() {
   return y;
 }
 
+/// Median thread CPU time per pair [ms]: the pair's refinement (when `refine`, one
+/// PairRefiner over the pairs in seq order as the node keeps it) plus the sweep.
 double thread_cpu_pairs_ms(const Stage1& s,
                            const std::map<std::uint64_t, std::shared_ptr<const StereoDepth>>& st,
                            const std::map<std::uint64_t, Eigen::Isometry3d>& poses, int n_max, int* n_timed,
-                           double* max_ms, std::string* counts = nullptr) {
-  std::vector<double> ms;
+                           double* max_ms, std::string* counts = nullptr, bool refine = false,
+                           double* refine_ms = nullptr) {
+  std::vector<double> ms, refine_cpu;
+  stereo::PairRefiner refiner(s.refine);
   std::int64_t px = 0, valid = 0, sensor = 0, tex = 0, amb = 0, beyond = 0, lr = 0, unc = 0, planes = 0;
   for (const auto& [seq, d] : st) {
     if (static_cast<int>(ms.size()) >= n_max) break;
@@ -333,11 +449,20 @@ double thread_cpu_pairs_ms(const Stage1& s,
     const RgbdFrame& b = *fs->second;
     const stereo::View ra{a.color, a.color_camera, d->T_world_camera,
                           a.depth, a.depth_camera, a.T_color_depth};
-    const stereo::View sb{b.color, b.color_camera, ps->second * b.T_color_depth.inverse(),
-                          b.depth, b.depth_camera, b.T_color_depth};
+    stereo::View sb{b.color, b.color_camera, ps->second * b.T_color_depth.inverse(),
+                    b.depth, b.depth_camera, b.T_color_depth};
+    double refine_one = 0;
+    if (refine) {
+      give_features(s, refiner, d->ref_seq);
+      give_features(s, refiner, d->src_seq);
+      const stereo::PairRefineResult p = refiner.refine(d->ref_seq, ra, d->src_seq, sb);
+      if (p.refined) sb.T_world_camera = p.T_world_src;
+      refine_one = p.cpu_ms;
+    }
     const stereo::SweepResult res = stereo::plane_sweep(ra, sb, s.sweep);
     if (!res.ok) continue;
-    ms.push_back(res.cpu_ms);
+    ms.push_back(res.cpu_ms + refine_one);
+    refine_cpu.push_back(refine_one);
     px += res.pixels;
     valid += res.valid_pixels;
     sensor += res.sensor_covered;
@@ -361,6 +486,10 @@ double thread_cpu_pairs_ms(const Stage1& s,
   }
   *n_timed = static_cast<int>(ms.size());
   if (ms.empty()) return -1;
+  if (refine_ms) {
+    std::sort(refine_cpu.begin(), refine_cpu.end());
+    *refine_ms = refine_cpu[refine_cpu.size() / 2];
+  }
   std::sort(ms.begin(), ms.end());
   *max_ms = ms.back();
   return ms[ms.size() / 2];
@@ -543,13 +672,13 @@ int main(int argc, char** argv) {
     } else {
       g = yaml;
       g.replace(g.find(cam_block), cam_block.size(), c.camera);
-      g += stereo_nodes(true);
+      g += stereo_nodes(true, g.find("\n  stereo:\n") != std::string::npos);
       if (in_graph) g += fusion_nodes();
     }
     std::vector<std::string> ov = c.overrides;
     if (in_graph && !gt_only)
       for (const MapConfig& m : kMaps)
-        if (m.stereo_max_voxel_weight < 0)
+        if (in_graph_map(m))
           ov.push_back(std::string(m.node) + ".depth_max_m=" + std::to_string(c.depth_max_m));
     ov.insert(ov.end(), extra.begin(), extra.end());
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
@@ -557,7 +686,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> mesh_nodes = {"fuse"};
     if (in_graph)
       for (const MapConfig& m : kMaps)
-        if (m.stereo_max_voxel_weight < 0) mesh_nodes.push_back(m.node);
+        if (in_graph_map(m)) mesh_nodes.push_back(m.node);
     const RunOut r = run_graph(c.name, g, ov, s, mesh_nodes, threads);
     if (!r.ok) {
       std::fprintf(stderr, "%s: %s\n", c.name.c_str(), r.error.c_str());
@@ -571,6 +700,26 @@ int main(int argc, char** argv) {
           notes.push_back(c.name + ", " + n + " vs exact depth: " +
                           pixel_note("depth maps", check_pixels(st, c.kind, s.tsdf.depth_max_m, kFar)));
       }
+    }
+    if (!s.stereo.empty()) {
+      std::vector<double> rot, dir, inl;
+      for (const auto& [k, d] : s.stereo)
+        if (d->refined) {
+          rot.push_back(d->refine_rotation_deg);
+          dir.push_back(d->refine_direction_deg);
+          inl.push_back(d->refine_inliers);
+        }
+      auto med = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : v[v.size() / 2];
+      };
+      char buf[400];
+      std::snprintf(
+          buf, sizeof buf,
+          "%s, stereo: %zu of %zu pairs refined from their SIFT matches (median %.0f inliers; the "
+          "refinement turned the relative rotation by %.3f deg and the baseline by %.2f deg, medians)",
+          c.name.c_str(), rot.size(), s.stereo.size(), med(inl), med(rot), med(dir));
+      notes.push_back(buf);
     }
     if (stereo_only) {
       int timed = 0;
@@ -659,6 +808,21 @@ int main(int argc, char** argv) {
     }
     std::size_t nb = 0;
     for (char b : truth.band) nb += b;
+    if (!gt_only && !in_graph) {
+      s.stereo_final = sweep_at_final(s, false);
+      if (c.synthetic) s.stereo_final_gtrel = sweep_at_final(s, true);
+      notes.push_back(c.name + ": " + std::to_string(s.final_pose.size()) + " final poses; " +
+                      std::to_string(s.stereo_final.size()) + " of " + std::to_string(s.stereo.size()) +
+                      " stereo pairs swept again at them");
+      if (c.synthetic && !s.stereo_final.empty())
+        notes.push_back(
+            c.name + ", stereo at the final poses vs exact depth: " +
+            pixel_note("depth maps", check_pixels(s.stereo_final, c.kind, s.tsdf.depth_max_m, kFar)));
+      if (c.synthetic && !s.stereo_final_gtrel.empty())
+        notes.push_back(
+            c.name + ", stereo at the final poses with each pair's relative pose from GT vs exact depth: " +
+            pixel_note("depth maps", check_pixels(s.stereo_final_gtrel, c.kind, s.tsdf.depth_max_m, kFar)));
+    }
     // timing: plane_sweep on one OpenCV thread, the pairs of `stereo` (or `stereo_gt`)
     std::map<std::uint64_t, Eigen::Isometry3d> poses;
     for (const auto& [seq, p] : s.pose)
@@ -671,17 +835,19 @@ int main(int argc, char** argv) {
     int timed = 0;
     double max_ms = 0;
     std::string counts;
-    const double ms =
-        thread_cpu_pairs_ms(s, gt_only ? s.stereo_gt : s.stereo, poses, 12, &timed, &max_ms, &counts);
+    double refine_ms = 0;
+    const bool refine = !gt_only && s.refine.enabled;
+    const double ms = thread_cpu_pairs_ms(s, gt_only ? s.stereo_gt : s.stereo, poses, 12, &timed, &max_ms,
+                                          &counts, refine, &refine_ms);
     cv::setNumThreads(cv_threads);
     char buf[1200];
     std::snprintf(
         buf, sizeof buf,
         "%s: %zu frames, %zu stereo pairs on the main job's poses, %zu on GT poses; truth %zu samples "
-        "(%zu in the band); stage 1 %.0f s wall (under load); plane_sweep %.1f ms CPU per pair "
-        "(median, max %.1f) over %d pairs (one core); %s",
+        "(%zu in the band); stage 1 %.0f s wall; time per pair %.1f ms thread CPU (median, max %.1f; "
+        "refinement %.1f ms of it, median) over %d pairs (one core); %s",
         c.name.c_str(), s.frames.size(), s.stereo.size(), s.stereo_gt.size(), truth.samples.size(), nb,
-        r.seconds, ms, max_ms, timed, counts.c_str());
+        r.seconds, ms, max_ms, refine_ms, timed, counts.c_str());
     notes.push_back(buf);
     if (const auto it = s.meshes.find("fuse"); it != s.meshes.end())
       rows.push_back({c.name, gt_only ? "graph `fuse` at GT poses (check)" : "the main job's `fuse` (graph)",
@@ -693,6 +859,7 @@ int main(int argc, char** argv) {
         if (it != s.meshes.end()) rows.push_back({c.name, m.label, measure(it->second, truth)});
         continue;
       }
+      if (std::string(m.stereo) == "stereo_final_gtrel" && s.stereo_final_gtrel.empty()) continue;
       std::int64_t maps = 0;
       double cpu = 0;
       const TriangleMesh mesh = fuse_offline(s, m, &maps, &cpu);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "rgbdflow/features/sift.hpp"
 #include "rgbdflow/graph/harness.hpp"
 #include "rgbdflow/payloads.hpp"
 #include "rgbdflow/synthetic/render.hpp"
@@ -121,6 +122,67 @@ TEST(DenseStereoNode, RefusedPairIsWarnedWithTheReason) {
   EXPECT_TRUE(h.outputs<StereoDepth>("depth").empty());
   ASSERT_EQ(h.warnings().size(), 1u);
   EXPECT_NE(h.warnings()[0].find("keyframe 2 with 0: refused, baseline 0.040 m too small"), std::string::npos)
+      << h.warnings()[0];
+}
+
+TEST(DenseStereoNode, GivenFeaturesChooseTheKeyframesAndRefineThePairs) {
+  Harness h("dense_stereo", {{"keyframe_step_m", 0.25},
+                             {"min_baseline_m", 0.5},
+                             {"max_baseline_m", 1.5},
+                             {"min_depth_m", 2.5},
+                             {"max_depth_m", 8.0}});
+  Frames fr;
+  const colour::SiftDetector sift({});
+  // 0.1 m per frame; features on even frames only (sift's stride 2): keyframes 0, 4, 8; pair (8, 0)
+  for (std::uint64_t i = 0; i < 10; ++i) {
+    const Eigen::Isometry3d T = at(0.1 * static_cast<double>(i), 0, 0);
+    const RgbdFrame f = fr.frame(T, i);
+    Features ft;
+    ft.detected = i % 2 == 0;
+    if (ft.detected) {
+      const colour::SiftResult s = sift.detect(f.color);
+      ft.keypoints = s.keypoints;
+      ft.descriptors = s.descriptors;
+    }
+    ft.camera = f.color_camera;
+    h.push("frame", f, hdr(i));
+    PoseStamped p;
+    p.T_world_camera = T;
+    h.push("pose", p, hdr(i));
+    h.push("features", ft, hdr(i));
+  }
+  h.run();
+  EXPECT_TRUE(h.warnings().empty()) << h.warnings().front();
+  const auto out = h.outputs<StereoDepth>("depth");
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0]->ref_seq, 8u);
+  EXPECT_EQ(out[0]->src_seq, 0u);
+  EXPECT_TRUE(out[0]->refined);
+  EXPECT_GT(out[0]->refine_inliers, 40);
+  EXPECT_LT(out[0]->refine_rotation_deg, 0.05);  // the given poses are exact: little to change
+}
+
+TEST(DenseStereoNode, APairThatCannotBeRefinedIsSweptAtTheGivenPosesAndWarned) {
+  // one SIFT keypoint at most: never enough inliers
+  Harness h("dense_stereo", {{"keyframe_step_m", 0.25},
+                             {"min_baseline_m", 0.5},
+                             {"max_baseline_m", 1.5},
+                             {"refine_features", std::int64_t{50}},
+                             {"refine_min_inliers", std::int64_t{1000}}});
+  Frames fr;
+  for (std::uint64_t i = 0; i < 7; ++i) {
+    const Eigen::Isometry3d T = at(0.1 * static_cast<double>(i), 0, 0);
+    h.push("frame", fr.frame(T, i), hdr(i));
+    PoseStamped p;
+    p.T_world_camera = T;
+    h.push("pose", p, hdr(i));
+  }
+  h.run();
+  const auto out = h.outputs<StereoDepth>("depth");
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FALSE(out[0]->refined);
+  ASSERT_EQ(h.warnings().size(), 1u);
+  EXPECT_NE(h.warnings()[0].find("keyframe 6 with 0: swept at the given poses, not refined: "), std::string::npos)
       << h.warnings()[0];
 }
 

@@ -24,6 +24,10 @@ struct StereoDepth {
   std::uint64_t ref_seq = 0;                                         ///< the keyframe the depth belongs to
   std::uint64_t src_seq = 0;                                         ///< the keyframe it was matched against
   double baseline_m = 0;  ///< |camera centre distance| of the pair [m]
+  bool refined = false;   ///< the pair's relative pose was refined from its images (stereo::PairRefiner)
+  int refine_inliers = 0;
+  double refine_rotation_deg = 0;   ///< how far the refinement turned the relative rotation [deg]
+  double refine_direction_deg = 0;  ///< ... and the baseline direction [deg]
 };
 
 }  // namespace rgbdflow
