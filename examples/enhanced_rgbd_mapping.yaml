@@ -17,7 +17,8 @@
 # trajectory), groundtruth.txt, ate.md, registration.json + registration.md (Table 2),
 # trajectory.json + trajectory.md (the pose graph's edges and refusals), loop_closure.json +
 # loop_closure.md (the loop candidates), sfm_points_beyond_depth.ply, depth_points.ply,
-# and the map, fused again at the final poses at the end: map.vdb, mesh.ply, preview.png.
+# and the map (sensor depth within 3 m, SFM points and dense stereo beyond), fused again
+# at the final poses at the end: map.vdb, mesh.ply, preview.png.
 #
 #   camera ─► sift ─► match ─► motion ─► tri ─► pauta ─► besl ─► report
 #     │                          ▲        │                 │
@@ -25,6 +26,7 @@
 #     │    └──── pose ─────────────────────────► trajectory ◄┘ ─► trajectory.txt, PLYs
 #     └─────────────────────────────────────────────┘ (frames: depth cloud, extrinsics)
 #   match ─► loops (loop closures between keyframes) ─► trajectory
+#   camera + trajectory.pose + sift.features ─► stereo (dense depth beyond 3 m) ─► fuse
 graph: enhanced_rgbd_mapping
 nodes:
   camera:
@@ -179,13 +181,14 @@ nodes:
       features: { from: sift.features, queue: 40 }
 
   # The map: depth frames at their absolute poses (never at the ground truth) plus the
-  # registered colour points and the dense stereo beyond the depth range, in a sparse OpenVDB TSDF; the depth
-  # of every second frame (frame_stride 2: consecutive frames at 30 Hz overlap). A frame
-  # waits for its pose: `trajectory` emits it up to max_lag_frames (30) later, so the
-  # lossless frame queue holds more than that.
-  # reintegrate: final keeps each fused frame compact (16-bit PNG depth, JPEG colour)
-  # and, once trajectory.final_pose has come at end of stream, fuses them again at the
-  # final poses (the pose graph's solution) before map.vdb and mesh.ply are written.
+  # registered colour points and the dense stereo beyond the depth range, in a sparse
+  # OpenVDB TSDF; the depth of every second frame (frame_stride 2: consecutive frames at
+  # 30 Hz overlap). A frame waits for its pose: `trajectory` emits it up to
+  # max_lag_frames (30) later, so the lossless frame queue holds more than that.
+  # reintegrate: final keeps each fused frame (lossless 16-bit depth, JPEG colour), each
+  # stereo depth map and, once trajectory.final_pose has come at end of stream, fuses
+  # them again at the final poses (the pose graph's solution; a stereo map moves with
+  # its keyframe) before map.vdb and mesh.ply are written.
   fuse:
     type: vdb_fusion
     inputs:

@@ -395,6 +395,21 @@ std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> sweep_at_final(const
     if (!o.sweep.ok) continue;
     const stereo::SweepResult& r = o.sweep;
     const stereo::PairRefineResult& p = o.refine;
+    if (std::getenv("BENCH_STEREO_PAIRS") && a.T_world_camera_gt && b.T_world_camera_gt && !gt_relative) {
+      // the pair's relative rotation against the truth, as given and as refined [deg]
+      const Eigen::Isometry3d gt_rel = (*b.T_world_camera_gt * b.T_color_depth.inverse()).inverse() *
+                                       (*a.T_world_camera_gt * a.T_color_depth.inverse());
+      auto err = [&](const Eigen::Isometry3d& Tsrc) {
+        const Eigen::Isometry3d rel = Tsrc.inverse() * Ta;
+        return Eigen::AngleAxisd(rel.linear() * gt_rel.linear().transpose()).angle() * 180.0 / M_PI;
+      };
+      std::fprintf(stderr,
+                   "final pair %llu-%llu: refined %d turned %.3f: error vs GT given %.3f refined %.3f med %.3f %.3f "
+                   "inl %d cand %d\n",
+                   static_cast<unsigned long long>(d->ref_seq), static_cast<unsigned long long>(d->src_seq),
+                   p.refined, p.rotation_change_deg, err(Tb), err(p.refined ? p.T_world_src : Tb), p.given_median_px,
+                   p.refined_median_px, p.inliers, p.candidates);
+    }
     out[seq] = std::make_shared<StereoDepth>(
         StereoDepth{r.depth, r.sigma_m, r.confidence, r.color, r.camera, Ta, d->ref_seq, d->src_seq,
                     r.baseline_m, p.refined, p.inliers, p.rotation_change_deg, p.direction_change_deg});
@@ -705,6 +720,11 @@ int main(int argc, char** argv) {
       std::vector<double> rot, dir, inl;
       for (const auto& [k, d] : s.stereo)
         if (d->refined) {
+          if (std::getenv("BENCH_STEREO_PAIRS"))
+            std::fprintf(stderr, "pair %llu-%llu: %d inliers, turned %.3f deg, baseline %.3f deg\n",
+                         static_cast<unsigned long long>(d->ref_seq),
+                         static_cast<unsigned long long>(d->src_seq), d->refine_inliers,
+                         d->refine_rotation_deg, d->refine_direction_deg);
           rot.push_back(d->refine_rotation_deg);
           dir.push_back(d->refine_direction_deg);
           inl.push_back(d->refine_inliers);

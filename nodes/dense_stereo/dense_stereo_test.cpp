@@ -61,7 +61,8 @@ struct Frames {
 };
 
 TEST(DenseStereoNode, EmitsMetricDepthForKeyframePairs) {
-  Harness h("dense_stereo", {{"keyframe_step_m", 0.25},
+  Harness h("dense_stereo", {{"refine", false},  // the sweep alone (exact poses)
+                             {"keyframe_step_m", 0.25},
                              {"min_baseline_m", 0.5},
                              {"max_baseline_m", 1.5},
                              {"min_depth_m", 2.5},
@@ -133,10 +134,13 @@ TEST(DenseStereoNode, GivenFeaturesChooseTheKeyframesAndRefineThePairs) {
                              {"max_depth_m", 8.0}});
   Frames fr;
   const colour::SiftDetector sift({});
-  // 0.1 m per frame; features on even frames only (sift's stride 2): keyframes 0, 4, 8; pair (8, 0)
+  // 0.1 m per frame; features on even frames only (sift's stride 2): keyframes 0, 4, 8; pair
+  // (8, 0). Frame 8's given pose is turned 0.2 deg about the vertical (a pose graph's error).
   for (std::uint64_t i = 0; i < 10; ++i) {
-    const Eigen::Isometry3d T = at(0.1 * static_cast<double>(i), 0, 0);
-    const RgbdFrame f = fr.frame(T, i);
+    const Eigen::Isometry3d T_true = at(0.1 * static_cast<double>(i), 0, 0);
+    Eigen::Isometry3d T = T_true;
+    if (i == 8) T.linear() = Eigen::AngleAxisd(0.2 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const RgbdFrame f = fr.frame(T_true, i);
     Features ft;
     ft.detected = i % 2 == 0;
     if (ft.detected) {
@@ -159,7 +163,7 @@ TEST(DenseStereoNode, GivenFeaturesChooseTheKeyframesAndRefineThePairs) {
   EXPECT_EQ(out[0]->src_seq, 0u);
   EXPECT_TRUE(out[0]->refined);
   EXPECT_GT(out[0]->refine_inliers, 40);
-  EXPECT_LT(out[0]->refine_rotation_deg, 0.05);  // the given poses are exact: little to change
+  EXPECT_NEAR(out[0]->refine_rotation_deg, 0.2, 0.05);  // the error taken out
 }
 
 TEST(DenseStereoNode, APairThatCannotBeRefinedIsSweptAtTheGivenPosesAndWarned) {

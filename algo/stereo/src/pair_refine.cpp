@@ -200,9 +200,23 @@ PairRefineResult PairRefiner::refine(std::uint64_t ref_id, const View& ref, std:
   r.residual_px = x1.empty() ? 0 : std::sqrt(ss / static_cast<double>(x1.size()));
   r.rotation_change_deg = Eigen::AngleAxisd(R * R0.transpose()).angle() * 180.0 / M_PI;
   r.direction_change_deg = std::acos(std::clamp(t.dot(t0), -1.0, 1.0)) * 180.0 / M_PI;
+  {
+    std::vector<double> g, f;
+    for (std::size_t k = 0; k < all1.size(); ++k) {
+      g.push_back(colour::sampson_px(E0, all1[k], all2[k], focal));
+      f.push_back(colour::sampson_px(Ef, all1[k], all2[k], focal));
+    }
+    r.given_median_px = median(g);
+    r.refined_median_px = median(f);
+  }
   if (r.inliers < options_.min_inliers)
     return done(fmt("%.0f inliers after the refinement, fewer than min_inliers %.0f", r.inliers,
                     options_.min_inliers));
+  if (!(r.refined_median_px < r.given_median_px))
+    return done(
+        fmt("the refinement does not fit the matches better than the given poses (median Sampson error "
+            "%.3f px given, %.3f px refined)",
+            r.given_median_px, r.refined_median_px));
   if (r.rotation_change_deg > options_.max_rotation_deg)
     return done(fmt("the refinement turns the pair by %.2f deg, more than max_rotation_deg %.2f",
                     r.rotation_change_deg, options_.max_rotation_deg));

@@ -17,9 +17,13 @@
 //   4. the baseline length stays the given poses' (the metric scale), the reference
 //      keyframe stays where it is: only the partner moves, T_world_src = T_world_ref ·
 //      T_src_ref⁻¹.
-// A refinement that finds fewer than min_inliers, or moves the rotation by more than
-// max_rotation_deg or the translation direction by more than max_direction_deg, is not
-// applied; the result says why, and the caller decides (dense_stereo counts and warns).
+// A refinement is applied only when it fits the matches better than the given poses:
+// the median Sampson error of the gated matches must drop (a robust statistic the LM
+// does not minimise; with poses that are already right, SIFT's localisation errors can
+// pull the LM into a wrong minimum of a near-planar scene, which this catches). One that
+// finds fewer than min_inliers, or moves the rotation by more than max_rotation_deg or
+// the translation direction by more than max_direction_deg, is not applied either; the
+// result says why, and the caller decides (dense_stereo warns, naming the pair).
 #pragma once
 
 #include <cstdint>
@@ -66,6 +70,8 @@ struct PairRefineResult {
   int candidates = 0;               ///< within gate_px of the given poses
   int inliers = 0;                  ///< within inlier_px after the last round
   double residual_px = 0;           ///< RMS Sampson error of the inliers after the refinement
+  double given_median_px = 0;       ///< median Sampson error of the gated matches at the given poses
+  double refined_median_px = 0;     ///< ... at the refined poses
   double rotation_change_deg = 0;   ///< refined vs given relative rotation
   double direction_change_deg = 0;  ///< refined vs given baseline direction
   double cpu_ms = 0;                ///< thread CPU time of the call (detection included) [ms]
