@@ -1,8 +1,9 @@
 # Dense stereo from colour beyond the depth range: the synthetic corridor with depth
 # limited to 3 m, plane-sweep stereo between keyframes (dense_stereo) and one OpenVDB
 # map holding the sensor depth and, beyond 3 m only, the stereo depth weighted by its
-# uncertainty. Poses: ground truth here (gt_pose), to show the stereo alone; in the
-# enhanced-mapping job the same two blocks take `trajectory.pose` instead.
+# uncertainty. Poses: ground truth here (gt_pose), to show the stereo alone, so the
+# pair refinement is off; the enhanced-mapping job's `stereo` takes `trajectory.pose`
+# and `sift.features` and refines each pair first.
 #
 #   camera ─┬─► gt ── pose ──┬──► stereo ── depth ──┐
 #           ├────── frame ───┘                     ▼
@@ -21,7 +22,7 @@ nodes:
   stereo:
     type: dense_stereo
     inputs: { frame: { from: camera.frame, queue: 8 }, pose: gt.pose }
-    params: { min_depth_m: 2.5, max_depth_m: 8.0 }
+    params: { min_depth_m: 2.5, max_depth_m: 8.0, refine: false }  # exact poses: nothing to refine
   fuse:
     type: vdb_fusion
     inputs:

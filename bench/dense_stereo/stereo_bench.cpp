@@ -403,12 +403,13 @@ std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> sweep_at_final(const
         const Eigen::Isometry3d rel = Tsrc.inverse() * Ta;
         return Eigen::AngleAxisd(rel.linear() * gt_rel.linear().transpose()).angle() * 180.0 / M_PI;
       };
-      std::fprintf(stderr,
-                   "final pair %llu-%llu: refined %d turned %.3f: error vs GT given %.3f refined %.3f med %.3f %.3f "
-                   "inl %d cand %d\n",
-                   static_cast<unsigned long long>(d->ref_seq), static_cast<unsigned long long>(d->src_seq),
-                   p.refined, p.rotation_change_deg, err(Tb), err(p.refined ? p.T_world_src : Tb), p.given_median_px,
-                   p.refined_median_px, p.inliers, p.candidates);
+      std::fprintf(
+          stderr,
+          "final pair %llu-%llu: refined %d turned %.3f: error vs GT given %.3f refined %.3f med %.3f %.3f "
+          "inl %d cand %d\n",
+          static_cast<unsigned long long>(d->ref_seq), static_cast<unsigned long long>(d->src_seq), p.refined,
+          p.rotation_change_deg, err(Tb), err(p.refined ? p.T_world_src : Tb), p.given_median_px,
+          p.refined_median_px, p.inliers, p.candidates);
     }
     out[seq] = std::make_shared<StereoDepth>(
         StereoDepth{r.depth, r.sigma_m, r.confidence, r.color, r.camera, Ta, d->ref_seq, d->src_seq,

@@ -167,11 +167,24 @@ std::vector<Eigen::Vector3d> vertices_of(const TriangleMesh& m) {
 // The streaming map and the reference in the same run: copies of `fuse` with its
 // parameters and inputs, `fuse_streaming` without re-integration and `fuse_gt` at the
 // frames' ground truth (frames only), neither writing files. False when the graph has no
-// `fuse` that re-integrates.
+// `fuse` that re-integrates. The far-field stereo (`fuse.stereo`) is taken out of `fuse`
+// (and its producer, when nothing else takes its output): the reference has the sensor's
+// range only, and bench_stereo measures the far field against the exact surfaces.
 bool add_map_variants(GraphDef& g) {
   const NodeDef* fuse = g.find_node("fuse");
   if (!fuse || !fuse->params.has("reintegrate") || fuse->params.get<std::string>("reintegrate") != "final")
     return false;
+  std::vector<std::string> stereo_producers;
+  for (const EdgeDef& e : g.edges)
+    if (e.to_node == "fuse" && e.to_port == "stereo") stereo_producers.push_back(e.from_node);
+  std::erase_if(g.edges, [](const EdgeDef& e) { return e.to_node == "fuse" && e.to_port == "stereo"; });
+  for (const std::string& p : stereo_producers) {
+    if (std::any_of(g.edges.begin(), g.edges.end(), [&](const EdgeDef& e) { return e.from_node == p; }))
+      continue;
+    std::erase_if(g.edges, [&](const EdgeDef& e) { return e.to_node == p; });
+    std::erase_if(g.nodes, [&](const NodeDef& n) { return n.name == p; });
+  }
+  fuse = g.find_node("fuse");
   std::vector<EdgeDef> edges;
   for (const auto& [name, gt] : {std::pair<const char*, bool>{"fuse_streaming", false}, {"fuse_gt", true}}) {
     NodeDef n = *fuse;

@@ -186,7 +186,8 @@ TEST(DenseStereoNode, APairThatCannotBeRefinedIsSweptAtTheGivenPosesAndWarned) {
   ASSERT_EQ(out.size(), 1u);
   EXPECT_FALSE(out[0]->refined);
   ASSERT_EQ(h.warnings().size(), 1u);
-  EXPECT_NE(h.warnings()[0].find("keyframe 6 with 0: swept at the given poses, not refined: "), std::string::npos)
+  EXPECT_NE(h.warnings()[0].find("keyframe 6 with 0: swept at the given poses, not refined: "),
+            std::string::npos)
       << h.warnings()[0];
 }
 

@@ -13,7 +13,7 @@ nodes:
   stereo:
     type: dense_stereo
     inputs: { frame: { from: camera.frame, queue: 8 }, pose: gt.pose }
-    params: { min_depth_m: 2.5, max_depth_m: 8.0 }
+    params: { min_depth_m: 2.5, max_depth_m: 8.0, refine: false }  # exact poses: nothing to refine
   fuse:
     type: vdb_fusion
     inputs: { frame: { from: camera.frame, queue: 8 }, pose: gt.pose, stereo: stereo.depth }
