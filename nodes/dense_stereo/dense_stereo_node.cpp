@@ -78,7 +78,8 @@ class DenseStereoNode : public Node {
   explicit DenseStereoNode(const NodeConfig& c)
       : sweep_(c.params.bind<stereo::SweepOptions>()),
         keyframes_(c.params.bind<stereo::KeyframeOptions>()),
-        refiner_(c.params.bind<stereo::PairRefineOptions>()) {}
+        refiner_(c.params.bind<stereo::PairRefineOptions>(),  // the features of every kept keyframe
+                 static_cast<std::size_t>(c.params.bind<stereo::KeyframeOptions>().max_keyframes) + 1) {}
 
   void process(Context& ctx) override {
     const auto frame = ctx.get(kFrame);
@@ -89,7 +90,7 @@ class DenseStereoNode : public Node {
     const std::uint64_t seq = ctx.header().seq;
     const Eigen::Isometry3d T_world_color = pose->T_world_camera * frame->T_color_depth.inverse();
     const auto d = keyframes_.add(seq, T_world_color, frame);
-    if (d.keyframe && features)
+    if (d.keyframe && features && refiner_.options().enabled)
       refiner_.add_features(seq, features->keypoints, features->descriptors, features->camera);
     if (!d.keyframe || !d.partner) return;
     const RgbdFrame& o = *d.partner->payload;
