@@ -4,8 +4,8 @@
 // degree between two keyframes 1.5 m apart moves the epipolar geometry by a pixel and
 // the depth at 5 m by centimetres, and the poses of a pose graph, however well placed
 // globally, are not that precise between two keyframes (on the synthetic corridor the
-// final poses' pairs give 38 % of the far-field depths within 1 %, the exact relative
-// poses 47 %: docs/benchmarks/stereo.md). So, as PMVS works on bundle-adjusted cameras,
+// final poses' paired keyframes are 0.09 deg apart from the true relative rotation on
+// average: docs/benchmarks/stereo.md). So, as PMVS works on bundle-adjusted cameras,
 // each pair is refined from its own images first:
 //   1. SIFT keypoints of both colour images (PairRefiner keeps them per keyframe id),
 //      FLANN matching with Lowe's ratio and a mutual check (algo/features);
@@ -50,7 +50,8 @@ enum class RefineFallback {
 struct PairRefineOptions {
   bool enabled = true;  ///< false: sweep at the given poses
   RefineFallback fallback = RefineFallback::kGivenPoses;
-  int n_features = 1000;            ///< SIFT keypoints per image at most
+  int n_features = 1000;  ///< SIFT keypoints per image at most (the strongest of given ones)
+  // Detection when no features are given (add_features): OpenCV's SIFT on the image at half size.
   int first_octave = -1;            ///< SIFT's first octave (SiftOptions::first_octave)
   double image_scale = 0.5;         ///< SIFT detects on the image resized by this (SiftOptions::image_scale)
   double gate_px = 6.0;             ///< matches this close to the given epipolar geometry [px]
