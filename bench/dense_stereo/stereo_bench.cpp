@@ -354,21 +354,23 @@ TriangleMesh fuse_offline(const Stage1& s, const MapConfig& c, std::int64_t* ste
   return *r.mesh;
 }
 
-/// stereo.depth's pairs swept again with both keyframes at their final poses (what a
-/// dense_stereo on trajectory.final_pose would give at end of stream).
 /// The `stereo` node's features of keyframe `seq` handed to `refiner` (when it takes sift.features).
 void give_features(const Stage1& s, stereo::PairRefiner& refiner, std::uint64_t seq) {
-  if (!s.stereo_features || refiner.has_features(seq)) return;
+  if (!s.stereo_features || !refiner.options().enabled || refiner.has_features(seq)) return;
   if (const auto f = s.features.find(seq); f != s.features.end())
     refiner.add_features(seq, f->second->keypoints, f->second->descriptors, f->second->camera);
 }
 
-/// gt_relative: the partner placed by the ground truth's relative pose from the keyframe's
+/// stereo.depth's pairs swept again with both keyframes at their final poses (what a
+/// dense_stereo on trajectory.final_pose would give at end of stream), refined as the node
+/// refines. gt_relative: the partner placed by the ground truth's relative pose from the keyframe's
 /// final pose (a diagnostic: the pair's own pose error removed, the placement kept).
 std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> sweep_at_final(const Stage1& s,
                                                                            bool gt_relative) {
   std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> out;
-  stereo::PairRefiner refiner(s.refine);
+  stereo::PairRefineOptions ro = s.refine;
+  ro.enabled = ro.enabled && !gt_relative;  // the true relative pose: nothing to refine
+  stereo::PairRefiner refiner(ro);
   for (const auto& [seq, d] : s.stereo) {
     const auto fr = s.frames.find(d->ref_seq), fs = s.frames.find(d->src_seq);
     const auto pr = s.final_pose.find(d->ref_seq), ps = s.final_pose.find(d->src_seq);
@@ -386,9 +388,6 @@ std::map<std::uint64_t, std::shared_ptr<const StereoDepth>> sweep_at_final(const
     }
     const stereo::View ra{a.color, a.color_camera, Ta, a.depth, a.depth_camera, a.T_color_depth};
     const stereo::View sb{b.color, b.color_camera, Tb, b.depth, b.depth_camera, b.T_color_depth};
-    stereo::PairRefineOptions ro = s.refine;
-    ro.enabled = ro.enabled && !gt_relative;
-    refiner.set_options(ro);
     give_features(s, refiner, d->ref_seq);
     give_features(s, refiner, d->src_seq);
     const stereo::PairOutcome o = stereo::refine_and_sweep(refiner, s.sweep, d->ref_seq, ra, d->src_seq, sb);

@@ -60,6 +60,17 @@ struct Frames {
   }
 };
 
+/// Frames 0..n-1 of a walk to the right, step_m apart, with their exact poses.
+void push_walk(Harness& h, Frames& fr, std::uint64_t n, double step_m) {
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const Eigen::Isometry3d T = at(step_m * static_cast<double>(i), 0, 0);
+    h.push("frame", fr.frame(T, i), hdr(i));
+    PoseStamped p;
+    p.T_world_camera = T;
+    h.push("pose", p, hdr(i));
+  }
+}
+
 TEST(DenseStereoNode, EmitsMetricDepthForKeyframePairs) {
   Harness h("dense_stereo", {{"refine", false},  // the sweep alone (exact poses)
                              {"keyframe_step_m", 0.25},
@@ -112,13 +123,7 @@ TEST(DenseStereoNode, EmitsMetricDepthForKeyframePairs) {
 TEST(DenseStereoNode, RefusedPairIsWarnedWithTheReason) {
   Harness h("dense_stereo", {{"keyframe_step_m", 0.02}, {"min_baseline_m", 0.04}, {"max_depth_m", 8.0}});
   Frames fr;
-  for (std::uint64_t i = 0; i < 3; ++i) {
-    const Eigen::Isometry3d T = at(0.02 * static_cast<double>(i), 0, 0);
-    h.push("frame", fr.frame(T, i), hdr(i));
-    PoseStamped p;
-    p.T_world_camera = T;
-    h.push("pose", p, hdr(i));
-  }
+  push_walk(h, fr, 3, 0.02);
   h.run();
   EXPECT_TRUE(h.outputs<StereoDepth>("depth").empty());
   ASSERT_EQ(h.warnings().size(), 1u);
@@ -167,20 +172,14 @@ TEST(DenseStereoNode, GivenFeaturesChooseTheKeyframesAndRefineThePairs) {
 }
 
 TEST(DenseStereoNode, APairThatCannotBeRefinedIsSweptAtTheGivenPosesAndWarned) {
-  // one SIFT keypoint at most: never enough inliers
+  // 50 keypoints per image and 1000 inliers asked: never enough
   Harness h("dense_stereo", {{"keyframe_step_m", 0.25},
                              {"min_baseline_m", 0.5},
                              {"max_baseline_m", 1.5},
                              {"refine_features", std::int64_t{50}},
                              {"refine_min_inliers", std::int64_t{1000}}});
   Frames fr;
-  for (std::uint64_t i = 0; i < 7; ++i) {
-    const Eigen::Isometry3d T = at(0.1 * static_cast<double>(i), 0, 0);
-    h.push("frame", fr.frame(T, i), hdr(i));
-    PoseStamped p;
-    p.T_world_camera = T;
-    h.push("pose", p, hdr(i));
-  }
+  push_walk(h, fr, 7, 0.1);
   h.run();
   const auto out = h.outputs<StereoDepth>("depth");
   ASSERT_EQ(out.size(), 1u);

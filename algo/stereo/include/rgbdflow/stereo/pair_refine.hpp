@@ -102,8 +102,6 @@ class PairRefiner {
   PairRefineResult refine(std::uint64_t ref_id, const View& ref, std::uint64_t src_id, const View& src);
 
   [[nodiscard]] const PairRefineOptions& options() const { return options_; }
-  /// New thresholds for the next pairs (the detector and the kept features stay).
-  void set_options(const PairRefineOptions& options) { options_ = options; }
 
  private:
   struct Features;
