@@ -80,11 +80,16 @@ void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdF
   if (f->T_world_camera_gt) traj_.add_ground_truth(seq, *f->T_world_camera_gt);
   T_color_depth_ = f->T_color_depth;
   have_extrinsics_ = true;
-  if (const auto done = emitted_.find(seq); done != emitted_.end()) {
-    add_depth(*f, done->second, depth_cloud_);  // its pose left already
-    add_to_submap(seq, *f);
-  } else
+  if (const auto done = emitted_.find(seq); done != emitted_.end())
+    place(seq, *f, done->second);  // its pose left already
+  else
     frames_[seq] = std::move(f);
+}
+
+void TrajectoryBuilder::place(std::uint64_t seq, const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera) {
+  if (cloud_.streaming_cloud || options_.final_mode != TrajectoryOptions::Final::kPoseGraph)
+    add_depth(f, T_world_camera, depth_cloud_);
+  add_to_submap(seq, f);
 }
 
 void TrajectoryBuilder::add_depth_pose(std::uint64_t seq, double stamp_s, const Eigen::Isometry3d& T) {
@@ -155,8 +160,7 @@ std::vector<TrajectorySample> TrajectoryBuilder::take_ready(bool flush) {
   std::vector<TrajectorySample> ready = traj_.take_ready(flush);
   for (const auto& s : ready) {
     if (const auto f = frames_.find(s.seq); f != frames_.end()) {
-      add_depth(*f->second, s.T_world_camera, depth_cloud_);
-      add_to_submap(s.seq, *f->second);
+      place(s.seq, *f->second, s.T_world_camera);
       frames_.erase(frames_.begin(), std::next(f));
     }
     emitted_[s.seq] = s.T_world_camera;

@@ -24,7 +24,9 @@ std::shared_ptr<const RgbdFrame> flat_frame(double z_m) {
 }
 
 TEST(TrajectoryBuilder, ComposesEveryFrameOnceItsRegistrationArrives) {
-  TrajectoryBuilder b({}, {});
+  CloudOptions clouds;
+  clouds.streaming_cloud = true;  // depth_points() before finish(): the streaming placement
+  TrajectoryBuilder b({}, clouds);
   b.add_registration(3, [] {
     Registration r;
     r.valid = true;
@@ -63,6 +65,31 @@ TEST(TrajectoryBuilder, ComposesEveryFrameOnceItsRegistrationArrives) {
   const PointCloud far = b.sfm_points();
   ASSERT_EQ(far.points.size(), 1u);
   EXPECT_LT((far.points[0].cast<double>() - pose(0) * Eigen::Vector3d(0, 0, 5)).norm(), 1e-5);
+}
+
+TEST(TrajectoryBuilder, PoseGraphDepthCloudIsTheSubmapsAtTheFinalPoses) {
+  // Defaults: the pose-graph final trajectory, no streaming cloud kept.
+  TrajectoryOptions o;
+  o.mode = TrajectoryOptions::Mode::kIcp;
+  o.graph_keyframe_frames = 2;
+  TrajectoryBuilder b(o, {});
+  for (int i = 0; i < 4; ++i) {
+    b.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, pose(i));
+    b.add_frame(static_cast<std::uint64_t>(i), flat_frame(2.0 + 0.5 * i));
+  }
+  ASSERT_EQ(b.take_ready(true).size(), 4u);
+  EXPECT_TRUE(b.depth_points().points.empty());  // nothing placed at the streaming poses
+  EXPECT_EQ(b.submaps(), 2u);
+  ASSERT_EQ(b.finish().size(), 4u);
+  const PointCloud depth = b.depth_points();
+  ASSERT_EQ(depth.points.size(), 16u);  // 4 frames x 4 pixels, each its own voxel
+  // Each point lies on one of the frames' planes, seen from that frame's pose.
+  for (const auto& p : depth.points) {
+    bool on_a_frame = false;
+    for (int i = 0; i < 4; ++i)
+      on_a_frame |= std::abs((pose(i).inverse() * p.cast<double>()).z() - (2.0 + 0.5 * i)) < 1e-5;
+    EXPECT_TRUE(on_a_frame) << p.transpose();
+  }
 }
 
 }  // namespace

@@ -25,6 +25,11 @@ struct CloudOptions {
   double cloud_voxel_m = 0.02;  ///< voxel of the output clouds [m]
   int depth_stride = 4;         ///< pixel stride of the depth cloud
   double depth_max_m = 10.0;    ///< farther depth is not put in the depth cloud [m]
+  /// Also place every frame's depth at its streaming pose as it leaves (the depth cloud of
+  /// depth_points() before finish()). With the pose-graph final trajectory the output at
+  /// end of stream is the submaps moved by it and the streaming cloud is not needed, so it
+  /// is kept only when asked for here; with `final: eq11` it is the output and always kept.
+  bool streaming_cloud = false;
 };
 
 /// The "trajectory" report (JSON + Markdown): the final pose graph's vertices and edges,
@@ -94,7 +99,8 @@ class TrajectoryBuilder {
   /// Scaled, registered SFM points beyond the depth range, world frame, voxel-averaged.
   [[nodiscard]] PointCloud sfm_points();
   /// Depth points of every placed frame, world frame, voxel-averaged, coloured: placed
-  /// with the streaming poses, or after finish() with the pose graph, the submaps (the
+  /// with the streaming poses (CloudOptions::streaming_cloud, or the eq. 11 final
+  /// trajectory), or after finish() with the pose graph, the submaps (the
   /// frames of each block of graph_keyframe_frames frames, voxel-averaged in the frame of
   /// its first frame by the tracked motion) each moved by its first frame's final pose.
   [[nodiscard]] PointCloud depth_points() const;
@@ -107,6 +113,8 @@ class TrajectoryBuilder {
   void resolve_registrations(bool flush);
   void add_depth(const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera, VoxelCloud& cloud) const;
   void add_to_submap(std::uint64_t seq, const RgbdFrame& f);
+  /// The frame's depth at its streaming pose into depth_cloud_ and into its submap.
+  void place(std::uint64_t seq, const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera);
 
   TrajectoryOptions options_;
   AbsoluteTrajectory traj_;
