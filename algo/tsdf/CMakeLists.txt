@@ -7,12 +7,13 @@ find_package(TBB REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgcodecs)
-find_package(charls 2.4 REQUIRED)  # JPEG-LS, the kept frames' lossless depth
+find_package(zstd 1.5 REQUIRED)    # the kept frames' lossless depth (default)
+find_package(charls 2.4 REQUIRED)  # JPEG-LS, the kept frames' lossless depth (option)
 rgbdflow_add_algo(NAME tsdf
   SOURCES src/tsdf_volume.cpp src/tsdf_extract.cpp src/tsdf_raycast.cpp src/map_fusion.cpp src/frame_store.cpp
     src/depth_codec.cpp
   DEPS rgbdflow::types Eigen3::Eigen opencv_core
-  PRIVATE_DEPS OpenVDB::openvdb TBB::tbb rgbdflow_io opencv_imgcodecs charls)
+  PRIVATE_DEPS OpenVDB::openvdb TBB::tbb rgbdflow_io opencv_imgcodecs zstd::libzstd_shared charls)
 target_compile_features(rgbdflow_tsdf PUBLIC cxx_std_20)
 # Default visibility: OpenVDB's header-instantiated statics (grid/tree type
 # registries) compiled with -fvisibility=hidden crash inside openvdb::initialize().

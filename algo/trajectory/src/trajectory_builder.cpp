@@ -86,7 +86,8 @@ void TrajectoryBuilder::add_frame(std::uint64_t seq, std::shared_ptr<const RgbdF
     frames_[seq] = std::move(f);
 }
 
-void TrajectoryBuilder::place(std::uint64_t seq, const RgbdFrame& f, const Eigen::Isometry3d& T_world_camera) {
+void TrajectoryBuilder::place(std::uint64_t seq, const RgbdFrame& f,
+                              const Eigen::Isometry3d& T_world_camera) {
   if (cloud_.streaming_cloud || options_.final_mode != TrajectoryOptions::Final::kPoseGraph)
     add_depth(f, T_world_camera, depth_cloud_);
   add_to_submap(seq, f);

@@ -65,8 +65,11 @@ bool FrameStore::add(std::uint64_t seq, const DepthObservation& obs) {
   }
   f.depth_size = d16.size();
   switch (opt_.depth) {
+    case DepthStorage::kZstd:
+      f.depth = encode_depth16(d16, DepthCodec::kZstd);
+      break;
     case DepthStorage::kJpegLs:
-      f.depth = encode_depth16(d16);
+      f.depth = encode_depth16(d16, DepthCodec::kJpegLs);
       break;
     case DepthStorage::kPng:
       // zlib level 1 with run-length matches only: on Kinect depth faster and smaller
@@ -125,9 +128,18 @@ bool FrameStore::overflow(std::int64_t n) {
 DepthObservation FrameStore::observation(std::size_t i, const Eigen::Isometry3d& T_world_camera) const {
   const Frame& f = frames_.at(i);
   DepthObservation obs;
-  cv::Mat d16 = opt_.depth == DepthStorage::kJpegLs
-                    ? decode_depth16(f.depth, f.depth_size)
-                    : decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);
+  cv::Mat d16;
+  switch (opt_.depth) {
+    case DepthStorage::kZstd:
+      d16 = decode_depth16(f.depth, f.depth_size, DepthCodec::kZstd);
+      break;
+    case DepthStorage::kJpegLs:
+      d16 = decode_depth16(f.depth, f.depth_size, DepthCodec::kJpegLs);
+      break;
+    default:
+      d16 = decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);
+      break;
+  }
   d16.convertTo(obs.depth, CV_32FC1, kStoreDepthUnitM);
   obs.depth_camera = f.depth_camera;
   if (!f.color.empty()) {

@@ -20,6 +20,7 @@
 namespace rgbdflow::vdb {
 
 enum class DepthStorage {
+  kZstd,    ///< row differences + Zstandard (lossless, depth_codec.hpp)
   kJpegLs,  ///< JPEG-LS through CharLS (lossless, depth_codec.hpp)
   kPng,     ///< 16-bit PNG (lossless, zlib level 1, run-length strategy)
   kRaw,     ///< 16-bit raw
@@ -33,7 +34,7 @@ enum class ColorStorage {
 
 struct FrameStoreOptions {
   std::int64_t budget_bytes = std::int64_t{1} << 30;  ///< encoded bytes kept at most
-  DepthStorage depth = DepthStorage::kJpegLs;
+  DepthStorage depth = DepthStorage::kZstd;
   ColorStorage color = ColorStorage::kJpeg;
   int jpeg_quality = 95;  ///< [0, 100]
 };

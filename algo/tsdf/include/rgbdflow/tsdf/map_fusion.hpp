@@ -54,9 +54,9 @@ struct MapFusionOptions {
   int map_every = 0;                     ///< steps between TsdfMap snapshots (deep copies); 0 = at the end
   int update_every = 10;                 ///< steps between MapUpdates (changes accumulate); 0 = never
   Reintegrate reintegrate = Reintegrate::kOff;
-  double reintegrate_budget_mb = 2048;                     ///< memory of the kept frames at most [MB]
-  DepthStorage reintegrate_depth = DepthStorage::kJpegLs;  ///< how a kept frame's depth is stored
-  ColorStorage reintegrate_color = ColorStorage::kJpeg;    ///< how a kept frame's colour is stored
+  double reintegrate_budget_mb = 2048;                   ///< memory of the kept frames at most [MB]
+  DepthStorage reintegrate_depth = DepthStorage::kZstd;  ///< how a kept frame's depth is stored
+  ColorStorage reintegrate_color = ColorStorage::kJpeg;  ///< how a kept frame's colour is stored
 };
 
 /// The files of the finished map; relative paths are resolved by the caller, "" = none.
