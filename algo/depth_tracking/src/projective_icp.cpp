@@ -103,6 +103,9 @@ Eigen::Isometry3d se3_exp(const Eigen::Matrix<double, 6, 1>& xi) {
   return t;
 }
 
+/// Four floats in one SSE register (GCC / Clang vector extension).
+using F4 = float __attribute__((vector_size(16)));
+
 struct Normal6 {
   double h[21] = {};  // upper triangle of J^T W J, row-major
   double b[6] = {};
@@ -124,8 +127,11 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
   const int dw = k.width, dh = k.height;
   const float max_d2 = max_dist * max_dist;
   for (int v = 0; v < h; v += stride) {
-    // Per-row sums in float (a few hundred terms), then into the double totals.
-    float rh[21] = {}, rb[6] = {}, rcost = 0;
+    // Per-row sums in float (a few hundred terms), then into the double totals. J^T W J
+    // row by row in 4-wide vectors (all 36 products: the lower triangle is not used),
+    // each element summed in the same order as a scalar loop would.
+    F4 rh[6][2] = {}, rb[2] = {};
+    float rcost = 0;
     int rn = 0, rconsidered = 0;
     for (int u = 0; u < w; u += stride) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
@@ -156,18 +162,23 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
       }
       const Eigen::Vector3f a = q.cross(nd);
       const float J[6] = {a.x(), a.y(), a.z(), nd.x(), nd.y(), nd.z()};
+      const F4 lo = {J[0], J[1], J[2], J[3]}, hi = {J[4], J[5], 0.f, 0.f};
       const float wr = wgt * r;
-      int m = 0;
       for (int p = 0; p < 6; ++p) {
         const float wj = wgt * J[p];
-        for (int s = p; s < 6; ++s) rh[m++] += wj * J[s];
-        rb[p] += wr * J[p];
+        rh[p][0] += wj * lo;
+        rh[p][1] += wj * hi;
       }
+      rb[0] += wr * lo;
+      rb[1] += wr * hi;
       rcost += wr * r;
       ++rn;
     }
-    for (int m = 0; m < 21; ++m) acc.h[m] += rh[m];
-    for (int p = 0; p < 6; ++p) acc.b[p] += rb[p];
+    int m = 0;
+    for (int p = 0; p < 6; ++p) {
+      for (int s = p; s < 6; ++s) acc.h[m++] += rh[p][s / 4][s % 4];
+      acc.b[p] += rb[p / 4][p % 4];
+    }
     acc.cost += rcost;
     acc.n += rn;
     acc.considered += rconsidered;
