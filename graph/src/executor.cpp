@@ -151,16 +151,22 @@ void Executor::Impl::build(const Registry& registry) {
 namespace {
 
 /// ExecutorOptions::retain_freed_mb: glibc returns the top of a heap to the kernel past
-/// M_TRIM_THRESHOLD (a worker thread's arena by madvise) and serves blocks past
-/// M_MMAP_THRESHOLD by mmap / munmap, so a buffer of several MB freed and allocated again
-/// on every frame is faulted in (and zeroed by the kernel) page by page each time.
+/// M_TRIM_THRESHOLD (a worker thread's arena by madvise), serves blocks past
+/// M_MMAP_THRESHOLD by mmap / munmap, and unmaps a worker thread's extra heap (an arena
+/// grows in heaps of at most 64 MB) as soon as it is entirely free, whatever the trim
+/// threshold, unless M_TOP_PAD asks it to keep that much. A buffer of several MB freed
+/// and allocated again on every frame is then faulted in (and zeroed by the kernel) page
+/// by page each time: OpenCV's SIFT on the doubled image frees and takes back about 70 MB
+/// per frame, more than one heap.
 void retain_freed_memory(std::size_t mb) {
 #if defined(__GLIBC__)
   if (mb == 0) return;
   constexpr int kMmapThresholdMax = 32 * 1024 * 1024;  // glibc's maximum on 64-bit
+  constexpr int kHeapMax = 2 * kMmapThresholdMax;      // a thread arena's heap size (64-bit)
   const auto bytes = static_cast<int>(std::min<std::size_t>(mb, 2047) * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, bytes);
   mallopt(M_MMAP_THRESHOLD, std::min(bytes, kMmapThresholdMax));
+  mallopt(M_TOP_PAD, std::min(bytes, kHeapMax));
 #else
   (void)mb;
 #endif

@@ -28,8 +28,9 @@ struct ExecutorOptions {
   /// 2 us (others run one step at a time; see docs/architecture.md, "Scheduling").
   std::size_t batch = 16;
   /// Freed memory the process keeps for its next allocations instead of returning it to
-  /// the kernel [MB] (glibc: mallopt M_TRIM_THRESHOLD, and M_MMAP_THRESHOLD at its 32 MB
-  /// maximum so that frame-sized blocks come from the heap). Nodes that allocate
+  /// the kernel [MB] (glibc: mallopt M_TRIM_THRESHOLD; M_MMAP_THRESHOLD at its 32 MB
+  /// maximum so that frame-sized blocks come from the heap; M_TOP_PAD up to 64 MB so that a
+  /// worker thread's arena keeps its extra heaps when they fall empty). Nodes that allocate
   /// frame-sized buffers on every step (OpenCV's SIFT pyramids) otherwise have those pages
   /// unmapped and faulted in again, zeroed, on every frame (docs/benchmarks/main-job.md,
   /// "Where the CPU goes"). Process-wide, set when an Executor is constructed; 0 leaves the
