@@ -1,6 +1,7 @@
 // Projective point-to-plane ICP: pyramid construction and the Gauss-Newton loop.
 #include "rgbdflow/depth_tracking/projective_icp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -49,12 +50,15 @@ void downsample_depth(const cv::Mat& d, double step_rel, cv::Mat& out) {
 
 // Fills L in place: its buffers are reused from frame to frame (fresh multi-megabyte
 // allocations cost more in page faults than the computation itself).
+// Every element of the vertex and normal buffers is written (NaN where there is none), so
+// they are sized, not filled, first. Without normals the caller writes every normal.
 void make_level(const cv::Mat& d, const PinholeCamera& k, double step_rel, bool with_normals, DepthLevel& L) {
   L.camera = k;
   L.valid = 0;
   const int w = d.cols, h = d.rows;
-  L.vertices.assign(static_cast<std::size_t>(w) * h, Eigen::Vector3f::Constant(kNaN));
-  L.normals.assign(static_cast<std::size_t>(w) * h, Eigen::Vector3f::Constant(kNaN));
+  const Eigen::Vector3f none = Eigen::Vector3f::Constant(kNaN);
+  L.vertices.resize(static_cast<std::size_t>(w) * h);
+  L.normals.resize(static_cast<std::size_t>(w) * h);
   const float ifx = static_cast<float>(1.0 / k.fx), ify = static_cast<float>(1.0 / k.fy);
   const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
   for (int v = 0; v < h; ++v) {
@@ -65,12 +69,22 @@ void make_level(const cv::Mat& d, const PinholeCamera& k, double step_rel, bool 
       if (z > 0)
         out[u] = {(static_cast<float>(u) - cx) * z * ifx, (static_cast<float>(v) - cy) * z * ify,
                   z};  // eq. 1
+      else
+        out[u] = none;
     }
   }
   if (!with_normals) return;
   const float step = static_cast<float>(step_rel);
-  for (int v = 1; v + 1 < h; ++v) {
+  for (int v = 0; v < h; ++v) {
+    Eigen::Vector3f* out = &L.normals[static_cast<std::size_t>(v) * w];
+    if (v == 0 || v + 1 == h) {
+      std::fill(out, out + w, none);
+      continue;
+    }
+    out[0] = none;
+    if (w > 1) out[w - 1] = none;
     for (int u = 1; u + 1 < w; ++u) {
+      out[u] = none;
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
       const Eigen::Vector3f& c = L.vertices[i];
       const Eigen::Vector3f& l = L.vertices[i - 1];
@@ -88,7 +102,7 @@ void make_level(const cv::Mat& d, const PinholeCamera& k, double step_rel, bool 
       if (!(len > 0)) continue;
       n /= len;
       if (n.dot(c) > 0) n = -n;  // towards the camera
-      L.normals[i] = n;
+      out[u] = n;
       ++L.valid;
     }
   }
@@ -232,6 +246,7 @@ void build_pyramid(const cv::Mat& depth_m, const PinholeCamera& camera, const Ic
       const int cv = std::min(v / 2, ch - 1);
       for (int u = 0; u < w; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        f.normals[i] = Eigen::Vector3f::Constant(kNaN);
         const float z = f.vertices[i].z();
         if (!(z > 0)) continue;
         const std::size_t j = static_cast<std::size_t>(cv) * cw + std::min(u / 2, cw - 1);
