@@ -107,7 +107,29 @@ void TrajectoryBuilder::add_to_submap(std::uint64_t seq, const RgbdFrame& f) {
   const auto D_anchor = traj_.depth_pose(anchor), D_i = traj_.depth_pose(seq);
   if (!D_anchor || !D_i) return;
   auto it = submaps_.try_emplace(anchor, cloud_.cloud_voxel_m).first;
-  add_depth(f, D_anchor->inverse() * *D_i, it->second);
+  add_depth(f, D_anchor->inverse() * *D_i, it->second.open);
+  // Blocks two or more before this one are complete (a frame of theirs that still
+  // arrives is kept too): their voxels' means replace the hash.
+  if (anchor < *first_seq_ + every) return;
+  const std::uint64_t upto = anchor - every;
+  if (upto <= kept_upto_) return;
+  for (auto b = submaps_.lower_bound(kept_upto_); b != submaps_.end() && b->first < upto; ++b)
+    keep_means(b->second);
+  kept_upto_ = upto;
+}
+
+void TrajectoryBuilder::keep_means(Submap& s) const {
+  if (s.open.size() == 0) return;
+  if (s.xyz.empty()) {
+    s.open.points(s.xyz, s.rgb);
+  } else {
+    std::vector<Eigen::Vector3f> xyz;
+    std::vector<std::array<std::uint8_t, 3>> rgb;
+    s.open.points(xyz, rgb);
+    s.xyz.insert(s.xyz.end(), xyz.begin(), xyz.end());
+    s.rgb.insert(s.rgb.end(), rgb.begin(), rgb.end());
+  }
+  s.open = VoxelCloud(cloud_.cloud_voxel_m);
 }
 
 std::vector<TrajectorySample> TrajectoryBuilder::finish(FinalReport* report) {
@@ -190,10 +212,12 @@ PointCloud TrajectoryBuilder::depth_points() const {
   VoxelCloud moved(cloud_.cloud_voxel_m);
   std::vector<Eigen::Vector3f> xyz;
   std::vector<std::array<std::uint8_t, 3>> rgb;
-  for (const auto& [anchor, cloud] : submaps_) {
+  for (const auto& [anchor, block] : submaps_) {
     const auto T = final_.find(anchor);
     if (T == final_.end()) continue;
-    cloud.points(xyz, rgb);
+    for (std::size_t i = 0; i < block.xyz.size(); ++i)
+      moved.add(T->second * block.xyz[i].cast<double>(), &block.rgb[i]);
+    block.open.points(xyz, rgb);
     for (std::size_t i = 0; i < xyz.size(); ++i) moved.add(T->second * xyz[i].cast<double>(), &rgb[i]);
   }
   moved.points(depth.points, depth.colors);

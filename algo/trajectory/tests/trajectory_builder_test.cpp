@@ -68,28 +68,31 @@ TEST(TrajectoryBuilder, ComposesEveryFrameOnceItsRegistrationArrives) {
 }
 
 TEST(TrajectoryBuilder, PoseGraphDepthCloudIsTheSubmapsAtTheFinalPoses) {
-  // Defaults: the pose-graph final trajectory, no streaming cloud kept.
+  // Defaults: the pose-graph final trajectory, no streaming cloud kept. Blocks of two
+  // frames: by frame 6 the blocks of frames 0-1 and 2-3 are kept as voxel means; frame 1
+  // arrives after every pose has left, so it goes to its kept block beside the means.
   TrajectoryOptions o;
   o.mode = TrajectoryOptions::Mode::kIcp;
   o.graph_keyframe_frames = 2;
   TrajectoryBuilder b(o, {});
-  for (int i = 0; i < 4; ++i) {
+  const auto depth_of = [](int i) { return 2.0 + 0.25 * i; };
+  for (int i = 0; i < 8; ++i) {
     b.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, pose(i));
-    b.add_frame(static_cast<std::uint64_t>(i), flat_frame(2.0 + 0.5 * i));
+    if (i != 1) b.add_frame(static_cast<std::uint64_t>(i), flat_frame(depth_of(i)));
   }
-  ASSERT_EQ(b.take_ready(true).size(), 4u);
+  ASSERT_EQ(b.take_ready(true).size(), 8u);
+  b.add_frame(1, flat_frame(depth_of(1)));
   EXPECT_TRUE(b.depth_points().points.empty());  // nothing placed at the streaming poses
-  EXPECT_EQ(b.submaps(), 2u);
-  ASSERT_EQ(b.finish().size(), 4u);
+  EXPECT_EQ(b.submaps(), 4u);
+  ASSERT_EQ(b.finish().size(), 8u);
   const PointCloud depth = b.depth_points();
-  ASSERT_EQ(depth.points.size(), 16u);  // 4 frames x 4 pixels, each its own voxel
-  // Each point lies on one of the frames' planes, seen from that frame's pose.
-  for (const auto& p : depth.points) {
-    bool on_a_frame = false;
-    for (int i = 0; i < 4; ++i)
-      on_a_frame |= std::abs((pose(i).inverse() * p.cast<double>()).z() - (2.0 + 0.5 * i)) < 1e-5;
-    EXPECT_TRUE(on_a_frame) << p.transpose();
-  }
+  ASSERT_EQ(depth.points.size(), 32u);  // 8 frames x 4 pixels, each its own voxel
+  // Every frame's four points, each on that frame's plane seen from its pose.
+  std::vector<int> on(8, 0);
+  for (const auto& p : depth.points)
+    for (int i = 0; i < 8; ++i)
+      if (std::abs((pose(i).inverse() * p.cast<double>()).z() - depth_of(i)) < 1e-5) ++on[i];
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(on[i], 4) << "frame " << i;
 }
 
 }  // namespace

@@ -130,7 +130,19 @@ class TrajectoryBuilder {
   std::map<std::uint64_t, Registration> pending_reg_;
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;
   std::optional<std::uint64_t> first_seq_;
-  std::map<std::uint64_t, VoxelCloud> submaps_;       ///< first frame of the block -> its points
+  /// One block's depth points in the frame of its first frame: voxel-averaged in `open`
+  /// while the block fills, then kept as its voxels' means (15 bytes each instead of a
+  /// hash cell of about 100) once a later block is full too. A frame that arrives later
+  /// still for a kept block goes into `open` again and is kept beside the means.
+  struct Submap {
+    explicit Submap(double voxel_m) : open(voxel_m) {}
+    VoxelCloud open;
+    std::vector<Eigen::Vector3f> xyz;
+    std::vector<std::array<std::uint8_t, 3>> rgb;
+  };
+  void keep_means(Submap& s) const;
+  std::map<std::uint64_t, Submap> submaps_;           ///< first frame of the block -> its points
+  std::uint64_t kept_upto_ = 0;                       ///< blocks before this are kept as means
   std::map<std::uint64_t, Eigen::Isometry3d> final_;  ///< after finish() with the pose graph
 };
 
