@@ -131,9 +131,9 @@ class TrajectoryBuilder {
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;
   std::optional<std::uint64_t> first_seq_;
   /// One block's depth points in the frame of its first frame: voxel-averaged in `open`
-  /// while the block fills, then kept as its voxels' means (15 bytes each instead of a
-  /// hash cell of about 100) once a later block is full too. A frame that arrives later
-  /// still for a kept block goes into `open` again and is kept beside the means.
+  /// while the block fills; once a frame of the block after next is placed, kept as its
+  /// voxels' means (15 bytes each instead of a hash node per voxel). A frame that arrives
+  /// later still for a kept block goes into `open` again and is kept beside the means.
   struct Submap {
     explicit Submap(double voxel_m) : open(voxel_m) {}
     VoxelCloud open;
