@@ -63,7 +63,7 @@ class VdbFusionNode : public Node {
             "final: keep the fused frames, fuse them again at their final poses at end of stream");
     s.param(&F::reintegrate_budget_mb, "reintegrate_budget_mb", "kept frames at most").min(0).unit("MB");
     s.param(&F::reintegrate_depth, "reintegrate_depth",
-            {{"zstd", D::kZstd}, {"jpegls", D::kJpegLs}, {"png", D::kPng}, {"raw", D::kRaw}}, "kept depth (all lossless)");
+            {{"zstd", D::kZstd}, {"jpegls", D::kJpegLs}, {"png", D::kPng}, {"raw", D::kRaw}}, "kept depth");
     s.param(&F::reintegrate_color, "reintegrate_color",
             {{"jpeg", C::kJpeg}, {"png", C::kPng}, {"raw", C::kRaw}, {"none", C::kNone}}, "kept colour");
     s.param(&W::vdb_file, "vdb_file", "OpenVDB file (\"\" = none; relative: output directory)");

@@ -73,21 +73,22 @@ std::vector<std::uint8_t> encode_zstd(const cv::Mat& depth16) {
 }
 
 cv::Mat decode_zstd(const std::vector<std::uint8_t>& bytes, cv::Size size) {
-  const std::string expected =
-      std::to_string(size.width) + "x" + std::to_string(size.height) + " 16-bit depth";
+  const auto expected = [&] {
+    return std::to_string(size.width) + "x" + std::to_string(size.height) + " 16-bit depth";
+  };
   const std::size_t raw = static_cast<std::size_t>(size.area()) * sizeof(std::uint16_t);
   std::uint32_t held[2] = {0, 0};
   if (bytes.size() < kHeader ||
       ZSTD_getFrameContentSize(bytes.data() + kHeader, bytes.size() - kHeader) != raw)
-    throw std::runtime_error("decode_depth16: not a zstd depth image of " + expected);
+    throw std::runtime_error("decode_depth16: not a zstd depth image of " + expected());
   std::memcpy(held, bytes.data(), kHeader);
   if (held[0] != static_cast<std::uint32_t>(size.width) || held[1] != static_cast<std::uint32_t>(size.height))
     throw std::runtime_error("decode_depth16: the stream holds a " + std::to_string(held[0]) + "x" +
-                             std::to_string(held[1]) + " image, expected " + expected);
+                             std::to_string(held[1]) + " image, expected " + expected());
   cv::Mat out(size, CV_16UC1);
   const std::size_t n = ZSTD_decompress(out.data, raw, bytes.data() + kHeader, bytes.size() - kHeader);
   if (ZSTD_isError(n) || n != raw)
-    throw std::runtime_error("decode_depth16: not a complete zstd depth image of " + expected +
+    throw std::runtime_error("decode_depth16: not a complete zstd depth image of " + expected() +
                              (ZSTD_isError(n) ? std::string(": ") + ZSTD_getErrorName(n) : std::string()));
   for (int v = 0; v < out.rows; ++v) {
     std::uint16_t* row = out.ptr<std::uint16_t>(v);

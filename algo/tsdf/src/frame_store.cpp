@@ -35,6 +35,11 @@ inline std::uint16_t to_store_units(float depth_m) {
   return static_cast<std::uint16_t>(r);
 }
 
+/// The depth codec of a coded storage (kZstd, kJpegLs).
+DepthCodec codec_of(DepthStorage s) {
+  return s == DepthStorage::kJpegLs ? DepthCodec::kJpegLs : DepthCodec::kZstd;
+}
+
 cv::Mat decode(const std::vector<std::uint8_t>& bytes, bool encoded, cv::Size size, int type) {
   if (!encoded) return cv::Mat(size, type, const_cast<std::uint8_t*>(bytes.data())).clone();
   cv::Mat m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
@@ -66,10 +71,8 @@ bool FrameStore::add(std::uint64_t seq, const DepthObservation& obs) {
   f.depth_size = d16.size();
   switch (opt_.depth) {
     case DepthStorage::kZstd:
-      f.depth = encode_depth16(d16, DepthCodec::kZstd);
-      break;
     case DepthStorage::kJpegLs:
-      f.depth = encode_depth16(d16, DepthCodec::kJpegLs);
+      f.depth = encode_depth16(d16, codec_of(opt_.depth));
       break;
     case DepthStorage::kPng:
       // zlib level 1 with run-length matches only: on Kinect depth faster and smaller
@@ -131,10 +134,8 @@ DepthObservation FrameStore::observation(std::size_t i, const Eigen::Isometry3d&
   cv::Mat d16;
   switch (opt_.depth) {
     case DepthStorage::kZstd:
-      d16 = decode_depth16(f.depth, f.depth_size, DepthCodec::kZstd);
-      break;
     case DepthStorage::kJpegLs:
-      d16 = decode_depth16(f.depth, f.depth_size, DepthCodec::kJpegLs);
+      d16 = decode_depth16(f.depth, f.depth_size, codec_of(opt_.depth));
       break;
     default:
       d16 = decode(f.depth, opt_.depth == DepthStorage::kPng, f.depth_size, CV_16UC1);

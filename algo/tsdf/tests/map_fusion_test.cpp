@@ -420,7 +420,8 @@ TEST(FrameStore, DepthKeepsItsFifthOfAMillimetreAndColourItsPixels) {
   f.depth.at<float>(5, 6) = 20.0f;  // beyond what the store holds: missing
   cv::randu(f.color, cv::Scalar::all(0), cv::Scalar::all(255));
   const DepthObservation obs{f.depth, f.depth_camera, f.color, f.color_camera, f.T_color_depth, {}, 3.5};
-  for (const DepthStorage d : {DepthStorage::kZstd, DepthStorage::kJpegLs, DepthStorage::kPng, DepthStorage::kRaw})
+  for (const DepthStorage d :
+       {DepthStorage::kZstd, DepthStorage::kJpegLs, DepthStorage::kPng, DepthStorage::kRaw})
     for (const ColorStorage c :
          {ColorStorage::kRaw, ColorStorage::kPng, ColorStorage::kJpeg, ColorStorage::kNone}) {
       FrameStoreOptions so;
