@@ -7,12 +7,17 @@
 # printing the ATE of trajectory.txt, trajectory_final.txt and trajectory_icp.txt
 # (ate.md); without it the trajectories start at the identity, groundtruth.txt stays
 # empty and the run says that no ground truth was given. Outputs as in the synthetic
-# example. Everything below the camera is the same graph as enhanced_rgbd_mapping.yaml.
+# example. The graph is enhanced_rgbd_mapping.yaml's except for what a recorded Kinect-class
+# sensor changes: the depth range is the sensor's, SIFT's pyramid starts at the image's
+# own resolution, and there is no dense stereo node (docs/benchmarks/stereo.md: on these
+# frames its far-field depths are mostly wrong).
 graph: enhanced_rgbd_mapping_tum
 nodes:
   camera:
     type: tum_rgbd
-    params: { path: "${RGBDFLOW_TUM:-../shared/data/kitchen-300}", depth_max_m: 3.0 }
+    # Kinect v1 / Xtion depth is specified to 4 m; the synthetic example cuts at 3 m to
+    # reproduce the method's premise, a recording keeps what its sensor measured.
+    params: { path: "${RGBDFLOW_TUM:-../shared/data/kitchen-300}", depth_max_m: 4.0 }
 
   # Depth: frame-to-keyframe tracking (projective point-to-plane ICP against the last
   # keyframe; `reference: model` tracks against a ray-cast of a TSDF the node fuses
@@ -30,7 +35,12 @@ nodes:
     type: sift
     parallel: 2
     inputs: { frame: camera.frame }
-    params: { stride: 2 }  # detect on every second frame, as in enhanced_rgbd_mapping.yaml
+    # Detect on every second frame, as in enhanced_rgbd_mapping.yaml. first_octave 0: the
+    # pyramid starts at the image's resolution instead of OpenCV's doubled image. A
+    # recorded colour image (Bayer-demosaiced, JPEG-compressed) has no detail at the
+    # doubled octave's sub-pixel scale for keypoints to repeat on; on the synthetic scenes,
+    # rendered sharp, it has (docs/benchmarks/main-job.md, "SIFT's doubled first octave").
+    params: { stride: 2, first_octave: 0 }
   match:
     type: matcher
     inputs:

@@ -1,4 +1,5 @@
-// End-to-end benchmark of the main job (examples/enhanced_rgbd_mapping.yaml), in-process
+// End-to-end benchmark of the main job (examples/enhanced_rgbd_mapping.yaml on the synthetic
+// corridor, examples/enhanced_rgbd_mapping_tum.yaml on a recording), in-process
 // with the real plugins, one forked child per input so that peak memory and CPU time are
 // the run's own. Per input it prints, from the same run:
 //   frames/s        source frames / wall time from the first source step to the end
@@ -16,16 +17,15 @@
 // waited for a core), so a speed-up that costs accuracy, or work that moved elsewhere,
 // shows in the same table.
 //
-//   bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] [--retain-freed-mb N]
-//                  [--set node.param=value]...
+//   bench_main_job [--graph FILE] [--graph-tum FILE] [--input synthetic|DIR]... [--threads N]
+//                  [--retain-freed-mb N] [--set node.param=value]...
 // Inputs default to the synthetic corridor and ../shared/data/kitchen-300 (or
-// $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR replaces the `camera` node by a
-// tum_rgbd source reading that folder.
+// $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR runs the --graph-tum graph with
+// RGBDFLOW_TUM set to that folder.
 #include <sys/resource.h>
 #include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -53,7 +53,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Args {
-  std::string graph;
+  std::string graph;      ///< the synthetic input's graph
+  std::string graph_tum;  ///< a recording's graph, its folder given by RGBDFLOW_TUM
   std::vector<std::string> inputs;
   std::vector<std::string> overrides;
   int threads = 2;
@@ -135,18 +136,13 @@ void add_timed_types(const Registry& from, Registry& to, NodeCpu& cpu) {
   }
 }
 
-/// The graph text for one input: as written, or with `camera` reading a TUM folder.
-std::string graph_text(const std::string& file, const std::string& input) {
-  YAML::Node root = YAML::LoadFile(file);
-  if (input != "synthetic") {
-    YAML::Node cam;
-    cam["type"] = "tum_rgbd";
-    cam["params"]["path"] = input;
-    root["nodes"]["camera"] = cam;
-  }
-  YAML::Emitter out;
-  out << root;
-  return out.c_str();
+/// The graph file for one input: the synthetic graph as written, or the TUM graph reading
+/// the folder through RGBDFLOW_TUM (set here, in the input's own child process), as a user
+/// runs their own recording.
+std::string graph_for(const Args& a, const std::string& input) {
+  if (input == "synthetic") return a.graph;
+  ::setenv("RGBDFLOW_TUM", input.c_str(), 1);
+  return a.graph_tum;
 }
 
 /// Runs one input (in the child) and writes "key value" lines to `fd`.
@@ -156,7 +152,8 @@ int run_child(const Args& a, const std::string& input, int fd) {
   LoadOptions lo;
   lo.loader = &plugins;
   lo.overrides = a.overrides;
-  const GraphDef g = load_graph_string(graph_text(a.graph, input), registry, lo, a.graph);
+  const std::string file = graph_for(a, input);
+  const GraphDef g = load_graph_file(file, registry, lo);
   Registry timed;
   NodeCpu cpu;
   add_timed_types(registry, timed, cpu);
@@ -287,12 +284,16 @@ std::string mm(double v) {
 int main(int argc, char** argv) {
   Args a;
   const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
-  a.graph = std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
+  const std::string examples = std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/";
+  a.graph = examples + "enhanced_rgbd_mapping.yaml";
+  a.graph_tum = examples + "enhanced_rgbd_mapping_tum.yaml";
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     const bool more = i + 1 < argc;
     if (k == "--graph" && more)
       a.graph = argv[++i];
+    else if (k == "--graph-tum" && more)
+      a.graph_tum = argv[++i];
     else if (k == "--input" && more)
       a.inputs.emplace_back(argv[++i]);
     else if (k == "--threads" && more)
@@ -303,7 +304,8 @@ int main(int argc, char** argv) {
       a.overrides.emplace_back(argv[++i]);
     else {
       std::fprintf(stderr,
-                   "usage: bench_main_job [--graph FILE] [--input synthetic|DIR]... [--threads N] "
+                   "usage: bench_main_job [--graph FILE] [--graph-tum FILE] [--input synthetic|DIR]... "
+                   "[--threads N] "
                    "[--retain-freed-mb N] "
                    "[--set k=v]...\n");
       return 1;
@@ -315,7 +317,8 @@ int main(int argc, char** argv) {
     const fs::path k300 = fs::path(data ? data : "../shared/data") / "kitchen-300";
     if (fs::exists(k300)) a.inputs.push_back(k300.string());
   }
-  std::printf("main job: %s, %d workers\n\n", a.graph.c_str(), a.threads);
+  std::printf("main job: %s (synthetic), %s (recordings), %d workers\n\n", a.graph.c_str(),
+              a.graph_tum.c_str(), a.threads);
   std::printf("%-28s %6s %7s %8s %9s %15s %8s %22s %16s\n", "input", "frames", "wall s", "frames/s",
               "CPU ms/f", "lat p50/p99 ms", "RSS MB", "ATE stream/final/icp", "reg X/Y/Z mm");
   std::vector<Result> results;

@@ -1,7 +1,7 @@
-# Whole-pipeline accuracy: runs examples/enhanced_rgbd_mapping.yaml with the real plugins.
+# Whole-pipeline accuracy: runs the example graphs (synthetic and TUM) with the real plugins.
 if(TARGET rgbdflow_eval)
   add_executable(bench_mapping_accuracy accuracy_bench.cpp)
-  target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_eval rgbdflow_io)
+  target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_eval rgbdflow_io yaml-cpp)
   target_compile_definitions(bench_mapping_accuracy PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
   if(TARGET rgbdflow_synthetic)  # tie-point errors against the exact synthetic surfaces
     target_link_libraries(bench_mapping_accuracy PRIVATE rgbdflow_synthetic)

@@ -1,7 +1,7 @@
-// Accuracy of the whole enhanced-mapping pipeline against ground truth: runs
-// examples/enhanced_rgbd_mapping.yaml in-process (loader + executor, the real
-// plugins) on the synthetic corridor and room and on ../shared/data/kitchen-50, taps
-// its ports, and prints per sequence:
+// Accuracy of the whole enhanced-mapping pipeline against ground truth: runs the example
+// graphs in-process (loader + executor, the real plugins) on the synthetic corridor and
+// room and on ../shared/data/kitchen-50 and kitchen-300, taps their ports, and prints per
+// sequence:
 //   scale error      |s_pauta - s_true| / s_true, s_true = similarity (Umeyama/Horn)
 //                    between the SFM keyframe centres and the true colour-camera centres
 //                    of the registered SFM chain (target < 0.5 %)
@@ -21,7 +21,12 @@
 //                    scenes the mean distance of the mesh to the exact surfaces (capped at
 //                    20 cm); the re-integration's time and memory per frame
 //
-//   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml] [--data DIR]
+// The synthetic scenes run examples/enhanced_rgbd_mapping.yaml with its camera's scene
+// swapped; the recordings (kitchen-50, kitchen-300) run examples/enhanced_rgbd_mapping_tum.yaml
+// with RGBDFLOW_TUM set to their folder, as a user runs their own recording.
+//
+//   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml]
+//                          [--graph-tum examples/enhanced_rgbd_mapping_tum.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
 //                          [--set node.param=value]... [--maps off]
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors of the streaming
@@ -45,6 +50,8 @@
 #include <vector>
 
 #include <sys/resource.h>
+
+#include <yaml-cpp/yaml.h>
 
 #include "rgbdflow/eval/trajectory_eval.hpp"
 #include "rgbdflow/graph/executor.hpp"
@@ -601,15 +608,23 @@ double cpu_seconds() {
 
 // The peer on the same frames: Open3D's hybrid (photometric + geometric) RGB-D odometry,
 // frame to frame (ComputeRGBDOdometry with its default options, identity initial guess),
-// chained from the first frame's ground truth. A graph with the camera alone feeds it.
-void run_open3d(const std::string& camera_block, Figures& fig) {
+// chained from the first frame's ground truth. A graph with the pipeline's camera node alone
+// feeds it.
+void run_open3d(const std::string& graph_yaml, const std::vector<std::string>& overrides, Figures& fig) {
   Registry registry;
   PluginLoader plugins;
   LoadOptions lo;
   lo.loader = &plugins;
+  for (const auto& o : overrides)
+    if (o.rfind("camera.", 0) == 0) lo.overrides.push_back(o);  // the same frames as the pipeline's
   GraphDef graph;
   try {
-    graph = load_graph_string("graph: open3d_peer\nnodes:\n  camera:\n" + camera_block, registry, lo, "peer");
+    YAML::Node peer;
+    peer["graph"] = "open3d_peer";
+    peer["nodes"]["camera"] = YAML::Load(graph_yaml)["nodes"]["camera"];
+    YAML::Emitter text;
+    text << peer;
+    graph = load_graph_string(text.c_str(), registry, lo, "peer");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "open3d peer: %s\n", e.what());
     return;
@@ -689,8 +704,9 @@ std::string replace_camera(std::string yaml, const std::string& block) {
 
 int main(int argc, char** argv) {
   const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
-  std::string graph_file =
-      std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping.yaml";
+  const std::string examples = std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/";
+  std::string graph_file = examples + "enhanced_rgbd_mapping.yaml";
+  std::string tum_graph_file = examples + "enhanced_rgbd_mapping_tum.yaml";
   std::string data =
       std::getenv("RGBDFLOW_TEST_DATA") ? std::getenv("RGBDFLOW_TEST_DATA") : "/work/shared/data";
   std::string only;
@@ -701,6 +717,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--graph") graph_file = argv[i + 1];
+    if (a == "--graph-tum") tum_graph_file = argv[i + 1];
     if (a == "--data") data = argv[i + 1];
     if (a == "--only") only = argv[i + 1];
     if (a == "--threads") threads = std::atoi(argv[i + 1]);
@@ -713,48 +730,58 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot read %s\n", graph_file.c_str());
     return 1;
   }
+  // A synthetic scene runs the main graph with its camera's scene swapped; a recording
+  // runs the TUM example graph as a user does, its folder given by RGBDFLOW_TUM.
   struct Case {
-    std::string name, camera;
+    std::string name, graph_file, graph;
+    std::string tum_folder;              ///< RGBDFLOW_TUM while it runs (recordings)
     std::vector<std::string> overrides;  ///< per-sequence parameters (node.param=value)
   };
-  std::vector<Case> cases = {
-      {"corridor",
-       "    type: synthetic_rgbd\n    params: { scene: corridor, depth_max_m: 3.0, seed: 7 }\n",
-       {}},
-      {"room", "    type: synthetic_rgbd\n    params: { scene: room, depth_max_m: 3.0, seed: 7 }\n", {}},
-  };
-  for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
-    if (std::filesystem::exists(data + "/" + seq))
-      cases.push_back(
-          {seq,
-           "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq + "\", depth_max_m: 3.0 }\n",
-           {}});
-    else
-      std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
-  }
-  std::vector<Figures> figs;
-  for (const auto& c : cases) {
-    if (!only.empty() && c.name != only) continue;
-    const std::string g = replace_camera(yaml, c.camera);
+  std::vector<Case> cases;
+  for (const std::string scene : {"corridor", "room"}) {
+    const std::string g = replace_camera(
+        yaml, "    type: synthetic_rgbd\n    params: { scene: " + scene + ", depth_max_m: 3.0, seed: 7 }\n");
     if (g.empty()) {
       std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
       return 1;
     }
+    cases.push_back({scene, graph_file, g, {}, {}});
+  }
+  const std::string tum_yaml = read_file(tum_graph_file);
+  for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
+    if (!std::filesystem::exists(data + "/" + seq)) {
+      std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
+      continue;
+    }
+    if (tum_yaml.empty()) {
+      std::fprintf(stderr, "cannot read %s\n", tum_graph_file.c_str());
+      return 1;
+    }
+    cases.push_back({seq, tum_graph_file, tum_yaml, data + "/" + seq, {}});
+  }
+  std::vector<Figures> figs;
+  std::set<std::string> graphs_run;
+  for (const auto& c : cases) {
+    if (!only.empty() && c.name != only) continue;
+    if (!c.tum_folder.empty()) ::setenv("RGBDFLOW_TUM", c.tum_folder.c_str(), 1);
+    graphs_run.insert(c.graph_file);
     const std::string out =
         (std::filesystem::temp_directory_path() / ("rgbdflow_accuracy_" + c.name)).string();
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
     std::vector<std::string> overrides = c.overrides;
     overrides.insert(overrides.end(), extra.begin(), extra.end());
-    figs.push_back(run(c.name, g, overrides, out, threads, maps));
+    figs.push_back(run(c.name, c.graph, overrides, out, threads, maps));
 #ifdef RGBDFLOW_HAVE_OPEN3D
     if (!no_peer) {
       std::fprintf(stderr, "running Open3D hybrid odometry on %s ...\n", c.name.c_str());
-      run_open3d(c.camera, figs.back());
+      run_open3d(c.graph, overrides, figs.back());
     }
 #endif
     for (const auto& o : overrides) figs.back().params += (figs.back().params.empty() ? "" : ", ") + o;
   }
-  std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", graph_file.c_str());
+  std::string run_files;
+  for (const auto& f : graphs_run) run_files += (run_files.empty() ? "" : ", ") + f;
+  std::printf("\n# Enhanced RGB-D mapping accuracy (%s)\n\n", run_files.c_str());
   std::printf(
       "| sequence | frames | ATE mm streaming | ATE mm final | ATE mm depth only | ATE mm Open3D hybrid "
       "(frame to frame) | final / Open3D | final / depth only | depth fallbacks frame / velocity | frames "
