@@ -2,7 +2,7 @@
 # latency, peak memory and the accuracy of the same run.
 if(TARGET rgbdflow_eval)
   add_executable(bench_main_job main_job_bench.cpp)
-  target_link_libraries(bench_main_job PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_eval rgbdflow_io)
+  target_link_libraries(bench_main_job PRIVATE rgbdflow_graph rgbdflow::payloads rgbdflow_eval rgbdflow_io yaml-cpp)
   target_compile_definitions(bench_main_job PRIVATE RGBDFLOW_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
   rgbdflow_set_warnings(bench_main_job)
 endif()

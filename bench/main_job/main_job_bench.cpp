@@ -21,11 +21,13 @@
 //                  [--retain-freed-mb N] [--set node.param=value]...
 // Inputs default to the synthetic corridor and ../shared/data/kitchen-300 (or
 // $RGBDFLOW_TEST_DATA/kitchen-300) when present; a DIR runs the --graph-tum graph with
-// RGBDFLOW_TUM set to that folder.
+// RGBDFLOW_TUM set to that folder (`--graph-tum swap`: the --graph graph with `camera`
+// replaced by a tum_rgbd source reading it, the sensor's whole depth range).
 #include <sys/resource.h>
 #include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -33,9 +35,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -136,13 +140,33 @@ void add_timed_types(const Registry& from, Registry& to, NodeCpu& cpu) {
   }
 }
 
-/// The graph file for one input: the synthetic graph as written, or the TUM graph reading
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read " + path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// The graph text for one input: the synthetic graph as written, or the TUM graph reading
 /// the folder through RGBDFLOW_TUM (set here, in the input's own child process), as a user
 /// runs their own recording.
+/// `--graph-tum swap`: the synthetic graph with `camera` replaced by a tum_rgbd source reading
+/// the folder (the sensor's whole depth range).
 std::string graph_for(const Args& a, const std::string& input) {
-  if (input == "synthetic") return a.graph;
+  if (input == "synthetic") return read_text(a.graph);
+  if (a.graph_tum == "swap") {
+    YAML::Node root = YAML::LoadFile(a.graph);
+    YAML::Node cam;
+    cam["type"] = "tum_rgbd";
+    cam["params"]["path"] = input;
+    root["nodes"]["camera"] = cam;
+    YAML::Emitter out;
+    out << root;
+    return out.c_str();
+  }
   ::setenv("RGBDFLOW_TUM", input.c_str(), 1);
-  return a.graph_tum;
+  return read_text(a.graph_tum);
 }
 
 /// Runs one input (in the child) and writes "key value" lines to `fd`.
@@ -152,8 +176,8 @@ int run_child(const Args& a, const std::string& input, int fd) {
   LoadOptions lo;
   lo.loader = &plugins;
   lo.overrides = a.overrides;
-  const std::string file = graph_for(a, input);
-  const GraphDef g = load_graph_file(file, registry, lo);
+  const GraphDef g =
+      load_graph_string(graph_for(a, input), registry, lo, input == "synthetic" ? a.graph : a.graph_tum);
   Registry timed;
   NodeCpu cpu;
   add_timed_types(registry, timed, cpu);

@@ -23,7 +23,8 @@
 //
 // The synthetic scenes run examples/enhanced_rgbd_mapping.yaml with its camera's scene
 // swapped; the recordings (kitchen-50, kitchen-300) run examples/enhanced_rgbd_mapping_tum.yaml
-// with RGBDFLOW_TUM set to their folder, as a user runs their own recording.
+// with RGBDFLOW_TUM set to their folder, as a user runs their own recording (`--graph-tum
+// swap`: the synthetic graph with its camera swapped for tum_rgbd, depth cut at 3 m).
 //
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml]
 //                          [--graph-tum examples/enhanced_rgbd_mapping_tum.yaml] [--data DIR]
@@ -747,7 +748,7 @@ int main(int argc, char** argv) {
     }
     cases.push_back({scene, graph_file, g, {}, {}});
   }
-  const std::string tum_yaml = read_file(tum_graph_file);
+  const std::string tum_yaml = tum_graph_file == "swap" ? "swap" : read_file(tum_graph_file);
   for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
     if (!std::filesystem::exists(data + "/" + seq)) {
       std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
@@ -757,7 +758,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cannot read %s\n", tum_graph_file.c_str());
       return 1;
     }
-    cases.push_back({seq, tum_graph_file, tum_yaml, data + "/" + seq, {}});
+    if (tum_graph_file == "swap")  // the synthetic graph with its camera swapped, depth cut at 3 m
+      cases.push_back({seq,
+                       graph_file + " (camera: tum_rgbd)",
+                       replace_camera(yaml, "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq +
+                                                "\", depth_max_m: 3.0 }\n"),
+                       {},
+                       {}});
+    else
+      cases.push_back({seq, tum_graph_file, tum_yaml, data + "/" + seq, {}});
   }
   std::vector<Figures> figs;
   std::set<std::string> graphs_run;
