@@ -95,6 +95,8 @@ bool set_option(TrackerOptions& o, const std::string& kv) {
     o.icp.stop_rotation_rad = o.icp.stop_translation_m = v;
   else if (k == "min_normal_cos")
     o.icp.min_normal_cos = v;
+  else if (k == "noise_weighting")
+    o.icp.noise_weighting = v != 0;
   else if (k == "kernel")
     o.icp.kernel = v == 0 ? RobustKernel::kNone : v == 1 ? RobustKernel::kHuber : RobustKernel::kTukey;
   else if (k == "iterations") {

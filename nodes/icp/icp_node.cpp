@@ -1,9 +1,8 @@
-// icp: depth camera tracking, the depth-based camera trajectory (section 3.4.1 of the
-// enhanced-mapping method), by mapping::DepthTracker (algo/depth_tracking): projective
-// point-to-plane ICP or PCL GICP against the previous frame, a keyframe or a TSDF model
-// ray-cast at the prediction (KinectFusion). Rejected alignments fall back, each use a
-// counted warning; the totals are one more at end of stream. Threading: stateful, one
-// instance (the model's fusion and ray-cast run on TBB inside).
+// icp: depth camera tracking (section 3.4.1 of the enhanced-mapping method) by
+// mapping::DepthTracker (algo/depth_tracking): projective point-to-plane ICP or PCL GICP
+// against the previous frame, a keyframe or a TSDF model ray-cast at the prediction
+// (KinectFusion). Rejected alignments fall back, each use a counted warning, the totals
+// at end of stream. Threading: stateful, one instance (TBB inside for the model).
 //
 //   icp: { type: icp, inputs: { frame: camera.frame }, params: { reference: model, anchor: ground_truth } }
 #include "rgbdflow/depth_tracking/depth_tracker.hpp"
@@ -55,6 +54,7 @@ class IcpNode : public Node {
     ranged(&I::min_normal_cos, "min_normal_cos", "minimum cosine between associated normals", -1, 1);
     s.param(&I::kernel, "kernel", mapping::robust_kernel_names(), "robust kernel");
     ranged(&I::kernel_m, "kernel_m", "Huber delta / Tukey c", 1e-5, 1, "m");
+    s.param(&I::noise_weighting, "noise_weighting", "residuals over the depth noise (sigma ~ z^2)");
     ranged(&I::min_condition, "min_condition", "smallest / largest normal-equation eigenvalue", 0, 1);
     s.param(&T::constant_velocity, "constant_velocity", "predict the motion with the last one");
     s.param(&T::fallback_to_frame, "fallback_to_frame", "rejected model / keyframe: try frame-to-frame");

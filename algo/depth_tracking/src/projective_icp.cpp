@@ -130,8 +130,29 @@ struct Normal6 {
 
 // One association + accumulation pass over the source pixels (eqs. 1-2 and the
 // linearised point-to-plane residual r = n_ref . (T p - q)).
+/// Axial depth noise variance relative to the noise at 1 m (IcpOptions::noise_weighting).
+struct NoiseModel {
+  bool on = false;
+  float c0 = 0, c2 = 0, z0 = 0, inv_var1 = 1;
+  explicit NoiseModel(const IcpOptions& o)
+      : on(o.noise_weighting),
+        c0(static_cast<float>(o.noise_c0_m)),
+        c2(static_cast<float>(o.noise_c2)),
+        z0(static_cast<float>(o.noise_z0_m)) {
+    const float s1 = sigma(1.f);
+    inv_var1 = 1.f / (s1 * s1);
+  }
+  [[nodiscard]] float sigma(float z) const { return c0 + c2 * (z - z0) * (z - z0); }
+  /// (sigma(z_a)^2 + sigma(z_b)^2) / (2 sigma(1 m)^2)
+  [[nodiscard]] float relative_variance(float za, float zb) const {
+    const float sa = sigma(za), sb = sigma(zb);
+    return 0.5f * (sa * sa + sb * sb) * inv_var1;
+  }
+};
+
 void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isometry3d& T, int stride,
-                float max_dist, float min_cos, RobustKernel kernel, float kernel_m, Normal6& acc) {
+                float max_dist, float min_cos, RobustKernel kernel, float kernel_m, const NoiseModel& noise,
+                Normal6& acc) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
   const auto& k = dst.camera;
@@ -140,6 +161,7 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
   const int w = src.camera.width, h = src.camera.height;
   const int dw = k.width, dh = k.height;
   const float max_d2 = max_dist * max_dist;
+  double noise_weight_sum = 0;
   for (int v = 0; v < h; v += stride) {
     // Per-row sums in float (a few hundred terms), then into the double totals. J^T W J
     // row by row in 4-wide vectors (all 36 products: the lower triangle is not used),
@@ -165,14 +187,21 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
       if (diff.squaredNorm() > max_d2) continue;
       if ((R * ns).dot(nd) < min_cos) continue;
       const float r = nd.dot(diff);
+      // The kernel on the residual in units of the noise at 1 m, the weight over its variance.
+      const float var = noise.on ? noise.relative_variance(src.vertices[i].z(), dst.vertices[j].z()) : 1.f;
+      const float rs = noise.on ? r / std::sqrt(var) : r;
       float wgt = 1.f;
-      const float ar = std::abs(r);
+      const float ar = std::abs(rs);
       if (kernel == RobustKernel::kHuber) {
         if (ar > kernel_m) wgt = kernel_m / ar;
       } else if (kernel == RobustKernel::kTukey) {
         if (ar >= kernel_m) continue;
-        const float x = 1.f - (r / kernel_m) * (r / kernel_m);
+        const float x = 1.f - (rs / kernel_m) * (rs / kernel_m);
         wgt = x * x;
+      }
+      if (noise.on) {
+        wgt /= var;
+        noise_weight_sum += 1.0 / var;
       }
       const Eigen::Vector3f a = q.cross(nd);
       const float J[6] = {a.x(), a.y(), a.z(), nd.x(), nd.y(), nd.z()};
@@ -196,6 +225,12 @@ void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isome
     acc.cost += rcost;
     acc.n += rn;
     acc.considered += rconsidered;
+  }
+  if (noise.on && noise_weight_sum > 0) {  // weights of mean one: the information of acc.n points
+    const double scale = acc.n / noise_weight_sum;
+    for (double& x : acc.h) x *= scale;
+    for (double& x : acc.b) x *= scale;
+    acc.cost *= scale;
   }
 }
 
@@ -268,6 +303,7 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
   Eigen::Isometry3d T = guess;
   const int levels = static_cast<int>(cur.levels.size());
   const int finest = source_offset;
+  const NoiseModel noise(o);
   Normal6 last;
   Eigen::Matrix<double, 6, 6> last_h;
   bool have_h = false;
@@ -280,7 +316,7 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
       Normal6 acc;
       accumulate(cur.levels[static_cast<std::size_t>(l)], ref.levels[static_cast<std::size_t>(l - finest)], T,
                  stride, max_dist, static_cast<float>(o.min_normal_cos), o.kernel,
-                 static_cast<float>(o.kernel_m), acc);
+                 static_cast<float>(o.kernel_m), noise, acc);
       ++res.iterations;
       ++res.iterations_per_level[static_cast<std::size_t>(l)];
       if (acc.n < 6) {

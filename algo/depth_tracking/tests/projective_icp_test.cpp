@@ -55,6 +55,32 @@ TEST(Icp, NoisyDepthStillMillimetres) {
   EXPECT_LT(rot_err_deg(r.T_ref_cur, truth), 0.15);
 }
 
+// Residuals over the depth noise (IcpOptions::noise_weighting): still millimetres on noisy
+// depth, a different estimate from the unweighted one, and an information of the same size
+// (the weights have a mean of one).
+TEST(Icp, NoiseWeightingAlignsAndKeepsTheInformationScale) {
+  const test::BoxScene scene;
+  const auto k = test::vga();
+  const Eigen::Isometry3d a = test::pose(0, 0, 0, 0, 0, 0), b = test::pose(0.01, 0.03, 0, 0.03, 0, 0.02);
+  IcpOptions plain, weighted;
+  weighted.noise_weighting = true;
+  const cv::Mat da = test::render_depth(scene, a, k, 0.0019, 1),
+                db = test::render_depth(scene, b, k, 0.0019, 2);
+  const IcpResult rp = align_projective(build_pyramid(db, k, plain), build_pyramid(da, k, plain),
+                                        Eigen::Isometry3d::Identity(), plain);
+  const IcpResult rw = align_projective(build_pyramid(db, k, weighted), build_pyramid(da, k, weighted),
+                                        Eigen::Isometry3d::Identity(), weighted);
+  ASSERT_TRUE(rp.valid) << rp.status;
+  ASSERT_TRUE(rw.valid) << rw.status;
+  const Eigen::Isometry3d truth = a.inverse() * b;
+  EXPECT_LT((rw.T_ref_cur.translation() - truth.translation()).norm(), 3e-3);
+  EXPECT_LT(rot_err_deg(rw.T_ref_cur, truth), 0.15);
+  EXPECT_GT((rw.T_ref_cur.translation() - rp.T_ref_cur.translation()).norm(), 1e-7);
+  const double ratio = rw.information.trace() / rp.information.trace();
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(ratio, 2.0);
+}
+
 TEST(Icp, SinglePlaneIsDegenerate) {
   const auto k = test::vga();
   cv::Mat d(k.height, k.width, CV_32F, cv::Scalar(2.0f));  // a wall facing the camera
