@@ -128,8 +128,6 @@ struct Normal6 {
   int considered = 0;
 };
 
-// One association + accumulation pass over the source pixels (eqs. 1-2 and the
-// linearised point-to-plane residual r = n_ref . (T p - q)).
 /// Axial depth noise variance relative to the noise at 1 m (IcpOptions::noise_weighting).
 struct NoiseModel {
   bool on = false;
@@ -150,6 +148,8 @@ struct NoiseModel {
   }
 };
 
+// One association + accumulation pass over the source pixels (eqs. 1-2 and the
+// linearised point-to-plane residual r = n_ref . (T p - q)).
 void accumulate(const DepthLevel& src, const DepthLevel& dst, const Eigen::Isometry3d& T, int stride,
                 float max_dist, float min_cos, RobustKernel kernel, float kernel_m, const NoiseModel& noise,
                 Normal6& acc) {

@@ -47,8 +47,8 @@ struct IcpOptions {
   /// less; the robust kernel acts on the divided residual. The weights are scaled to a
   /// mean of one, so the information stays that of as many points. Off by default: on
   /// kitchen-300 it takes depth tracking from 37.0 to 30.9 mm ATE but the main job's
-  /// final trajectory from 17.2 to 20.2 mm, and kitchen-50 from 6.5 to 7.1 mm
-  /// (docs/benchmarks/mapping.md).
+  /// final trajectory from 17.2 to 18.1 mm, kitchen-50 from 6.5 to 7.1 mm, and the room's
+  /// final trajectory past its depth tracking (docs/benchmarks/mapping.md).
   bool noise_weighting = false;
   double noise_c0_m = 0.0012;
   double noise_c2 = 0.0019;  ///< [1/m]
