@@ -15,7 +15,7 @@ graph: enhanced_rgbd_mapping_tum
 nodes:
   camera:
     type: tum_rgbd
-    # Kinect v1 / Xtion depth is specified to 4 m; the synthetic example cuts at 3 m to
+    # Kinect v1 depth is specified to 4 m; the synthetic example cuts at 3 m to
     # reproduce the method's premise, a recording keeps what its sensor measured.
     params: { path: "${RGBDFLOW_TUM:-../shared/data/kitchen-300}", depth_max_m: 4.0 }
 
