@@ -28,6 +28,11 @@ std::vector<std::uint8_t> encode_jpegls(const cv::Mat& depth16) {
 }
 
 cv::Mat decode_jpegls(const std::vector<std::uint8_t>& bytes, cv::Size size) {
+  // A complete stream ends with the end-of-image marker. Without this test a cut-short
+  // stream still fails, but CharLS takes seconds to find out (4.7 s for a 64x48 image).
+  if (bytes.size() < 4 || bytes[bytes.size() - 2] != 0xFF || bytes.back() != 0xD9)
+    throw std::runtime_error(
+        "decode_depth16: not a complete JPEG-LS depth image: no end-of-image marker (cut short?)");
   try {
     const charls::jpegls_decoder decoder(bytes, true);
     const charls::frame_info f = decoder.frame_info();
