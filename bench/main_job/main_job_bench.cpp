@@ -176,8 +176,8 @@ int run_child(const Args& a, const std::string& input, int fd) {
   LoadOptions lo;
   lo.loader = &plugins;
   lo.overrides = a.overrides;
-  const GraphDef g =
-      load_graph_string(graph_for(a, input), registry, lo, input == "synthetic" ? a.graph : a.graph_tum);
+  const GraphDef g = load_graph_string(graph_for(a, input), registry, lo,
+                                       input == "synthetic" || a.graph_tum == "swap" ? a.graph : a.graph_tum);
   Registry timed;
   NodeCpu cpu;
   add_timed_types(registry, timed, cpu);
