@@ -35,11 +35,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -140,21 +138,12 @@ void add_timed_types(const Registry& from, Registry& to, NodeCpu& cpu) {
   }
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-/// The graph text for one input: the synthetic graph as written, or the TUM graph reading
-/// the folder through RGBDFLOW_TUM (set here, in the input's own child process), as a user
-/// runs their own recording.
-/// `--graph-tum swap`: the synthetic graph with `camera` replaced by a tum_rgbd source reading
-/// the folder (the sensor's whole depth range).
-std::string graph_for(const Args& a, const std::string& input) {
-  if (input == "synthetic") return read_text(a.graph);
+/// The graph of one input: the synthetic graph as written, or the TUM graph reading the
+/// folder through RGBDFLOW_TUM (set here, in the input's own child process), as a user runs
+/// their own recording. `--graph-tum swap`: the synthetic graph with `camera` replaced by a
+/// tum_rgbd source reading the folder (the sensor's whole depth range).
+GraphDef load_for(const Args& a, const std::string& input, Registry& registry, const LoadOptions& lo) {
+  if (input == "synthetic") return load_graph_file(a.graph, registry, lo);
   if (a.graph_tum == "swap") {
     YAML::Node root = YAML::LoadFile(a.graph);
     YAML::Node cam;
@@ -163,10 +152,10 @@ std::string graph_for(const Args& a, const std::string& input) {
     root["nodes"]["camera"] = cam;
     YAML::Emitter out;
     out << root;
-    return out.c_str();
+    return load_graph_string(out.c_str(), registry, lo, a.graph);
   }
   ::setenv("RGBDFLOW_TUM", input.c_str(), 1);
-  return read_text(a.graph_tum);
+  return load_graph_file(a.graph_tum, registry, lo);
 }
 
 /// Runs one input (in the child) and writes "key value" lines to `fd`.
@@ -176,8 +165,7 @@ int run_child(const Args& a, const std::string& input, int fd) {
   LoadOptions lo;
   lo.loader = &plugins;
   lo.overrides = a.overrides;
-  const GraphDef g = load_graph_string(graph_for(a, input), registry, lo,
-                                       input == "synthetic" || a.graph_tum == "swap" ? a.graph : a.graph_tum);
+  const GraphDef g = load_for(a, input, registry, lo);
   Registry timed;
   NodeCpu cpu;
   add_timed_types(registry, timed, cpu);

@@ -748,17 +748,18 @@ int main(int argc, char** argv) {
     }
     cases.push_back({scene, graph_file, g, {}, {}});
   }
-  const std::string tum_yaml = tum_graph_file == "swap" ? "swap" : read_file(tum_graph_file);
+  const bool swap = tum_graph_file == "swap";
+  const std::string tum_yaml = swap ? std::string() : read_file(tum_graph_file);
   for (const std::string seq : {"kitchen-50", "kitchen-300"}) {
     if (!std::filesystem::exists(data + "/" + seq)) {
       std::printf("(%s not found under %s: skipped)\n", seq.c_str(), data.c_str());
       continue;
     }
-    if (tum_yaml.empty()) {
+    if (!swap && tum_yaml.empty()) {
       std::fprintf(stderr, "cannot read %s\n", tum_graph_file.c_str());
       return 1;
     }
-    if (tum_graph_file == "swap")  // the synthetic graph with its camera swapped, depth cut at 3 m
+    if (swap)  // the synthetic graph with its camera swapped, depth cut at 3 m
       cases.push_back({seq,
                        graph_file + " (camera: tum_rgbd)",
                        replace_camera(yaml, "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq +

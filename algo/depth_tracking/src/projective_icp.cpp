@@ -9,6 +9,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "rgbdflow/types/depth_noise.hpp"
+
 namespace rgbdflow::mapping {
 
 namespace {
@@ -131,19 +133,14 @@ struct Normal6 {
 /// Axial depth noise variance relative to the noise at 1 m (IcpOptions::noise_weighting).
 struct NoiseModel {
   bool on = false;
-  float c0 = 0, c2 = 0, z0 = 0, inv_var1 = 1;
-  explicit NoiseModel(const IcpOptions& o)
-      : on(o.noise_weighting),
-        c0(static_cast<float>(o.noise_c0_m)),
-        c2(static_cast<float>(o.noise_c2)),
-        z0(static_cast<float>(o.noise_z0_m)) {
-    const float s1 = sigma(1.f);
+  float inv_var1 = 1;  ///< 1 / sigma(1 m)^2
+  explicit NoiseModel(bool weighting) : on(weighting) {
+    const float s1 = structured_light_sigma_m(1.f);
     inv_var1 = 1.f / (s1 * s1);
   }
-  [[nodiscard]] float sigma(float z) const { return c0 + c2 * (z - z0) * (z - z0); }
   /// (sigma(z_a)^2 + sigma(z_b)^2) / (2 sigma(1 m)^2)
   [[nodiscard]] float relative_variance(float za, float zb) const {
-    const float sa = sigma(za), sb = sigma(zb);
+    const float sa = structured_light_sigma_m(za), sb = structured_light_sigma_m(zb);
     return 0.5f * (sa * sa + sb * sb) * inv_var1;
   }
 };
@@ -303,7 +300,7 @@ IcpResult align_projective(const DepthPyramid& cur, const DepthPyramid& ref, con
   Eigen::Isometry3d T = guess;
   const int levels = static_cast<int>(cur.levels.size());
   const int finest = source_offset;
-  const NoiseModel noise(o);
+  const NoiseModel noise(o.noise_weighting);
   Normal6 last;
   Eigen::Matrix<double, 6, 6> last_h;
   bool have_h = false;

@@ -155,8 +155,7 @@ struct FrameParams {
 };
 
 inline float range_score(float z) {
-  const float d = z - 0.4f;
-  const float s = 0.0012f + 0.0019f * d * d;
+  const float s = structured_light_sigma_m(z);
   return 1.0f / (s * s);
 }
 

@@ -42,17 +42,14 @@ struct IcpOptions {
   RobustKernel kernel = RobustKernel::kHuber;
   double kernel_m = 0.01;  ///< Huber delta / Tukey c of the point-to-plane residual [m] (at 1 m)
   /// Each residual divided by the axial depth noise of its two points, relative to the
-  /// noise at 1 m (Kinect-class sensors: sigma(z) = c0 + c2 (z - z0)^2, Nguyen, Izadi &
-  /// Lovell 2012, the model the synthetic scenes render), so that far, noisy depth weighs
-  /// less; the robust kernel acts on the divided residual. The weights are scaled to a
-  /// mean of one, so the information stays that of as many points. Off by default: on
+  /// noise at 1 m (structured_light_sigma_m, types/depth_noise.hpp: the model the
+  /// synthetic scenes render), so that far, noisy depth weighs less; the robust kernel
+  /// acts on the divided residual. The weights are scaled to a mean of one, so the
+  /// information stays that of as many points. Off by default: on
   /// kitchen-300 it takes depth tracking from 37.0 to 30.9 mm ATE but the main job's
   /// final trajectory from 17.2 to 18.1 mm, kitchen-50 from 6.5 to 7.1 mm, and the room's
   /// final trajectory past its depth tracking (docs/benchmarks/mapping.md).
   bool noise_weighting = false;
-  double noise_c0_m = 0.0012;
-  double noise_c2 = 0.0019;  ///< [1/m]
-  double noise_z0_m = 0.4;
   // Termination
   double stop_rotation_rad = 3e-4;   ///< early exit when the update is below both (x2 per coarser level)
   double stop_translation_m = 3e-4;  ///< [m]

@@ -33,6 +33,7 @@
 #include <opencv2/core.hpp>
 
 #include "rgbdflow/types/camera.hpp"
+#include "rgbdflow/types/depth_noise.hpp"
 
 namespace rgbdflow::vdb {
 
@@ -42,10 +43,7 @@ const char* fusion_mode_name(FusionMode mode);
 std::optional<FusionMode> parse_fusion_mode(const std::string& name);
 
 /// Axial depth noise of a structured-light sensor [m] (Nguyen et al. 2012).
-inline double depth_sigma_m(double z_m) {
-  const double d = z_m - 0.4;
-  return 0.0012 + 0.0019 * d * d;
-}
+inline double depth_sigma_m(double z_m) { return structured_light_sigma_m(z_m); }
 /// Range confidence used by wta when no per-frame score is given: 1 / sigma(z)^2.
 inline double range_confidence(double z_m) {
   const double s = depth_sigma_m(z_m);

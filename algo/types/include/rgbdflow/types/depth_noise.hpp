@@ -1,0 +1,15 @@
+// The axial depth noise of a structured-light (Kinect v1 class) sensor, Nguyen, Izadi &
+// Lovell 2012: sigma(z) = 0.0012 + 0.0019 (z - 0.4)^2 [m], z the depth [m]. The
+// synthetic scenes render this noise by default (synthetic/render.hpp), fusion weights
+// depth by it (tsdf_volume.hpp) and ICP can (IcpOptions::noise_weighting).
+#pragma once
+
+namespace rgbdflow {
+
+template <class T>
+constexpr T structured_light_sigma_m(T z_m) {
+  const T d = z_m - T(0.4);
+  return T(0.0012) + T(0.0019) * d * d;
+}
+
+}  // namespace rgbdflow
