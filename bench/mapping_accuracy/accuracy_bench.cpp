@@ -123,6 +123,19 @@ struct Figures {
   // The same range errors by the pair's ray intersection angle (< 3, 3-6, 6-12, >= 12 deg).
   long bin_n[4] = {0, 0, 0, 0};
   double bin_abs[4] = {0, 0, 0, 0}, bin_signed[4] = {0, 0, 0, 0};
+  /// Per SFM chain with a valid registration: its last accepted scale against the chain's
+  /// own true scales. A monocular chain's scale drifts; then no single scale fits it, and
+  /// scale_err (one similarity over the chain) depends on which chain and how far it went.
+  struct ChainScale {
+    std::string chain;
+    double scale = 0;          ///< the last valid registration's
+    double scale_true = 0;     ///< similarity of its keyframe centres to the true ones
+    double half_true[2] = {};  ///< the same over the first and the second half of its keyframes
+    int pairs = 0;             ///< consecutive keyframe pairs with ground truth at both ends
+    /// |scale * SFM baseline / true baseline - 1| over those pairs: median, 90 %
+    double pair_median = -1, pair_p90 = -1;
+  };
+  std::vector<ChainScale> chain_scales;
   double seconds = 0;
   int colour_frames = -1;  ///< streaming poses placed with a colour-derived (SFM) scale
   int colour_final = -1;   ///< final poses at or between pose-graph keyframes with a colour edge
@@ -535,6 +548,48 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
     fig.scale_true = eval::align_points(sfm, truth, true).scale;
     fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
   }
+  // Every registered chain against its own keyframes' ground truth.
+  std::map<std::string, const Registration*> chain_reg;  // chain -> its last valid registration
+  for (const auto& [seq, r] : taps.regs)
+    if (r.valid && taps.ties.count(seq)) chain_reg[taps.ties.at(seq).sfm_frame] = &r;
+  for (const auto& [name_c, reg] : chain_reg) {
+    std::vector<Eigen::Vector3d> cs, ct;  // its keyframes in order, the origin first
+    for (const auto& [seq, t] : taps.ties) {
+      if (t.sfm_frame != name_c) continue;
+      if (cs.empty()) {
+        if (!taps.gt.count(t.ref_seq)) break;
+        cs.push_back(Eigen::Vector3d::Zero());
+        ct.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
+      }
+      if (!taps.gt.count(t.cur_seq)) break;
+      cs.push_back(t.T_sfm_cur.translation());
+      ct.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
+    }
+    if (cs.size() < 3) continue;
+    Figures::ChainScale c;
+    c.chain = name_c;
+    c.scale = reg->scale;
+    c.scale_true = eval::align_points(cs, ct, true).scale;
+    const auto half = static_cast<long>(cs.size() / 2);
+    if (half >= 3 && static_cast<long>(cs.size()) - half >= 3) {
+      c.half_true[0] =
+          eval::align_points({cs.begin(), cs.begin() + half}, {ct.begin(), ct.begin() + half}, true).scale;
+      c.half_true[1] =
+          eval::align_points({cs.begin() + half, cs.end()}, {ct.begin() + half, ct.end()}, true).scale;
+    }
+    std::vector<double> errs;
+    for (std::size_t i = 1; i < cs.size(); ++i) {
+      const double b_sfm = (cs[i] - cs[i - 1]).norm(), b_true = (ct[i] - ct[i - 1]).norm();
+      if (b_sfm > 0 && b_true > 0) errs.push_back(std::abs(c.scale * b_sfm / b_true - 1));
+    }
+    std::sort(errs.begin(), errs.end());
+    c.pairs = static_cast<int>(errs.size());
+    if (!errs.empty()) {
+      c.pair_median = errs[errs.size() / 2];
+      c.pair_p90 = errs[std::min(errs.size() - 1, errs.size() * 9 / 10)];
+    }
+    fig.chain_scales.push_back(c);
+  }
 #ifdef RGBDFLOW_HAVE_SYNTH
   if (fig.scale_true > 0 && (name == "corridor" || name == "room")) {
     synth::SequenceOptions so;
@@ -887,6 +942,19 @@ int main(int argc, char** argv) {
           "\n%s tie points, mean distance to the true surface: depth partner %.2f mm, SFM point "
           "(true pose and scale of its ref keyframe) %.2f mm",
           f.name.c_str(), f.tie_depth_err * 1e3, f.tie_sfm_err * 1e3);
+  for (const auto& f : figs)
+    for (const auto& c : f.chain_scales) {
+      std::printf(
+          "\n%s chain %s: accepted scale %.5f, true %.5f over its keyframes (first / second half %s); "
+          "against "
+          "each of its %d keyframe pairs' true baseline / SFM baseline |error| median %.2f %%, 90 %% %.2f %%",
+          f.name.c_str(), c.chain.c_str(), c.scale, c.scale_true,
+          c.half_true[0] > 0 ? (std::to_string(c.half_true[0]).substr(0, 7) + " / " +
+                                std::to_string(c.half_true[1]).substr(0, 7))
+                                   .c_str()
+                             : "-",
+          c.pairs, c.pair_median * 100, c.pair_p90 * 100);
+    }
   for (const auto& f : figs)
     if (f.ray_err >= 0)
       std::printf(

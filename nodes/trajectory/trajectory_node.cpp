@@ -1,5 +1,4 @@
-// trajectory: every frame's absolute pose (section 3.4.4), the pose graph of algo/trajectory: streaming up to
-// the colour answer covering each frame; at end of stream the final trajectory and the clouds.
+// trajectory: every frame's absolute pose (section 3.4.4; algo/trajectory's pose graph) and the clouds.
 #include <map>
 #include <optional>
 
@@ -54,6 +53,7 @@ class TrajectoryNode : public Node {
     ranged(&T::feature_gate_p, "feature_gate_p", "depth consistency gate of feature edges (0 = off)", 0, 0.5);
     ranged(&T::degenerate_share, "degenerate_share", "ICP's weak axes: feature edges, open gates", 0, 1);
     s.param(&T::registration_edges, "registration_edges", "also edges chain origin -> keyframe (Besl)");
+    s.param(&T::diagnostic_gt_colour_rotation, "diagnostic_gt_colour_rotation", "colour rotations from GT");
     s.param(&T::streaming_loops, "streaming_loops", "loop edges in streaming solves too (else final only)");
     s.param(&mapping::PoseGraphOptions::loss, "graph_loss", mapping::robust_loss_names(), "colour loss");
     ranged(&mapping::PoseGraphOptions::loss_scale, "graph_loss_scale", "robust beyond (sigmas)", 0.1, 100);

@@ -88,7 +88,11 @@ std::string FinalReport::summary() const {
        std::to_string(depth_weak_alignments) + " ICP alignments degenerate, weakest translation share " +
        share_text + "); colour edges " + std::to_string(colour_edges_used) + " used, " +
        std::to_string(colour_edges_refused) + " refused by the depth consistency gate, " +
-       std::to_string(chains_refused) + " chains refused): " + result.status;
+       std::to_string(chains_refused) + " chains refused" +
+       (colour_rotations_from_gt > 0 ? "; diagnostic: " + std::to_string(colour_rotations_from_gt) +
+                                           " colour edge rotations taken from the ground truth"
+                                     : std::string()) +
+       "): " + result.status;
   if (!result.sigma_factors.empty()) {
     s += "; colour sigmas from the residuals (factor on colour_sigma, redundancy):";
     for (const auto& [group, f] : result.sigma_factors) {
@@ -373,8 +377,14 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     double scale_num = 0, scale_den = 0;  // depth's view of the chain's scale, Eq. (s)
     for (std::size_t i = 1; i < ks.size(); ++i) {
       const std::uint64_t a = ks[i - 1], b = ks[i];
-      const Eigen::Isometry3d Z_c =
-          world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
+      Eigen::Isometry3d Z_c = world_pose_of_keyframe(a, upto).inverse() * world_pose_of_keyframe(b, upto);
+      if (options_.diagnostic_gt_colour_rotation) {  // a diagnostic, counted in the report
+        const auto ga = gt_.find(a), gb = gt_.find(b);
+        if (ga != gt_.end() && gb != gt_.end()) {
+          Z_c.linear() = (ga->second.inverse() * gb->second).linear();
+          ++rep.colour_rotations_from_gt;
+        }
+      }
       const Eigen::Matrix3d P = degenerate_translation(a, b);
       if (gate) {
         const Tracked cov = gate_bound(a, b, P);

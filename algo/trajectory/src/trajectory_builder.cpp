@@ -62,6 +62,9 @@ Report trajectory_report(const FinalReport& f, const AbsoluteTrajectory& t) {
 std::vector<std::string> trajectory_warnings(const FinalReport& f, const AbsoluteTrajectory& t) {
   std::vector<std::string> out = f.refusals;
   if (f.graph && !f.result.solved) out.push_back(f.summary());
+  if (f.colour_rotations_from_gt > 0)
+    out.push_back("diagnostic_gt_colour_rotation: " + std::to_string(f.colour_rotations_from_gt) +
+                  " colour edge rotations of the final graph taken from the ground truth");
   if (t.lag_releases() > 0)
     out.push_back(std::to_string(t.lag_releases()) +
                   " streaming poses released by max_lag_frames before the colour chain answered");

@@ -5,7 +5,8 @@
 // the final trajectory of AbsoluteTrajectory never departs from the depth one
 // without other edges, a loop closure pulls a drifted chain back (a wrong one does not),
 // feature edges place frames where depth tracking slid, and the colour edges' sigmas
-// estimated from the residuals come out as the noise they were made with.
+// estimated from the residuals come out as the noise they were made with, and the
+// diagnostic that takes the colour rotations from the ground truth does so.
 #include "rgbdflow/trajectory/pose_graph.hpp"
 
 #include <gtest/gtest.h>
@@ -650,6 +651,55 @@ TEST(FinalTrajectory, FeatureEdgesActOnlyWhereDepthIsDegenerate) {
       << rep.summary();
   for (std::size_t i = 0; i < observed.size(); ++i)
     EXPECT_LT((observed[i].T_world_camera.matrix() - truth(static_cast<int>(i)).matrix()).norm(), 1e-9) << i;
+}
+
+// The diagnostic: depth tracking drifts in rotation, the colour chain's rotations carry
+// an error of their own (0.5 deg per keyframe about z). With the ground truth's relative
+// rotations in the colour edges instead, the final rotations follow the truth, and the
+// report counts every edge that took one.
+TEST(FinalTrajectory, DiagnosticTakesTheColourRotationsFromTheGroundTruth) {
+  const auto feed = [](AbsoluteTrajectory& t) {
+    for (int i = 0; i <= 30; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      const Eigen::Isometry3d drift(Eigen::AngleAxisd(0.002 * i, Eigen::Vector3d::UnitY()));
+      t.add_depth_pose(seq, 0.1 * i, truth(i) * drift);
+      t.add_ground_truth(seq, truth(i));
+      if (i > 0) t.add_depth_information(seq, Information6d::Identity() * 10, 1000);  // 1.7 deg / frame
+      if (i % 6 == 0) {
+        const Eigen::Isometry3d bias(Eigen::AngleAxisd(0.5 * M_PI / 180 * (i / 6), Eigen::Vector3d::UnitZ()));
+        t.add_keyframe(seq, truth(0).inverse() * truth(i) * bias, "sfm/0");
+      }
+    }
+    SfmToWorld s;
+    s.T_world_sfm = truth(0);
+    t.set_registration(30, "sfm/0", s);
+  };
+  TrajectoryOptions o;
+  o.colour_gate_p = 0;  // the biased chain is not refused: the diagnostic replaces its rotations
+  o.colour_weight_rounds = 0;
+  const auto worst_rotation_deg = [](const std::vector<TrajectorySample>& out) {
+    double worst = 0;
+    for (const auto& s : out)
+      worst = std::max(
+          worst,
+          Eigen::AngleAxisd((truth(static_cast<int>(s.seq)).inverse() * s.T_world_camera).linear()).angle() *
+              180 / M_PI);
+    return worst;
+  };
+  AbsoluteTrajectory as_measured(o);
+  feed(as_measured);
+  FinalReport rep;
+  const double measured = worst_rotation_deg(as_measured.recompose_final(&rep));
+  EXPECT_EQ(rep.colour_rotations_from_gt, 0);
+  o.diagnostic_gt_colour_rotation = true;
+  AbsoluteTrajectory from_gt(o);
+  feed(from_gt);
+  const double oracle = worst_rotation_deg(from_gt.recompose_final(&rep));
+  EXPECT_EQ(rep.colour_rotations_from_gt, 5) << rep.summary();
+  EXPECT_NE(rep.summary().find("5 colour edge rotations taken from the ground truth"), std::string::npos)
+      << rep.summary();
+  EXPECT_GT(measured, 1.0);  // the chain's bias reaches 2.5 deg, the depth drift 3.4 deg
+  EXPECT_LT(oracle, 0.5 * measured);
 }
 
 TEST(ChiSquare, QuantilesMatchTheTables) {

@@ -96,6 +96,11 @@ struct TrajectoryOptions {
   /// least-squares solve and the estimate; 0: colour_sigma_m / _deg as given. The
   /// factors are in FinalReport::result.sigma_factors.
   int colour_weight_rounds = 1;
+  /// Diagnostic, never for a result: each colour edge takes the ground truth's relative
+  /// rotation between its keyframes (where both have one, add_ground_truth) instead of the
+  /// SFM chain's; counted in FinalReport::colour_rotations_from_gt. It measures how much of
+  /// the final trajectory's error the colour rotations' own error explains.
+  bool diagnostic_gt_colour_rotation = false;
   /// Also an edge from each chain's origin keyframe to every registered keyframe of the
   /// chain (eq. 11 relative to the origin: the Besl registration included).
   bool registration_edges = false;
@@ -136,6 +141,7 @@ struct FinalReport {
   int colour_edges_refused = 0;          ///< by the consistency gate, edge by edge
   int chains_refused = 0;                ///< by the gate over a chain's edges
   int colour_edges_used = 0;             ///< in the graph after the gate
+  int colour_rotations_from_gt = 0;      ///< TrajectoryOptions::diagnostic_gt_colour_rotation
   int loop_edges = 0;                    ///< loop closures in the graph
   int loop_edges_refused = 0;            ///< by the consistency gate
   int feature_edges = 0;                 ///< feature motions (frame against its keyframe) in the graph
