@@ -184,6 +184,7 @@ class Executor::Impl::StepContext final : public Context {
   [[nodiscard]] const Packet* input_packet(const PortDecl* port) const override;
   void emit_packet(const PortDecl* port, Packet packet) override;
   void release_bound(const PortDecl* port, const Header& upto) override;
+  [[nodiscard]] std::int64_t complete_upto(const PortDecl* port) const override;
 
  private:
   NodeRt& node_;

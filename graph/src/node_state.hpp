@@ -45,6 +45,7 @@ struct PendingStep {
   Header header;        // the step header: progress bound for the outputs
   std::vector<std::pair<int, Packet>> outputs;
   std::vector<std::pair<int, Header>> releases;  // Context::release() on Emits::kLater ports
+  std::vector<std::int64_t> complete_upto;       // per input port, when formed (Context::input_complete_upto)
 };
 
 struct NodeRt {

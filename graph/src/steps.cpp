@@ -6,6 +6,7 @@
 // skipped or gated message releases its partners; a port declared Emits::kLater moves
 // its bound only with what it emits or releases.
 #include <algorithm>
+#include <limits>
 
 #include "executor_impl.hpp"
 
@@ -59,6 +60,12 @@ void Executor::Impl::StepContext::release_bound(const PortDecl* port, const Head
   const int i = node_.spec->output_index(port);
   if (i < 0) throw std::logic_error(std::string("release on undeclared output port '") + port->name + "'");
   step_.releases.emplace_back(i, upto);
+}
+
+std::int64_t Executor::Impl::StepContext::complete_upto(const PortDecl* port) const {
+  const int i = node_.spec->input_index(port);
+  if (i < 0 || static_cast<std::size_t>(i) >= step_.complete_upto.size()) return -1;
+  return step_.complete_upto[static_cast<std::size_t>(i)];
 }
 
 bool Executor::Impl::startable(NodeRt& n) const {
@@ -217,6 +224,18 @@ bool Executor::Impl::form_step(NodeRt* n, StepSlot& w, Clock::time_point now) {
   take_credits(*n);
   PendingStep* step = n->new_step();
   step->header = std::move(header);
+  // How far each input is complete after this step's inputs left their queues: the
+  // producer's bound, less a message still queued (queues hold seq order).
+  step->complete_upto.assign(n->in_edges.size(), -1);
+  for (std::size_t i = 0; i < n->in_edges.size(); ++i)
+    if (const EdgeRt* e = n->in_edges[i]) {
+      std::int64_t c = e->ended && e->queue.empty() && e->backlog.empty()
+                           ? std::numeric_limits<std::int64_t>::max()
+                           : e->bound_seq;
+      if (!e->queue.empty())
+        c = std::min(c, static_cast<std::int64_t>(e->queue.front().packet.header().seq) - 1);
+      step->complete_upto[i] = c;
+    }
   n->pending.push_back(step);
   w.step = step;
   return true;

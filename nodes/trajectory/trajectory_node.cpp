@@ -31,16 +31,15 @@ class TrajectoryNode : public Node {
     s.input(kFrame).input(kLoops).input(kFeatures);
     s.output(kPose).output(kFinalPose).output(kSfmPoints).output(kDepthPoints).output(kReport);
     s.param(&T::mode, "mode", {{"sfm", T::Mode::kSfm}, {"icp", T::Mode::kIcp}}, "sfm | icp: depth unchanged");
-    s.param(&T::between, "between_keyframes",
-            {{"bracket", T::Between::kBracket}, {"forward", T::Between::kForward}},
+    s.param(&T::between, "between_keyframes", mapping::between_names(),
             "ICP motion corrected towards the next keyframe | forward (eq. 11)");
     const auto ranged = [&s](auto member, const char* name, const char* doc, double lo, double hi,
                              const char* unit = "") { s.param(member, name, doc).range(lo, hi).unit(unit); };
     ranged(&T::max_lag_frames, "max_lag_frames", "a frame waits at most this for the colour chain", 0, 1e9);
-    s.param(&T::streaming, "streaming",
-            {{"pose_graph", T::Streaming::kPoseGraph}, {"eq11", T::Streaming::kEq11}},
+    s.param(&T::streaming, "streaming", mapping::streaming_names(),
             "streaming poses: the pose graph up to the colour answer that covers them | eq. 11");
-    s.param(&T::final_mode, "final", {{"pose_graph", T::Final::kPoseGraph}, {"eq11", T::Final::kEq11}},
+    s.param(&T::release, "release", mapping::release_names(), "leaves once colour covers it | answered it");
+    s.param(&T::final_mode, "final", mapping::final_names(),
             "final trajectory: keyframe pose graph | eq. 11 again with the final registrations");
     ranged(&T::graph_keyframe_frames, "graph_keyframe_frames", "a depth vertex every N frames", 1, 1e6);
     ranged(&T::depth_sigma_m, "depth_sigma_m", "per-frame sigma of the ICP information", 1e-6, 1, "m");
@@ -84,6 +83,7 @@ class TrajectoryNode : public Node {
     if (const auto r = ctx.get(kRegistration)) traj_.add_registration(ctx.header_of(kRegistration).seq, *r);
     if (const auto l = ctx.get(kLoops)) traj_.add_loop(ctx.header_of(kLoops).seq, *l);
     if (const auto m = ctx.get(kFeatures)) traj_.add_feature_motion(ctx.header_of(kFeatures).seq, *m);
+    traj_.set_colour_progress(ctx.input_complete_upto(kTies));
     emit_ready(ctx, false);
   }
 

@@ -352,6 +352,27 @@ TEST(Executor, HeldOutputThatSkipsReleasesPartnersAtOnce) {
   EXPECT_EQ(edge_metrics(r, "join.c").late, 0u);  // released, never waited for
 }
 
+// Context::input_complete_upto: a node aligned with `any` sees how far a gated input is
+// complete, never beyond what has arrived, never going back, and at the end past the
+// last kept seq (the gate's skipped seqs move the producer's bound).
+TEST(Executor, InputCompleteUptoFollowsAGatedProducer) {
+  for (const int threads : {1, 2}) {
+    collected().clear();
+    GraphBuilder b;
+    b.node("src", "counter", {{"count", std::int64_t{60}}});
+    b.node("gate", "relay", {{"keep_every", std::int64_t{7}}, {"sleep_us", std::int64_t{200}}});
+    b.node("watch", "progress", {{"keep_every", std::int64_t{7}}}, 1, AlignBy::kAny);
+    b.edge("src.out", "gate.in").edge("gate.out", "watch.in").edge("src.out", "watch.tick", 64);
+    const RunResult r = run_with_timeout(b, threads);
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.error;
+    const auto& upto = collected().values["watch"];
+    ASSERT_FALSE(upto.empty());
+    for (std::size_t i = 1; i < upto.size(); ++i) EXPECT_GE(upto[i], upto[i - 1]) << i;
+    EXPECT_GE(upto.back(), 56) << threads << " threads";   // the last kept seq
+    EXPECT_LT(upto.front(), 59) << threads << " threads";  // the ticks run ahead of the slow gate
+  }
+}
+
 // A partner that lags more than the consumer's queue holds: the full queue bounds the
 // wait; the steps that went without it are counted, the late messages dropped as
 // unmatched, and nothing stalls.

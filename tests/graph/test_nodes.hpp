@@ -278,7 +278,39 @@ class Tally : public Node {
   std::vector<std::uint64_t> late_;
 };
 
+/// With `align: any`: at every step, how far its input `in` (a gated relay keeping seqs
+/// divisible by `keep_every`) is complete (Context::input_complete_upto). Throws when the
+/// value claims a seq of `in` that has not arrived; records the values under its name.
+class Progress : public Node {
+ public:
+  static constexpr Input<std::int64_t> kTick{"tick", "every seq"};
+  static constexpr Input<std::int64_t> kIn{"in", "the gated stream", true};
+  static void describe(NodeSpec& s) {
+    s.doc("Watches how far an input is complete.").traits(kSink).input(kTick).input(kIn);
+    s.param("keep_every", 1, "the gate of `in`: seqs divisible by this").min(1);
+  }
+  explicit Progress(const NodeConfig& c)
+      : name_(c.name), keep_every_(static_cast<std::uint64_t>(c.params.get<int>("keep_every"))) {}
+  void process(Context& ctx) override {
+    if (ctx.has(kIn)) seen_.push_back(ctx.header_of(kIn).seq);
+    const std::int64_t upto = ctx.input_complete_upto(kIn);
+    // Every kept seq at or below `upto` must have arrived, in order.
+    const std::int64_t kept = upto < 0 ? 0 : upto / static_cast<std::int64_t>(keep_every_) + 1;
+    if (static_cast<std::int64_t>(seen_.size()) < kept)
+      throw std::logic_error("input_complete_upto " + std::to_string(upto) + " but only " +
+                             std::to_string(seen_.size()) + " messages of `in` arrived");
+    std::lock_guard lk(collected().mu);
+    collected().values[name_].push_back(upto);
+  }
+
+ private:
+  std::string name_;
+  std::uint64_t keep_every_;
+  std::vector<std::uint64_t> seen_;
+};
+
 inline void register_test_nodes(Registry& r) {
+  r.add_node<Progress>("progress");
   r.add_node<Tally>("tally");
   r.add_node<Hold>("hold");
   r.add_node<Rendezvous>("rendezvous");

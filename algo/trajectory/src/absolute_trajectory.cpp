@@ -659,15 +659,36 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   }
   // Answers in seq order, each once the depth poses (and information, loop answers) up to it are in:
   // the frames up to it composed with the data up to it.
+  const bool answered = options_.release == TrajectoryOptions::Release::kAnswered;
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
     if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
         (wait_loops_ && options_.streaming_loops && (!loops_upto_ || *loops_upto_ < r)) ||
         (wait_features_ && (!features_upto_ || *features_upto_ < r)))
       break;
+    if (answered) {
+      // The frames before it leave forward from the last answer; it with its own solve.
+      if (answered_upto_ < static_cast<std::int64_t>(r)) break;
+      if (r > 0) emit_forward(r - 1, out);
+    }
     answers_.erase(answers_.begin());
     last_answer_ = r;
+    const std::size_t before = out.size();
     emit(r, r);
+    if (answered && out.size() > before && out.back().seq == r) anchor_.emplace(r, out.back().T_world_camera);
+  }
+  if (answered && answered_upto_ >= 0) {
+    // Answered frames whose other data is in too (the ICP information and the feature
+    // motions decide whether a frame gets a solve), up to the next answer still waiting.
+    std::int64_t upto = answered_upto_;
+    const auto limit = [&upto](bool wait, const std::optional<std::uint64_t>& got) {
+      if (wait) upto = std::min(upto, got ? static_cast<std::int64_t>(*got) : -1);
+    };
+    limit(wait_info_, info_upto_);
+    limit(wait_features_, features_upto_);
+    limit(wait_loops_ && options_.streaming_loops, loops_upto_);
+    if (!answers_.empty()) upto = std::min(upto, static_cast<std::int64_t>(*answers_.begin()) - 1);
+    if (upto >= 0) emit_forward(static_cast<std::uint64_t>(upto), out);
   }
   if (flush) {
     emit(depth_.rbegin()->first, kAll);
@@ -686,6 +707,38 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
     }
   }
   return out;
+}
+
+void AbsoluteTrajectory::emit_forward(std::uint64_t upto, std::vector<TrajectorySample>& out) {
+  const std::uint64_t from = emitted_upto_ ? *emitted_upto_ + 1 : 0;
+  for (auto it = depth_.lower_bound(from); it != depth_.end() && it->first <= upto; ++it) {
+    const std::uint64_t k = it->first;
+    // A feature edge the graph takes (on a direction depth leaves degenerate) that came
+    // since the anchor: the frame gets a solve over the data up to it.
+    bool edge = false;
+    if (!registrations_.empty())
+      for (auto f = features_.begin(); f != features_.end() && !edge; ++f)
+        edge = f->first.second <= k && (!anchor_ || f->first.second > anchor_->first) &&
+               depth_.count(f->first.first) &&
+               !degenerate_translation(f->first.first, f->first.second).isZero();
+    if (edge) {
+      auto s = streaming(k, k);
+      if (!s.empty() && s.back().seq == k) {
+        anchor_.emplace(k, s.back().T_world_camera);
+        out.push_back(std::move(s.back()));
+        emitted_upto_ = k;
+        continue;
+      }
+    }
+    const auto& [stamp, D] = it->second;
+    TrajectorySample s{k, stamp, D, "icp"};
+    if (anchor_) {
+      s.T_world_camera = anchor_->second * depth_.at(anchor_->first).second.inverse() * D;
+      s.source = "graph:" + std::to_string(anchor_->first) + "+icp";
+    }
+    out.push_back(std::move(s));
+    emitted_upto_ = k;
+  }
 }
 
 void VoxelCloud::add(const Eigen::Vector3d& p, const std::array<std::uint8_t, 3>* rgb) {

@@ -151,6 +151,7 @@ void TrajectoryBuilder::add_tie_points(std::uint64_t seq, const TiePoints& t) {
   }
   traj_.add_keyframe(t.cur_seq, t.T_sfm_cur, t.sfm_frame);
   chain_of_[seq] = t.sfm_frame;
+  tie_seqs_.insert(seq);
   auto& far = far_points_[t.sfm_frame];
   far.insert(far.end(), t.sfm_only.begin(), t.sfm_only.end());
 }
@@ -165,6 +166,7 @@ void TrajectoryBuilder::resolve_registrations(bool flush) {
     if (chain == chain_of_.end()) break;  // its tie points have not arrived yet
     if (!it->second.valid) {
       traj_.add_answer(it->first);
+      resolved_upto_ = it->first;
       it = pending_reg_.erase(it);
       continue;
     }
@@ -177,8 +179,16 @@ void TrajectoryBuilder::resolve_registrations(bool flush) {
     s.T_world_sfm = *origin_pose * T_color_depth_.inverse() * it->second.T_depth_sfm;
     s.scale_xyz = Eigen::Vector3d::Constant(it->second.scale);
     traj_.set_registration(it->first, chain->second, s);
+    resolved_upto_ = it->first;
     it = pending_reg_.erase(it);
   }
+  // Answered up to: the colour chain has passed the frame, and the first keyframe pair
+  // after the last resolved registration (its registration still to come) lies beyond.
+  // Answers come in seq order, so a pair skipped before a later answer is answered too.
+  std::int64_t answered = tie_complete_;
+  const auto open = resolved_upto_ ? tie_seqs_.upper_bound(*resolved_upto_) : tie_seqs_.begin();
+  if (open != tie_seqs_.end()) answered = std::min(answered, static_cast<std::int64_t>(*open) - 1);
+  traj_.set_answered_upto(answered);
 }
 
 std::vector<TrajectorySample> TrajectoryBuilder::take_ready(bool flush) {

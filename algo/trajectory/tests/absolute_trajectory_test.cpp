@@ -243,6 +243,86 @@ TEST(Trajectory, StreamingDoesNotDependOnArrivalOrder) {
   }
 }
 
+// release: answered. A frame leaves once the colour chain has answered up to it: a frame
+// with an answer of its own gets the pose graph over the data up to it, the others follow
+// the depth motion from the last such frame. Fed step by step or all at once, the poses
+// are the same bit for bit.
+TEST(Trajectory, AnsweredReleaseLeavesEachFrameOnceTheColourChainPassedIt) {
+  const World w;
+  SfmToWorld off = w.s;  // a registration 5 cm off: the solved frames show it
+  off.T_world_sfm.translation() += Eigen::Vector3d(0.05, 0, 0);
+  TrajectoryOptions o;
+  o.release = TrajectoryOptions::Release::kAnswered;
+  o.max_lag_frames = 1000;
+  const auto feed = [&](AbsoluteTrajectory& t, int from, int to) {
+    for (int i = from; i < to; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      Eigen::Isometry3d drift = gt_pose(i);
+      drift.translation() += Eigen::Vector3d(0.002 * i, 0, 0);  // depth tracking drifts
+      t.add_depth_pose(seq, 0.1 * i, drift);
+      t.add_depth_information(seq, Information6d::Identity() * 1e4, 100);
+      t.add_information_upto(seq);
+      if (i % 5 == 0) t.add_keyframe(seq, w.sfm_pose(gt_pose(i)), "sfm/0");
+    }
+  };
+  std::vector<TrajectorySample> a, b;
+  const auto take = [](AbsoluteTrajectory& t, std::vector<TrajectorySample>& into, bool flush = false) {
+    for (auto& s : t.take_ready(flush)) into.push_back(std::move(s));
+  };
+  {
+    AbsoluteTrajectory t(o);
+    t.set_wait_for_information(true);
+    feed(t, 0, 8);
+    take(t, a);
+    EXPECT_TRUE(a.empty());  // nothing answered yet
+    t.set_answered_upto(3);
+    take(t, a);
+    ASSERT_EQ(a.size(), 4u);  // frames 0-3: no answer before them, the depth poses
+    EXPECT_EQ(a[3].source, "icp");
+    t.set_registration(5, "sfm/0", off);
+    take(t, a);
+    EXPECT_EQ(a.size(), 4u);  // the answer at 5 waits until the chain has passed it
+    t.set_answered_upto(7);
+    take(t, a);
+    ASSERT_EQ(a.size(), 8u);
+    EXPECT_EQ(a[4].source, "icp");
+    EXPECT_EQ(a[5].source.rfind("graph:", 0), 0u) << a[5].source;
+    EXPECT_EQ(a[7].source, "graph:5+icp");
+    feed(t, 8, 20);
+    t.set_registration(10, "sfm/0", w.s);
+    t.set_answered_upto(19);
+    take(t, a);
+    take(t, a, true);
+  }
+  {
+    AbsoluteTrajectory t(o);
+    t.set_wait_for_information(true);
+    feed(t, 0, 20);
+    t.set_registration(5, "sfm/0", off);
+    t.set_registration(10, "sfm/0", w.s);
+    t.set_answered_upto(19);
+    take(t, b);
+    take(t, b, true);
+  }
+  ASSERT_EQ(a.size(), 20u);
+  ASSERT_EQ(b.size(), 20u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].seq, i);
+    EXPECT_EQ(a[i].source, b[i].source) << i;
+    EXPECT_EQ(std::memcmp(a[i].T_world_camera.data(), b[i].T_world_camera.data(), sizeof(double) * 16), 0)
+        << "frame " << i;
+  }
+  // Frame 7 follows the depth motion from frame 5's solved pose.
+  const auto D = [](int i) {
+    Eigen::Isometry3d d = gt_pose(i);
+    d.translation() += Eigen::Vector3d(0.002 * i, 0, 0);
+    return d;
+  };
+  const Eigen::Isometry3d expect7 = a[5].T_world_camera * D(5).inverse() * D(7);
+  EXPECT_LT((a[7].T_world_camera.matrix() - expect7.matrix()).norm(), 1e-12);
+  EXPECT_EQ(a[12].source, "graph:10+icp");
+}
+
 // With streaming_loops and wait_for_loops, a colour answer is used only once the loop
 // closures have answered up to it: the streaming solve over the data up to it then has
 // every loop edge up to it. Without streaming_loops they are left to the final graph.

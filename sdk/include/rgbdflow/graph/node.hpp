@@ -46,7 +46,7 @@
 namespace rgbdflow {
 
 /// Bumped whenever a change to the headers breaks binary compatibility of plugins.
-inline constexpr int kAbiVersion = 5;
+inline constexpr int kAbiVersion = 6;
 
 enum Traits : unsigned {
   kNoTraits = 0,
@@ -413,9 +413,19 @@ class Context {
   /// <= upto.seq (stamp <= upto.stamp_ns), e.g. it decided to skip buffered inputs.
   /// Consumers waiting for those partners go on. Ignored for Emits::kPerStep ports.
   void release(const PortDecl& port, const Header& upto) { release_bound(&port, upto); }
+  /// How far `input` is complete when this step was formed: every message on it with a
+  /// seq at or below the value has been given to this node (in this step or an earlier
+  /// one) or will never come (the producer's progress bound, less what still waits in
+  /// the queue). -1: nothing known yet; also an unconnected input and flush(). A node
+  /// that answers in seq order reads it to answer seqs a partner stream has nothing for
+  /// (`trajectory` with `release: answered`: the colour chain has passed frame k).
+  [[nodiscard]] std::int64_t input_complete_upto(const PortDecl& input) const {
+    return complete_upto(&input);
+  }
 
  protected:
   [[nodiscard]] virtual const Packet* input_packet(const PortDecl* port) const = 0;
+  [[nodiscard]] virtual std::int64_t complete_upto(const PortDecl* /*port*/) const { return -1; }
   virtual void emit_packet(const PortDecl* port, Packet packet) = 0;
   virtual void release_bound(const PortDecl* /*port*/, const Header& /*upto*/) {}
 };

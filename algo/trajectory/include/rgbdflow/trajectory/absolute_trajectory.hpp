@@ -68,9 +68,21 @@ struct TrajectoryOptions {
   ///    streaming output converges to the final one);
   ///  kEq11: eq. 11 (compose) with the registrations up to that answer.
   enum class Streaming { kEq11, kPoseGraph };
+  /// When a streaming frame leaves:
+  ///  kCovered: once the first registration message at or after it has come (the frames
+  ///    between two colour keyframes are then bracketed between both; the latency is
+  ///    the wait for the next keyframe's answer);
+  ///  kAnswered: once the colour chain has answered everything up to it
+  ///    (set_answered_upto: it has passed the frame, and every keyframe pair up to it
+  ///    has its registration message): a frame with an answer of its own gets the pose
+  ///    graph over the data up to it, every other frame the last such frame's pose
+  ///    composed with the depth motion since (forward, no bracket). The latency is the
+  ///    colour chain's processing of the frame itself. Both are deterministic.
+  enum class Release { kCovered, kAnswered };
   Mode mode = Mode::kSfm;
   Streaming streaming = Streaming::kPoseGraph;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
   Between between = Between::kBracket;
+  Release release = Release::kCovered;
   int max_lag_frames = 30;  ///< a frame waits at most this many frames for a registered keyframe
   Final final_mode = Final::kPoseGraph;
   int graph_keyframe_frames = 10;  ///< a depth vertex every this many frames
@@ -132,6 +144,23 @@ struct TrajectoryOptions {
 };
 
 /// What the final pose graph did (kPoseGraph).
+/// The options' choices by name, for parameters (the default first).
+inline std::vector<std::pair<std::string, TrajectoryOptions::Between>> between_names() {
+  return {{"bracket", TrajectoryOptions::Between::kBracket},
+          {"forward", TrajectoryOptions::Between::kForward}};
+}
+inline std::vector<std::pair<std::string, TrajectoryOptions::Streaming>> streaming_names() {
+  return {{"pose_graph", TrajectoryOptions::Streaming::kPoseGraph},
+          {"eq11", TrajectoryOptions::Streaming::kEq11}};
+}
+inline std::vector<std::pair<std::string, TrajectoryOptions::Final>> final_names() {
+  return {{"pose_graph", TrajectoryOptions::Final::kPoseGraph}, {"eq11", TrajectoryOptions::Final::kEq11}};
+}
+inline std::vector<std::pair<std::string, TrajectoryOptions::Release>> release_names() {
+  return {{"covered", TrajectoryOptions::Release::kCovered},
+          {"answered", TrajectoryOptions::Release::kAnswered}};
+}
+
 struct FinalReport {
   bool graph = false;  ///< the pose graph ran
   PoseGraphResult result;
@@ -282,6 +311,9 @@ class AbsoluteTrajectory {
   /// (their pose depends on timing: the fallback of a colour chain that lags).
   [[nodiscard]] int lag_releases() const { return lag_releases_; }
   [[nodiscard]] int streaming_solves() const { return streaming_solves_; }
+  /// Release::kAnswered: the colour chain has answered every frame up to `seq` (no
+  /// registration message at or below it is still to come). Only moves forward.
+  void set_answered_upto(std::int64_t seq) { answered_upto_ = std::max(answered_upto_, seq); }
 
   /// Frames ready to emit; `flush` emits everything still pending.
   std::vector<TrajectorySample> take_ready(bool flush = false);
@@ -346,6 +378,13 @@ class AbsoluteTrajectory {
   int lag_releases_ = 0, streaming_solves_ = 0;
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
   std::optional<std::uint64_t> emitted_upto_;
+  std::int64_t answered_upto_ = -1;
+  /// Release::kAnswered: the last frame placed by a streaming solve and its pose; the
+  /// frames after it follow the depth motion from it.
+  std::optional<std::pair<std::uint64_t, Eigen::Isometry3d>> anchor_;
+  /// Release::kAnswered: frames after the last emitted one up to `upto` (those with a
+  /// depth pose), forward from anchor_.
+  void emit_forward(std::uint64_t upto, std::vector<TrajectorySample>& out);
 };
 
 /// Sparse voxel grid keeping one averaged point (and colour) per voxel: bounded-memory

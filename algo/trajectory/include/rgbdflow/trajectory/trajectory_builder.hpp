@@ -88,6 +88,12 @@ class TrajectoryBuilder {
   /// frame), used once those tie points and the chain origin's depth pose are known.
   void add_registration(std::uint64_t seq, const Registration& registration);
 
+  /// The tie points input is complete up to `seq` (Context::input_complete_upto): the
+  /// colour chain has passed every frame up to it. With TrajectoryOptions::Release::
+  /// kAnswered, a frame leaves once this has passed it and every keyframe pair up to it
+  /// has its registration message.
+  void set_colour_progress(std::int64_t seq) { tie_complete_ = std::max(tie_complete_, seq); }
+
   /// Frames whose pose will not improve, in seq order (`flush`: all); their depth goes
   /// into the depth cloud.
   std::vector<TrajectorySample> take_ready(bool flush);
@@ -128,6 +134,9 @@ class TrajectoryBuilder {
   std::map<std::string, std::uint64_t> origin_;  ///< chain -> its first keyframe
   std::map<std::uint64_t, std::string> chain_of_;
   std::map<std::uint64_t, Registration> pending_reg_;
+  std::set<std::uint64_t> tie_seqs_;            ///< seqs of the tie points received
+  std::int64_t tie_complete_ = -1;              ///< set_colour_progress
+  std::optional<std::uint64_t> resolved_upto_;  ///< the last registration message handed to traj_
   std::map<std::string, std::vector<Eigen::Vector3d>> far_points_;
   std::optional<std::uint64_t> first_seq_;
   /// One block's depth points in the frame of its first frame: voxel-averaged in `open`
