@@ -555,6 +555,12 @@ const SfmToWorld* AbsoluteTrajectory::registration_upto(const std::string& chain
   return it == h->second.begin() ? nullptr : &std::prev(it)->second;
 }
 
+bool AbsoluteTrajectory::registered_upto(std::uint64_t upto) const {
+  for (const auto& [chain, h] : history_)
+    if (registration_upto(chain, upto) != nullptr) return true;
+  return false;
+}
+
 bool AbsoluteTrajectory::usable(std::uint64_t k, std::uint64_t upto) const {
   const auto it = keyframes_.find(k);
   return k <= upto && it != keyframes_.end() && depth_.count(k) != 0 &&
@@ -631,7 +637,9 @@ std::vector<TrajectorySample> AbsoluteTrajectory::streaming(std::uint64_t from, 
       out.push_back(compose(it->first, upto));
     return out;
   }
-  if (options_.streaming == TrajectoryOptions::Streaming::kPoseGraph && !registrations_.empty()) {
+  // A registration up to `upto`, not any received: one for a later seq may have come
+  // early, and the poses must not depend on that.
+  if (options_.streaming == TrajectoryOptions::Streaming::kPoseGraph && registered_upto(upto)) {
     FinalReport rep;
     ++streaming_solves_;
     return solve_graph(from, upto, rep);
@@ -716,7 +724,7 @@ void AbsoluteTrajectory::emit_forward(std::uint64_t upto, std::vector<Trajectory
     // A feature edge the graph takes (on a direction depth leaves degenerate) that came
     // since the anchor: the frame gets a solve over the data up to it.
     bool edge = false;
-    if (!registrations_.empty())
+    if (registered_upto(k))
       for (auto f = features_.begin(); f != features_.end() && !edge; ++f)
         edge = f->first.second <= k && (!anchor_ || f->first.second > anchor_->first) &&
                depth_.count(f->first.first) &&

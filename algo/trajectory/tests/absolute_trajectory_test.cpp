@@ -243,6 +243,42 @@ TEST(Trajectory, StreamingDoesNotDependOnArrivalOrder) {
   }
 }
 
+// An answer without a registration (frame 5) before the first valid one (frame 10):
+// the frames up to 5 are the depth poses whether or not registration 10 has already
+// come when answer 5 is used.
+TEST(Trajectory, ALaterRegistrationThatCameEarlyDoesNotChangeEarlierFrames) {
+  const World w;
+  TrajectoryOptions o;
+  o.max_lag_frames = 1000;
+  const auto run = [&](bool early) {
+    AbsoluteTrajectory t(o);
+    t.set_wait_for_information(true);
+    for (int i = 0; i < 12; ++i) {
+      t.add_depth_pose(static_cast<std::uint64_t>(i), 0.1 * i, gt_pose(i));
+      t.add_depth_information(static_cast<std::uint64_t>(i), Information6d::Identity() * 1e4, 100);
+      if (i % 5 == 0) t.add_keyframe(static_cast<std::uint64_t>(i), w.sfm_pose(gt_pose(i)), "sfm/0");
+    }
+    t.add_answer(5);
+    if (early) t.set_registration(10, "sfm/0", w.s);
+    t.add_information_upto(11);
+    auto out = t.take_ready();
+    if (!early) {
+      t.set_registration(10, "sfm/0", w.s);
+      for (auto& s : t.take_ready()) out.push_back(std::move(s));
+    }
+    return out;
+  };
+  const auto a = run(false), b = run(true);
+  ASSERT_EQ(a.size(), 11u);
+  ASSERT_EQ(b.size(), 11u);
+  for (std::size_t i = 0; i <= 5; ++i) {
+    EXPECT_EQ(a[i].source, "icp") << i;
+    EXPECT_EQ(b[i].source, "icp") << i;
+    EXPECT_EQ(std::memcmp(a[i].T_world_camera.data(), b[i].T_world_camera.data(), sizeof(double) * 16), 0)
+        << i;
+  }
+}
+
 // release: answered. A frame leaves once the colour chain has answered up to it: a frame
 // with an answer of its own gets the pose graph over the data up to it, the others follow
 // the depth motion from the last such frame. Fed step by step or all at once, the poses

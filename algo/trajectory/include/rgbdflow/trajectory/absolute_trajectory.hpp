@@ -340,6 +340,8 @@ class AbsoluteTrajectory {
   std::vector<TrajectorySample> streaming(std::uint64_t from, std::uint64_t upto);
   [[nodiscard]] const SfmToWorld* registration_upto(const std::string& chain, std::uint64_t upto) const;
   [[nodiscard]] bool usable(std::uint64_t keyframe_seq, std::uint64_t upto = kAll) const;
+  /// Some chain has a registration received for a seq up to `upto`.
+  [[nodiscard]] bool registered_upto(std::uint64_t upto) const;
   [[nodiscard]] Eigen::Isometry3d world_pose_of_keyframe(std::uint64_t keyframe_seq,
                                                          std::uint64_t upto = kAll) const;
   TrajectoryOptions options_;
