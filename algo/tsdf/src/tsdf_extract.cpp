@@ -149,103 +149,56 @@ RenderResult TsdfVolume::render(const RenderOptions& options) const {
   }
   out.T_world_camera = T_wc;
 
-  const Eigen::Vector3d eye = T_wc.translation();
-  const Eigen::Matrix3d R_wc = T_wc.linear();
-  const float trunc = static_cast<float>(m.opt.truncation_m);
+  // The zero level set by raycast() (the tracker's ray-caster: empty leaves and internal
+  // nodes skipped, regula falsi at the crossing), over the camera depths the map's box spans.
+  PinholeCamera k;
+  k.width = options.width;
+  k.height = options.height;
+  k.fx = k.fy = f;
+  k.cx = cx;
+  k.cy = cy;
+  RaycastOptions ro;
+  ro.normals = RaycastNormals::kCentralDifference;
+  double z_lo = std::numeric_limits<double>::max(), z_hi = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                                 (c & 4) ? hi.z() : lo.z());
+    const double z = (T_wc.inverse() * corner).z();
+    z_lo = std::min(z_lo, z);
+    z_hi = std::max(z_hi, z);
+  }
+  if (!(z_hi > 0)) return out;  // the map is behind the camera
+  ro.min_depth_m = std::max(1e-3, z_lo);
+  ro.max_depth_m = z_hi;
+  const RaycastResult cast = raycast(T_wc, k, ro);
+  out.hit_pixels = cast.hit_pixels;
   const bool use_color = options.use_color && m.color;
-  std::vector<std::int64_t> hits(static_cast<std::size_t>(options.height), 0);
-
-  tbb::parallel_for(tbb::blocked_range<int>(0, options.height, 4), [&](const tbb::blocked_range<int>& rows) {
-    auto dacc = m.tsdf->getConstAccessor();
-    auto wacc = m.weight->getConstAccessor();
+  tbb::parallel_for(tbb::blocked_range<int>(0, options.height, 16), [&](const tbb::blocked_range<int>& rows) {
     std::optional<openvdb::Vec3SGrid::ConstAccessor> cacc;
     if (use_color) cacc.emplace(m.color->getConstAccessor());
-    // Trilinear TSDF in index space; false where a corner is unobserved.
-    auto sample = [&](const Eigen::Vector3d& q, float& value) {
-      const openvdb::Coord c0(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-                              static_cast<int>(std::floor(q.z())));
-      const double fx = q.x() - c0.x(), fy = q.y() - c0.y(), fz = q.z() - c0.z();
-      double acc = 0;
-      for (int k = 0; k < 8; ++k) {
-        const int i = k & 1, j = (k >> 1) & 1, l = (k >> 2) & 1;
-        const openvdb::Coord c = c0.offsetBy(i, j, l);
-        float w = 0;
-        if (!wacc.probeValue(c, w) || !(w > 0)) return false;
-        acc += dacc.getValue(c) * (i ? fx : 1 - fx) * (j ? fy : 1 - fy) * (l ? fz : 1 - fz);
-      }
-      value = static_cast<float>(acc);
-      return true;
-    };
     for (int v = rows.begin(); v != rows.end(); ++v) {
+      const float* depth = cast.depth.ptr<float>(v);
+      const cv::Vec3f* normal = cast.normals.ptr<cv::Vec3f>(v);
       auto* px = out.image.ptr<cv::Vec3b>(v);
       for (int u = 0; u < options.width; ++u) {
-        const Eigen::Vector3d dir = (R_wc * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0)).normalized();
-        // slab test against the map's bounding box
-        double t0 = 0, t1 = std::numeric_limits<double>::max();
-        for (int a = 0; a < 3; ++a) {
-          const double inv = 1.0 / dir[a];
-          double ta = (lo[a] - eye[a]) * inv, tb = (hi[a] - eye[a]) * inv;
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
+        if (!(depth[u] > 0)) continue;
+        const Eigen::Vector3d ray((u - cx) / f, (v - cy) / f, 1.0);
+        const Eigen::Vector3d n(normal[u][0], normal[u][1], normal[u][2]);  // camera frame, towards it
+        const double shade = 0.25 + 0.75 * std::max(0.0, -n.dot(ray.normalized()));
+        cv::Vec3d base(200, 200, 200);  // BGR
+        if (use_color) {
+          const Eigen::Vector3d p = (T_wc * (static_cast<double>(depth[u]) * ray)) / vs;
+          openvdb::Vec3s col(200, 200, 200);
+          const openvdb::Coord c(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())),
+                                 static_cast<int>(std::lround(p.z())));
+          if (cacc->probeValue(c, col)) base = cv::Vec3d(col[2], col[1], col[0]);
         }
-        if (t0 >= t1) continue;
-        double t = t0, t_prev = -1;
-        float v_prev = 0;
-        bool hit = false;
-        while (t < t1) {
-          const Eigen::Vector3d q = (eye + t * dir) / vs;
-          const openvdb::Coord c(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())),
-                                 static_cast<int>(std::lround(q.z())));
-          float w = 0;
-          const bool observed = wacc.probeValue(c, w) && w > 0;
-          if (!observed) {
-            // skip never-allocated space quickly; inside a leaf step one voxel
-            t += wacc.probeConstLeaf(c) ? vs : 4 * vs;
-            t_prev = -1;
-            continue;
-          }
-          float val = 0;
-          if (!sample(q, val)) {
-            t += 0.5 * vs;
-            t_prev = -1;
-            continue;
-          }
-          if (t_prev >= 0 && v_prev > 0 && val <= 0) {
-            // front-face crossing: linear interpolation of the zero between samples
-            const double th = t_prev + (t - t_prev) * v_prev / (v_prev - val);
-            const Eigen::Vector3d qh = (eye + th * dir) / vs;
-            float gx0, gx1, gy0, gy1, gz0, gz1;
-            const double h = 0.5;
-            if (sample(qh + Eigen::Vector3d(h, 0, 0), gx1) && sample(qh - Eigen::Vector3d(h, 0, 0), gx0) &&
-                sample(qh + Eigen::Vector3d(0, h, 0), gy1) && sample(qh - Eigen::Vector3d(0, h, 0), gy0) &&
-                sample(qh + Eigen::Vector3d(0, 0, h), gz1) && sample(qh - Eigen::Vector3d(0, 0, h), gz0)) {
-              const Eigen::Vector3d n = Eigen::Vector3d(gx1 - gx0, gy1 - gy0, gz1 - gz0).normalized();
-              const double shade = 0.25 + 0.75 * std::max(0.0, -n.dot(dir));
-              cv::Vec3d base(200, 200, 200);  // BGR
-              if (use_color) {
-                openvdb::Vec3s col(200, 200, 200);
-                const openvdb::Coord ch(static_cast<int>(std::lround(qh.x())),
-                                        static_cast<int>(std::lround(qh.y())),
-                                        static_cast<int>(std::lround(qh.z())));
-                if (cacc->probeValue(ch, col)) base = cv::Vec3d(col[2], col[1], col[0]);
-              }
-              px[u] = cv::Vec3b(cv::saturate_cast<std::uint8_t>(base[0] * shade),
-                                cv::saturate_cast<std::uint8_t>(base[1] * shade),
-                                cv::saturate_cast<std::uint8_t>(base[2] * shade));
-              hit = true;
-            }
-            if (hit) break;
-          }
-          t_prev = t;
-          v_prev = val;
-          t += std::max(0.5 * vs, 0.5 * static_cast<double>(std::min(std::abs(val), trunc)));
-        }
-        if (hit) ++hits[static_cast<std::size_t>(v)];
+        px[u] = cv::Vec3b(cv::saturate_cast<std::uint8_t>(base[0] * shade),
+                          cv::saturate_cast<std::uint8_t>(base[1] * shade),
+                          cv::saturate_cast<std::uint8_t>(base[2] * shade));
       }
     }
   });
-  for (auto h : hits) out.hit_pixels += h;
   return out;
 }
 

@@ -247,7 +247,9 @@ class TsdfVolume {
   /// to cells whose eight corners are observed.
   [[nodiscard]] Mesh extract_mesh(const MeshOptions& options = {}) const;
 
-  /// Ray-cast (sphere-traced) shaded picture of the zero level set.
+  /// Shaded picture of the zero level set: raycast() into a pinhole camera of the
+  /// options' field of view over the camera depths the map's box spans, Lambert shading
+  /// from its normals, the colour grid's colour at each hit.
   [[nodiscard]] RenderResult render(const RenderOptions& options) const;
 
   /// Depth and normal maps of the zero level set seen by a pinhole camera at
