@@ -6,7 +6,7 @@
 // parameters are relaxed so that kitchen-50's short chains get a scale and the whole
 // colour path (registrations, colour edges, streaming pose-graph solves) runs; with the
 // defaults no scale is accepted there. Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or
-// /work/shared/data) is absent.
+// /work/shared/data) is absent. The same again with `trajectory.release: answered`.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -37,12 +37,12 @@ struct Poses {
   std::string mesh;  ///< mesh.ply of the map, bytes
 };
 
-Poses run(int threads) {
+Poses run(int threads, const std::string& extra = "") {
   const char* src = std::getenv("RGBDFLOW_SOURCE_DIR");
   const std::string file =
       std::string(src ? src : RGBDFLOW_SOURCE_DIR_DEFAULT) + "/examples/enhanced_rgbd_mapping_tum.yaml";
-  const auto out =
-      std::filesystem::temp_directory_path() / ("rgbdflow_determinism_test_" + std::to_string(threads));
+  const auto out = std::filesystem::temp_directory_path() /
+                   ("rgbdflow_determinism_test_" + std::to_string(threads) + (extra.empty() ? "" : "_extra"));
   std::filesystem::remove_all(out);
   Registry registry;
   PluginLoader plugins;
@@ -50,6 +50,7 @@ Poses run(int threads) {
   lo.loader = &plugins;
   lo.overrides = {"camera.path=" + kitchen50(), "sift.contrast_threshold=0.02", "tri.min_common_tracks=8",
                   "pauta.max_relative_sigma=0.5", "tri.max_range_sigma=0"};
+  if (!extra.empty()) lo.overrides.push_back(extra);
   const GraphDef graph = load_graph_file(file, registry, lo);
   Poses p;
   std::mutex m;
@@ -98,6 +99,18 @@ TEST(Determinism, MainJobOnKitchen50IsBitIdenticalForAnyThreadCount) {
   EXPECT_TRUE(one.mesh == two.mesh) << "mesh.ply differs";
   expect_identical(one.streaming, two.streaming, "streaming, 1 vs 2 threads");
   expect_identical(one.final_poses, two.final_poses, "final, 1 vs 2 threads");
+}
+
+// The same with `trajectory.release: answered`: each streaming pose leaves once the
+// colour chain has passed its frame (Context::input_complete_upto), which depends on
+// timing; the poses must not.
+TEST(Determinism, AnsweredReleaseOnKitchen50IsBitIdenticalForAnyThreadCount) {
+  if (!std::filesystem::exists(kitchen50() + "/rgb.txt")) GTEST_SKIP() << "kitchen-50 not found";
+  const Poses one = run(1, "trajectory.release=answered"), two = run(2, "trajectory.release=answered");
+  ASSERT_EQ(one.streaming.size(), 50u);
+  EXPECT_GT(one.valid_registrations, 0) << "the colour path did not run";
+  expect_identical(one.streaming, two.streaming, "streaming (answered), 1 vs 2 threads");
+  expect_identical(one.final_poses, two.final_poses, "final (answered), 1 vs 2 threads");
 }
 
 }  // namespace
