@@ -10,7 +10,10 @@
 # example. The graph is enhanced_rgbd_mapping.yaml's except for what a recorded Kinect-class
 # sensor changes: the depth range is the sensor's, SIFT's pyramid starts at the image's
 # own resolution, and there is no dense stereo node (docs/benchmarks/stereo.md: on these
-# frames its far-field depths are mostly wrong).
+# frames its far-field depths are mostly wrong). Live, at the sensor's rate, add
+# `--set camera.rate_hz=30 --set trajectory.release=answered`: each streaming pose then
+# leaves once the colour chain has passed its frame, instead of waiting for the next
+# keyframe (docs/benchmarks/main-job.md, "Live mode").
 graph: enhanced_rgbd_mapping_tum
 nodes:
   camera:
