@@ -528,48 +528,42 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
     fig.reg_err = last->iterations.back().mean_abs_error_m;
     fig.reg_points = last->iterations.back().check_points;
   }
-  const std::string chain = taps.ties.at(last_seq).sfm_frame;
-  // True scale: SFM keyframe centres (colour camera) vs true colour-camera centres.
-  std::vector<Eigen::Vector3d> sfm, truth;
   const Eigen::Isometry3d T_depth_color = taps.T_color_depth.inverse();
-  bool origin = false;
-  for (const auto& [seq, t] : taps.ties) {
-    if (t.sfm_frame != chain) continue;
-    if (!origin && taps.gt.count(t.ref_seq)) {  // the chain's first keyframe is its origin
-      sfm.push_back(Eigen::Vector3d::Zero());
-      truth.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
-      origin = true;
+  // A chain's SFM keyframe centres (colour camera) and the true colour-camera centres, in
+  // keyframe order: the origin first (when it has ground truth), then every keyframe that has.
+  const auto centres = [&](const std::string& chain, std::vector<Eigen::Vector3d>& sfm,
+                           std::vector<Eigen::Vector3d>& truth) {
+    bool origin = false;
+    for (const auto& [seq, t] : taps.ties) {
+      if (t.sfm_frame != chain) continue;
+      if (!origin && taps.gt.count(t.ref_seq)) {  // the chain's first keyframe is its origin
+        sfm.push_back(Eigen::Vector3d::Zero());
+        truth.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
+        origin = true;
+      }
+      if (!taps.gt.count(t.cur_seq)) continue;
+      sfm.push_back(t.T_sfm_cur.translation());
+      truth.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
     }
-    if (!taps.gt.count(t.cur_seq)) continue;
-    sfm.push_back(t.T_sfm_cur.translation());
-    truth.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
-  }
-  if (sfm.size() >= 3) {
-    fig.scale_true = eval::align_points(sfm, truth, true).scale;
-    fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
-  }
-  // Every registered chain against its own keyframes' ground truth.
+  };
+  // Every registered chain against its own keyframes' ground truth; the table's scale
+  // error is that of the last valid registration's chain.
   std::map<std::string, const Registration*> chain_reg;  // chain -> its last valid registration
   for (const auto& [seq, r] : taps.regs)
     if (r.valid && taps.ties.count(seq)) chain_reg[taps.ties.at(seq).sfm_frame] = &r;
+  const std::string chain = taps.ties.at(last_seq).sfm_frame;  // the last valid registration's
   for (const auto& [name_c, reg] : chain_reg) {
-    std::vector<Eigen::Vector3d> cs, ct;  // its keyframes in order, the origin first
-    for (const auto& [seq, t] : taps.ties) {
-      if (t.sfm_frame != name_c) continue;
-      if (cs.empty()) {
-        if (!taps.gt.count(t.ref_seq)) break;
-        cs.push_back(Eigen::Vector3d::Zero());
-        ct.push_back((taps.gt.at(t.ref_seq).second * T_depth_color).translation());
-      }
-      if (!taps.gt.count(t.cur_seq)) break;
-      cs.push_back(t.T_sfm_cur.translation());
-      ct.push_back((taps.gt.at(t.cur_seq).second * T_depth_color).translation());
-    }
+    std::vector<Eigen::Vector3d> cs, ct;
+    centres(name_c, cs, ct);
     if (cs.size() < 3) continue;
     Figures::ChainScale c;
     c.chain = name_c;
     c.scale = reg->scale;
     c.scale_true = eval::align_points(cs, ct, true).scale;
+    if (name_c == chain) {
+      fig.scale_true = c.scale_true;
+      fig.scale_err = std::abs(fig.scale - fig.scale_true) / fig.scale_true;
+    }
     const auto half = static_cast<long>(cs.size() / 2);
     if (half >= 3 && static_cast<long>(cs.size()) - half >= 3) {
       c.half_true[0] =
@@ -944,16 +938,15 @@ int main(int argc, char** argv) {
           f.name.c_str(), f.tie_depth_err * 1e3, f.tie_sfm_err * 1e3);
   for (const auto& f : figs)
     for (const auto& c : f.chain_scales) {
+      char halves[48] = "-";
+      if (c.half_true[0] > 0)
+        std::snprintf(halves, sizeof halves, "%.5f / %.5f", c.half_true[0], c.half_true[1]);
       std::printf(
           "\n%s chain %s: accepted scale %.5f, true %.5f over its keyframes (first / second half %s); "
           "against "
           "each of its %d keyframe pairs' true baseline / SFM baseline |error| median %.2f %%, 90 %% %.2f %%",
-          f.name.c_str(), c.chain.c_str(), c.scale, c.scale_true,
-          c.half_true[0] > 0 ? (std::to_string(c.half_true[0]).substr(0, 7) + " / " +
-                                std::to_string(c.half_true[1]).substr(0, 7))
-                                   .c_str()
-                             : "-",
-          c.pairs, c.pair_median * 100, c.pair_p90 * 100);
+          f.name.c_str(), c.chain.c_str(), c.scale, c.scale_true, halves, c.pairs, c.pair_median * 100,
+          c.pair_p90 * 100);
     }
   for (const auto& f : figs)
     if (f.ray_err >= 0)

@@ -19,6 +19,7 @@
 
 #include "rgbdflow/synthetic/scene.hpp"
 #include "rgbdflow/types/camera.hpp"
+#include "rgbdflow/types/depth_noise.hpp"
 
 namespace rgbdflow::synth {
 
@@ -32,11 +33,12 @@ struct SensorOptions {
   /// Depth -> colour extrinsics: p_color = T_color_depth * p_depth.
   Eigen::Isometry3d T_color_depth = Eigen::Isometry3d::Identity();
 
-  double depth_min_m = 0.1;    ///< closer depth is missing [m]
-  double depth_max_m = 3.0;    ///< farther depth is missing; colour still sees it [m]
-  double noise_c0_m = 0.0012;  ///< sigma(z) = c0 + c2 (z - z0)^2 [m]
-  double noise_c2 = 0.0019;    ///< [1/m]
-  double noise_z0_m = 0.4;     ///< [m]
+  double depth_min_m = 0.1;  ///< closer depth is missing [m]
+  double depth_max_m = 3.0;  ///< farther depth is missing; colour still sees it [m]
+  /// sigma(z) = c0 + c2 (z - z0)^2 [m]; by default structured_light_sigma_m (types/depth_noise.hpp)
+  double noise_c0_m = kStructuredLightC0_m;
+  double noise_c2 = kStructuredLightC2;      ///< [1/m]
+  double noise_z0_m = kStructuredLightZ0_m;  ///< [m]
   Quantisation quantisation = Quantisation::kStep;
   double quant_step_m = 0.001;       ///< kStep: depth step [m]
   double disparity_step_px = 0.125;  ///< kDisparity: disparity step [px]

@@ -6,10 +6,14 @@
 
 namespace rgbdflow {
 
+inline constexpr double kStructuredLightC0_m = 0.0012;  ///< sigma at z0 [m]
+inline constexpr double kStructuredLightC2 = 0.0019;    ///< growth with (z - z0)^2 [1/m]
+inline constexpr double kStructuredLightZ0_m = 0.4;     ///< [m]
+
 template <class T>
 constexpr T structured_light_sigma_m(T z_m) {
-  const T d = z_m - T(0.4);
-  return T(0.0012) + T(0.0019) * d * d;
+  const T d = z_m - T(kStructuredLightZ0_m);
+  return T(kStructuredLightC0_m) + T(kStructuredLightC2) * d * d;
 }
 
 }  // namespace rgbdflow
