@@ -145,6 +145,12 @@ void add_timed_types(const Registry& from, Registry& to, NodeCpu& cpu) {
 GraphDef load_for(const Args& a, const std::string& input, Registry& registry, const LoadOptions& lo) {
   if (input == "synthetic") return load_graph_file(a.graph, registry, lo);
   if (a.graph_tum == "swap") {
+    // Loaded as written first (without the --set values, which are for the swapped
+    // camera): its errors name the file, line and column; the swapped text below is
+    // yaml-cpp's re-emission, with other line numbers.
+    LoadOptions as_written = lo;
+    as_written.overrides.clear();
+    load_graph_file(a.graph, registry, as_written);
     YAML::Node root = YAML::LoadFile(a.graph);
     YAML::Node cam;
     cam["type"] = "tum_rgbd";
@@ -336,6 +342,11 @@ int main(int argc, char** argv) {
   std::vector<Result> results;
   for (const auto& input : a.inputs) {
     Result r = run(a, input);
+    if (r.kv["status"] != "ok") {  // no figures to print: the reason only
+      std::printf("%-28s FAILED: %s\n", fs::path(input).filename().string().c_str(), r.kv["error"].c_str());
+      results.push_back(std::move(r));
+      continue;
+    }
     const double frames = std::max(1.0, num(r, "frames"));
     char lat[32];
     std::snprintf(lat, sizeof lat, "%.0f / %.0f", num(r, "lat_p50_ms"), num(r, "lat_p99_ms"));
@@ -345,10 +356,10 @@ int main(int argc, char** argv) {
                 fs::path(input).filename().string().c_str(), frames, num(r, "wall_s"),
                 frames / num(r, "wall_s"), r.cpu_s * 1e3 / frames, lat, r.peak_mb, ate.c_str(),
                 r.kv.count("reg_mm") ? r.kv["reg_mm"].c_str() : "-");
-    if (r.kv["status"] != "ok") std::printf("  FAILED: %s\n", r.kv["error"].c_str());
     results.push_back(std::move(r));
   }
   for (std::size_t i = 0; i < results.size(); ++i) {
+    if (results[i].kv["status"] != "ok") continue;
     auto nodes = results[i].nodes;
     std::sort(nodes.begin(), nodes.end(),
               [](const auto& x, const auto& y) { return std::get<3>(x) > std::get<3>(y); });

@@ -282,8 +282,10 @@ void write_per_frame(const Taps& taps, const std::string& file) {
   }
 }
 
-Figures run(const std::string& name, std::string yaml, const std::vector<std::string>& overrides,
-            const std::string& out_dir, int threads, bool maps) {
+/// `source` names the graph in load errors (file:line:col): the file `yaml` was read from
+/// (a swapped camera block keeps its line count).
+Figures run(const std::string& name, const std::string& source, std::string yaml,
+            const std::vector<std::string>& overrides, const std::string& out_dir, int threads, bool maps) {
   Figures fig;
   fig.name = name;
   Registry registry;
@@ -294,7 +296,7 @@ Figures run(const std::string& name, std::string yaml, const std::vector<std::st
   Taps taps;
   GraphDef graph;
   try {
-    graph = load_graph_string(yaml, registry, lo, name);
+    graph = load_graph_string(yaml, registry, lo, source);
   } catch (const std::exception& e) {
     fig.error = e.what();
     return fig;
@@ -783,9 +785,10 @@ int main(int argc, char** argv) {
   // A synthetic scene runs the main graph with its camera's scene swapped; a recording
   // runs the TUM example graph as a user does, its folder given by RGBDFLOW_TUM.
   struct Case {
-    std::string name, graph_file, graph;
-    std::string tum_folder;              ///< RGBDFLOW_TUM while it runs (recordings)
-    std::vector<std::string> overrides;  ///< per-sequence parameters (node.param=value)
+    std::string name, graph_file, graph;  ///< graph_file as printed; graph: its text
+    std::string source;                   ///< the file the text was read from (errors name it)
+    std::string tum_folder;               ///< RGBDFLOW_TUM while it runs (recordings)
+    std::vector<std::string> overrides;   ///< per-sequence parameters (node.param=value)
   };
   std::vector<Case> cases;
   for (const std::string scene : {"corridor", "room"}) {
@@ -795,7 +798,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "the camera block of %s changed; update the benchmark\n", graph_file.c_str());
       return 1;
     }
-    cases.push_back({scene, graph_file, g, {}, {}});
+    cases.push_back({scene, graph_file, g, graph_file, {}, {}});
   }
   const bool swap = tum_graph_file == "swap";
   const std::string tum_yaml = swap ? std::string() : read_file(tum_graph_file);
@@ -813,10 +816,11 @@ int main(int argc, char** argv) {
                        graph_file + " (camera: tum_rgbd)",
                        replace_camera(yaml, "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq +
                                                 "\", depth_max_m: 3.0 }\n"),
+                       graph_file,
                        {},
                        {}});
     else
-      cases.push_back({seq, tum_graph_file, tum_yaml, data + "/" + seq, {}});
+      cases.push_back({seq, tum_graph_file, tum_yaml, tum_graph_file, data + "/" + seq, {}});
   }
   std::vector<Figures> figs;
   std::set<std::string> graphs_run;
@@ -829,7 +833,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "running %s ...\n", c.name.c_str());
     std::vector<std::string> overrides = c.overrides;
     overrides.insert(overrides.end(), extra.begin(), extra.end());
-    figs.push_back(run(c.name, c.graph, overrides, out, threads, maps));
+    figs.push_back(run(c.name, c.source, c.graph, overrides, out, threads, maps));
 #ifdef RGBDFLOW_HAVE_OPEN3D
     if (!no_peer) {
       std::fprintf(stderr, "running Open3D hybrid odometry on %s ...\n", c.name.c_str());
