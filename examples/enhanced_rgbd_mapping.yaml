@@ -83,11 +83,17 @@ nodes:
   # between registered SFM keyframes that agree with depth tracking within both
   # uncertainties: their rotation, their translation only on the directions ICP leaves
   # degenerate, their sigmas re-estimated from the final graph's residuals; loop edges,
-  # feature edges on those degenerate directions, Cauchy loss): trajectory.pose (streaming) solves it over the data up to
-  # the colour chain's answer covering each frame, trajectory.final_pose at end of stream;
-  # frames between keyframes follow the ICP motion, corrected towards the next keyframe
-  # (ICP alone slips along the corridor, where point-to-plane is degenerate).
-  # `streaming: eq11` / `final: eq11` compose by eq. 11 instead.
+  # feature edges on those degenerate directions, Cauchy loss): trajectory.final_pose solves
+  # it at end of stream. trajectory.pose (streaming, `release: adaptive`): a frame whose
+  # depth tracking since the last solved frame observes every translation direction
+  # leaves once the colour chain has answered everything up to it (a frame with an answer
+  # of its own gets the graph solved over the data up to it, the frames after it follow
+  # the ICP motion from there); a frame where ICP is degenerate (along the corridor, where
+  # point-to-plane slips) waits for the colour answer covering it and takes the graph
+  # solved up to that answer: frames between keyframes follow the ICP motion, corrected
+  # towards the next keyframe. `release: covered` always waits, `answered` never
+  # (docs/benchmarks/main-job.md, "Live mode"). `streaming: eq11` / `final: eq11` compose
+  # by eq. 11 instead.
   trajectory:
     type: trajectory
     align: any
@@ -99,14 +105,17 @@ nodes:
       frame: { from: camera.frame, queue: 16 }
       loops: { from: loops.loop, queue: 16 }
       feature_motion: { from: features.motion, queue: 16 }
-    params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
+    params: { mode: sfm, between_keyframes: bracket, release: adaptive, cloud_voxel_m: 0.02 }
   # Loop closures (algo/loop_closure): each new keyframe of the matcher against the
   # keyframes at least min_gap_frames (60: 2 s) older that look alike, verified in metric
   # 3D (seeded RANSAC on both depths, then ICP that must agree); each closure is a robust
-  # loop edge of the pose graph, in the streaming solves too (an answer waits for them).
+  # loop edge of the final pose graph (`trajectory.streaming_loops: true`: of the
+  # streaming solves too). One randomised kd-tree per keyframe (the node's default is 4):
+  # a third less CPU, the same closures (docs/benchmarks/main-job.md, "Loop closures").
   loops:
     type: loop_closure
     inputs: { matches: match.matches }
+    params: { kd_trees: 1 }
   # Feature motions (algo/sfm): each frame against its colour keyframe from the matched
   # keypoints with depth at both ends (seeded 3-point RANSAC, then Horn). The pose graph
   # takes them as translation edges only along the directions ICP leaves degenerate

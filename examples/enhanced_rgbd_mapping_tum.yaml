@@ -10,10 +10,9 @@
 # example. The graph is enhanced_rgbd_mapping.yaml's except for what a recorded Kinect-class
 # sensor changes: the depth range is the sensor's, SIFT's pyramid starts at the image's
 # own resolution, and there is no dense stereo node (docs/benchmarks/stereo.md: on these
-# frames its far-field depths are mostly wrong). Live, at the sensor's rate, add
-# `--set camera.rate_hz=30 --set trajectory.release=answered`: each streaming pose then
-# leaves once the colour chain has passed its frame, instead of waiting for the next
-# keyframe (docs/benchmarks/main-job.md, "Live mode").
+# frames its far-field depths are mostly wrong). Live, at the sensor's rate, add `--set
+# camera.rate_hz=30`: each streaming pose leaves once the colour chain has passed its
+# frame (docs/benchmarks/main-job.md, "Live mode").
 graph: enhanced_rgbd_mapping_tum
 nodes:
   camera:
@@ -73,10 +72,13 @@ nodes:
   # between registered SFM keyframes that agree with depth tracking within both
   # uncertainties: their rotation, their translation only on the directions ICP leaves
   # degenerate, their sigmas re-estimated from the final graph's residuals; loop edges,
-  # feature edges on those degenerate directions, Cauchy loss): trajectory.pose (streaming) solves it over the data up to
-  # the colour chain's answer covering each frame, trajectory.final_pose at end of stream;
-  # frames between keyframes follow the ICP motion, corrected towards the next keyframe
-  # (ICP alone slips along the corridor, where point-to-plane is degenerate).
+  # feature edges on those degenerate directions, Cauchy loss): trajectory.final_pose solves
+  # it at end of stream. trajectory.pose (streaming, `release: adaptive`, as in the
+  # synthetic example): a frame whose depth tracking since the last solved frame observes
+  # every translation direction leaves once the colour chain has answered everything up
+  # to it; one where ICP is degenerate waits for the colour answer covering it. Here
+  # depth observes every direction, so each frame leaves once colour has passed it
+  # (docs/benchmarks/main-job.md, "Live mode").
   # `streaming: eq11` / `final: eq11` compose by eq. 11 instead.
   trajectory:
     type: trajectory
@@ -89,14 +91,17 @@ nodes:
       frame: { from: camera.frame, queue: 16 }
       loops: { from: loops.loop, queue: 16 }
       feature_motion: { from: features.motion, queue: 16 }
-    params: { mode: sfm, between_keyframes: bracket, cloud_voxel_m: 0.02 }
+    params: { mode: sfm, between_keyframes: bracket, release: adaptive, cloud_voxel_m: 0.02 }
   # Loop closures (algo/loop_closure): each new keyframe of the matcher against the
   # keyframes at least min_gap_frames (60: 2 s) older that look alike, verified in metric
   # 3D (seeded RANSAC on both depths, then ICP that must agree); each closure is a robust
-  # loop edge of the pose graph, in the streaming solves too (an answer waits for them).
+  # loop edge of the final pose graph (`trajectory.streaming_loops: true`: of the
+  # streaming solves too). One randomised kd-tree per keyframe (the node's default is 4):
+  # a third less CPU, the same closures (docs/benchmarks/main-job.md, "Loop closures").
   loops:
     type: loop_closure
     inputs: { matches: match.matches }
+    params: { kd_trees: 1 }
   # Feature motions (algo/sfm): each frame against its colour keyframe from the matched
   # keypoints with depth at both ends (seeded 3-point RANSAC, then Horn). The pose graph
   # takes them as translation edges only along the directions ICP leaves degenerate

@@ -38,7 +38,7 @@ class TrajectoryNode : public Node {
     ranged(&T::max_lag_frames, "max_lag_frames", "a frame waits at most this for the colour chain", 0, 1e9);
     s.param(&T::streaming, "streaming", mapping::streaming_names(),
             "streaming poses: the pose graph up to the colour answer that covers them | eq. 11");
-    s.param(&T::release, "release", mapping::release_names(), "leaves once colour covers it | answered it");
+    s.param(&T::release, "release", mapping::release_names(), "next answer | own | own if ICP sees all");
     s.param(&T::final_mode, "final", mapping::final_names(),
             "final trajectory: keyframe pose graph | eq. 11 again with the final registrations");
     ranged(&T::graph_keyframe_frames, "graph_keyframe_frames", "a depth vertex every N frames", 1, 1e6);

@@ -667,7 +667,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
   }
   // Answers in seq order, each once the depth poses (and information, loop answers) up to it are in:
   // the frames up to it composed with the data up to it.
-  const bool answered = options_.release == TrajectoryOptions::Release::kAnswered;
+  const bool answered = options_.release != TrajectoryOptions::Release::kCovered;
   while (!answers_.empty()) {
     const std::uint64_t r = *answers_.begin();
     if (depth_.count(r) == 0 || (wait_info_ && (!info_upto_ || *info_upto_ < r)) ||
@@ -719,8 +719,15 @@ std::vector<TrajectorySample> AbsoluteTrajectory::take_ready(bool flush) {
 
 void AbsoluteTrajectory::emit_forward(std::uint64_t upto, std::vector<TrajectorySample>& out) {
   const std::uint64_t from = emitted_upto_ ? *emitted_upto_ + 1 : 0;
+  const bool adaptive = options_.release == TrajectoryOptions::Release::kAdaptive;
   for (auto it = depth_.lower_bound(from); it != depth_.end() && it->first <= upto; ++it) {
     const std::uint64_t k = it->first;
+    // kAdaptive: from the first frame that depth tracking since the anchor leaves a
+    // translation direction unobserved, the frames wait for the answer covering them.
+    if (adaptive) {
+      const std::uint64_t a = anchor_ ? anchor_->first : depth_.begin()->first;
+      if (k > a && !degenerate_translation(a, k).isZero()) return;
+    }
     // A feature edge the graph takes (on a direction depth leaves degenerate) that came
     // since the anchor: the frame gets a solve over the data up to it.
     bool edge = false;

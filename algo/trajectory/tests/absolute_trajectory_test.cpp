@@ -359,6 +359,59 @@ TEST(Trajectory, AnsweredReleaseLeavesEachFrameOnceTheColourChainPassedIt) {
   EXPECT_EQ(a[12].source, "graph:10+icp");
 }
 
+// release: adaptive. As answered while depth tracking since the last solved frame sees
+// every translation direction; from the first frame whose alignment leaves one unobserved
+// (a corridor's axis), the frames wait for the answer covering them and take its solve.
+TEST(Trajectory, AdaptiveReleaseWaitsWhereDepthTrackingIsDegenerate) {
+  const World w;
+  const auto run = [&](TrajectoryOptions::Release release) {
+    TrajectoryOptions o;
+    o.release = release;
+    o.max_lag_frames = 1000;
+    AbsoluteTrajectory t(o);
+    t.set_wait_for_information(true);
+    // Frames 7 and 8 align with the x translation unobserved (share 1e-4 < 0.03).
+    Information6d weak = Information6d::Identity() * 1e4;
+    weak(3, 3) = 1.0;
+    for (int i = 0; i < 11; ++i) {
+      const auto seq = static_cast<std::uint64_t>(i);
+      Eigen::Isometry3d drift = gt_pose(i);
+      drift.translation() += Eigen::Vector3d(0.002 * i, 0, 0);
+      t.add_depth_pose(seq, 0.1 * i, drift);
+      t.add_depth_information(seq, i == 7 || i == 8 ? weak : Information6d::Identity() * 1e4, 100);
+      t.add_information_upto(seq);
+      if (i % 5 == 0) t.add_keyframe(seq, w.sfm_pose(gt_pose(i)), "sfm/0");
+    }
+    t.set_registration(5, "sfm/0", w.s);
+    t.set_answered_upto(9);
+    std::vector<TrajectorySample> out = t.take_ready(false);
+    const std::size_t before_answer = out.size();
+    t.set_registration(10, "sfm/0", w.s);
+    t.set_answered_upto(10);
+    for (auto& x : t.take_ready(false)) out.push_back(std::move(x));
+    return std::make_pair(before_answer, out);
+  };
+  const auto [adaptive_early, adaptive] = run(TrajectoryOptions::Release::kAdaptive);
+  const auto [answered_early, answered] = run(TrajectoryOptions::Release::kAnswered);
+  EXPECT_EQ(answered_early, 10u);  // answered: 0-9 leave before the answer at 10
+  EXPECT_EQ(adaptive_early, 7u);   // adaptive: 0-6; 7 is degenerate since the solve at 5
+  ASSERT_EQ(adaptive.size(), 11u);
+  ASSERT_EQ(answered.size(), 11u);
+  for (std::size_t i = 0; i < 7; ++i) {
+    EXPECT_EQ(adaptive[i].source, answered[i].source) << i;
+    EXPECT_EQ(std::memcmp(adaptive[i].T_world_camera.data(), answered[i].T_world_camera.data(),
+                          sizeof(double) * 16),
+              0)
+        << "frame " << i;
+  }
+  EXPECT_EQ(answered[8].source, "graph:5+icp");
+  // Frames 7-9 of adaptive come from the solve up to the answer at 10, as with covered.
+  for (std::size_t i = 7; i < 10; ++i) EXPECT_EQ(adaptive[i].source.rfind("graph:", 0), 0u) << i;
+  EXPECT_NE(adaptive[8].source, "graph:5+icp");
+  EXPECT_GT((adaptive[8].T_world_camera.translation() - answered[8].T_world_camera.translation()).norm(),
+            1e-6);
+}
+
 // With streaming_loops and wait_for_loops, a colour answer is used only once the loop
 // closures have answered up to it: the streaming solve over the data up to it then has
 // every loop edge up to it. Without streaming_loops they are left to the final graph.

@@ -1,12 +1,13 @@
 // The main job on real frames is deterministic: examples/enhanced_rgbd_mapping_tum.yaml on
 // kitchen-50 gives bit-identical streaming and final trajectories and the same mesh with
 // one and with two executor threads (two runs: also run to run) (seeded RANSAC, FLANN
-// trees from a fixed RNG state, keypoints in image order, Ceres on one thread, streaming
-// poses composed with the data up to the colour answer covering them). The colour
-// parameters are relaxed so that kitchen-50's short chains get a scale and the whole
+// trees from a fixed RNG state, keypoints in image order, Ceres on one thread, each
+// streaming pose composed with the data up to its own frame: the graph's
+// `trajectory.release: adaptive`, on these frames never degenerate, so as `answered`).
+// The colour parameters are relaxed so that kitchen-50's short chains get a scale and the whole
 // colour path (registrations, colour edges, streaming pose-graph solves) runs; with the
 // defaults no scale is accepted there. Skips when kitchen-50 ($RGBDFLOW_TEST_DATA or
-// /work/shared/data) is absent. The same again with `trajectory.release: answered`.
+// /work/shared/data) is absent. The same again with `trajectory.release: covered`.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -101,16 +102,17 @@ TEST(Determinism, MainJobOnKitchen50IsBitIdenticalForAnyThreadCount) {
   expect_identical(one.final_poses, two.final_poses, "final, 1 vs 2 threads");
 }
 
-// The same with `trajectory.release: answered`: each streaming pose leaves once the
-// colour chain has passed its frame (Context::input_complete_upto), which depends on
-// timing; the poses must not.
-TEST(Determinism, AnsweredReleaseOnKitchen50IsBitIdenticalForAnyThreadCount) {
+// The graph's release lets each streaming pose leave once the colour chain has passed
+// its frame (Context::input_complete_upto), which depends on timing; the poses must not.
+// The same with `release: covered`: a frame waits for the colour answer covering it and
+// is composed with the data up to it.
+TEST(Determinism, CoveredReleaseOnKitchen50IsBitIdenticalForAnyThreadCount) {
   if (!std::filesystem::exists(kitchen50() + "/rgb.txt")) GTEST_SKIP() << "kitchen-50 not found";
-  const Poses one = run(1, "trajectory.release=answered"), two = run(2, "trajectory.release=answered");
+  const Poses one = run(1, "trajectory.release=covered"), two = run(2, "trajectory.release=covered");
   ASSERT_EQ(one.streaming.size(), 50u);
   EXPECT_GT(one.valid_registrations, 0) << "the colour path did not run";
-  expect_identical(one.streaming, two.streaming, "streaming (answered), 1 vs 2 threads");
-  expect_identical(one.final_poses, two.final_poses, "final (answered), 1 vs 2 threads");
+  expect_identical(one.streaming, two.streaming, "streaming (covered), 1 vs 2 threads");
+  expect_identical(one.final_poses, two.final_poses, "final (covered), 1 vs 2 threads");
 }
 
 }  // namespace

@@ -77,8 +77,13 @@ struct TrajectoryOptions {
   ///    has its registration message): a frame with an answer of its own gets the pose
   ///    graph over the data up to it, every other frame the last such frame's pose
   ///    composed with the depth motion since (forward, no bracket). The latency is the
-  ///    colour chain's processing of the frame itself. Both are deterministic.
-  enum class Release { kCovered, kAnswered };
+  ///    colour chain's processing of the frame itself;
+  ///  kAdaptive: as kAnswered while depth tracking since the last solved frame observes
+  ///    every translation direction (degenerate_translation is zero: the forward motion is
+  ///    as good as the graph's), as kCovered from the first frame where it does not (a
+  ///    corridor's slide along its axis waits for the next keyframe's answer, which
+  ///    corrects it). All three are deterministic.
+  enum class Release { kCovered, kAnswered, kAdaptive };
   Mode mode = Mode::kSfm;
   Streaming streaming = Streaming::kPoseGraph;  ///< kSfm: eq. 11; kIcp: the depth (ICP) trajectory unchanged
   Between between = Between::kBracket;
@@ -158,7 +163,8 @@ inline std::vector<std::pair<std::string, TrajectoryOptions::Final>> final_names
 }
 inline std::vector<std::pair<std::string, TrajectoryOptions::Release>> release_names() {
   return {{"covered", TrajectoryOptions::Release::kCovered},
-          {"answered", TrajectoryOptions::Release::kAnswered}};
+          {"answered", TrajectoryOptions::Release::kAnswered},
+          {"adaptive", TrajectoryOptions::Release::kAdaptive}};
 }
 
 struct FinalReport {
@@ -311,7 +317,7 @@ class AbsoluteTrajectory {
   /// (their pose depends on timing: the fallback of a colour chain that lags).
   [[nodiscard]] int lag_releases() const { return lag_releases_; }
   [[nodiscard]] int streaming_solves() const { return streaming_solves_; }
-  /// Release::kAnswered: the colour chain has answered every frame up to `seq` (no
+  /// Release::kAnswered, kAdaptive: the colour chain has answered every frame up to `seq` (no
   /// registration message at or below it is still to come). Only moves forward.
   void set_answered_upto(std::int64_t seq) { answered_upto_ = std::max(answered_upto_, seq); }
 
@@ -381,11 +387,12 @@ class AbsoluteTrajectory {
   Eigen::Isometry3d T_sfmcam_camera_ = Eigen::Isometry3d::Identity();
   std::optional<std::uint64_t> emitted_upto_;
   std::int64_t answered_upto_ = -1;
-  /// Release::kAnswered: the last frame placed by a streaming solve and its pose; the
+  /// Release::kAnswered, kAdaptive: the last frame placed by a streaming solve and its pose; the
   /// frames after it follow the depth motion from it.
   std::optional<std::pair<std::uint64_t, Eigen::Isometry3d>> anchor_;
-  /// Release::kAnswered: frames after the last emitted one up to `upto` (those with a
-  /// depth pose), forward from anchor_.
+  /// Release::kAnswered, kAdaptive: frames after the last emitted one up to `upto` (those
+  /// with a depth pose), forward from anchor_; kAdaptive stops before the first frame
+  /// whose depth motion since anchor_ is degenerate.
   void emit_forward(std::uint64_t upto, std::vector<TrajectorySample>& out);
 };
 
