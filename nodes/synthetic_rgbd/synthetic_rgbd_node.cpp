@@ -62,6 +62,8 @@ class SyntheticRgbdNode : public Node {
     s.param(&O::seed, "seed", "seed of every random effect (frame i depends on seed and i)").min(0);
     s.param(&O::fps, "fps", "frame rate: stamp = index / fps").range(1e-3, 1e4).unit("Hz");
     s.param(&P::rate_hz, "rate_hz", "live mode: frames per wall second; 0: unpaced").range(0, 1e4).unit("Hz");
+    s.param(&P::late, "late", io::late_names(),
+            "live mode, a frame the graph is too slow for: wait | skip it");
     s.param(&O::camera_height_m, "camera_height_m", "boxes: camera above platform").range(0.1, 5).unit("m");
     s.param(&O::box_empty_frames, "box_empty_frames", "boxes: empty frames before each box").min(0);
     s.param(&O::box_move_frames, "box_move_frames", "boxes: frames to slide a box in (and out)").min(1);
@@ -90,7 +92,9 @@ class SyntheticRgbdNode : public Node {
       return;
     }
     if (!playback_.due(source_.stamp_s(static_cast<int>(playback_.next())))) return;  // polled again
+    const std::size_t skipped = playback_.skipped();
     synth::SourceFrame f = source_.render(static_cast<int>(playback_.take()));
+    if (playback_.skipped() != skipped) ctx.set_total(static_cast<std::int64_t>(playback_.expected()));
     Header h = ctx.header();
     h.seq = f.frame.index;
     h.stamp_ns = std::llround(f.frame.stamp_s * 1e9);

@@ -50,6 +50,8 @@ class TumRgbdNode : public Node {
             "live mode: frames per second of wall time, paced by the colour stamps; 0: as fast as possible")
         .range(0, 1e4)
         .unit("Hz");
+    s.param(&P::late, "late", io::late_names(),
+            "live mode, a frame the graph is too slow for: wait | skip it");
   }
 
   explicit TumRgbdNode(const NodeConfig& c) : node_(c.params.bind<NodeOptions>()) {
@@ -75,7 +77,9 @@ class TumRgbdNode : public Node {
       return;
     }
     if (!playback_->due(reader_.frames()[playback_->next()].rgb.stamp_s)) return;  // polled again
+    const std::size_t skipped = playback_->skipped();
     const std::size_t i = playback_->take();
+    if (playback_->skipped() != skipped) ctx.set_total(static_cast<std::int64_t>(playback_->expected()));
     io::TumFrameResult r = reader_.load(i);
     if (!r) {
       if (node_.on_error == OnError::kStop) throw DataError(r.error);

@@ -124,6 +124,30 @@ TEST(LiveMode, SameGraphOnALosslessEdgeFallsBehindRealTime) {
   EXPECT_GT(r.lag_ms.back(), r.lag_ms[r.lag_ms.size() / 4] + 500.0) << "lag grows with the run";
 }
 
+// `late: skip` on the source: a sensor's driver drops the frames the graph was too slow
+// for. The same lossless edge as above then keeps near real time: the source passes
+// over the frames whose successor is due (counted in its end-of-run warning), every
+// frame it emits is consumed, and the lag stays within about one consumer step.
+TEST(LiveMode, LateSkipOnTheSourceKeepsALosslessGraphNearRealTime) {
+  std::string camera = kSynthetic;
+  camera.replace(camera.find("rate_hz: 30 }"), 13, "rate_hz: 30, late: skip }");
+  const LiveRun r = run(graph(camera, "queue: 1, policy: block", 100));
+  ASSERT_EQ(r.result.status, rgbdflow::RunStatus::kOk) << r.result.error;
+  const auto& e = edge(r.result, "slow.frame");
+  EXPECT_EQ(e.dropped_full, 0u) << "a lossless edge";
+  EXPECT_GE(e.delivered, 10u);
+  EXPECT_LE(e.delivered, 40u) << "about one in three frames taken, the others skipped";
+  EXPECT_LT(r.wall_s, 4.0) << "2 s of frames, not 6 s of work";
+  EXPECT_LT(e.lag_p99_ms, 400.0);
+  ASSERT_FALSE(r.lag_ms.empty());
+  for (double lag : r.lag_ms) EXPECT_LT(lag, 400.0);
+  for (const auto& n : r.result.metrics.nodes) {
+    if (n.name == "camera") {
+      EXPECT_GE(n.warnings, 1u) << "the skipped frames are reported";
+    }
+  }
+}
+
 TEST(LiveMode, TumSourcePacedByItsStamps) {
   const char* data = std::getenv("RGBDFLOW_TEST_DATA");
   const std::string dir = std::string(data ? data : "") + "/kitchen-50";

@@ -2,6 +2,8 @@
 // sources (io/playback.hpp), and the environment expansion of paths (io/env.hpp).
 #include <chrono>
 #include <cstdlib>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -98,6 +100,41 @@ TEST(Playback, PacedFramesAreNotDueBeforeTheirTime) {
   while (!p.due(1.0 / 30)) ASSERT_LT(steady_clock::now() - t0, seconds(5));
   EXPECT_GE(steady_clock::now() - t0, milliseconds(33));
   EXPECT_TRUE(p.late_warning().empty());
+}
+
+// late: skip passes over the frames whose successor is already due when the source is
+// asked for one (the graph was slower than the source), and counts them; late: wait
+// emits every frame, late.
+TEST(Playback, LateSkipPassesOverFramesWhoseSuccessorIsDue) {
+  using namespace std::chrono;
+  const auto stamp = [](std::size_t i) { return static_cast<double>(i) / 30; };
+  for (const auto late : {PlaybackOptions::Late::kSkip, PlaybackOptions::Late::kWait}) {
+    PlaybackOptions o;
+    o.rate_hz = 30;
+    o.late = late;
+    Playback p(o, 20, stamp);
+    ASSERT_TRUE(p.due(0.0));  // anchors the schedule
+    EXPECT_EQ(p.take(), 0u);
+    std::this_thread::sleep_for(milliseconds(120));  // frames 1-3 (33, 67, 100 ms) fall due
+    ASSERT_TRUE(p.due(stamp(p.next())));
+    const std::size_t i = p.take();
+    if (late == PlaybackOptions::Late::kSkip) {
+      EXPECT_GE(i, 3u) << "the newest due frame";
+      EXPECT_EQ(p.skipped(), i - 1) << "frames 1 .. i-1 passed over";
+      EXPECT_EQ(p.expected(), 20u - p.skipped());
+      EXPECT_NE(p.late_warning().find("skipped"), std::string::npos) << p.late_warning();
+    } else {
+      EXPECT_EQ(i, 1u);
+      EXPECT_EQ(p.skipped(), 0u);
+      EXPECT_EQ(p.expected(), 20u);
+    }
+  }
+  // Not paced: nothing is ever late.
+  PlaybackOptions o;
+  o.late = PlaybackOptions::Late::kSkip;
+  Playback off(o, 5, stamp);
+  EXPECT_EQ(indices(off), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(off.skipped(), 0u);
 }
 
 TEST(ExpandEnv, VariablesFallbacksAndUnclosedBraces) {
