@@ -111,7 +111,8 @@ nodes:
   # 3D (seeded RANSAC on both depths, then ICP that must agree); each closure is a robust
   # loop edge of the final pose graph (`trajectory.streaming_loops: true`: of the
   # streaming solves too). One randomised kd-tree per keyframe (the node's default is 4):
-  # a third less CPU, the same closures (docs/benchmarks/main-job.md, "Loop closures").
+  # a third less CPU; the corridor's closures the same, kitchen-300 one more
+  # (docs/benchmarks/main-job.md, "Loop closures").
   loops:
     type: loop_closure
     inputs: { matches: match.matches }
