@@ -29,7 +29,10 @@
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml]
 //                          [--graph-tum examples/enhanced_rgbd_mapping_tum.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
-//                          [--set node.param=value]... [--maps off]
+//                          [--set node.param=value]... [--maps off] [--starts 0,2,4,10]
+// --starts: each recording again from those first frames (rows "kitchen-300@4"), and a line
+// per recording with the mean and worst ATE over them and how often the streaming and
+// the final trajectory are not worse than depth tracking alone.
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors of the streaming
 // poses, keyframe flags, the source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
@@ -766,6 +769,7 @@ int main(int argc, char** argv) {
   [[maybe_unused]] bool no_peer = false;  // read only with Open3D
   bool maps = true;                       // --maps off: no map variants (the pipeline alone)
   std::vector<std::string> extra;         // --set node.param=value, every sequence
+  std::vector<int> starts;                // --starts 0,2,4,10: recordings from these first frames
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--graph") graph_file = argv[i + 1];
@@ -776,6 +780,11 @@ int main(int argc, char** argv) {
     if (a == "--set") extra.push_back(argv[i + 1]);
     if (a == "--peer") no_peer = std::string(argv[i + 1]) == "off";
     if (a == "--maps") maps = std::string(argv[i + 1]) != "off";
+    if (a == "--starts") {  // the recordings again from these first frames: how much one start says
+      std::stringstream list(argv[i + 1]);
+      for (std::string n; std::getline(list, n, ',');)
+        if (!n.empty()) starts.push_back(std::max(0, std::atoi(n.c_str())));
+    }
   }
   const std::string yaml = read_file(graph_file);
   if (yaml.empty()) {
@@ -821,11 +830,21 @@ int main(int argc, char** argv) {
                        {}});
     else
       cases.push_back({seq, tum_graph_file, tum_yaml, tum_graph_file, data + "/" + seq, {}});
+    // The same frames from later first frames (row "seq@N"): each start a sample of how
+    // the graph does on this recording, not only the one the default start gives.
+    const Case base = cases.back();
+    for (const int n : starts) {
+      if (n == 0) continue;
+      Case c = base;
+      c.name = seq + "@" + std::to_string(n);
+      c.overrides.push_back("camera.start=" + std::to_string(n));
+      cases.push_back(std::move(c));
+    }
   }
   std::vector<Figures> figs;
   std::set<std::string> graphs_run;
   for (const auto& c : cases) {
-    if (!only.empty() && c.name != only) continue;
+    if (!only.empty() && c.name != only && c.name.rfind(only + "@", 0) != 0) continue;
     if (!c.tum_folder.empty()) ::setenv("RGBDFLOW_TUM", c.tum_folder.c_str(), 1);
     graphs_run.insert(c.graph_file);
     const std::string out =
@@ -886,6 +905,32 @@ int main(int argc, char** argv) {
         f.ate_final / f.ate_icp, f.fallback_frame, f.fallback_velocity, f.colour_frames, f.colour_final,
         f.edges_used, f.edges_refused, f.chains_refused, f.lag_releases, f.keyframes, f.chains, scale, reg,
         f.reg_points, f.frames / std::max(1e-9, f.seconds), o3d_ms, loops, loop_ms);
+  }
+  // Over the starts of each recording: the spread of its figures, and how often the
+  // streaming and the final trajectory are not worse than depth tracking alone.
+  for (const auto& base : figs) {
+    if (!base.ran || base.name.find('@') != std::string::npos || starts.empty()) continue;
+    std::vector<const Figures*> group{&base};
+    for (const auto& f : figs)
+      if (f.ran && f.name.rfind(base.name + "@", 0) == 0) group.push_back(&f);
+    if (group.size() < 2) continue;
+    double sum[3] = {0, 0, 0}, worst[3] = {0, 0, 0};
+    int stream_ok = 0, final_ok = 0;
+    for (const Figures* f : group) {
+      const double v[3] = {f->ate, f->ate_final, f->ate_icp};
+      for (int k = 0; k < 3; ++k) {
+        sum[k] += v[k];
+        worst[k] = std::max(worst[k], v[k]);
+      }
+      stream_ok += f->ate <= f->ate_icp;
+      final_ok += f->ate_final <= f->ate_icp;
+    }
+    const double n = static_cast<double>(group.size());
+    std::printf(
+        "\n%s over %zu starts: ATE mm streaming mean %.1f / worst %.1f, final %.1f / %.1f, depth only %.1f / "
+        "%.1f; streaming <= depth only in %d, final <= depth only in %d of %zu\n",
+        base.name.c_str(), group.size(), sum[0] / n * 1e3, worst[0] * 1e3, sum[1] / n * 1e3, worst[1] * 1e3,
+        sum[2] / n * 1e3, worst[2] * 1e3, stream_ok, final_ok, group.size());
   }
   bool any_map = false;
   for (const auto& f : figs) any_map = any_map || f.maps;
