@@ -92,9 +92,8 @@ class SyntheticRgbdNode : public Node {
       return;
     }
     if (!playback_.due(source_.stamp_s(static_cast<int>(playback_.next())))) return;  // polled again
-    const std::size_t skipped = playback_.skipped();
     synth::SourceFrame f = source_.render(static_cast<int>(playback_.take()));
-    if (playback_.skipped() != skipped) ctx.set_total(static_cast<std::int64_t>(playback_.expected()));
+    ctx.set_total(static_cast<std::int64_t>(playback_.expected()));  // falls with late: skip
     Header h = ctx.header();
     h.seq = f.frame.index;
     h.stamp_ns = std::llround(f.frame.stamp_s * 1e9);

@@ -77,9 +77,8 @@ class TumRgbdNode : public Node {
       return;
     }
     if (!playback_->due(reader_.frames()[playback_->next()].rgb.stamp_s)) return;  // polled again
-    const std::size_t skipped = playback_->skipped();
     const std::size_t i = playback_->take();
-    if (playback_->skipped() != skipped) ctx.set_total(static_cast<std::int64_t>(playback_->expected()));
+    ctx.set_total(static_cast<std::int64_t>(playback_->expected()));  // falls with late: skip
     io::TumFrameResult r = reader_.load(i);
     if (!r) {
       if (node_.on_error == OnError::kStop) throw DataError(r.error);
