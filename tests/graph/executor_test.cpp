@@ -361,7 +361,8 @@ TEST(Executor, InputCompleteUptoFollowsAGatedProducer) {
     GraphBuilder b;
     b.node("src", "counter", {{"count", std::int64_t{60}}});
     b.node("gate", "relay", {{"keep_every", std::int64_t{7}}, {"sleep_us", std::int64_t{200}}});
-    b.node("watch", "progress", {{"keep_every", std::int64_t{7}}}, 1, AlignBy::kAny);
+    b.node("watch", "progress", {{"keep_every", std::int64_t{7}}, {"count", std::int64_t{60}}}, 1,
+           AlignBy::kAny);
     b.edge("src.out", "gate.in").edge("gate.out", "watch.in").edge("src.out", "watch.tick", 64);
     const RunResult r = run_with_timeout(b, threads);
     ASSERT_EQ(r.status, RunStatus::kOk) << r.error;

@@ -2,6 +2,7 @@
 // for the harness/loader tests, built as real plugins (plugins/).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -279,8 +280,9 @@ class Tally : public Node {
 };
 
 /// With `align: any`: at every step, how far its input `in` (a gated relay keeping seqs
-/// divisible by `keep_every`) is complete (Context::input_complete_upto). Throws when the
-/// value claims a seq of `in` that has not arrived; records the values under its name.
+/// divisible by `keep_every`, of a source counting `count` seqs) is complete
+/// (Context::input_complete_upto). Throws when the value claims a seq of `in` that has
+/// not arrived; records the values under its name.
 class Progress : public Node {
  public:
   static constexpr Input<std::int64_t> kTick{"tick", "every seq"};
@@ -288,14 +290,19 @@ class Progress : public Node {
   static void describe(NodeSpec& s) {
     s.doc("Watches how far an input is complete.").traits(kSink).input(kTick).input(kIn);
     s.param("keep_every", 1, "the gate of `in`: seqs divisible by this").min(1);
+    s.param("count", 1, "how many seqs the source behind the gate counts").min(1);
   }
   explicit Progress(const NodeConfig& c)
-      : name_(c.name), keep_every_(static_cast<std::uint64_t>(c.params.get<int>("keep_every"))) {}
+      : name_(c.name),
+        keep_every_(static_cast<std::uint64_t>(c.params.get<int>("keep_every"))),
+        last_(c.params.get<int>("count") - 1) {}
   void process(Context& ctx) override {
     if (ctx.has(kIn)) seen_.push_back(ctx.header_of(kIn).seq);
     const std::int64_t upto = ctx.input_complete_upto(kIn);
-    // Every kept seq at or below `upto` must have arrived, in order.
-    const std::int64_t kept = upto < 0 ? 0 : upto / static_cast<std::int64_t>(keep_every_) + 1;
+    // Every kept seq at or below `upto` must have arrived, in order (once the input has
+    // ended, `upto` is past every seq: all of them).
+    const std::int64_t bound = std::min(upto, last_);
+    const std::int64_t kept = bound < 0 ? 0 : bound / static_cast<std::int64_t>(keep_every_) + 1;
     if (static_cast<std::int64_t>(seen_.size()) < kept)
       throw std::logic_error("input_complete_upto " + std::to_string(upto) + " but only " +
                              std::to_string(seen_.size()) + " messages of `in` arrived");
@@ -306,6 +313,7 @@ class Progress : public Node {
  private:
   std::string name_;
   std::uint64_t keep_every_;
+  std::int64_t last_;
   std::vector<std::uint64_t> seen_;
 };
 
