@@ -29,10 +29,15 @@
 //   bench_mapping_accuracy [--graph examples/enhanced_rgbd_mapping.yaml]
 //                          [--graph-tum examples/enhanced_rgbd_mapping_tum.yaml] [--data DIR]
 //                          [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off]
-//                          [--set node.param=value]... [--maps off] [--starts 0,2,4,10]
+//                          [--set node.param=value]... [--maps off] [--starts 0,2,4,10] [--reversed]
 // --starts: each recording again from those first frames (rows "kitchen-300@4"), and a line
 // per recording with the mean and worst ATE over them and how often the streaming and
 // the final trajectory are not worse than depth tracking alone.
+// --reversed: each recording also played backwards (rows "kitchen-300-reversed", with
+// --starts its own starts): a copy of its folder in $TMPDIR whose frame lists run from the
+// last frame to the first, stamps t_last - t, the image folders linked, not copied. The
+// camera then travels the other way through the same scene: a second path from the same
+// frames, for parameters that would fit one direction only.
 // Each sequence also leaves per_frame.csv (unaligned per-frame errors of the streaming
 // poses, keyframe flags, the source of each pose) in $TMPDIR/rgbdflow_accuracy_<sequence>/.
 #include <algorithm>
@@ -233,6 +238,67 @@ std::string read_file(const std::string& path) {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+// A TUM-layout folder played backwards, in `out`: rgb.txt, depth.txt and (when present)
+// groundtruth.txt with their rows in reverse order and each stamp t replaced by
+// t_last - t (t_last the largest stamp of the three lists, so the association between
+// them is unchanged); every other entry of `folder` (the image folders, camera.yaml)
+// linked. Returns "" or what went wrong, naming the file.
+std::string write_reversed(const std::filesystem::path& folder, const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  const char* lists[] = {"rgb.txt", "depth.txt", "groundtruth.txt"};
+  std::map<std::string, std::pair<std::vector<std::string>, std::vector<std::pair<double, std::string>>>>
+      rows;
+  double last = -1e300;
+  for (const char* name : lists) {
+    const fs::path file = folder / name;
+    if (!fs::exists(file)) {
+      if (std::string(name) == "groundtruth.txt") continue;
+      return file.string() + ": not found";
+    }
+    std::ifstream in(file);
+    auto& [comments, data] = rows[name];
+    int line_no = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      if (line.empty()) continue;
+      if (line[0] == '#') {
+        comments.push_back(line);
+        continue;
+      }
+      std::istringstream ls(line);
+      double t = 0;
+      std::string rest;
+      if (!(ls >> t)) return file.string() + ":" + std::to_string(line_no) + ": expected a timestamp";
+      std::getline(ls, rest);
+      data.emplace_back(t, rest);
+      last = std::max(last, t);
+    }
+  }
+  std::error_code ec;
+  fs::remove_all(out, ec);
+  fs::create_directories(out, ec);
+  if (ec) return out.string() + ": " + ec.message();
+  for (const auto& [name, content] : rows) {
+    std::ofstream o(out / name);
+    for (const auto& c : content.first) o << c << "\n";
+    o << "# played backwards (bench_mapping_accuracy --reversed): rows reversed, stamp = "
+      << std::to_string(last) << " - original stamp\n";
+    for (auto it = content.second.rbegin(); it != content.second.rend(); ++it) {
+      char stamp[64];
+      std::snprintf(stamp, sizeof stamp, "%.6f", last - it->first);
+      o << stamp << it->second << "\n";
+    }
+    if (!o) return (out / name).string() + ": cannot write";
+  }
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    if (rows.count(name) != 0) continue;
+    fs::create_symlink(fs::absolute(entry.path()), out / name, ec);
+    if (ec) return (out / name).string() + ": " + ec.message();
+  }
+  return "";
 }
 
 #ifdef RGBDFLOW_HAVE_SYNTH
@@ -770,18 +836,39 @@ int main(int argc, char** argv) {
   bool maps = true;                       // --maps off: no map variants (the pipeline alone)
   std::vector<std::string> extra;         // --set node.param=value, every sequence
   std::vector<int> starts;                // --starts 0,2,4,10: recordings from these first frames
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool reversed = false;                  // --reversed: each recording also played backwards
+  const char* usage =
+      "usage: bench_mapping_accuracy [--graph FILE] [--graph-tum FILE|swap] [--data DIR]\n"
+      "         [--only corridor|room|kitchen-50|kitchen-300] [--threads N] [--peer off] [--maps off]\n"
+      "         [--set node.param=value]... [--starts 0,2,4,10] [--reversed]\n";
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--graph") graph_file = argv[i + 1];
-    if (a == "--graph-tum") tum_graph_file = argv[i + 1];
-    if (a == "--data") data = argv[i + 1];
-    if (a == "--only") only = argv[i + 1];
-    if (a == "--threads") threads = std::atoi(argv[i + 1]);
-    if (a == "--set") extra.push_back(argv[i + 1]);
-    if (a == "--peer") no_peer = std::string(argv[i + 1]) == "off";
-    if (a == "--maps") maps = std::string(argv[i + 1]) != "off";
+    if (a == "--help" || a == "-h") {
+      std::printf("%s", usage);
+      return 0;
+    }
+    if (a == "--reversed") {
+      reversed = true;
+      continue;
+    }
+    static const std::set<std::string> with_value = {
+        "--graph", "--graph-tum", "--data", "--only", "--threads", "--set", "--peer", "--maps", "--starts"};
+    if (with_value.count(a) == 0 || i + 1 >= argc) {
+      std::fprintf(stderr, "%s: %s\n%s", a.c_str(), with_value.count(a) ? "needs a value" : "unknown option",
+                   usage);
+      return 1;
+    }
+    const std::string v = argv[++i];
+    if (a == "--graph") graph_file = v;
+    if (a == "--graph-tum") tum_graph_file = v;
+    if (a == "--data") data = v;
+    if (a == "--only") only = v;
+    if (a == "--threads") threads = std::atoi(v.c_str());
+    if (a == "--set") extra.push_back(v);
+    if (a == "--peer") no_peer = v == "off";
+    if (a == "--maps") maps = v != "off";
     if (a == "--starts") {  // the recordings again from these first frames: how much one start says
-      std::stringstream list(argv[i + 1]);
+      std::stringstream list(v);
       for (std::string n; std::getline(list, n, ',');)
         if (!n.empty()) starts.push_back(std::max(0, std::atoi(n.c_str())));
     }
@@ -820,31 +907,45 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cannot read %s\n", tum_graph_file.c_str());
       return 1;
     }
-    if (swap)  // the synthetic graph with its camera swapped, depth cut at 3 m
-      cases.push_back({seq,
-                       graph_file + " (camera: tum_rgbd)",
-                       replace_camera(yaml, "    type: tum_rgbd\n    params: { path: \"" + data + "/" + seq +
-                                                "\", depth_max_m: 3.0 }\n"),
-                       graph_file,
-                       {},
-                       {}});
-    else
-      cases.push_back({seq, tum_graph_file, tum_yaml, tum_graph_file, data + "/" + seq, {}});
-    // The same frames from later first frames (row "seq@N"): each start a sample of how
-    // the graph does on this recording, not only the one the default start gives.
-    const Case base = cases.back();
-    for (const int n : starts) {
-      if (n == 0) continue;
-      Case c = base;
-      c.name = seq + "@" + std::to_string(n);
-      c.overrides.push_back("camera.start=" + std::to_string(n));
-      cases.push_back(std::move(c));
+    std::vector<std::pair<std::string, std::string>> variants{{seq, data + "/" + seq}};
+    if (reversed) {
+      const std::string folder =
+          (std::filesystem::temp_directory_path() / "rgbdflow_reversed" / seq).string();
+      if (const std::string e = write_reversed(data + "/" + seq, folder); !e.empty()) {
+        std::fprintf(stderr, "--reversed: %s\n", e.c_str());
+        return 1;
+      }
+      variants.emplace_back(seq + "-reversed", folder);
+    }
+    for (const auto& [name, folder] : variants) {
+      if (swap)  // the synthetic graph with its camera swapped, depth cut at 3 m
+        cases.push_back({name,
+                         graph_file + " (camera: tum_rgbd)",
+                         replace_camera(yaml, "    type: tum_rgbd\n    params: { path: \"" + folder +
+                                                  "\", depth_max_m: 3.0 }\n"),
+                         graph_file,
+                         {},
+                         {}});
+      else
+        cases.push_back({name, tum_graph_file, tum_yaml, tum_graph_file, folder, {}});
+      // The same frames from later first frames (row "seq@N"): each start a sample of how
+      // the graph does on this recording, not only the one the default start gives.
+      const Case base = cases.back();
+      for (const int n : starts) {
+        if (n == 0) continue;
+        Case c = base;
+        c.name = name + "@" + std::to_string(n);
+        c.overrides.push_back("camera.start=" + std::to_string(n));
+        cases.push_back(std::move(c));
+      }
     }
   }
   std::vector<Figures> figs;
   std::set<std::string> graphs_run;
   for (const auto& c : cases) {
-    if (!only.empty() && c.name != only && c.name.rfind(only + "@", 0) != 0) continue;
+    if (!only.empty() && c.name != only && c.name.rfind(only + "@", 0) != 0 &&
+        c.name.rfind(only + "-reversed", 0) != 0)
+      continue;
     if (!c.tum_folder.empty()) ::setenv("RGBDFLOW_TUM", c.tum_folder.c_str(), 1);
     graphs_run.insert(c.graph_file);
     const std::string out =
