@@ -1,9 +1,14 @@
 // Soak: live mode for a long time. A synthetic_rgbd source paced at --rate frames/s
 // (rate_hz) feeds a consumer that takes --work-ms per frame (slower than the sensor)
 // over a `latest` edge (--policy), through the real plugin and executor. Every
-// second the process's RSS and the graph's source lag are sampled; the program
-// prints them over time and, at the end, the first and the last minute side by side
-// and least-squares slopes (MB/min, ms/min), so "flat" is a measured figure.
+// second the process's RSS and the graph's source lag are sampled and printed. The
+// consumer also records, for every frame it takes, how long after its due time it
+// started on it (due: the first frame's start plus (seq - first seq) / rate). At the end
+// the program prints per minute the RSS and those per-frame lags (p50 / p99 / max),
+// and least-squares slopes over the run (MB/min from the samples, ms/min from every
+// consumed frame), so "flat" is a measured figure. The once-a-second samples of the
+// graph's lag beat against the frame period (a sawtooth of several minutes); the
+// per-frame figures do not.
 //
 //   bench_soak [--minutes M] [--rate HZ] [--work-ms W] [--consumer spin|sleep]
 //              [--policy latest|drop_oldest|block] [--width W --height H] [--threads T]
@@ -13,6 +18,7 @@
 // 640x480, 2 threads.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -33,6 +39,12 @@ namespace {
 
 /// The stage slower than the sensor: `work_ms` of CPU per frame (a busy loop over
 /// the depth image, so the time is spent, not slept).
+struct FrameLag {
+  double t_s, lag_ms;  ///< since the first consumed frame; after the frame's due time
+};
+std::mutex g_lag_mu;
+std::vector<FrameLag> g_lags;
+
 class SlowConsumer : public rgbdflow::Node {
  public:
   static constexpr rgbdflow::Input<rgbdflow::RgbdFrame> kFrame{"frame", "frame"};
@@ -40,11 +52,27 @@ class SlowConsumer : public rgbdflow::Node {
     s.doc("Spends work_ms of CPU per frame (soak benchmark).").traits(rgbdflow::kSink).input(kFrame);
     s.param("work_ms", 50.0, "time per frame").range(0, 10000).unit("ms");
     s.param("spin", true, "spend the time as CPU (false: sleep)");
+    s.param("rate_hz", 30.0, "the source's pace, for each frame's due time").range(0.001, 1e6).unit("Hz");
   }
   explicit SlowConsumer(const rgbdflow::NodeConfig& c)
-      : work_ms_(c.params.get<double>("work_ms")), spin_(c.params.get<bool>("spin")) {}
+      : work_ms_(c.params.get<double>("work_ms")),
+        spin_(c.params.get<bool>("spin")),
+        rate_hz_(c.params.get<double>("rate_hz")) {}
   void process(rgbdflow::Context& ctx) override {
     const auto f = ctx.get(kFrame);
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t seq = ctx.header_of(kFrame).seq;
+    if (!started_) {
+      started_ = true;
+      first_ = now;
+      first_seq_ = seq;
+    }
+    const double t_s = std::chrono::duration<double>(now - first_).count();
+    const double due_s = static_cast<double>(seq - first_seq_) / rate_hz_;
+    {
+      std::lock_guard lock(g_lag_mu);
+      g_lags.push_back({t_s, (t_s - due_s) * 1e3});
+    }
     if (!spin_) {
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(work_ms_));
       return;
@@ -59,6 +87,10 @@ class SlowConsumer : public rgbdflow::Node {
  private:
   double work_ms_;
   bool spin_;
+  double rate_hz_;
+  bool started_ = false;
+  std::chrono::steady_clock::time_point first_;
+  std::uint64_t first_seq_ = 0;
   volatile double sink_ = 0;
 };
 
@@ -154,8 +186,8 @@ int main(int argc, char** argv) {
       ", rate_hz: " + std::to_string(rate) +
       " }\n  slow:\n    type: soak_slow_consumer\n"
       "    inputs: { frame: { from: camera.frame, policy: " +
-      policy + " } }\n    params: { work_ms: " + std::to_string(work_ms) +
-      ", spin: " + (consumer == "spin" ? "true" : "false") + " }\n";
+      policy + " } }\n    params: { rate_hz: " + std::to_string(rate) +
+      ", work_ms: " + std::to_string(work_ms) + ", spin: " + (consumer == "spin" ? "true" : "false") + " }\n";
 
   rgbdflow::Registry registry;
   registry.add_node<SlowConsumer>("soak_slow_consumer");
@@ -222,5 +254,31 @@ int main(int argc, char** argv) {
       std::printf(
           "source lag of every frame consumed (%llu): p50 %.1f ms, p99 %.1f ms (target p50 <= 100 ms)\n",
           static_cast<unsigned long long>(e.delivered - e.dropped_full), e.lag_p50_ms, e.lag_p99_ms);
+
+  // Every consumed frame, per minute: no sampling, so no beat against the frame period.
+  std::lock_guard lock(g_lag_mu);
+  std::printf("\nper minute, every consumed frame (lag after its due time):\n%-8s %8s %10s %10s %10s %12s\n",
+              "minute", "frames", "p50 ms", "p99 ms", "max ms", "RSS MB mean");
+  const auto pct = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+  };
+  const double last_s = g_lags.empty() ? 0 : g_lags.back().t_s;
+  for (int m = 0; m * 60.0 <= last_s; ++m) {
+    std::vector<double> v;
+    for (const auto& x : g_lags)
+      if (x.t_s >= m * 60.0 && x.t_s < (m + 1) * 60.0) v.push_back(x.lag_ms);
+    const Window w = window(samples, m * 60.0, (m + 1) * 60.0);
+    std::printf("%-8d %8zu %10.1f %10.1f %10.1f %12.1f\n", m, v.size(), pct(v, 0.5), pct(v, 0.99),
+                v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()), w.rss_mean);
+  }
+  std::vector<double> ft, fl;
+  for (const auto& x : g_lags)
+    if (x.t_s >= 10) {
+      ft.push_back(x.t_s / 60.0);
+      fl.push_back(x.lag_ms);
+    }
+  std::printf("slope of the per-frame lag after 10 s: %+.3f ms/min (%zu frames)\n", slope(ft, fl), ft.size());
   return 0;
 }
