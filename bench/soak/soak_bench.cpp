@@ -37,14 +37,16 @@
 
 namespace {
 
-/// The stage slower than the sensor: `work_ms` of CPU per frame (a busy loop over
-/// the depth image, so the time is spent, not slept).
+/// One consumed frame: when the consumer started on it (since the first consumed
+/// frame) and how long after the frame's due time.
 struct FrameLag {
-  double t_s, lag_ms;  ///< since the first consumed frame; after the frame's due time
+  double t_s, lag_ms;
 };
 std::mutex g_lag_mu;
-std::vector<FrameLag> g_lags;
+std::vector<FrameLag> g_lags;  ///< every frame the consumer took, in order
 
+/// The stage slower than the sensor: `work_ms` of CPU per frame (a busy loop over
+/// the depth image, so the time is spent, not slept).
 class SlowConsumer : public rgbdflow::Node {
  public:
   static constexpr rgbdflow::Input<rgbdflow::RgbdFrame> kFrame{"frame", "frame"};
