@@ -65,6 +65,13 @@ std::string FinalReport::gt_summary() const {
                   quantile(e.translation_m, 0.5) * 1e3, quantile(e.translation_m, 0.9) * 1e3,
                   quantile(e.rotation_deg, 0.5), quantile(e.rotation_deg, 0.9));
     s += buf;
+    if (!e.rotation_nees.empty()) {
+      double sum = 0;
+      for (const double x : e.rotation_nees) sum += x;
+      std::snprintf(buf, sizeof buf, ", rotation error / its sigma squared per axis: mean %.3f, median %.3f",
+                    sum / static_cast<double>(e.rotation_nees.size()), quantile(e.rotation_nees, 0.5));
+      s += buf;
+    }
   }
   return s;
 }
@@ -363,13 +370,20 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   const double edge_limit = gate ? chi_square_quantile(6, options_.colour_gate_p) : 0;
   char buf[256];
   const auto gt_check = [&](const std::string& kind, std::uint64_t a, std::uint64_t b,
-                            const Eigen::Isometry3d& T_a_b) {
+                            const Eigen::Isometry3d& T_a_b, const Eigen::Matrix3d* rotation_cov = nullptr) {
     const auto ga = gt_.find(a), gb = gt_.find(b);
     if (upto != kAll || ga == gt_.end() || gb == gt_.end()) return;
     const Eigen::Isometry3d d = (ga->second.inverse() * gb->second).inverse() * T_a_b;
     auto& e = rep.gt_edge_errors[kind];
     e.translation_m.push_back(d.translation().norm());
-    e.rotation_deg.push_back(Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI);
+    const Eigen::AngleAxisd err(d.linear());
+    e.rotation_deg.push_back(err.angle() * 180 / M_PI);
+    if (rotation_cov != nullptr) {
+      const Eigen::Vector3d w = err.axis() * err.angle();
+      const auto ldlt = rotation_cov->ldlt();
+      if (ldlt.info() == Eigen::Success && ldlt.isPositive())
+        e.rotation_nees.push_back(w.dot(ldlt.solve(w)) / 3);
+    }
   };
   for (const auto& [chain, ks] : chains) {
     std::vector<PoseGraphEdge> edges;
@@ -445,8 +459,11 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     }
     for (const auto& e : edges) {
       graph.add_edge(e);
-      gt_check("colour edges", e.from, e.to, e.T_from_to);
-      gt_check("depth tracking over their spans", e.from, e.to, tracked_chained(e.from, e.to).T_a_b);
+      const Eigen::Matrix3d colour_rotation_cov = colour_cov.topLeftCorner<3, 3>();
+      gt_check("colour edges", e.from, e.to, e.T_from_to, &colour_rotation_cov);
+      const Eigen::Matrix3d depth_rotation_cov = tracked(e.from, e.to).covariance.topLeftCorner<3, 3>();
+      gt_check("depth tracking over their spans", e.from, e.to, tracked_chained(e.from, e.to).T_a_b,
+               &depth_rotation_cov);
     }
     rep.colour_edges_used += static_cast<int>(edges.size());
     if (options_.registration_edges && !edges.empty())

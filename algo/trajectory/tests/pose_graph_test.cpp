@@ -691,6 +691,21 @@ TEST(FinalTrajectory, DiagnosticTakesTheColourRotationsFromTheGroundTruth) {
   FinalReport rep;
   const double measured = worst_rotation_deg(as_measured.recompose_final(&rep));
   EXPECT_EQ(rep.colour_rotations_from_gt, 0);
+  // Each colour edge is about 0.5 deg off, against the isotropic 0.5 deg colour sigma:
+  // its normalised squared error per axis is (error / sigma)^2 / 3. Depth tracking over
+  // the same spans gets one per edge too, from its own covariance.
+  const auto& colour = rep.gt_edge_errors.at("colour edges");
+  ASSERT_EQ(colour.rotation_nees.size(), 5u) << rep.gt_summary();
+  for (std::size_t k = 0; k < colour.rotation_nees.size(); ++k) {
+    const double ratio = colour.rotation_deg[k] / o.colour_sigma_deg;
+    EXPECT_NEAR(colour.rotation_nees[k], ratio * ratio / 3, 1e-9) << k;
+    EXPECT_NEAR(colour.rotation_deg[k], 0.5, 0.1) << k;
+  }
+  const auto& depth = rep.gt_edge_errors.at("depth tracking over their spans");
+  ASSERT_EQ(depth.rotation_nees.size(), 5u) << rep.gt_summary();
+  for (const double x : depth.rotation_nees) EXPECT_GT(x, 0);
+  EXPECT_NE(rep.gt_summary().find("rotation error / its sigma squared per axis: mean"), std::string::npos)
+      << rep.gt_summary();
   o.diagnostic_gt_colour_rotation = true;
   AbsoluteTrajectory from_gt(o);
   feed(from_gt);

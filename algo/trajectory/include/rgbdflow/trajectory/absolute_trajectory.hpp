@@ -192,6 +192,11 @@ struct FinalReport {
   /// composed over each colour edge's frames), "loop edges", "feature edges".
   struct GtErrors {
     std::vector<double> translation_m, rotation_deg;
+    /// Per edge, where the graph weighs its rotation by a covariance (colour: the colour
+    /// sigma as given; depth tracking: the tracked motion's): the rotation error's
+    /// normalised square per axis, e^T C^-1 e / 3. A mean near 1 says the covariance fits
+    /// the errors; below 1 it is too wide, above too narrow.
+    std::vector<double> rotation_nees;
   };
   std::map<std::string, GtErrors> gt_edge_errors;
   std::vector<std::string> refusals;  ///< the reason of each refusal
