@@ -366,6 +366,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
   const Information6d colour = isotropic(sr, st);
   Eigen::Matrix<double, 6, 6> colour_cov = Eigen::Matrix<double, 6, 6>::Zero();
   colour_cov.diagonal() << Eigen::Vector3d::Constant(sr * sr), Eigen::Vector3d::Constant(st * st);
+  const Eigen::Matrix3d colour_rotation_cov = colour_cov.topLeftCorner<3, 3>();
   const bool gate = options_.colour_gate_p > 0;
   const double edge_limit = gate ? chi_square_quantile(6, options_.colour_gate_p) : 0;
   char buf[256];
@@ -459,7 +460,7 @@ std::vector<TrajectorySample> AbsoluteTrajectory::solve_graph(std::uint64_t from
     }
     for (const auto& e : edges) {
       graph.add_edge(e);
-      const Eigen::Matrix3d colour_rotation_cov = colour_cov.topLeftCorner<3, 3>();
+      if (upto != kAll || gt_.empty()) continue;  // the check is of the final graph, with ground truth
       gt_check("colour edges", e.from, e.to, e.T_from_to, &colour_rotation_cov);
       const Eigen::Matrix3d depth_rotation_cov = tracked(e.from, e.to).covariance.topLeftCorner<3, 3>();
       gt_check("depth tracking over their spans", e.from, e.to, tracked_chained(e.from, e.to).T_a_b,
